@@ -1,0 +1,32 @@
+"""graspnb: the Howard–Kumar grasp stability model of the paper, tested and reusable.
+
+Start with :class:`Contact` and :class:`Grasp` for your own grasp, and
+:func:`assess_stability`; :mod:`graspnb.paper` holds the paper's example.
+"""
+
+from .contact import local_stiffness, local_stiffness_symbolic
+from .grasp import Contact, Grasp
+from .stability import (
+    ReducedStiffness,
+    Stability,
+    Threshold,
+    assess_stability,
+    critical_distance,
+    is_stable,
+    reduced_stiffness,
+)
+
+__all__ = [
+    "Contact",
+    "Grasp",
+    "ReducedStiffness",
+    "Stability",
+    "Threshold",
+    "assess_stability",
+    "critical_distance",
+    "is_stable",
+    "local_stiffness",
+    "local_stiffness_symbolic",
+    "reduced_stiffness",
+]
+__version__ = "0.1.0"

@@ -1,0 +1,64 @@
+"""Input checks shared by the public functions.
+
+Every public entry point validates its arguments here, so that bad input is
+reported with the argument's name and the accepted range instead of failing
+somewhere inside numpy or sympy.
+"""
+
+from __future__ import annotations
+
+import math
+from numbers import Real
+
+import numpy as np
+
+
+def real(value, name: str, *, allow_inf: bool = False, minimum: float | None = None,
+         strict: bool = False) -> float:
+    """Return ``value`` as a float after checking type, finiteness and range."""
+    if isinstance(value, bool) or not isinstance(value, (Real, np.floating, np.integer)):
+        raise ValueError(f"{name} must be a real number, got {value!r}")
+    x = float(value)
+    if math.isnan(x):
+        raise ValueError(f"{name} must be a number, got nan")
+    if math.isinf(x) and not (allow_inf and x > 0):
+        accepted = "finite or +inf" if allow_inf else "finite"
+        raise ValueError(f"{name} must be {accepted}, got {x}")
+    if minimum is not None:
+        if strict and not x > minimum:
+            raise ValueError(f"{name} must be > {minimum}, got {x}")
+        if not strict and not x >= minimum:
+            raise ValueError(f"{name} must be >= {minimum}, got {x}")
+    return x
+
+
+def curvature(value, name: str) -> float:
+    """A signed curvature [1/mm]: finite, or +inf for a sharp point."""
+    if isinstance(value, bool) or not isinstance(value, (Real, np.floating, np.integer)):
+        raise ValueError(f"{name} must be a real curvature [1/mm] in (-inf, inf], got {value!r}")
+    x = float(value)
+    if math.isnan(x) or x == -math.inf:
+        raise ValueError(f"{name} must be a curvature [1/mm] in (-inf, inf], got {x}")
+    return x
+
+
+def vector2(value, name: str) -> np.ndarray:
+    """A finite planar vector, shape (2,)."""
+    try:
+        v = np.asarray(value, dtype=float)
+    except (TypeError, ValueError):
+        raise ValueError(f"{name} must be 2 finite numbers, got {value!r}") from None
+    if v.shape != (2,):
+        raise ValueError(f"{name} must have shape (2,), got shape {v.shape}")
+    if not np.all(np.isfinite(v)):
+        raise ValueError(f"{name} must be finite, got {v.tolist()}")
+    return v
+
+
+def triple(values, name: str, check) -> tuple:
+    """Three values (one per finger of Fig. 1), each passed through ``check``."""
+    if isinstance(values, (str, bytes)) or not hasattr(values, "__len__"):
+        raise ValueError(f"{name} must be a sequence of 3 values, got {values!r}")
+    if len(values) != 3:
+        raise ValueError(f"{name} must have 3 values (fingers 1, 2, 3), got {len(values)}")
+    return tuple(check(v, f"{name}[{i}]") for i, v in enumerate(values))

@@ -1,0 +1,255 @@
+r"""Howard–Kumar contact model of one frictionless contact (paper Eqs. 1–5).
+
+The derivations are functions that return sympy objects; the numeric local
+stiffness is made from them by ``lambdify`` in one place,
+:func:`local_stiffness`.
+
+Conventions (paper Fig. 2). The local frame :math:`O_i` is fixed to the finger
+at the contact point; its :math:`y_i` axis is the finger's surface normal, the
+direction in which the finger pushes the object. :math:`K_A` and :math:`K_B`
+are the signed curvatures [1/mm] of finger and object (positive convex,
+negative concave, ``oo`` for a sharp point). Units throughout: mm, N, rad.
+"""
+
+from __future__ import annotations
+
+import math
+from functools import lru_cache
+
+import numpy as np
+import sympy as sp
+
+from . import _validate
+
+# Symbols of the contact model, shared by the derivations and the tests.
+K_A, K_B = sp.symbols("K_A K_B", real=True)
+k_n, F_n0 = sp.symbols("k_n F_n0", positive=True)
+du_A, du_B, dw = sp.symbols("Delta_u_A Delta_u_B Delta_w", real=True)
+dx_i, dy_i, dtheta_i = sp.symbols("Delta_x_i Delta_y_i Delta_theta_i", real=True)
+
+#: Limit curvatures (K_A, K_B) of the two finger tips of paper Fig. 4.
+TIP_CURVATURES = {"p": (sp.oo, sp.Integer(0)), "f": (sp.Integer(0), sp.oo)}
+TIP_NAMES = {"p": "pointed", "f": "flat"}
+
+
+def normal_force(preload=F_n0, stiffness=k_n, indentation=dw):
+    r"""Contact force magnitude, paper Eq. 1.
+
+    .. math:: F_n = F_{n0} + k_n \Delta w
+
+    Parameters
+    ----------
+    preload : sympy expression  [N]
+    stiffness : sympy expression  [N/mm]
+    indentation : sympy expression  [mm]
+        Rigid-body penetration :math:`\Delta w` of the object into the finger.
+    """
+    return preload + stiffness * indentation
+
+
+def contact_wrench_exact(curvature=K_A, arc=du_A, indentation=dw):
+    r"""Force and moment on the object at :math:`O_i` after the contact point moved.
+
+    Derived from the finger's geometry, not typed in: the contact point slides
+    an arc :math:`\Delta u_A` along a finger circle of curvature :math:`K_A`;
+    the force has magnitude Eq. 1 and acts along the finger's normal there.
+    The moment is taken about the fixed point :math:`O_i`.
+
+    Returns
+    -------
+    sympy.Matrix, shape (3, 1)
+        :math:`(F_{x_i}, F_{y_i}, M_{O_i})` in the local frame [N, N, N mm].
+    """
+    u = sp.Symbol("u", real=True)
+    # Finger surface through O_i, tangent to x_i; written with the curvature so
+    # that K_A = 0 (a flat finger) is the ordinary limit.
+    point = sp.Matrix([sp.sin(curvature * u) / curvature,
+                       (sp.cos(curvature * u) - 1) / curvature])
+    tangent = point.diff(u)
+    normal = sp.Matrix([-tangent[1], tangent[0]])  # tangent turned +90 deg
+    force = normal_force(indentation=indentation) * normal
+    moment = point[0] * force[1] - point[1] * force[0]
+    wrench = sp.Matrix([force[0], force[1], moment]).subs(u, arc)
+    return wrench.applyfunc(sp.simplify)
+
+
+def contact_wrench_variation(curvature=K_A):
+    r"""First-order change of the contact wrench, paper Eq. 2.
+
+    .. math::
+        \Delta F_{x_i} \approx F_{n0} K_A \Delta u_A, \quad
+        \Delta F_{y_i} \approx k_n \Delta w, \quad
+        \Delta M_{O_i} \approx F_{n0} \Delta u_A
+
+    Obtained as the Taylor expansion of :func:`contact_wrench_exact` to first
+    order in :math:`(\Delta u_A, \Delta w)`.
+
+    Returns
+    -------
+    sympy.Matrix, shape (3, 1)
+    """
+    exact = contact_wrench_exact(curvature)
+    at_rest = {du_A: 0, dw: 0}
+    first_order = exact.subs(at_rest) - sp.Matrix([0, F_n0, 0])
+    for var in (du_A, dw):
+        first_order += exact.diff(var).subs(at_rest) * var
+    return first_order.applyfunc(sp.simplify)
+
+
+def surface_kinematics():
+    r"""Surface parameters from the object's motion, paper Eq. 3.
+
+    Derived from two touching circles (Fig. 3): the finger circle is fixed,
+    the object circle moves with the object by :math:`(\Delta x_i, \Delta y_i)`
+    and rotates by :math:`\Delta\theta_i` about :math:`O_i`. The contact points
+    lie on the line of centres; :math:`u_A`, :math:`u_B` are their arc
+    positions on finger and object (``u_B`` runs along the object's own surface
+    frame, whose tangent is :math:`-x_i`), and :math:`w` is the overlap. A
+    pure slip is the :math:`\Delta x_i` column, a pure roll the
+    :math:`\Delta\theta_i` column.
+
+    Returns
+    -------
+    sympy.Matrix, shape (3, 3)
+        :math:`S` with :math:`(\Delta u_A, \Delta u_B, \Delta w)^T = S\,(\Delta x_i,
+        \Delta y_i, \Delta\theta_i)^T`.
+    """
+    ka, kb = sp.symbols("k_a k_b", positive=True)  # generic convex case
+    ra, rb = 1 / ka, 1 / kb
+
+    def rot(angle):
+        return sp.Matrix([[sp.cos(angle), -sp.sin(angle)], [sp.sin(angle), sp.cos(angle)]])
+
+    centre_a = sp.Matrix([0, -ra])
+    centre_b = sp.Matrix([dx_i, dy_i]) + rot(dtheta_i) * sp.Matrix([0, rb])
+    gap = centre_b - centre_a
+    distance = sp.sqrt(gap.dot(gap))
+    e = gap / distance
+    u_a = ra * sp.atan2(e[0], e[1])
+    e_body = rot(-dtheta_i) * (-e)
+    u_b = -rb * sp.atan2(e_body[0], -e_body[1])
+    w = ra + rb - distance
+    motion = (dx_i, dy_i, dtheta_i)
+    at_rest = dict.fromkeys(motion, 0)
+    S = sp.Matrix([[f.diff(v).subs(at_rest) for v in motion] for f in (u_a, u_b, w)])
+    # The result is rational in the curvatures and holds for any signs with
+    # K_A + K_B > 0 (and, as a limit, for zero or infinite curvature).
+    return S.applyfunc(sp.simplify).subs({ka: K_A, kb: K_B})
+
+
+@lru_cache(maxsize=None)
+def _local_stiffness_generic():
+    """Eq. 4: substitute Eq. 3 into Eq. 2 and read off -dF/dq."""
+    S = surface_kinematics()
+    dF = contact_wrench_variation().subs({du_A: (S[0, :] * _motion())[0],
+                                          dw: (S[2, :] * _motion())[0]})
+    return (-dF.jacobian(_motion())).applyfunc(sp.simplify)
+
+
+def _motion():
+    return sp.Matrix([dx_i, dy_i, dtheta_i])
+
+
+def local_stiffness_symbolic(finger_curvature=K_A, object_curvature=K_B,
+                             stiffness=k_n, preload=F_n0):
+    r"""Local tangent stiffness :math:`\mathbf{K}_i` of one contact, paper Eqs. 4–5.
+
+    .. math::
+        \begin{pmatrix}\Delta F_{x_i}\\ \Delta F_{y_i}\\ \Delta M_{O_i}\end{pmatrix}
+        = -\mathbf{K}_i
+        \begin{pmatrix}\Delta x_i\\ \Delta y_i\\ \Delta\theta_i\end{pmatrix}
+
+    Derived from Eqs. 2 and 3. An infinite curvature (``sympy.oo``) is taken
+    as an exact limit, so a pointed tip (``K_A = oo, K_B = 0``) and a flat tip
+    (``K_A = 0, K_B = oo``) give exact matrices.
+
+    Parameters
+    ----------
+    finger_curvature, object_curvature : sympy expression or ``sympy.oo``  [1/mm]
+    stiffness : sympy expression  [N/mm]
+    preload : sympy expression  [N]
+
+    Returns
+    -------
+    sympy.Matrix, shape (3, 3)  [N/mm, N, N mm]
+    """
+    K = _local_stiffness_generic()
+    ka, kb = sp.sympify(finger_curvature), sp.sympify(object_curvature)
+    if ka is sp.oo and kb is sp.oo:
+        raise ValueError("finger_curvature and object_curvature cannot both be infinite "
+                         "(a point on a point has no contact normal)")
+    # Take the limit of an infinite curvature first, then substitute the other.
+    for sym, value in ((K_A, ka), (K_B, kb)):
+        if value is sp.oo:
+            K = K.applyfunc(lambda e, s=sym: sp.limit(e, s, sp.oo))
+    finite = {s: v for s, v in ((K_A, ka), (K_B, kb)) if v is not sp.oo}
+    if all(v.is_number for v in finite.values()) and len(finite) == 2:
+        total = ka + kb
+        if not total > 0:
+            raise ValueError("finger_curvature + object_curvature must be > 0 "
+                             f"(the contact must be able to roll), got {total}")
+    K = K.subs(finite).subs({k_n: stiffness, F_n0: preload})
+    return K.applyfunc(sp.simplify)
+
+
+def tip_stiffness_symbolic(tip: str, stiffness=k_n, preload=F_n0):
+    """:math:`\\mathbf{K}_i` of a pointed (``'p'``) or flat (``'f'``) finger tip."""
+    if tip not in TIP_CURVATURES:
+        raise ValueError(f"tip must be 'p' (pointed) or 'f' (flat), got {tip!r}")
+    return local_stiffness_symbolic(*TIP_CURVATURES[tip], stiffness, preload)
+
+
+@lru_cache(maxsize=None)
+def _numeric_local_stiffness(case: str):
+    """``lambdify`` of Eq. 5: the one place where the model becomes numeric."""
+    if case == "finite":
+        args, expr = (K_A, K_B, k_n, F_n0), local_stiffness_symbolic()
+    elif case == "pointed":  # K_A infinite
+        args, expr = (K_B, k_n, F_n0), local_stiffness_symbolic(finger_curvature=sp.oo)
+    else:  # K_B infinite
+        args, expr = (K_A, k_n, F_n0), local_stiffness_symbolic(object_curvature=sp.oo)
+    return sp.lambdify(args, expr, modules="numpy")
+
+
+def check_curvatures(finger_curvature, object_curvature):
+    """Validate a pair of signed curvatures [1/mm] and return them as floats."""
+    ka = _validate.curvature(finger_curvature, "finger_curvature")
+    kb = _validate.curvature(object_curvature, "object_curvature")
+    if math.isinf(ka) and math.isinf(kb):
+        raise ValueError("finger_curvature and object_curvature cannot both be inf "
+                         "(a point on a point has no contact normal)")
+    if not ka + kb > 0:
+        raise ValueError("finger_curvature + object_curvature must be > 0 so that the "
+                         f"contact can roll, got {ka} + {kb}; a flat finger on a flat "
+                         "or concave face is outside the model")
+    return ka, kb
+
+
+def local_stiffness(finger_curvature, object_curvature, stiffness, preload) -> np.ndarray:
+    r"""Numeric local stiffness :math:`\mathbf{K}_i`, paper Eq. 5.
+
+    Parameters
+    ----------
+    finger_curvature : float  [1/mm]
+        :math:`K_A`, signed; ``inf`` for a pointed tip, 0 for a flat one.
+    object_curvature : float  [1/mm]
+        :math:`K_B`, signed; ``inf`` at a vertex of the object.
+    stiffness : float  [N/mm]
+        :math:`k_n \ge 0`; ``inf`` (a rigid contact) puts ``inf`` in entry (1, 1).
+    preload : float  [N]
+        :math:`F_{n0} \ge 0`.
+
+    Returns
+    -------
+    numpy.ndarray, shape (3, 3)  [N/mm, N, N mm]
+    """
+    ka, kb = check_curvatures(finger_curvature, object_curvature)
+    k = _validate.real(stiffness, "stiffness", allow_inf=True, minimum=0.0)
+    f = _validate.real(preload, "preload", minimum=0.0)
+    if math.isinf(ka):
+        K = _numeric_local_stiffness("pointed")(kb, k, f)
+    elif math.isinf(kb):
+        K = _numeric_local_stiffness("flat")(ka, k, f)
+    else:
+        K = _numeric_local_stiffness("finite")(ka, kb, k, f)
+    return np.array(K, dtype=float)

@@ -1,0 +1,203 @@
+r"""The paper's example grasp (Fig. 1) and its printed results, as data.
+
+Fig. 1's dimensions were lost from the paper's text; ``GEOMETRY.md`` recovers
+them from Eq. 8, and chapter 1 of the book shows why they are the only ones
+that fit. Frame O is where the three lines of action meet:
+
+==========  ==================  ==================  ==============
+contact     point [mm]          force direction     (Phi, d_x, d_y)
+==========  ==================  ==================  ==============
+1           (-15*sqrt(3), -15)  (sqrt(3)/2, 1/2)    (pi/3, 0, 30)
+2           (15*sqrt(3), -15)   (-sqrt(3)/2, 1/2)   (-pi/3, 0, 30)
+3           (0, r)              (0, -1)             (pi, 0, r)
+==========  ==================  ==================  ==============
+
+``PAPER_*`` constants are the paper's printed equations and tables, typed in
+by hand, for the tests and the chapters to compare derivations against.
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass
+from functools import lru_cache
+
+import sympy as sp
+
+from . import _validate
+from .contact import F_n0, TIP_CURVATURES, tip_stiffness_symbolic
+from .grasp import Contact, Grasp, grasp_stiffness_symbolic, transformation_symbolic
+from .stability import reduced_stiffness_symbolic, threshold_symbolic
+
+r = sp.Symbol("r", real=True)
+k1, k2, k3 = sp.symbols("k_n1 k_n2 k_n3", positive=True)
+F_n = F_n0  # Eqs. 8-9 write the common preload as F_n
+
+#: The eight limit cases of Fig. 4, in the order of Table 1.
+CASES = ("ppp", "fff", "ppf", "ffp", "pfp", "fpf", "pff", "fpp")
+
+#: Fig. 1 frames (Phi_i [rad], d_x_i [mm], d_y_i [mm]) of Eq. 7.
+FIG1_FRAMES = ((sp.pi / 3, 0, 30), (-sp.pi / 3, 0, 30), (sp.pi, 0, r))
+
+#: Default stiffness [N/mm] and preload [N] of the paper's simulations.
+PAPER_STIFFNESS = 30.0
+PAPER_PRELOAD = 3.0
+
+
+def check_shapes(shapes) -> str:
+    """Validate a case name such as ``'ffp'``: three letters, 'p' or 'f'."""
+    if not isinstance(shapes, str) or len(shapes) != 3 or set(shapes) - set(TIP_CURVATURES):
+        raise ValueError("shapes must be 3 letters, each 'p' (pointed) or 'f' (flat), for "
+                         f"fingers 1, 2, 3 (for example 'ffp'), got {shapes!r}")
+    return shapes
+
+
+def _stiffness_value(value, name):
+    return _validate.real(value, name, allow_inf=True, minimum=0.0, strict=True)
+
+
+def check_stiffnesses(k):
+    """Three normal stiffnesses [N/mm], each > 0 or ``inf``."""
+    return _validate.triple(k, "k", _stiffness_value)
+
+
+def fig1_stiffness_symbolic(shapes, k=(k1, k2, k3), preload=F_n0, distance=r):
+    r""":math:`\mathbf{K}_{tot}` of the Fig. 1 grasp for one case, paper Eq. 6 (Eq. 8 for ffp).
+
+    Parameters
+    ----------
+    shapes : str
+        Tip of fingers 1, 2, 3: ``'p'`` pointed or ``'f'`` flat (Fig. 4).
+    k : 3 sympy expressions  [N/mm]
+    preload : sympy expression  [N]
+    distance : sympy expression  [mm]
+        r, the distance from O to contact 3.
+    """
+    check_shapes(shapes)
+    frames = [(a, dx, distance if dy is r else dy) for a, dx, dy in FIG1_FRAMES]
+    T = [transformation_symbolic(*f) for f in frames]
+    K = [tip_stiffness_symbolic(s, ki, preload) for s, ki in zip(shapes, k)]
+    return grasp_stiffness_symbolic(T, K)
+
+
+@lru_cache(maxsize=None)
+def _fig1_threshold_cached(shapes, rigid, k, preload):
+    check_shapes(shapes)
+    k_sym = tuple(sp.Integer(0) if is_rigid else ki for ki, is_rigid in zip(k, rigid))
+    K = fig1_stiffness_symbolic(shapes, k_sym, preload)
+    rows = [transformation_symbolic(*f)[1, :] for f, is_rigid in zip(FIG1_FRAMES, rigid)
+            if is_rigid]
+    return threshold_symbolic(reduced_stiffness_symbolic(K, rows), r)
+
+
+def fig1_threshold_symbolic(shapes, k=(k1, k2, k3), preload=F_n0):
+    """Exact critical distance of one case: ``(relation, r_star)``, stable for r relation r*.
+
+    A stiffness given as ``sympy.oo`` makes that contact a rigid constraint
+    (the reduced stiffness of :mod:`graspnb.stability`). All three rigid is
+    the ``k -> oo`` column of Table 1.
+    """
+    k = tuple(sp.sympify(v) for v in k)
+    rigid = tuple(v is sp.oo for v in k)
+    return _fig1_threshold_cached(shapes, rigid, k, sp.sympify(preload))
+
+
+def fig1_grasp(shapes, k=(PAPER_STIFFNESS,) * 3, preload=PAPER_PRELOAD, distance=60.0) -> Grasp:
+    """Numeric Fig. 1 grasp for one case.
+
+    Parameters
+    ----------
+    shapes : str
+        ``'ffp'`` and so on (fingers 1, 2, 3).
+    k : 3 floats  [N/mm]
+        Normal stiffnesses, > 0; ``inf`` for a rigid contact.
+    preload : float  [N]
+        The common preload :math:`F_{n0} > 0` (equal preloads balance this grasp).
+    distance : float  [mm]
+        r, from O to contact 3.
+    """
+    check_shapes(shapes)
+    k = check_stiffnesses(k)
+    f = _validate.real(preload, "preload", minimum=0.0, strict=True)
+    rr = _validate.real(distance, "distance")
+    s3 = math.sqrt(3.0)
+    points = ((-15 * s3, -15.0), (15 * s3, -15.0), (0.0, rr))
+    directions = ((s3 / 2, 0.5), (-s3 / 2, 0.5), (0.0, -1.0))
+    contacts = [Contact(p, n, *map(float, TIP_CURVATURES[s]), ki, f)
+                for p, n, s, ki in zip(points, directions, shapes, k)]
+    return Grasp(contacts)
+
+
+# --- The paper's printed results, typed in by hand ---------------------------
+
+#: Paper Eq. 8: K_tot of case ffp.
+PAPER_EQ8 = sp.Matrix([
+    [3 * (k1 + k2) / 4, sp.sqrt(3) * (k1 - k2) / 4, -F_n],
+    [sp.sqrt(3) * (k1 - k2) / 4, (k1 + k2 + 4 * k3) / 4, 0],
+    [-F_n, 0, F_n * (r - 60)],
+])
+
+#: Paper Eq. 9: det K_tot of case ffp.
+PAPER_EQ9 = (F_n * (3 * r - 180) * (k1 * k2 + k1 * k3 + k2 * k3) / 4
+             - F_n**2 * (k1 + k2 + 4 * k3) / 4)
+
+
+@dataclass(frozen=True)
+class PrintedThreshold:
+    """One printed entry: stable for ``r <relation> value``."""
+
+    relation: str
+    value: sp.Expr
+
+
+@dataclass(frozen=True)
+class Table1Row:
+    """Paper Table 1: one case, rigid (k -> oo) and finite k."""
+
+    case: int
+    shapes: str
+    rigid: PrintedThreshold
+    finite: PrintedThreshold
+
+
+_S = k1 * k2 + k1 * k3 + k2 * k3
+
+#: Paper Table 1, as printed.
+PAPER_TABLE_1 = (
+    Table1Row(1, "ppp", PrintedThreshold(">", sp.Integer(-60)), PrintedThreshold(">", sp.Integer(-60))),
+    Table1Row(2, "fff", PrintedThreshold("<", sp.Integer(-60)), PrintedThreshold("<", sp.Integer(-60))),
+    Table1Row(3, "ppf", PrintedThreshold("<", sp.Integer(60)),
+              PrintedThreshold("<", 60 - F_n0 / 3 * (k1 + k2 + 4 * k3) / _S)),
+    Table1Row(4, "ffp", PrintedThreshold(">", sp.Integer(60)),
+              PrintedThreshold(">", 60 + F_n0 / 3 * (k1 + k2 + 4 * k3) / _S)),
+    Table1Row(5, "pfp", PrintedThreshold(">", sp.Integer(0)),
+              PrintedThreshold(">", 0 + F_n0 / 3 * (k1 + 4 * k2 + k3) / _S)),
+    Table1Row(6, "fpf", PrintedThreshold("<", sp.Integer(0)),
+              PrintedThreshold("<", 0 - F_n0 / 3 * (k1 + 4 * k2 + k3) / _S)),
+    Table1Row(7, "pff", PrintedThreshold("<", sp.Integer(0)),
+              PrintedThreshold("<", 0 - F_n0 / 3 * (4 * k1 + k2 + k3) / _S)),
+    Table1Row(8, "fpp", PrintedThreshold(">", sp.Integer(0)),
+              PrintedThreshold(">", 0 + F_n0 / 3 * (4 * k1 + k2 + k3) / _S)),
+)
+
+#: epsilon of Table 2: F_n / (6 k_n), with the paper's F_n = 3 N and k_n = 30 N/mm.
+PAPER_EPSILON = sp.Rational(1, 6) * sp.Integer(3) / sp.Integer(30)
+
+
+@dataclass(frozen=True)
+class Table2Row:
+    """Paper Table 2: case ffp with some contacts rigid; ``None`` is the paper's N/A."""
+
+    row: str
+    k: tuple
+    threshold: PrintedThreshold | None
+
+
+#: Paper Table 2, as printed (stiffness in N/mm; oo is rigid).
+PAPER_TABLE_2 = (
+    Table2Row("a", (sp.oo, sp.oo, sp.oo), None),
+    Table2Row("b", (sp.oo, sp.oo, 30), PrintedThreshold(">", sp.Integer(60))),
+    Table2Row("c", (30, sp.oo, sp.oo), PrintedThreshold(">", sp.Integer(60))),
+    Table2Row("d", (30, sp.oo, 30), PrintedThreshold(">", 60 + PAPER_EPSILON)),
+    Table2Row("e", (30, 30, 30), PrintedThreshold(">", 60 + 4 * PAPER_EPSILON)),
+)
