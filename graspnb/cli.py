@@ -1,0 +1,120 @@
+"""Command line: ``python -m graspnb table1 | threshold SHAPES``.
+
+Usage errors exit with status 2 and one line on stderr.
+"""
+
+from __future__ import annotations
+
+import argparse
+import json
+import math
+import sys
+
+
+class _Parser(argparse.ArgumentParser):
+    def error(self, message):  # one line, status 2, no usage dump
+        self.exit(2, f"{self.prog}: error: {message}\n")
+
+
+def _stiffness(text: str) -> float:
+    try:
+        value = float(text)
+    except ValueError:
+        raise argparse.ArgumentTypeError(f"stiffness must be a number > 0 [N/mm] or inf, "
+                                         f"got {text!r}") from None
+    if math.isnan(value) or not value > 0:
+        raise argparse.ArgumentTypeError(f"stiffness must be > 0 [N/mm] or inf, got {text!r}")
+    return value
+
+
+def _preload(text: str) -> float:
+    try:
+        value = float(text)
+    except ValueError:
+        raise argparse.ArgumentTypeError(f"preload must be a number > 0 [N], got {text!r}") from None
+    if not (math.isfinite(value) and value > 0):
+        raise argparse.ArgumentTypeError(f"preload must be finite and > 0 [N], got {text!r}")
+    return value
+
+
+def _shapes(text: str) -> str:
+    if len(text) != 3 or set(text) - {"p", "f"}:
+        raise argparse.ArgumentTypeError("SHAPES must be 3 letters, each p (pointed) or f "
+                                         f"(flat), for fingers 1-3, such as ffp; got {text!r}")
+    return text
+
+
+def _common(parser):
+    parser.add_argument("--k", nargs=3, type=_stiffness, default=[30.0, 30.0, 30.0],
+                        metavar=("K1", "K2", "K3"),
+                        help="normal stiffness of contacts 1-3 [N/mm]; inf is rigid (default 30)")
+    parser.add_argument("--preload", type=_preload, default=3.0, metavar="F",
+                        help="preload F_n0 at every contact [N] (default 3)")
+    parser.add_argument("--json", action="store_true", help="print JSON")
+
+
+def build_parser() -> argparse.ArgumentParser:
+    parser = _Parser(prog="python -m graspnb",
+                     description="Stability thresholds of the paper's Fig. 1 grasp.")
+    sub = parser.add_subparsers(dest="command", required=True, parser_class=_Parser)
+    table = sub.add_parser("table1", help="Table 1 as derived from the model")
+    _common(table)
+    threshold = sub.add_parser("threshold", help="critical distance r* of one case")
+    threshold.add_argument("shapes", type=_shapes, metavar="SHAPES",
+                           help="tips of fingers 1-3, such as ffp")
+    threshold.add_argument("--method", choices=["model"], default="model",
+                           help="how r* is found (default: the Howard-Kumar model)")
+    _common(threshold)
+    return parser
+
+
+def _k_text(k):
+    return ", ".join("inf" if math.isinf(v) else f"{v:g}" for v in k)
+
+
+def _json_k(k):
+    return ["inf" if math.isinf(v) else v for v in k]
+
+
+def _table1(args) -> int:
+    from .tables import derive_table1
+
+    rows = derive_table1(args.k, args.preload)
+    if args.json:
+        print(json.dumps({"k": _json_k(args.k), "preload": args.preload, "rows": rows}))
+        return 0
+    print(f"Table 1 (derived): stable range of r [mm]; finite column with k = "
+          f"({_k_text(args.k)}) N/mm, F_n0 = {args.preload:g} N")
+    header = f"{'case':>4}  {'fingers':<7}  {'k -> inf':<12}  {'k given':<18}  r* for finite k"
+    print(header)
+    print("-" * len(header))
+    for row in rows:
+        rigid, finite = row["rigid"], row["finite"]
+        print(f"{row['case']:>4}  {row['shapes']:<7}  "
+              f"{'r ' + rigid['relation'] + ' ' + format(rigid['r'], 'g'):<12}  "
+              f"{'r ' + finite['relation'] + ' ' + format(finite['r'], '.10g'):<18}  "
+              f"{finite['expression']}")
+    return 0
+
+
+def _threshold(args) -> int:
+    from .tables import derive_threshold
+
+    result = derive_threshold(args.shapes, args.k, args.preload)
+    if args.json:
+        print(json.dumps({"shapes": args.shapes, "k": _json_k(args.k), "preload": args.preload,
+                          "method": args.method, "relation": result.relation,
+                          "r_star": result.r_star}))
+    else:
+        print(f"{args.shapes}: stable for r {result.relation} {result.r_star:.12g} mm "
+              f"(k = {_k_text(args.k)} N/mm, F_n0 = {args.preload:g} N, method {args.method})")
+    return 0
+
+
+def main(argv=None) -> int:
+    args = build_parser().parse_args(argv)
+    try:
+        return {"table1": _table1, "threshold": _threshold}[args.command](args)
+    except ValueError as err:  # validation of the model's input
+        print(f"python -m graspnb: error: {err}", file=sys.stderr)
+        return 2
