@@ -1,0 +1,67 @@
+"""The command line, run as a user runs it."""
+
+import json
+import subprocess
+import sys
+
+import pytest
+
+from graspnb.paper import CASES
+
+
+def run(*args):
+    return subprocess.run([sys.executable, "-m", "graspnb", *args], capture_output=True,
+                          text=True, timeout=120)
+
+
+def test_table1_text():
+    out = run("table1")
+    assert out.returncode == 0, out.stderr
+    for case in CASES:
+        assert case in out.stdout
+    assert "r > 60.06666667" in out.stdout
+
+
+def test_table1_json_schema():
+    out = run("table1", "--k", "30", "inf", "30", "--preload", "3", "--json")
+    assert out.returncode == 0, out.stderr
+    data = json.loads(out.stdout)
+    assert data["k"] == [30.0, "inf", 30.0] and data["preload"] == 3.0
+    assert [row["case"] for row in data["rows"]] == list(range(1, 9))
+    ffp = data["rows"][3]
+    assert set(ffp) == {"case", "shapes", "rigid", "finite"}
+    assert ffp["rigid"] == {"relation": ">", "r": 60.0}
+    assert ffp["finite"]["relation"] == ">"
+    assert ffp["finite"]["r"] == pytest.approx(60 + 1 / 60, abs=1e-12)  # Table 2 row d
+    assert "k_n1" in ffp["finite"]["expression"]
+
+
+def test_threshold_json():
+    out = run("threshold", "ffp", "--json")
+    assert out.returncode == 0, out.stderr
+    data = json.loads(out.stdout)
+    assert data == {"shapes": "ffp", "k": [30.0, 30.0, 30.0], "preload": 3.0,
+                    "method": "model", "relation": ">", "r_star": pytest.approx(60 + 4 / 60)}
+
+
+def test_threshold_text():
+    out = run("threshold", "ppf", "--k", "10", "20", "30", "--preload", "2")
+    assert out.returncode == 0
+    assert "ppf: stable for r <" in out.stdout
+
+
+@pytest.mark.parametrize("args, word", [
+    (["threshold", "fxp"], "SHAPES"),
+    (["threshold", "ffp", "--k", "30", "-1", "30"], "stiffness"),
+    (["threshold", "ffp", "--k", "30", "30"], "--k"),
+    (["table1", "--preload", "abc"], "preload"),
+    (["table1", "--preload", "0"], "preload"),
+    (["threshold", "ffp", "--method", "guess"], "method"),
+    ([], "command"),
+    (["frobnicate"], "frobnicate"),
+])
+def test_usage_errors(args, word):
+    out = run(*args)
+    assert out.returncode == 2
+    lines = out.stderr.strip().splitlines()
+    assert len(lines) == 1 and word in lines[0] and "Traceback" not in out.stderr
