@@ -31,7 +31,8 @@ def _preload(text: str) -> float:
     try:
         value = float(text)
     except ValueError:
-        raise argparse.ArgumentTypeError(f"preload must be a number > 0 [N], got {text!r}") from None
+        raise argparse.ArgumentTypeError(
+            f"preload must be a number > 0 [N], got {text!r}") from None
     if not (math.isfinite(value) and value > 0):
         raise argparse.ArgumentTypeError(f"preload must be finite and > 0 [N], got {text!r}")
     return value

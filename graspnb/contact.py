@@ -14,7 +14,7 @@ negative concave, ``oo`` for a sharp point). Units throughout: mm, N, rad.
 from __future__ import annotations
 
 import math
-from functools import lru_cache
+from functools import cache
 
 import numpy as np
 import sympy as sp
@@ -137,7 +137,7 @@ def surface_kinematics():
     return S.applyfunc(sp.simplify).subs({ka: K_A, kb: K_B})
 
 
-@lru_cache(maxsize=None)
+@cache
 def _local_stiffness_generic():
     """Eq. 4: substitute Eq. 3 into Eq. 2 and read off -dF/dq."""
     S = surface_kinematics()
@@ -199,7 +199,7 @@ def tip_stiffness_symbolic(tip: str, stiffness=k_n, preload=F_n0):
     return local_stiffness_symbolic(*TIP_CURVATURES[tip], stiffness, preload)
 
 
-@lru_cache(maxsize=None)
+@cache
 def _numeric_local_stiffness(case: str):
     """``lambdify`` of Eq. 5: the one place where the model becomes numeric."""
     if case == "finite":

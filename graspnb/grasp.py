@@ -12,7 +12,7 @@ from __future__ import annotations
 
 import math
 from dataclasses import dataclass
-from functools import lru_cache
+from functools import cache
 
 import numpy as np
 import sympy as sp
@@ -44,12 +44,12 @@ def grasp_stiffness_symbolic(transformations, local_stiffnesses):
         raise ValueError("transformations and local_stiffnesses must have the same length, got "
                          f"{len(transformations)} and {len(local_stiffnesses)}")
     K = sp.zeros(3, 3)
-    for T, K_i in zip(transformations, local_stiffnesses):
+    for T, K_i in zip(transformations, local_stiffnesses, strict=True):
         K += T.T * K_i * T
     return K.applyfunc(sp.simplify)
 
 
-@lru_cache(maxsize=None)
+@cache
 def _numeric_transformation():
     return sp.lambdify((phi, d_x, d_y), transformation_symbolic(), modules="numpy")
 

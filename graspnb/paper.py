@@ -20,13 +20,33 @@ from __future__ import annotations
 
 import math
 from dataclasses import dataclass
-from functools import lru_cache
+from functools import cache
 
 import sympy as sp
 
 from . import _validate
-from .contact import F_n0, TIP_CURVATURES, tip_stiffness_symbolic
-from .grasp import Contact, Grasp, grasp_stiffness_symbolic, transformation_symbolic
+from .contact import (
+    K_A,
+    K_B,
+    TIP_CURVATURES,
+    F_n0,
+    dtheta_i,
+    du_A,
+    dw,
+    dx_i,
+    dy_i,
+    k_n,
+    tip_stiffness_symbolic,
+)
+from .grasp import (
+    Contact,
+    Grasp,
+    d_x,
+    d_y,
+    grasp_stiffness_symbolic,
+    phi,
+    transformation_symbolic,
+)
 from .stability import reduced_stiffness_symbolic, threshold_symbolic
 
 r = sp.Symbol("r", real=True)
@@ -76,17 +96,17 @@ def fig1_stiffness_symbolic(shapes, k=(k1, k2, k3), preload=F_n0, distance=r):
     check_shapes(shapes)
     frames = [(a, dx, distance if dy is r else dy) for a, dx, dy in FIG1_FRAMES]
     T = [transformation_symbolic(*f) for f in frames]
-    K = [tip_stiffness_symbolic(s, ki, preload) for s, ki in zip(shapes, k)]
+    K = [tip_stiffness_symbolic(s, ki, preload) for s, ki in zip(shapes, k, strict=True)]
     return grasp_stiffness_symbolic(T, K)
 
 
-@lru_cache(maxsize=None)
+@cache
 def _fig1_threshold_cached(shapes, rigid, k, preload):
     check_shapes(shapes)
-    k_sym = tuple(sp.Integer(0) if is_rigid else ki for ki, is_rigid in zip(k, rigid))
+    k_sym = tuple(sp.Integer(0) if is_rigid else ki for ki, is_rigid in zip(k, rigid, strict=True))
     K = fig1_stiffness_symbolic(shapes, k_sym, preload)
-    rows = [transformation_symbolic(*f)[1, :] for f, is_rigid in zip(FIG1_FRAMES, rigid)
-            if is_rigid]
+    rows = [transformation_symbolic(*frame)[1, :]
+            for frame, is_rigid in zip(FIG1_FRAMES, rigid, strict=True) if is_rigid]
     return threshold_symbolic(reduced_stiffness_symbolic(K, rows), r)
 
 
@@ -124,11 +144,77 @@ def fig1_grasp(shapes, k=(PAPER_STIFFNESS,) * 3, preload=PAPER_PRELOAD, distance
     points = ((-15 * s3, -15.0), (15 * s3, -15.0), (0.0, rr))
     directions = ((s3 / 2, 0.5), (-s3 / 2, 0.5), (0.0, -1.0))
     contacts = [Contact(p, n, *map(float, TIP_CURVATURES[s]), ki, f)
-                for p, n, s, ki in zip(points, directions, shapes, k)]
+                for p, n, s, ki in zip(points, directions, shapes, k, strict=True)]
     return Grasp(contacts)
 
 
+def recover_fig1_frames():
+    r"""Recover the Fig. 1 frames from the printed Eq. 8 (and Table 1, case 5).
+
+    Each contact's frame is unknown: :math:`(\sin\Phi_i, \cos\Phi_i, d_{x_i},
+    d_{y_i})`, with :math:`d_{y_3} = r` by the definition of r. Requiring the
+    derived :math:`\mathbf{K}_{tot,ffp}` to equal Eq. 8 for every
+    :math:`k_{n,i}` and :math:`F_n` gives polynomial equations in them.
+
+    Returns
+    -------
+    (from_eq8, with_case5) : (list of dict, list of dict)
+        The solutions of Eq. 8 alone (which fixes only :math:`d_{y_1} + d_{y_2}`),
+        and with Table 1's rigid case 5 (pfp stable for r > 0) added.
+    """
+    frames = []
+    for i in (1, 2, 3):
+        s, c, dx = sp.symbols(f"s_{i} c_{i} d_x{i}", real=True)
+        dy = r if i == 3 else sp.Symbol(f"d_y{i}", real=True)
+        frames.append((s, c, dx, dy))
+
+    def stiffness(shapes, k):
+        T = [sp.Matrix([[c, -s, dy], [s, c, -dx], [0, 0, 1]]) for s, c, dx, dy in frames]
+        K = [tip_stiffness_symbolic(tip, ki, F_n) for tip, ki in zip(shapes, k, strict=True)]
+        return grasp_stiffness_symbolic(T, K)
+
+    equations = set()
+    for entry in (stiffness("ffp", (k1, k2, k3)) - PAPER_EQ8).expand():
+        equations |= set(sp.Poly(entry, k1, k2, k3, F_n, r).coeffs())
+    equations |= {s**2 + c**2 - 1 for s, c, _, _ in frames}
+    unknowns = [v for frame in frames for v in frame if v is not r]
+    from_eq8 = sp.solve(sorted(equations, key=sp.default_sort_key), unknowns, dict=True)
+    # Table 1, case 5: with every k infinite, pfp is stable for r > 0, so its
+    # K_thetatheta vanishes at r = 0.
+    with_case5 = []
+    for solution in from_eq8:
+        K5 = stiffness("pfp", (0, 0, 0)).subs(solution)
+        for extra in sp.solve(K5[2, 2].subs(r, 0), dict=True):
+            with_case5.append({key: sp.simplify(value.subs(extra))
+                               for key, value in solution.items()} | extra)
+    return from_eq8, with_case5
+
+
 # --- The paper's printed results, typed in by hand ---------------------------
+
+_S_AB = K_A + K_B
+
+#: Paper Eq. 2, right-hand sides (first order), as printed.
+PAPER_EQ2 = sp.Matrix([F_n0 * K_A * du_A, k_n * dw, F_n0 * du_A])
+
+#: Paper Eq. 3, as printed: (du_A, du_B, dw) for a motion (dx_i, dy_i, dtheta_i).
+PAPER_EQ3 = sp.Matrix([dx_i * K_B / _S_AB - dtheta_i / _S_AB,
+                       dx_i * K_A / _S_AB + dtheta_i / _S_AB,
+                       -dy_i])
+
+#: Paper Eq. 5, as printed.
+PAPER_EQ5 = sp.Matrix([[-F_n0 * K_A * K_B / _S_AB, 0, F_n0 * K_A / _S_AB],
+                       [0, k_n, 0],
+                       [-F_n0 * K_B / _S_AB, 0, F_n0 / _S_AB]])
+
+#: Paper Eq. 7, as printed.
+PAPER_EQ7 = sp.Matrix([[sp.cos(phi), -sp.sin(phi), d_y],
+                       [sp.sin(phi), sp.cos(phi), -d_x],
+                       [0, 0, 1]])
+
+#: GEOMETRY.md: the pointed and flat limits of Eq. 5.
+PRINTED_TIP_STIFFNESS = {"p": sp.Matrix([[0, 0, F_n0], [0, k_n, 0], [0, 0, 0]]),
+                         "f": sp.Matrix([[0, 0, 0], [0, k_n, 0], [-F_n0, 0, 0]])}
 
 #: Paper Eq. 8: K_tot of case ffp.
 PAPER_EQ8 = sp.Matrix([
@@ -164,8 +250,10 @@ _S = k1 * k2 + k1 * k3 + k2 * k3
 
 #: Paper Table 1, as printed.
 PAPER_TABLE_1 = (
-    Table1Row(1, "ppp", PrintedThreshold(">", sp.Integer(-60)), PrintedThreshold(">", sp.Integer(-60))),
-    Table1Row(2, "fff", PrintedThreshold("<", sp.Integer(-60)), PrintedThreshold("<", sp.Integer(-60))),
+    Table1Row(1, "ppp", PrintedThreshold(">", sp.Integer(-60)),
+              PrintedThreshold(">", sp.Integer(-60))),
+    Table1Row(2, "fff", PrintedThreshold("<", sp.Integer(-60)),
+              PrintedThreshold("<", sp.Integer(-60))),
     Table1Row(3, "ppf", PrintedThreshold("<", sp.Integer(60)),
               PrintedThreshold("<", 60 - F_n0 / 3 * (k1 + k2 + 4 * k3) / _S)),
     Table1Row(4, "ffp", PrintedThreshold(">", sp.Integer(60)),

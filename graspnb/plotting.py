@@ -130,7 +130,7 @@ def plot_limit_cases(grasps: dict, axes=None):
     if axes is None:
         _, axes = plt.subplots(2, (len(grasps) + 1) // 2, figsize=(10, 5))
     axes = np.atleast_1d(axes).ravel()
-    for ax, (name, grasp) in zip(axes, grasps.items()):
+    for ax, (name, grasp) in zip(axes, grasps.items(), strict=False):
         plot_grasp(grasp, ax=ax, finger_length=14.0, show_lines=False, labels=False)
         ax.set_title(name)
         ax.set_axis_off()
@@ -176,7 +176,7 @@ def plot_slip_roll(radius_finger: float = 3.0, radius_object: float = 2.0, slip:
     ca = np.array([0.0, -radius_finger])
     moves = {"slip $\\Delta x_i$": (np.array([slip, 0.0]), 0.0),
              "roll $\\Delta\\theta_i$ about $O_i$": (np.zeros(2), roll)}
-    for ax, (title, (shift, angle)) in zip(axes, moves.items()):
+    for ax, (title, (shift, angle)) in zip(axes, moves.items(), strict=True):
         c, s = math.cos(angle), math.sin(angle)
         cb = shift + np.array([-s * radius_object, c * radius_object])
         ax.add_patch(Circle(ca, radius_finger, fc=FINGER_COLOUR, ec="black", alpha=0.6))
@@ -207,7 +207,7 @@ def plot_stability_regions(thresholds, r_range=(-100.0, 100.0), ax=None):
     """
     ax = _axes(ax)
     lo, hi = r_range
-    for row, (label, relation, r_star) in enumerate(thresholds):
+    for row, (_label, relation, r_star) in enumerate(thresholds):
         stable = (r_star, hi) if relation == ">" else (lo, r_star)
         unstable = (lo, r_star) if relation == ">" else (r_star, hi)
         for (a, b), colour in ((stable, STABLE_COLOUR), (unstable, UNSTABLE_COLOUR)):

@@ -10,8 +10,8 @@ stiffness (their preload terms stay).
 
 from __future__ import annotations
 
+from collections.abc import Callable
 from dataclasses import dataclass
-from typing import Callable
 
 import numpy as np
 import sympy as sp
@@ -188,6 +188,11 @@ def critical_distance(make_grasp: Callable[[float], Grasp], bracket=(-1000.0, 10
         else:
             b = mid
     return Threshold(0.5 * (a + b), ">" if sign_a < 0 else "<")
+
+
+def margin_curve(make_grasp: Callable[[float], Grasp], r_values) -> np.ndarray:
+    """Smallest eigenvalue of the reduced stiffness for each r (nan where no DOF)."""
+    return np.array([assess_stability(make_grasp(float(v))).margin for v in r_values])
 
 
 def reduced_stiffness_symbolic(K, constraint_rows=()):

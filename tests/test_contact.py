@@ -6,22 +6,11 @@ import numpy as np
 import pytest
 import sympy as sp
 
-from graspnb import contact
-from graspnb.contact import F_n0, K_A, K_B, du_A, dw, dtheta_i, dx_i, dy_i, k_n
+from graspnb import contact, paper
+from graspnb.contact import K_A, K_B, F_n0, dtheta_i, du_A, dw, dx_i, dy_i, k_n
 
-S = K_A + K_B
-
-#: Paper Eq. 2, right-hand sides, as printed.
-PAPER_EQ2 = sp.Matrix([F_n0 * K_A * du_A, k_n * dw, F_n0 * du_A])
-#: Paper Eq. 3, as printed: (du_A, du_B, dw) in terms of (dx, dy, dtheta).
-PAPER_EQ3 = sp.Matrix([dx_i * K_B / S - dtheta_i / S, dx_i * K_A / S + dtheta_i / S, -dy_i])
-#: Paper Eq. 5, as printed.
-PAPER_EQ5 = sp.Matrix([[-F_n0 * K_A * K_B / S, 0, F_n0 * K_A / S],
-                       [0, k_n, 0],
-                       [-F_n0 * K_B / S, 0, F_n0 / S]])
-#: GEOMETRY.md: the pointed and flat limits of Eq. 5.
-PRINTED_TIPS = {"p": sp.Matrix([[0, 0, F_n0], [0, k_n, 0], [0, 0, 0]]),
-                "f": sp.Matrix([[0, 0, 0], [0, k_n, 0], [-F_n0, 0, 0]])}
+PAPER_EQ2, PAPER_EQ3, PAPER_EQ5 = paper.PAPER_EQ2, paper.PAPER_EQ3, paper.PAPER_EQ5
+PRINTED_TIPS = paper.PRINTED_TIP_STIFFNESS
 
 
 def test_eq1_normal_force():

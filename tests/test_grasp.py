@@ -8,18 +8,13 @@ import sympy as sp
 from conftest import random_equilibrium_grasp
 
 from graspnb import Contact, Grasp, assess_stability, paper
-from graspnb.grasp import d_x, d_y, phi, transformation_symbolic
+from graspnb.grasp import transformation_symbolic
 from graspnb.paper import F_n0, k1, k2, k3, r
 from graspnb.potential import grasp_potential
 
-#: Paper Eq. 7, as printed.
-PAPER_EQ7 = sp.Matrix([[sp.cos(phi), -sp.sin(phi), d_y],
-                       [sp.sin(phi), sp.cos(phi), -d_x],
-                       [0, 0, 1]])
-
 
 def test_eq7_transformation():
-    assert transformation_symbolic() == PAPER_EQ7
+    assert transformation_symbolic() == paper.PAPER_EQ7
 
 
 def test_eq8_ffp_stiffness_matrix():
@@ -45,6 +40,19 @@ def test_numeric_fig1_equals_symbolic(case):
     expected = np.array(paper.fig1_stiffness_symbolic(case).subs(values), dtype=float)
     grasp = paper.fig1_grasp(case, k=(20.0, 30.0, 45.0), preload=3.0, distance=37.5)
     np.testing.assert_allclose(grasp.stiffness_matrix(), expected, rtol=1e-12, atol=1e-12)
+
+
+def test_fig1_geometry_recovered_from_eq8():
+    """Eq. 8 fixes every frame but d_y1 + d_y2 = 60; Table 1 case 5 splits it 30/30."""
+    from_eq8, with_case5 = paper.recover_fig1_frames()
+    assert len(from_eq8) == 1 and len(with_case5) == 1
+    d_y1, d_y2 = sp.symbols("d_y1 d_y2", real=True)
+    assert sp.simplify(from_eq8[0][d_y1] + d_y2 - 60) == 0
+    solution = {str(key): value for key, value in with_case5[0].items()}
+    expected = {"s_1": sp.sqrt(3) / 2, "c_1": sp.Rational(1, 2), "d_x1": 0, "d_y1": 30,
+                "s_2": -sp.sqrt(3) / 2, "c_2": sp.Rational(1, 2), "d_x2": 0, "d_y2": 30,
+                "s_3": 0, "c_3": -1, "d_x3": 0}
+    assert solution == expected
 
 
 def test_fig1_frames_follow_from_positions():
