@@ -11,6 +11,7 @@ import math
 from contextlib import contextmanager
 from importlib import resources
 
+import matplotlib
 import matplotlib.pyplot as plt
 import numpy as np
 from matplotlib.patches import Circle, FancyArrowPatch, Polygon
@@ -28,7 +29,14 @@ def style():
     """Context manager with the book's matplotlib style (``graspnb.mplstyle``)."""
     with resources.as_file(resources.files("graspnb") / "graspnb.mplstyle") as path:
         with plt.style.context(str(path)):
-            yield
+            try:
+                yield
+            finally:
+                interactive = matplotlib.is_interactive()
+    # The context restores every rcParam, "interactive" too; the inline backend
+    # turns it on with the first figure, and turning it back off would stop
+    # later figures from being shown.
+    matplotlib.interactive(interactive)
 
 
 def _axes(ax, **subplot_kw):
@@ -59,14 +67,18 @@ def object_outline(grasp: Grasp, size: float = 12.0) -> np.ndarray:
     return _convex_hull(np.array(points))
 
 
+def _turn(a, b, c) -> float:
+    """z of (b - a) x (c - a): positive for a left turn."""
+    return (b[0] - a[0]) * (c[1] - a[1]) - (b[1] - a[1]) * (c[0] - a[0])
+
+
 def _convex_hull(points: np.ndarray) -> np.ndarray:
     pts = sorted(map(tuple, np.round(points, 9)))
 
     def half(seq):
         out = []
         for p in seq:
-            while len(out) >= 2 and np.cross(np.subtract(out[-1], out[-2]),
-                                              np.subtract(p, out[-2])) <= 0:
+            while len(out) >= 2 and _turn(out[-2], out[-1], p) <= 0:
                 out.pop()
             out.append(p)
         return out[:-1]

@@ -1,3 +1,7 @@
+import os
+
+os.environ.setdefault("MPLBACKEND", "Agg")  # before anything imports pyplot
+
 import numpy as np
 import pytest
 
