@@ -1,0 +1,56 @@
+"""House rules for the chapters: committed clean, thin, importing the installed package."""
+
+import json
+from pathlib import Path
+
+import pytest
+
+BOOK = Path(__file__).resolve().parents[1] / "book"
+NOTEBOOKS = sorted(BOOK.glob("*.ipynb"))
+TOC = (BOOK.parent / "_toc.yml").read_text()
+
+
+def cells(path, kind=None):
+    nb = json.loads(path.read_text())
+    return [c for c in nb["cells"] if kind is None or c["cell_type"] == kind]
+
+
+def source(cell):
+    return "".join(cell["source"])
+
+
+def test_there_are_chapters():
+    assert len(NOTEBOOKS) >= 4
+
+
+@pytest.mark.parametrize("path", NOTEBOOKS, ids=lambda p: p.name)
+def test_committed_without_outputs(path):
+    dirty = [i for i, c in enumerate(cells(path, "code"))
+             if c.get("outputs") or c.get("execution_count") is not None]
+    assert dirty == [], f"strip the outputs of cells {dirty}"
+
+
+@pytest.mark.parametrize("path", NOTEBOOKS, ids=lambda p: p.name)
+def test_imports_installed_package_without_path_hacks(path):
+    code = [source(c) for c in cells(path, "code")]
+    assert not any("sys.path" in s for s in code)
+    first = code[0].strip().splitlines()
+    assert first[-1].startswith("from graspnb"), "graspnb imports come last"
+    assert all(line.startswith(("import ", "from ")) or not line.strip() for line in first)
+
+
+@pytest.mark.parametrize("path", NOTEBOOKS, ids=lambda p: p.name)
+def test_opens_with_title_and_purpose(path):
+    first = source(cells(path)[0]).strip().splitlines()
+    assert first[0].startswith("# ")
+    assert any("Eq" in line or "paper" in line for line in first[1:])
+
+
+@pytest.mark.parametrize("path", NOTEBOOKS, ids=lambda p: p.name)
+def test_every_chapter_asserts_something(path):
+    assert any("assert" in source(c) for c in cells(path, "code"))
+
+
+@pytest.mark.parametrize("path", NOTEBOOKS, ids=lambda p: p.name)
+def test_chapter_is_in_the_toc(path):
+    assert f"book/{path.stem}" in TOC
