@@ -46,6 +46,18 @@ def derive_threshold(shapes, k=(30.0, 30.0, 30.0), preload=3.0) -> DerivedThresh
     return DerivedThreshold(relation, value)
 
 
+def geometric_plus_shift(value, preload=None):
+    """Write r* as the paper does: its rigid (geometric) value plus the preload-driven shift."""
+    from .paper import F_n0
+
+    preload = F_n0 if preload is None else preload
+    geometric = sp.simplify(value.subs(preload, 0))
+    shift = sp.factor(sp.simplify(value - geometric))
+    if shift == 0 or geometric == 0:
+        return geometric + shift
+    return sp.Add(geometric, shift, evaluate=False)
+
+
 def derive_table1(k=(30.0, 30.0, 30.0), preload=3.0) -> list[dict]:
     """Table 1 as derived: for each case the rigid entry and the entry for ``k``.
 
@@ -67,6 +79,6 @@ def derive_table1(k=(30.0, 30.0, 30.0), preload=3.0) -> list[dict]:
             "shapes": shapes,
             "rigid": {"relation": rigid.relation, "r": rigid.r_star},
             "finite": {"relation": given.relation, "r": given.r_star,
-                       "expression": sp.sstr(general)},
+                       "expression": sp.sstr(geometric_plus_shift(general))},
         })
     return rows
