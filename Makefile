@@ -3,7 +3,7 @@ PYTHON ?= python3
 VENV := .venv
 BIN := $(VENV)/bin
 STAMP := $(VENV)/.installed-$(shell cat requirements.txt pyproject.toml | cksum | cut -d' ' -f1)
-export MPLBACKEND := Agg
+# (pytest sets MPLBACKEND=Agg in tests/conftest.py; the notebooks pin the inline backend.)
 # The kernels run by nbmake and the book build warn about debugger file validation otherwise.
 export PYDEVD_DISABLE_FILE_VALIDATION := 1
 

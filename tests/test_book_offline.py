@@ -169,3 +169,18 @@ def test_chapter_renders_offline_in_chromium(html_dir, tmp_path):
     assert all(i["width"] > 0 for i in page["images"]), page["images"]
     remote = [u for u in requested + page["resources"] if not u.startswith(("file:", "data:"))]
     assert remote == [], remote
+
+
+NOTEBOOKS = sorted((HTML.parents[1] / "book").glob("*.ipynb"))
+
+
+@pytest.mark.parametrize("notebook", NOTEBOOKS, ids=lambda p: p.stem)
+def test_every_captioned_figure_is_in_the_page(html_dir, notebook):
+    cells = json.loads(notebook.read_text())["cells"]
+    wanted = [c["metadata"]["mystnb"]["figure"]["name"] for c in cells
+              if "figure" in c.get("metadata", {}).get("mystnb", {})]
+    page = (html_dir / "book" / f"{notebook.stem}.html").read_text()
+    for name in wanted:
+        match = re.search(rf'<figure[^>]*id="{name}"[^>]*>\s*<img[^>]*src="([^"]+)"', page)
+        assert match, f"figure {name} has no image in {notebook.stem}.html"
+        assert (html_dir / "book" / match.group(1)).resolve().is_file()

@@ -36,7 +36,9 @@ def test_imports_installed_package_without_path_hacks(path):
     assert not any("sys.path" in s for s in code)
     first = code[0].strip().splitlines()
     assert first[-1].startswith("from graspnb"), "graspnb imports come last"
-    assert all(line.startswith(("import ", "from ")) or not line.strip() for line in first)
+    # The inline backend is pinned so that figures show even where MPLBACKEND is set.
+    assert first[0] == "%matplotlib inline"
+    assert all(line.startswith(("import ", "from ")) or not line.strip() for line in first[1:])
 
 
 @pytest.mark.parametrize("path", NOTEBOOKS, ids=lambda p: p.name)
