@@ -41,6 +41,8 @@ sphinx:
   config:
     nb_execution_raise_on_error: true
     nb_execution_show_tb: true
+    # Markdown outputs (tables with math) are rendered as MyST, not bare CommonMark.
+    nb_render_markdown_format: myst
     html_show_sourcelink: false
     myst_heading_anchors: 3
     numfig: true

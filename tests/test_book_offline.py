@@ -184,3 +184,11 @@ def test_every_captioned_figure_is_in_the_page(html_dir, notebook):
         match = re.search(rf'<figure[^>]*id="{name}"[^>]*>\s*<img[^>]*src="([^"]+)"', page)
         assert match, f"figure {name} has no image in {notebook.stem}.html"
         assert (html_dir / "book" / match.group(1)).resolve().is_file()
+
+
+def test_markdown_outputs_are_rendered(html_dir):
+    """Tables that chapters display as Markdown must become HTML tables, not raw pipes."""
+    pages = sorted((html_dir / "book").glob("*.html"))
+    raw = [p.name for p in pages if "|---|" in p.read_text()]
+    assert raw == []
+    assert "<table" in (html_dir / "book" / "04_stability.html").read_text()
