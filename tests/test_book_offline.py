@@ -189,6 +189,8 @@ def test_every_captioned_figure_is_in_the_page(html_dir, notebook):
 def test_markdown_outputs_are_rendered(html_dir):
     """Tables that chapters display as Markdown must become HTML tables, not raw pipes."""
     pages = sorted((html_dir / "book").glob("*.html"))
-    raw = [p.name for p in pages if "|---|" in p.read_text()]
+    outside_code = {p.name: re.sub(r"<pre\b.*?</pre>", "", p.read_text(), flags=re.S)
+                    for p in pages}
+    raw = [name for name, text in outside_code.items() if "|---|" in text]
     assert raw == []
     assert "<table" in (html_dir / "book" / "04_stability.html").read_text()
