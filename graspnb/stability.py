@@ -31,10 +31,13 @@ class ReducedStiffness:
     basis : numpy.ndarray, shape (3, n)
         Orthonormal columns :math:`\\mathbf{N}` spanning the allowed motions
         ``(dx [mm], dy [mm], dtheta [rad])`` about O.
+    full : numpy.ndarray, shape (3, 3)
+        :math:`\\mathbf{K}` before the reduction (rigid contacts' normal stiffness left out).
     """
 
     matrix: np.ndarray
     basis: np.ndarray
+    full: np.ndarray
 
     @property
     def dof(self) -> int:
@@ -49,11 +52,11 @@ def reduced_stiffness(grasp: Grasp) -> ReducedStiffness:
     K = grasp.stiffness_matrix(rigid_as_zero=True)
     C = grasp.constraint_rows()
     if C.shape[0] == 0:
-        return ReducedStiffness(K, np.eye(3))
+        return ReducedStiffness(K, np.eye(3), K)
     _, sv, Vt = np.linalg.svd(C)
     rank = int(np.sum(sv > 1e-12 * max(sv[0], 1.0)))
     N = Vt[rank:].T
-    return ReducedStiffness(N.T @ K @ N, N)
+    return ReducedStiffness(N.T @ K @ N, N, K)
 
 
 @dataclass(frozen=True)
@@ -98,7 +101,7 @@ def assess_stability(grasp: Grasp, rtol: float = 1e-12) -> Stability:
     red = reduced_stiffness(grasp)
     # Zero is judged against the scale of the whole K, not of the reduced block,
     # which is exactly zero at r* when only one DOF is left.
-    scale = float(np.max(np.abs(grasp.stiffness_matrix(rigid_as_zero=True))))
+    scale = float(np.max(np.abs(red.full)))
     if red.dof == 0:
         return Stability(None, "no degree of freedom: the rigid contacts fix the object to "
                          "first order, so K says nothing about stability (N/A)",
