@@ -75,3 +75,48 @@ def grasp_potential(contacts, pose, backend=np):
         w = contact_overlap(c, pose, backend)
         energy = energy + c.preload * w + 0.5 * c.stiffness * w**2
     return energy
+
+
+def contact_generalized_force(contact: Contact, pose) -> np.ndarray:
+    """Force ``(F_x, F_y, M_O)`` [N, N, N mm] of one contact on the object at ``pose``.
+
+    This is :math:`-\\partial V_i/\\partial q` for :math:`V_i = F_{n0} w + k w^2/2`,
+    written out by hand (a simulation calls it every step): the force acts
+    along the line through the two circle centres, the moment is about the
+    object's reference point (O at pose 0). It is zero-overlap safe, so the
+    preload alone is transmitted at pose 0.
+    """
+    x, y, theta = (float(v) for v in pose)
+    c, s = math.cos(theta), math.sin(theta)
+
+    def rot(v):
+        return np.array([c * v[0] - s * v[1], s * v[0] + c * v[1]])
+
+    def perp(v):  # J v, the derivative of rot(v) with respect to theta
+        return np.array([-v[1], v[0]])
+
+    ka, kb = contact.finger_curvature, contact.object_curvature
+    p, n = contact.position, contact.direction
+    shift = np.array([x, y])
+    if kb == 0.0:  # flat object face against a finger circle (or a point)
+        ra = 0.0 if math.isinf(ka) else 1.0 / ka
+        centre_a = p - ra * n
+        n_q, p_q = rot(n), shift + rot(p)
+        w = ra + n_q @ (centre_a - p_q)
+        gradient = np.r_[-n_q, perp(n_q) @ (centre_a - p_q) - n_q @ perp(rot(p))]
+    else:
+        rb = 0.0 if math.isinf(kb) else 1.0 / kb
+        arm = rot(p + rb * n)
+        centre_b = shift + arm
+        if ka == 0.0:  # flat finger: a fixed line through p
+            w = rb - n @ (centre_b - p)
+            gradient = np.r_[-n, -n @ perp(arm)]
+        else:
+            ra = 0.0 if math.isinf(ka) else 1.0 / ka
+            gap = centre_b - (p - ra * n)
+            distance = float(np.hypot(*gap))
+            sign = 1.0 if ra + rb > 0 else -1.0
+            w = (ra + rb) - sign * distance
+            e = gap / distance
+            gradient = -sign * np.r_[e, e @ perp(arm)]
+    return -(contact.preload + contact.stiffness * w) * gradient
