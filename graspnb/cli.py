@@ -63,8 +63,15 @@ def build_parser() -> argparse.ArgumentParser:
     threshold = sub.add_parser("threshold", help="critical distance r* of one case")
     threshold.add_argument("shapes", type=_shapes, metavar="SHAPES",
                            help="tips of fingers 1-3, such as ffp")
-    threshold.add_argument("--method", choices=["model"], default="model",
-                           help="how r* is found (default: the Howard-Kumar model)")
+    threshold.add_argument("--method", choices=["model", "simulation"], default="model",
+                           help="how r* is found: the Howard-Kumar model (default) or the "
+                                "pymunk simulation")
+    threshold.add_argument("--spring-in", choices=["finger", "object"], default="finger",
+                           help="with --method simulation: where the springs sit (Fig. 5)")
+    threshold.add_argument("--bracket", nargs=2, type=float, default=[-100.0, 100.0],
+                           metavar=("LO", "HI"),
+                           help="with --method simulation: range of r [mm] searched "
+                                "(default -100 100)")
     _common(threshold)
     return parser
 
@@ -99,16 +106,35 @@ def _table1(args) -> int:
 
 
 def _threshold(args) -> int:
-    from .tables import derive_threshold
+    extra = {}
+    if args.method == "model":
+        from .tables import derive_threshold
 
-    result = derive_threshold(args.shapes, args.k, args.preload)
+        result = derive_threshold(args.shapes, args.k, args.preload)
+        relation, r_star = result.relation, result.r_star
+    else:
+        from .simulation import NoDegreeOfFreedom, fig1_model, simulated_threshold
+
+        try:
+            fig1_model(args.shapes, args.k, args.preload, 0.0, args.spring_in)
+        except NoDegreeOfFreedom as err:
+            print(f"python -m graspnb threshold: N/A: {err}", file=sys.stderr)
+            return 1
+        found = simulated_threshold(
+            lambda d: fig1_model(args.shapes, args.k, args.preload, d, args.spring_in),
+            tuple(args.bracket))
+        relation, r_star = found.relation, found.r_star
+        extra = {"spring_in": args.spring_in, "steps": found.steps, "seconds": found.seconds}
     if args.json:
         print(json.dumps({"shapes": args.shapes, "k": _json_k(args.k), "preload": args.preload,
-                          "method": args.method, "relation": result.relation,
-                          "r_star": result.r_star}))
+                          "method": args.method, "relation": relation, "r_star": r_star,
+                          **extra}))
     else:
-        print(f"{args.shapes}: stable for r {result.relation} {result.r_star:.12g} mm "
-              f"(k = {_k_text(args.k)} N/mm, F_n0 = {args.preload:g} N, method {args.method})")
+        how = args.method if not extra else (
+            f"simulation, springs in the {args.spring_in}, {extra['steps']} steps, "
+            f"{extra['seconds']:.2f} s")
+        print(f"{args.shapes}: stable for r {relation} {r_star:.12g} mm "
+              f"(k = {_k_text(args.k)} N/mm, F_n0 = {args.preload:g} N, {how})")
     return 0
 
 

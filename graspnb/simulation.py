@@ -60,15 +60,22 @@ class SimulationSettings:
     object_moment : float  [g mm²]
         About the centre of mass.
     centre_of_mass : (float, float)  [mm]
-        In the object frame, which coincides with O at rest. Off the point
-        where the normals meet on purpose: the estimator must cope with the
-        small damping that the groove joints then show.
+        In the object frame, which coincides with O at rest. pymunk's groove
+        joints leak sliding into their normal direction when the centre of
+        mass is off the contact normals. The estimator copes with the damping
+        that this gives, but with the centre of mass 10 mm off O the
+        all-finite grasp with springs in the fingers flutters (a pole of
+        modulus 1.016 per 0.01 ms step), so the default is O, where the
+        normals of Fig. 1 meet.
     slider_mass : float  [g]
     iterations : int
         pymunk solver iterations per step.
     growth_limit : float  [mm]
         A record stops once any channel exceeds this, so that a strongly
         unstable response stays linear.
+    kick_direction : (float, float, float)
+        Initial velocity ``(vx, vy, omega)`` per unit kick [1, 1, 1/mm]; generic
+        by default so that every mode is excited.
     extra_poles : int
         Poles fitted beyond two per DOF. pymunk's constraint solver corrects
         constraint drift over a few steps; those transients are modes of the
@@ -84,6 +91,7 @@ class SimulationSettings:
     slider_mass: float = 0.1
     iterations: int = 30
     growth_limit: float = 1e-3
+    kick_direction: tuple = (0.6, 0.8, 1.0 / 30.0)
     extra_poles: int = 8
 
     def __post_init__(self):
@@ -91,6 +99,10 @@ class SimulationSettings:
                      "growth_limit"):
             _validate.real(getattr(self, name), name, minimum=0.0, strict=True)
         _validate.vector2(self.centre_of_mass, "centre_of_mass")
+        direction = np.asarray(self.kick_direction, dtype=float)
+        if direction.shape != (3,) or not np.all(np.isfinite(direction)) or not direction.any():
+            raise ValueError("kick_direction must be 3 finite numbers, not all zero, got "
+                             f"{self.kick_direction!r}")
         for name, low in (("steps", 200), ("iterations", 1), ("extra_poles", 0)):
             value = getattr(self, name)
             if isinstance(value, bool) or not isinstance(value, int) or value < low:
@@ -158,8 +170,9 @@ class _Model:
             step(dt)
             row = channels()
             rows.append(row)
-            if i % 50 == 0 and i >= 100 and max(abs(a - b) for a, b in zip(row, rest)) > limit:
-                break
+            if i % 50 == 0 and i >= 100:
+                if max(abs(a - b) for a, b in zip(row, rest, strict=True)) > limit:
+                    break
         return np.array(rows) - np.array(rest)
 
     def slow_mode_eigenvalue(self) -> tuple[float, int]:
@@ -182,10 +195,10 @@ class _Model:
         return body
 
     def _kick(self, body, kick_sign):
-        # A generic direction, so that every mode is excited.
-        v = kick_sign * self.settings.kick
-        body.velocity = (0.6 * v, 0.8 * v)
-        body.angular_velocity = v / 30.0
+        vx, vy, omega = (kick_sign * self.settings.kick * float(c)
+                         for c in self.settings.kick_direction)
+        body.velocity = (vx, vy)
+        body.angular_velocity = omega
 
 
 class ConstraintModel(_Model):
@@ -317,6 +330,29 @@ class ForceModel(_Model):
             return (x, y, 30.0 * body.angle)
 
         return space, channels
+
+
+def growth_ratio(model: _Model, steps: int) -> float:
+    """Plain check without fitting: does the kicked response grow or stay bounded?
+
+    Runs one long record and returns the peak rotation in its last tenth over
+    the peak in its first half: about 1 or less for a bounded response, much
+    more than 1 for a growing one.
+    """
+    if isinstance(steps, bool) or not isinstance(steps, int) or steps < 200:
+        raise ValueError(f"steps must be an integer >= 200, got {steps!r}")
+    rotation = np.abs(model.record(+1.0, steps=steps)[:, 2])
+    if len(rotation) < steps + 1:
+        return math.inf  # grew past the growth limit
+    return float(rotation[-steps // 10:].max() / rotation[: steps // 2].max())
+
+
+def fig1_model(shapes, k, preload, distance, spring_in="finger",
+               settings: SimulationSettings = SimulationSettings()) -> ConstraintModel:
+    """The constraint model of the Fig. 1 grasp (see :func:`graspnb.paper.fig1_grasp`)."""
+    from .paper import fig1_grasp
+
+    return ConstraintModel(fig1_grasp(shapes, k, preload, distance), spring_in, settings)
 
 
 @dataclass(frozen=True)

@@ -65,3 +65,26 @@ def test_usage_errors(args, word):
     assert out.returncode == 2
     lines = out.stderr.strip().splitlines()
     assert len(lines) == 1 and word in lines[0] and "Traceback" not in out.stderr
+
+
+def test_threshold_simulation_json():
+    out = run("threshold", "ffp", "--method", "simulation", "--k", "inf", "inf", "30", "--json")
+    assert out.returncode == 0, out.stderr
+    data = json.loads(out.stdout)
+    assert set(data) == {"shapes", "k", "preload", "method", "relation", "r_star", "spring_in",
+                         "steps", "seconds"}
+    assert data["method"] == "simulation" and data["relation"] == ">"
+    assert abs(data["r_star"] - 60.0) < 1e-6  # Table 2 row b
+    assert data["steps"] > 0 and data["seconds"] > 0
+
+
+def test_threshold_simulation_all_rigid_is_not_applicable():
+    out = run("threshold", "ffp", "--method", "simulation", "--k", "inf", "inf", "inf")
+    assert out.returncode == 1
+    assert "N/A" in out.stderr and "Traceback" not in out.stderr
+    assert len(out.stderr.strip().splitlines()) == 1
+
+
+def test_threshold_simulation_bad_spring_placement():
+    out = run("threshold", "ffp", "--method", "simulation", "--spring-in", "hand")
+    assert out.returncode == 2 and "spring-in" in out.stderr

@@ -60,3 +60,15 @@ def test_bad_input(kwargs, name):
 def test_bad_dt():
     with pytest.raises(ValueError, match="dt"):
         slow_mode_eigenvalue([1.0, 0.9], 0.0)
+
+
+def test_growing_mode_from_a_short_record():
+    dt, lam = 0.01, -2.0
+    record = symplectic_euler(np.eye(1), np.zeros((1, 1)), lam * np.eye(1), [0.0], [1e-8], dt,
+                              300)
+    from graspnb.identification import growing_mode_eigenvalue
+
+    assert growing_mode_eigenvalue(matrix_pencil_poles(record, 2), dt) == pytest.approx(lam,
+                                                                                       rel=1e-6)
+    with pytest.raises(ValueError, match="no growing pole"):
+        growing_mode_eigenvalue([0.5, 0.9], dt)
