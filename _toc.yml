@@ -6,3 +6,4 @@ chapters:
   - file: book/02_contact_model
   - file: book/03_grasp_stiffness
   - file: book/04_stability
+  - file: book/05_dynamic_check

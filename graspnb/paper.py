@@ -148,6 +148,23 @@ def fig1_grasp(shapes, k=(PAPER_STIFFNESS,) * 3, preload=PAPER_PRELOAD, distance
     return Grasp(contacts)
 
 
+def fig6_grasp(tip: str, half_width: float = 20.0, k: float = PAPER_STIFFNESS,
+               preload: float = PAPER_PRELOAD) -> Grasp:
+    """Fig. 6: two fingers squeeze an object along x, both pointed or both flat.
+
+    Pointed tips press the flat faces of the object at ``x = -half_width``
+    and ``x = +half_width`` [mm]; flat fingers press two vertices there.
+    Without friction the object is free to slide along y, so only the
+    rotation and x carry stiffness.
+    """
+    if tip not in TIP_CURVATURES:
+        raise ValueError(f"tip must be 'p' (pointed) or 'f' (flat), got {tip!r}")
+    a = _validate.real(half_width, "half_width", minimum=0.0, strict=True)
+    ka, kb = map(float, TIP_CURVATURES[tip])
+    return Grasp([Contact((-a, 0.0), (1.0, 0.0), ka, kb, k, preload),
+                  Contact((a, 0.0), (-1.0, 0.0), ka, kb, k, preload)])
+
+
 def recover_fig1_frames():
     r"""Recover the Fig. 1 frames from the printed Eq. 8 (and Table 1, case 5).
 

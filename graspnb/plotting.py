@@ -95,8 +95,14 @@ def _finger_polygon(c: Contact, length: float) -> np.ndarray:
                      p + half * t - 0.5 * length * n])
 
 
+def _moved(points, pose):
+    x, y, theta = pose
+    c, s = math.cos(theta), math.sin(theta)
+    return points @ np.array([[c, s], [-s, c]]) + np.array([x, y])
+
+
 def plot_grasp(grasp: Grasp, ax=None, finger_length: float = 14.0, show_lines: bool = True,
-               labels: bool = True):
+               labels: bool = True, pose=(0.0, 0.0, 0.0)):
     """Draw a grasp: object, fingers (pointed or flat), lines of action and frame O.
 
     Parameters
@@ -109,10 +115,12 @@ def plot_grasp(grasp: Grasp, ax=None, finger_length: float = 14.0, show_lines: b
         Draw each contact force's line of action.
     labels : bool
         Number the fingers and mark O.
+    pose : (float, float, float)  [mm, mm, rad]
+        Object pose to draw, about its rest pose (fingers stay put).
     """
     ax = _axes(ax)
-    ax.add_patch(Polygon(object_outline(grasp), closed=True, facecolor=OBJECT_COLOUR,
-                         edgecolor="black", lw=1.0, zorder=1))
+    ax.add_patch(Polygon(_moved(object_outline(grasp), pose), closed=True,
+                         facecolor=OBJECT_COLOUR, edgecolor="black", lw=1.0, zorder=1))
     for i, c in enumerate(grasp.contacts, start=1):
         ax.add_patch(Polygon(_finger_polygon(c, finger_length), closed=True,
                              facecolor=FINGER_COLOUR, edgecolor="black", lw=0.8, zorder=2))
@@ -252,3 +260,60 @@ def plot_threshold_shift(ratio, shift, ax=None, label=None, **line_kw):
     ax.set_xlabel("$F_{n0}/k_n$ [mm]")
     ax.set_ylabel("$|r^* - r^*_{rigid}|$ [mm]")
     return ax
+
+
+def plot_time_response(time_ms, rotation, ax=None, label=None, **line_kw):
+    """Rotation of the object [rad] against time [ms] after a kick."""
+    ax = _axes(ax)
+    ax.plot(time_ms, rotation, label=label, **line_kw)
+    ax.set_xlabel("t [ms]")
+    ax.set_ylabel("$\\theta$ [rad]")
+    return ax
+
+
+def grasp_animation_gif(grasp: Grasp, poses, frames: int = 30, size: float = 3.0,
+                        dpi: int = 60, frame_ms: int = 80) -> bytes:
+    """An animated GIF of the object moving through ``poses`` (no file is written).
+
+    Parameters
+    ----------
+    grasp : Grasp
+    poses : array_like, shape (n, 3)
+        ``(x [mm], y [mm], theta [rad])`` over time; ``frames`` of them are drawn.
+    size : float  [inch]
+    dpi : int
+    frame_ms : int
+        Display time of a frame.
+
+    Returns
+    -------
+    bytes
+        The GIF, for ``IPython.display`` or a data URI.
+    """
+    import io
+
+    from PIL import Image
+
+    poses = np.asarray(poses, dtype=float)
+    if poses.ndim != 2 or poses.shape[1] != 3 or len(poses) < 2:
+        raise ValueError("poses must have shape (n, 3) with n >= 2")
+    picks = np.linspace(0, len(poses) - 1, frames).round().astype(int)
+    images = []
+    fig, ax = plt.subplots(figsize=(size, size), dpi=dpi)
+    try:
+        for i in picks:
+            ax.clear()
+            plot_grasp(grasp, ax=ax, show_lines=False, labels=False, pose=poses[i])
+            ax.set_xlim(-45, 45)
+            ax.set_ylim(-35, 85)
+            ax.set_axis_off()
+            fig.canvas.draw()
+            rgba = np.asarray(fig.canvas.buffer_rgba())
+            frame = Image.fromarray(rgba).convert("RGB")
+            images.append(frame.convert("P", palette=Image.Palette.ADAPTIVE, colors=32))
+    finally:
+        plt.close(fig)
+    out = io.BytesIO()
+    images[0].save(out, format="GIF", save_all=True, append_images=images[1:],
+                   duration=frame_ms, loop=0, optimize=True)
+    return out.getvalue()

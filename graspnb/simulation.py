@@ -112,6 +112,7 @@ class SimulationSettings:
 #: A faster setting for the unit tests (shorter records, same accuracy class).
 FAST_SETTINGS = SimulationSettings(steps=2500)
 
+ROTATION_SCALE = 30.0  # [mm] the rotation channel is theta times this, to match the others
 _GROOVE = 20.0  # [mm] half-length of every groove; motions stay far below it
 _SPRING_BASE = 10.0  # [mm] length of a spring at equilibrium
 
@@ -157,8 +158,8 @@ class _Model:
         Returns
         -------
         numpy.ndarray, shape (n_steps + 1, n_channels)
-            Object displacement x, y [mm], rotation times 30 mm, and each
-            slider's travel [mm], measured from the rest pose.
+            Object displacement x, y [mm], rotation times ``ROTATION_SCALE``
+            [mm], and each slider's travel [mm], measured from the rest pose.
         """
         steps = self.settings.steps if steps is None else steps
         space, channels = self._build(kick_sign)
@@ -174,6 +175,12 @@ class _Model:
                 if max(abs(a - b) for a, b in zip(row, rest, strict=True)) > limit:
                     break
         return np.array(rows) - np.array(rest)
+
+    def poses(self, steps: int | None = None) -> tuple[np.ndarray, np.ndarray]:
+        """Time [ms] and object pose ``(x [mm], y [mm], theta [rad])`` after a + kick."""
+        record = self.record(+1.0, steps)
+        time_ms = np.arange(len(record)) * self.settings.time_step
+        return time_ms, np.c_[record[:, :2], record[:, 2] / ROTATION_SCALE]
 
     def slow_mode_eigenvalue(self) -> tuple[float, int]:
         """:math:`\\lambda` [1/ms²] of the slowest mode from ± kicked records, and steps used."""
@@ -282,7 +289,7 @@ class ConstraintModel(_Model):
         def channels():
             x, y = body.position
             travel = [sl.position.x * n[0] + sl.position.y * n[1] for sl, n in sliders]
-            return (x, y, 30.0 * body.angle, *travel)
+            return (x, y, ROTATION_SCALE * body.angle, *travel)
 
         return space, channels
 
@@ -327,7 +334,7 @@ class ForceModel(_Model):
 
         def channels():
             x, y = body.position
-            return (x, y, 30.0 * body.angle)
+            return (x, y, ROTATION_SCALE * body.angle)
 
         return space, channels
 
@@ -341,7 +348,8 @@ def growth_ratio(model: _Model, steps: int) -> float:
     """
     if isinstance(steps, bool) or not isinstance(steps, int) or steps < 200:
         raise ValueError(f"steps must be an integer >= 200, got {steps!r}")
-    rotation = np.abs(model.record(+1.0, steps=steps)[:, 2])
+    _, poses = model.poses(steps)
+    rotation = np.abs(poses[:, 2])
     if len(rotation) < steps + 1:
         return math.inf  # grew past the growth limit
     return float(rotation[-steps // 10:].max() / rotation[: steps // 2].max())
