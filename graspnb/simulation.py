@@ -149,7 +149,8 @@ class _Model:
     dof: int
     settings: SimulationSettings
 
-    def _build(self, kick_sign: float):
+    def build_space(self, kick_sign: float):
+        """A fresh pymunk space at rest plus a kick, and a function that reads the channels."""
         raise NotImplementedError
 
     def record(self, kick_sign: float = 1.0, steps: int | None = None) -> np.ndarray:
@@ -158,11 +159,11 @@ class _Model:
         Returns
         -------
         numpy.ndarray, shape (n_steps + 1, n_channels)
-            Object displacement x, y [mm], rotation times ``ROTATION_SCALE``
-            [mm], and each slider's travel [mm], measured from the rest pose.
+            Object displacement x, y [mm] and rotation times ``ROTATION_SCALE``
+            [mm], measured from the rest pose.
         """
         steps = self.settings.steps if steps is None else steps
-        space, channels = self._build(kick_sign)
+        space, channels = self.build_space(kick_sign)
         step, dt, limit = space.step, self.settings.time_step, self.settings.growth_limit
         rest = channels()
         rows = [rest]
@@ -238,13 +239,12 @@ class ConstraintModel(_Model):
                 "stability cannot be simulated (the paper's N/A, Table 2 row a)")
         self.constraint_count = 0
 
-    def _build(self, kick_sign):
+    def build_space(self, kick_sign):
         s = self.settings
         space = pymunk.Space()
         space.iterations = s.iterations
         static = space.static_body
         body = self._object_body(space)
-        sliders = []
         constraints = []
         for c, tip in zip(self.grasp.contacts, self.tips, strict=True):
             p, n = c.position, c.direction
@@ -281,15 +281,15 @@ class ConstraintModel(_Model):
                     else pymunk.GrooveJoint(static, slider, *face, (0, 0)),
                 ]
             space.add(slider)
-            sliders.append((slider, (float(n[0]), float(n[1]))))
         space.add(*constraints)
         self.constraint_count = sum(not isinstance(j, pymunk.DampedSpring) for j in constraints)
         self._kick(body, kick_sign)
 
+        # The object's pose alone: every mode, the sliders' too, moves it, and
+        # reading fewer bodies keeps the loop near pymunk's own speed.
         def channels():
             x, y = body.position
-            travel = [sl.position.x * n[0] + sl.position.y * n[1] for sl, n in sliders]
-            return (x, y, ROTATION_SCALE * body.angle, *travel)
+            return (x, y, ROTATION_SCALE * body.angle)
 
         return space, channels
 
@@ -314,7 +314,7 @@ class ForceModel(_Model):
             raise ValueError("settings must be a SimulationSettings")
         self.grasp, self.settings, self.dof = grasp, settings, 3
 
-    def _build(self, kick_sign):
+    def build_space(self, kick_sign):
         space = pymunk.Space()
         body = self._object_body(space)
         contacts = self.grasp.contacts
