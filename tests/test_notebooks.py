@@ -1,5 +1,6 @@
 """House rules for the chapters: committed clean, thin, importing the installed package."""
 
+import ast
 import json
 from pathlib import Path
 
@@ -35,10 +36,13 @@ def test_imports_installed_package_without_path_hacks(path):
     code = [source(c) for c in cells(path, "code")]
     assert not any("sys.path" in s for s in code)
     first = code[0].strip().splitlines()
-    assert first[-1].startswith("from graspnb"), "graspnb imports come last"
     # The inline backend is pinned so that figures show even where MPLBACKEND is set.
     assert first[0] == "%matplotlib inline"
-    assert all(line.startswith(("import ", "from ")) or not line.strip() for line in first[1:])
+    statements = ast.parse("\n".join(first[1:])).body
+    assert all(isinstance(s, (ast.Import, ast.ImportFrom)) for s in statements)
+    last = statements[-1]
+    assert isinstance(last, ast.ImportFrom) and last.module.startswith("graspnb"), \
+        "graspnb imports come last"
 
 
 @pytest.mark.parametrize("path", NOTEBOOKS, ids=lambda p: p.name)
