@@ -77,46 +77,44 @@ def grasp_potential(contacts, pose, backend=np):
     return energy
 
 
-def contact_generalized_force(contact: Contact, pose) -> np.ndarray:
+def contact_generalized_force(contact: Contact, pose) -> tuple[float, float, float]:
     """Force ``(F_x, F_y, M_O)`` [N, N, N mm] of one contact on the object at ``pose``.
 
     This is :math:`-\\partial V_i/\\partial q` for :math:`V_i = F_{n0} w + k w^2/2`,
-    written out by hand (a simulation calls it every step): the force acts
-    along the line through the two circle centres, the moment is about the
-    object's reference point (O at pose 0). It is zero-overlap safe, so the
-    preload alone is transmitted at pose 0.
+    written out by hand in plain floats because a simulation calls it every
+    step: the force acts along the line through the two circle centres, the
+    moment is about the object's reference point (O at pose 0).
     """
     x, y, theta = (float(v) for v in pose)
     c, s = math.cos(theta), math.sin(theta)
-
-    def rot(v):
-        return np.array([c * v[0] - s * v[1], s * v[0] + c * v[1]])
-
-    def perp(v):  # J v, the derivative of rot(v) with respect to theta
-        return np.array([-v[1], v[0]])
-
     ka, kb = contact.finger_curvature, contact.object_curvature
-    p, n = contact.position, contact.direction
-    shift = np.array([x, y])
+    px, py = float(contact.position[0]), float(contact.position[1])
+    nx, ny = float(contact.direction[0]), float(contact.direction[1])
     if kb == 0.0:  # flat object face against a finger circle (or a point)
         ra = 0.0 if math.isinf(ka) else 1.0 / ka
-        centre_a = p - ra * n
-        n_q, p_q = rot(n), shift + rot(p)
-        w = ra + n_q @ (centre_a - p_q)
-        gradient = np.r_[-n_q, perp(n_q) @ (centre_a - p_q) - n_q @ perp(rot(p))]
+        ax, ay = px - ra * nx, py - ra * ny  # finger centre, fixed
+        qx, qy = c * nx - s * ny, s * nx + c * ny  # face normal, turned
+        rpx, rpy = c * px - s * py, s * px + c * py  # face point, turned
+        dx, dy = ax - x - rpx, ay - y - rpy
+        w = ra + qx * dx + qy * dy
+        gx, gy = -qx, -qy
+        gt = (-qy * dx + qx * dy) - (qx * -rpy + qy * rpx)
     else:
         rb = 0.0 if math.isinf(kb) else 1.0 / kb
-        arm = rot(p + rb * n)
-        centre_b = shift + arm
+        bx, by = px + rb * nx, py + rb * ny
+        armx, army = c * bx - s * by, s * bx + c * by  # object centre, turned
         if ka == 0.0:  # flat finger: a fixed line through p
-            w = rb - n @ (centre_b - p)
-            gradient = np.r_[-n, -n @ perp(arm)]
+            w = rb - (nx * (x + armx - px) + ny * (y + army - py))
+            gx, gy = -nx, -ny
+            gt = -(nx * -army + ny * armx)
         else:
             ra = 0.0 if math.isinf(ka) else 1.0 / ka
-            gap = centre_b - (p - ra * n)
-            distance = float(np.hypot(*gap))
+            gapx, gapy = x + armx - (px - ra * nx), y + army - (py - ra * ny)
+            distance = math.hypot(gapx, gapy)
             sign = 1.0 if ra + rb > 0 else -1.0
             w = (ra + rb) - sign * distance
-            e = gap / distance
-            gradient = -sign * np.r_[e, e @ perp(arm)]
-    return -(contact.preload + contact.stiffness * w) * gradient
+            ex, ey = gapx / distance, gapy / distance
+            gx, gy = -sign * ex, -sign * ey
+            gt = -sign * (ex * -army + ey * armx)
+    magnitude = contact.preload + contact.stiffness * w
+    return -magnitude * gx, -magnitude * gy, -magnitude * gt

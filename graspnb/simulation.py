@@ -321,8 +321,11 @@ class ForceModel(_Model):
 
         def contact_forces(b, gravity, damping, dt):
             # Called after pymunk moved the body: forces from the new pose.
-            fx, fy, moment = sum(contact_generalized_force(c, (*b.position, b.angle))
-                                 for c in contacts)
+            pose = (*b.position, b.angle)
+            fx = fy = moment = 0.0
+            for c in contacts:
+                cfx, cfy, cm = contact_generalized_force(c, pose)
+                fx, fy, moment = fx + cfx, fy + cfy, moment + cm
             b.force = (0.0, 0.0)
             b.torque = 0.0
             b.apply_force_at_world_point((fx, fy), b.position)  # at the reference point

@@ -172,3 +172,19 @@ def test_fig1_bad_input(kwargs, name):
     args = {"shapes": "ffp"} | kwargs
     with pytest.raises(ValueError, match=name):
         paper.fig1_grasp(**args)
+
+
+@pytest.mark.parametrize("seed", range(5))
+def test_contact_force_is_minus_gradient_of_potential(seed):
+    """The force a simulation applies is -dV/dq, at a pose away from rest."""
+    from graspnb.potential import contact_generalized_force
+
+    rng = np.random.default_rng(300 + seed)
+    grasp = random_equilibrium_grasp(rng, n_contacts=4, curved=seed % 2 == 0)
+    q = sp.symbols("x y theta", real=True)
+    pose = tuple(rng.uniform(-0.5, 0.5, 3) * (1, 1, 0.1))
+    V = grasp_potential(grasp.contacts, q, backend=sp)
+    expected = np.array([-V.diff(v).subs(dict(zip(q, pose, strict=True))) for v in q],
+                        dtype=float)
+    found = np.sum([contact_generalized_force(c, pose) for c in grasp.contacts], axis=0)
+    np.testing.assert_allclose(found, expected, rtol=1e-9, atol=1e-9 * np.max(np.abs(expected)))
