@@ -237,7 +237,6 @@ class ConstraintModel(_Model):
             raise NoDegreeOfFreedom(
                 f"no degree of freedom: {rigid} rigid contacts fix the object, so its "
                 "stability cannot be simulated (the paper's N/A, Table 2 row a)")
-        self.constraint_count = 0
 
     def build_space(self, kick_sign):
         s = self.settings
@@ -282,7 +281,6 @@ class ConstraintModel(_Model):
                 ]
             space.add(slider)
         space.add(*constraints)
-        self.constraint_count = sum(not isinstance(j, pymunk.DampedSpring) for j in constraints)
         self._kick(body, kick_sign)
 
         # The object's pose alone: every mode, the sliders' too, moves it, and

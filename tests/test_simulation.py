@@ -128,3 +128,13 @@ def test_constraint_model_needs_pointed_or_flat_tips():
                 Contact((0, 60), (0, -1), 0.1, 0.2, 30.0, 3.0)]
     with pytest.raises(ValueError, match="ForceModel"):
         ConstraintModel(Grasp(contacts))
+
+
+@pytest.mark.parametrize("tip, stable", [("p", True), ("f", False)])
+def test_fig6_two_finger_squeeze(tip, stable):
+    """Fig. 6: pointed tips restore a rotation, flat ones do not (rotation kicked only)."""
+    settings = dataclasses.replace(FAST_SETTINGS, kick_direction=(0.0, 0.0, 1.0 / 30.0))
+    lam, _ = ForceModel(paper.fig6_grasp(tip), settings).slow_mode_eigenvalue()
+    assert (lam > 0) == stable
+    # The model's rotational stiffness is +-2 F a; lambda = K_theta_theta / I.
+    assert lam == pytest.approx((1 if stable else -1) * 2 * 3.0 * 20.0 / 100.0, rel=1e-6)
