@@ -26,6 +26,7 @@ from graspnb.simulation import (
 )
 
 TOLERANCE = 1e-6  # [mm], the target
+BRACKET = (-100.0, 100.0)  # [mm] one search range for every case, chosen without the model
 ROWS = [row for row in PAPER_TABLE_2 if row.threshold is not None]
 
 
@@ -38,7 +39,7 @@ def numeric_k(k):
 def test_table2_rows_by_simulation(row, spring_in):
     k = numeric_k(row.k)
     found = simulated_threshold(
-        lambda d: fig1_model("ffp", k, 3.0, d, spring_in, FAST_SETTINGS), bracket=(0.0, 100.0))
+        lambda d: fig1_model("ffp", k, 3.0, d, spring_in, FAST_SETTINGS), bracket=BRACKET)
     assert found.relation == row.threshold.relation
     assert abs(found.r_star - float(row.threshold.value)) <= TOLERANCE
 
@@ -57,10 +58,9 @@ def printed_finite(row, k=30.0, preload=3.0):
 
 @pytest.mark.parametrize("row", CASES.values(), ids=CASES.keys())
 def test_table1_finite_cases_by_simulation(row):
-    centre = 60.0 * round(printed_finite(row) / 60.0)  # the geometric value, for the bracket
     found = simulated_threshold(
         lambda d: fig1_model(row.shapes, (30.0,) * 3, 3.0, d, "finger", FAST_SETTINGS),
-        bracket=(centre - 40.0, centre + 40.0))
+        bracket=BRACKET)
     assert found.relation == row.finite.relation
     assert abs(found.r_star - printed_finite(row)) <= TOLERANCE
 
@@ -68,10 +68,9 @@ def test_table1_finite_cases_by_simulation(row):
 @pytest.mark.parametrize("shapes", ["ffp", "pfp"])
 def test_force_model_cross_check(shapes):
     row = next(r for r in PAPER_TABLE_1 if r.shapes == shapes)
-    centre = 60.0 * round(printed_finite(row) / 60.0)
     found = simulated_threshold(
         lambda d: ForceModel(paper.fig1_grasp(shapes, distance=d), FAST_SETTINGS),
-        bracket=(centre - 40.0, centre + 40.0))
+        bracket=BRACKET)
     assert abs(found.r_star - printed_finite(row)) <= TOLERANCE
 
 
