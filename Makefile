@@ -14,9 +14,10 @@ $(STAMP):
 	$(BIN)/python -m pip install --quiet --disable-pip-version-check -r requirements.txt
 	rm -f $(VENV)/.installed-* && touch $@
 
-book: $(STAMP)
-	rm -rf _build/html _build/jupyter_execute
-	$(BIN)/jupyter-book build . -W -n --keep-going
+# `make clean` first, so that Sphinx starts without its saved environment (--all would
+# re-read every page too): every chapter is executed against the current graspnb.
+book: $(STAMP) clean
+	$(BIN)/jupyter-book build . --all -W -n --keep-going
 
 lint: $(STAMP)
 	$(BIN)/ruff check graspnb tests book benchmarks _ext
@@ -37,5 +38,6 @@ test: lint unit notebooks book book-checks
 bench: $(STAMP)
 	$(BIN)/python benchmarks/static_analysis.py
 
+# Everything the builds and the tools leave behind (the venv stays).
 clean:
-	rm -rf _build .pytest_cache .ruff_cache
+	rm -rf _build .pytest_cache .ruff_cache .jupyter_cache

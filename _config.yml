@@ -15,12 +15,20 @@ exclude_patterns:
   - "tests/**"
   - "benchmarks/**"
   - "README.md"
+  - "LICENSE"
 
 execute:
-  # "cache" would not notice a change inside graspnb.
+  # Every chapter runs on every build: "cache" would not notice a change inside
+  # graspnb, and `make book` also starts Sphinx without its saved environment
+  # (--all), so no page is ever served from an earlier build.
   execute_notebooks: force
   timeout: 300
   allow_errors: false
+
+# The bibliography (sphinxcontrib-bibtex), built offline from this file.
+bibtex_bibfiles:
+  - book/references.bib
+bibtex_reference_style: author_year
 
 html:
   use_repository_button: false
@@ -36,8 +44,13 @@ launch_buttons:
   thebe: false
 
 sphinx:
+  extra_extensions:
+    - sphinx.ext.autodoc
+    - numpydoc
   local_extensions:
     offline_mathjax: _ext
+    paper_equations: _ext
+    api_aliases: _ext
   config:
     nb_execution_raise_on_error: true
     nb_execution_show_tb: true
@@ -45,6 +58,26 @@ sphinx:
     nb_render_markdown_format: myst
     html_show_sourcelink: false
     myst_heading_anchors: 3
+    # Book figures and tables are numbered by chapter ("Figure 2.1"), so they never
+    # read like the paper's "Fig. 2"; the paper's equations keep its numbers (1)-(9)
+    # through _ext/paper_equations.py.
     numfig: true
+    numfig_secnum_depth: 1
+    numfig_format:
+      figure: "Figure %s"
+      table: "Table %s"
+      code-block: "Listing %s"
+      section: "Section %s"
+    math_numfig: true
+    math_eqref_format: "({number})"
+    bibtex_default_style: alpha
+    # The API page (book/api.md): numpydoc docstrings through numpydoc, types as text.
+    autodoc_member_order: bysource
+    autodoc_typehints: none
+    autodoc_default_options:
+      members: true
+    numpydoc_show_class_members: false
+    numpydoc_class_members_toctree: false
+    numpydoc_xref_param_type: false
     html_theme_options:
       navigation_with_keys: false

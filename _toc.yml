@@ -1,9 +1,19 @@
 # Table of contents: https://jupyterbook.org/en/stable/structure/toc.html
+# Chapters are numbered, so book figures read "Figure 2.1" and never clash with
+# the paper's "Fig. 2"; the reference pages at the end are not numbered.
 format: jb-book
 root: book/index
-chapters:
-  - file: book/01_introduction
-  - file: book/02_contact_model
-  - file: book/03_grasp_stiffness
-  - file: book/04_stability
-  - file: book/05_dynamic_check
+parts:
+  - caption: Chapters
+    numbered: true
+    chapters:
+      - file: book/01_introduction
+      - file: book/02_contact_model
+      - file: book/03_grasp_stiffness
+      - file: book/04_stability
+      - file: book/05_dynamic_check
+      - file: book/conclusions
+  - caption: Reference
+    chapters:
+      - file: book/api
+      - file: book/bibliography
