@@ -1,0 +1,1 @@
+"""Tables for the book: Markdown with a caption, numbers right-aligned."""
