@@ -54,6 +54,8 @@ sphinx:
   config:
     nb_execution_raise_on_error: true
     nb_execution_show_tb: true
+    # Consecutive prints of a cell come out in one output box.
+    nb_merge_streams: true
     # Markdown outputs (tables with math) are rendered as MyST, not bare CommonMark.
     nb_render_markdown_format: myst
     html_show_sourcelink: false

@@ -14,7 +14,6 @@ from pathlib import Path
 
 from sphinx.errors import ExtensionError
 from sphinx.util import logging
-from sphinx.util.nodes import make_id
 
 logger = logging.getLogger(__name__)
 PAPER_LABEL = re.compile(r"paper-eq-(\d+)$")
@@ -56,13 +55,6 @@ def _renumber(app, env):
     return sorted(changed)
 
 
-def _paper_label_ids(app, env):
-    """Every paper label must give the node id this extension looks for."""
-    for label in env.domains["math"].equations:
-        if PAPER_LABEL.match(label) and make_id(f"equation-{label}") != f"equation-{label}":
-            raise ExtensionError(f"unexpected node id for equation label {label}")
-
-
 def _static_files(app, config):
     config.html_static_path.append(str(STATIC))
 
@@ -71,6 +63,5 @@ def setup(app):
     app.connect("config-inited", _static_files)
     # After the toctree collector has assigned the figure numbers (priority 500).
     app.connect("env-get-updated", _renumber, priority=900)
-    app.connect("env-check-consistency", _paper_label_ids)
     app.add_css_file("graspnb.css")
     return {"parallel_read_safe": True, "parallel_write_safe": True}

@@ -1,1 +1,153 @@
-"""Tables for the book: Markdown with a caption, numbers right-aligned."""
+"""Tables for the book: Markdown with a caption, numbers right-aligned.
+
+:func:`table` returns a MyST ``{table}`` directive around a Markdown table.
+A chapter displays it with ``IPython.display.Markdown``; the book renders
+Markdown outputs as MyST (``nb_render_markdown_format: myst``), so the table
+gets a numbered caption that the text can reference with ``{numref}``.
+"""
+
+from __future__ import annotations
+
+import math
+import numbers
+import re
+
+_FENCE = "````"
+
+
+def number(value, digits: int = 4, exact: bool = False) -> str:
+    """A number for a table: ``digits`` significant figures, a true minus sign.
+
+    Parameters
+    ----------
+    value : float or int
+    digits : int
+        Significant figures (at least 1). Integers are printed in full.
+    exact : bool
+        Print with the fewest digits that round-trip (``repr``), for values
+        shown to all the precision they have.
+    """
+    if not (isinstance(digits, int) and digits >= 1):
+        raise ValueError(f"digits must be an int >= 1, got {digits!r}")
+    if isinstance(value, bool) or not isinstance(value, numbers.Real):
+        raise ValueError(f"value must be a real number, got {value!r}")
+    if isinstance(value, numbers.Integral):
+        text = str(int(value))
+    elif math.isnan(value):
+        return "—"
+    elif math.isinf(value):
+        text = "∞" if value > 0 else "-∞"
+    elif exact:
+        text = repr(float(value))
+    else:
+        text = f"{float(value):.{digits}g}"
+        if "e" in text:  # 1.2e-05 -> 1.2 × 10⁻⁵ in math
+            mantissa, exponent = text.split("e")
+            return f"${mantissa} \\times 10^{{{int(exponent)}}}$"
+    return text.replace("-", "−")
+
+
+def _is_numeric(cell: str) -> bool:
+    plain = cell.strip().replace("−", "-").replace("$", "").replace("\\times 10^", "e")
+    plain = re.sub(r"[{}\s]", "", plain)
+    if plain in ("∞", "-∞", "—"):
+        return True
+    try:
+        float(plain)
+    except ValueError:
+        return False
+    return True
+
+
+def table(header, rows, caption: str, name: str | None = None, align=None) -> str:
+    """A captioned Markdown table (MyST ``{table}`` directive).
+
+    Parameters
+    ----------
+    header : sequence of str
+        Column titles (Markdown and ``$...$`` math allowed).
+    rows : sequence of sequences
+        Cells; numbers are formatted with :func:`number` (4 significant
+        figures), strings are kept as they are.
+    caption : str
+        The table's caption (Markdown).
+    name : str, optional
+        Label for ``{numref}``.
+    align : sequence of {'left', 'right', 'center'}, optional
+        Per column; by default a column whose cells are all numbers is
+        right-aligned and the others are left-aligned.
+
+    Returns
+    -------
+    str
+        Markdown for ``IPython.display.Markdown``.
+    """
+    header = [str(h) for h in header]
+    if not header:
+        raise ValueError("header must name at least one column")
+    if not isinstance(caption, str) or not caption.strip():
+        raise ValueError("caption must be a non-empty string")
+    cells = []
+    for i, row in enumerate(rows):
+        row = list(row)
+        if len(row) != len(header):
+            raise ValueError(f"row {i} has {len(row)} cells, the header {len(header)}")
+        cells.append([number(c) if isinstance(c, numbers.Real) and not isinstance(c, bool)
+                      else str(c) for c in row])
+    if not cells:
+        raise ValueError("rows must hold at least one row")
+    if align is None:
+        align = ["right" if all(_is_numeric(r[j]) for r in cells) else "left"
+                 for j in range(len(header))]
+    align = list(align)
+    marks = {"left": ":---", "right": "---:", "center": ":---:"}
+    if len(align) != len(header) or any(a not in marks for a in align):
+        raise ValueError(f"align must give 'left', 'right' or 'center' for each of the "
+                         f"{len(header)} columns, got {align!r}")
+    for row in cells:
+        if any("|" in c.replace("\\|", "") for c in row):
+            raise ValueError("cells must not contain an unescaped '|'")
+    lines = [f"{_FENCE}{{table}} {caption.strip()}"]
+    if name is not None:
+        if not re.fullmatch(r"[A-Za-z][\w-]*", name):
+            raise ValueError(f"name must be a label such as 'tab-frames', got {name!r}")
+        lines.append(f":name: {name}")
+    lines += ["", "| " + " | ".join(header) + " |",
+              "|" + "|".join(marks[a] for a in align) + "|"]
+    lines += ["| " + " | ".join(row) + " |" for row in cells]
+    lines.append(_FENCE)
+    return "\n".join(lines)
+
+
+def _symbol_names() -> dict:
+    import sympy as sp
+
+    from . import contact, grasp, paper
+
+    names = {contact.dw: r"\Delta w", contact.du_A: r"\Delta u_A", contact.du_B: r"\Delta u_B",
+             contact.dx_i: r"\Delta x_i", contact.dy_i: r"\Delta y_i",
+             contact.dtheta_i: r"\Delta\theta_i", grasp.d_x: "d_{x_i}", grasp.d_y: "d_{y_i}",
+             grasp.phi: r"\Phi_i"}
+    names.update({k: f"k_{{n,{i}}}" for i, k in enumerate((paper.k1, paper.k2, paper.k3), 1)})
+    names[sp.Symbol("F_n")] = "F_n"
+    return names
+
+
+def latex(expr, **options) -> str:
+    """LaTeX of a sympy expression with the paper's symbol names (``\\Delta w``, ``k_{n,1}``)."""
+    import sympy as sp
+
+    return sp.latex(expr, symbol_names=_symbol_names(), **options)
+
+
+def equation(body: str, label: str | None = None) -> str:
+    """A MyST display equation, numbered when ``label`` is given.
+
+    Labels ``paper-eq-N`` take the paper's number N (the book's
+    ``_ext/paper_equations.py``); reference them with ``{eq}`` from any page.
+    """
+    if not isinstance(body, str) or not body.strip() or "$$" in body:
+        raise ValueError("body must be non-empty LaTeX without '$$'")
+    if label is not None and not re.fullmatch(r"[A-Za-z][\w-]*", label):
+        raise ValueError(f"label must look like 'paper-eq-5', got {label!r}")
+    return f"$$\n{body.strip()}\n$$" + (f" ({label})" if label else "")

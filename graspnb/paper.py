@@ -1,8 +1,8 @@
 r"""The paper's example grasp (Fig. 1) and its printed results, as data.
 
-Fig. 1's dimensions were lost from the paper's text; ``GEOMETRY.md`` recovers
-them from Eq. 8, and chapter 1 of the book shows why they are the only ones
-that fit. Frame O is where the three lines of action meet:
+Fig. 1's dimensions were lost from the paper's text; :func:`recover_fig1_frames`
+recovers them from Eq. 8, and chapter 1 of the book shows why they are the only
+ones that fit. Frame O is where the three lines of action meet:
 
 ==========  ==================  ==================  ==============
 contact     point [mm]          force direction     (Phi, d_x, d_y)
@@ -229,7 +229,7 @@ PAPER_EQ7 = sp.Matrix([[sp.cos(phi), -sp.sin(phi), d_y],
                        [sp.sin(phi), sp.cos(phi), -d_x],
                        [0, 0, 1]])
 
-#: GEOMETRY.md: the pointed and flat limits of Eq. 5.
+#: The pointed and flat limits of Eq. 5, written out by hand.
 PRINTED_TIP_STIFFNESS = {"p": sp.Matrix([[0, 0, F_n0], [0, k_n, 0], [0, 0, 0]]),
                          "f": sp.Matrix([[0, 0, 0], [0, k_n, 0], [-F_n0, 0, 0]])}
 

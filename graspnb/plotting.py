@@ -1,27 +1,65 @@
 """The book's one plotting module.
 
-Every helper takes ``ax=None`` (a new figure when None), draws, and returns
-the Axes; none calls ``plt.show()``. Wrap calls in :func:`style` for the
-book's look; nothing here changes matplotlib's global state on import.
+Every ``plot_*`` helper takes ``ax=None`` (a new figure when None), draws, and
+returns the Axes; none calls ``plt.show()``. Wrap calls in :func:`style` for
+the book's look; nothing here changes matplotlib's global state on import.
+
+Sizes are chosen for the page, not per notebook: :func:`figure` makes
+figures :data:`COLUMN_WIDTH` wide (panels side by side only when they carry
+little text, otherwise stacked), and :func:`png` renders one with the
+smallest font size it holds recorded in the image, so that the book's tests
+can check the size text is shown at. The palette is Okabe and Ito's, safe for
+colour-blind readers, and stable/unstable always has a second cue (hatching,
+markers or a written label).
+
+Two interactive figures work in the static HTML without a kernel: their
+frames are rendered here, in the notebook, and a few lines of JavaScript
+switch between them (:func:`stability_explorer`, :func:`grasp_animation`).
 """
 
 from __future__ import annotations
 
+import base64
+import hashlib
+import html
+import io
+import json
 import math
 from contextlib import contextmanager
+from dataclasses import dataclass
 from importlib import resources
 
 import matplotlib
 import matplotlib.pyplot as plt
 import numpy as np
 from matplotlib.patches import Circle, FancyArrowPatch, Polygon
+from matplotlib.text import Text
 
 from .grasp import Contact, Grasp
 
-STABLE_COLOUR = "#2ca02c"
-UNSTABLE_COLOUR = "#d62728"
-FINGER_COLOUR = "#7f7f7f"
-OBJECT_COLOUR = "#c6dbef"
+#: Okabe and Ito's colour-blind-safe palette.
+OKABE_ITO = {"black": "#000000", "orange": "#e69f00", "sky blue": "#56b4e9",
+             "bluish green": "#009e73", "yellow": "#f0e442", "blue": "#0072b2",
+             "vermillion": "#d55e00", "reddish purple": "#cc79a7"}
+STABLE_COLOUR = OKABE_ITO["blue"]
+UNSTABLE_COLOUR = OKABE_ITO["vermillion"]
+#: The second cue for unstable: a hatch on every unstable area.
+UNSTABLE_HATCH = "////"
+FINGER_COLOUR = "#9a9a9a"
+OBJECT_COLOUR = "#cfe3f3"
+FORCE_COLOUR = OKABE_ITO["vermillion"]
+MODE_COLOUR = OKABE_ITO["reddish purple"]
+
+#: Width of a book figure [inch]. At :data:`DPI` it is 500 px: shown at its
+#: natural size in the 1280 px layout (column about 690 px) and shrunk to about
+#: 370 px on a 400 px phone, where 9.5 pt text is still 9.7 CSS px.
+COLUMN_WIDTH = 5.0
+#: Resolution of the book's figures [dots per inch].
+DPI = 100
+#: Smallest font size any book figure uses [pt].
+SMALLEST_FONT = 9.5
+#: Key of the PNG text chunk that records a figure's smallest font size [pt].
+FONT_KEY = "graspnb:smallest-font-pt"
 
 
 @contextmanager
@@ -39,9 +77,157 @@ def style():
     matplotlib.interactive(interactive)
 
 
+def figure_size(height: float, width: float = COLUMN_WIDTH) -> tuple[float, float]:
+    """``(width, height)`` [inch] of a book figure; ``width`` at most the column."""
+    if not 0 < width <= COLUMN_WIDTH:
+        raise ValueError(f"width must be in (0, {COLUMN_WIDTH}] inch, got {width!r}")
+    if not 0 < height <= 3 * COLUMN_WIDTH:
+        raise ValueError(f"height must be in (0, {3 * COLUMN_WIDTH}] inch, got {height!r}")
+    return (float(width), float(height))
+
+
+def figure(nrows: int = 1, ncols: int = 1, height: float | None = None,
+           width: float = COLUMN_WIDTH, **subplots_kw):
+    """A figure sized for the book's column, and its Axes (``plt.subplots``).
+
+    Parameters
+    ----------
+    nrows, ncols : int
+        Panels. More than two side by side make text too small on a phone:
+        stack them instead (``ncols`` at most 2).
+    height : float, optional  [inch]
+        Default: 3.4 per row.
+    width : float  [inch]
+        At most :data:`COLUMN_WIDTH`.
+
+    Returns
+    -------
+    fig : matplotlib.figure.Figure
+    axes : Axes or numpy.ndarray of Axes
+    """
+    if not (isinstance(nrows, int) and nrows >= 1):
+        raise ValueError(f"nrows must be a positive int, got {nrows!r}")
+    if not (isinstance(ncols, int) and 1 <= ncols <= 2):
+        raise ValueError(f"ncols must be 1 or 2 (stack more panels), got {ncols!r}")
+    size = figure_size(3.4 * nrows if height is None else height, width)
+    return plt.subplots(nrows, ncols, figsize=size, dpi=DPI, **subplots_kw)
+
+
+def smallest_font_size(fig) -> float:
+    """Smallest size [pt] of the text that ``fig`` draws (it is drawn first).
+
+    Tick labels are only set when a figure is drawn, and those outside the
+    view limits are kept but not drawn, so both are handled here.
+    """
+    fig.canvas.draw()
+    hidden = set()
+    for ax in fig.axes:
+        for axis in (ax.xaxis, ax.yaxis):
+            lo, hi = sorted(axis.get_view_interval())
+            tol = 1e-9 * max(1.0, abs(hi - lo))
+            for tick in axis.get_major_ticks() + axis.get_minor_ticks():
+                if not lo - tol <= tick.get_loc() <= hi + tol:
+                    hidden.update((id(tick.label1), id(tick.label2)))
+    sizes = [t.get_fontsize() for t in fig.findobj(Text)
+             if t.get_visible() and t.get_text().strip() and id(t) not in hidden]
+    if not sizes:
+        raise ValueError("the figure holds no visible text")
+    return float(min(sizes))
+
+
+def _png_bytes(fig, dpi: int, quantize: bool = False) -> bytes:
+    out = io.BytesIO()
+    with style():
+        smallest = smallest_font_size(fig)
+        fig.savefig(out, format="png", dpi=dpi, bbox_inches="tight", pad_inches=0.05,
+                    metadata={FONT_KEY: f"{smallest:g}", "graspnb:dpi": str(dpi)})
+    data = out.getvalue()
+    if quantize:
+        data = _quantized(data)
+    return data
+
+
+def _quantized(data: bytes) -> bytes:
+    """A palette PNG (much smaller for line art), keeping the text chunks."""
+    from PIL import Image, PngImagePlugin
+
+    image = Image.open(io.BytesIO(data))
+    info = PngImagePlugin.PngInfo()
+    for key, value in image.text.items():
+        info.add_text(key, value)
+    small = image.convert("RGB").quantize(colors=48, method=Image.Quantize.MEDIANCUT)
+    out = io.BytesIO()
+    small.save(out, format="PNG", optimize=True, pnginfo=info, dpi=(DPI, DPI))
+    return out.getvalue()
+
+
+@dataclass(frozen=True)
+class FigurePNG:
+    """A rendered figure: shows as an image in a notebook and in the book.
+
+    Attributes
+    ----------
+    data : bytes
+        The PNG; its text chunk :data:`FONT_KEY` holds the smallest font size.
+    smallest_font : float  [pt]
+    dpi : int
+    """
+
+    data: bytes
+    smallest_font: float
+    dpi: int
+
+    def _repr_png_(self):
+        return self.data
+
+    @property
+    def size(self) -> tuple[int, int]:
+        """``(width, height)`` [px] of the image."""
+        return _png_size(self.data)
+
+
+def _png_size(data: bytes) -> tuple[int, int]:
+    if data[:8] != b"\x89PNG\r\n\x1a\n":
+        raise ValueError("not a PNG")
+    return int.from_bytes(data[16:20], "big"), int.from_bytes(data[20:24], "big")
+
+
+def png_text(data: bytes) -> dict:
+    """The text chunks (``tEXt``) of a PNG, as a dict; for checks of rendered figures."""
+    if data[:8] != b"\x89PNG\r\n\x1a\n":
+        raise ValueError("data is not a PNG")
+    chunks, at = {}, 8
+    while at + 8 <= len(data):
+        length = int.from_bytes(data[at:at + 4], "big")
+        kind = data[at + 4:at + 8]
+        body = data[at + 8:at + 8 + length]
+        if kind == b"tEXt":
+            key, _, value = body.partition(b"\0")
+            chunks[key.decode("latin-1")] = value.decode("latin-1")
+        if kind == b"IEND":
+            break
+        at += 12 + length
+    return chunks
+
+
+def png(fig, dpi: int = DPI) -> FigurePNG:
+    """Render ``fig`` for the book and close it.
+
+    The notebook shows the returned object as its cell's output (a caption in
+    the cell's metadata makes it a numbered figure). The PNG records the
+    figure's smallest font size, so that a test can check how large the text
+    is shown on a page.
+    """
+    try:
+        data = _png_bytes(fig, dpi)
+        return FigurePNG(data, float(png_text(data)[FONT_KEY]), dpi)
+    finally:
+        plt.close(fig)
+
+
 def _axes(ax, **subplot_kw):
     if ax is None:
-        _, ax = plt.subplots(subplot_kw=subplot_kw)
+        _, ax = figure(subplot_kw=subplot_kw)
     return ax
 
 
@@ -86,10 +272,18 @@ def _convex_hull(points: np.ndarray) -> np.ndarray:
     return np.array(half(pts) + half(pts[::-1]))
 
 
-def _finger_polygon(c: Contact, length: float) -> np.ndarray:
-    p, n, t = c.position, c.direction, _tangent(c.direction)
+def _finger_polygon(c: Contact, length: float, offset: float = 0.0) -> np.ndarray:
+    """Finger outline [mm]; ``offset`` moves it along its pushing direction."""
+    p, n, t = c.position + offset * c.direction, c.direction, _tangent(c.direction)
     if _is_pointed(c):
         return np.array([p, p - length * n + 0.25 * length * t, p - length * n - 0.25 * length * t])
+    if c.finger_curvature > 0:  # a rounded tip: a half disc on a shank
+        radius = min(1.0 / c.finger_curvature, 0.45 * length)
+        centre = p - radius * n
+        angles = np.linspace(0.0, math.pi, 25)
+        arc = [centre + radius * (math.cos(a) * t + math.sin(a) * n) for a in angles]
+        back = centre - length * n
+        return np.array([*arc, back - radius * t, back + radius * t])
     half = 0.45 * length
     return np.array([p + half * t, p - half * t, p - half * t - 0.5 * length * n,
                      p + half * t - 0.5 * length * n])
@@ -101,9 +295,20 @@ def _moved(points, pose):
     return points @ np.array([[c, s], [-s, c]]) + np.array([x, y])
 
 
+def _finger_offsets(grasp: Grasp, offsets):
+    if offsets is None:
+        return np.zeros(len(grasp.contacts))
+    offsets = np.asarray(offsets, dtype=float)
+    if offsets.shape != (len(grasp.contacts),) or not np.all(np.isfinite(offsets)):
+        raise ValueError(f"finger_offsets must be {len(grasp.contacts)} finite values [mm], "
+                         f"got {offsets!r}")
+    return offsets
+
+
 def plot_grasp(grasp: Grasp, ax=None, finger_length: float = 14.0, show_lines: bool = True,
-               labels: bool = True, pose=(0.0, 0.0, 0.0)):
-    """Draw a grasp: object, fingers (pointed or flat), lines of action and frame O.
+               labels: bool = True, pose=(0.0, 0.0, 0.0), finger_offsets=None, forces=True,
+               fingers=None):
+    """Draw a grasp: object, fingers (pointed, flat or rounded), lines of action, O.
 
     Parameters
     ----------
@@ -116,28 +321,41 @@ def plot_grasp(grasp: Grasp, ax=None, finger_length: float = 14.0, show_lines: b
     labels : bool
         Number the fingers and mark O.
     pose : (float, float, float)  [mm, mm, rad]
-        Object pose to draw, about its rest pose (fingers stay put).
+        Object pose to draw, about its rest pose.
+    finger_offsets : array_like, shape (n_contacts,), optional  [mm]
+        Each finger moved along the direction it pushes (positive: towards the object).
+    forces : bool
+        Draw the contact forces as arrows.
+    fingers : sequence of bool, optional
+        Which fingers to draw (default: all).
     """
     ax = _axes(ax)
+    offsets = _finger_offsets(grasp, finger_offsets)
+    drawn = [True] * len(grasp.contacts) if fingers is None else [bool(f) for f in fingers]
+    if len(drawn) != len(grasp.contacts):
+        raise ValueError(f"fingers must have {len(grasp.contacts)} entries, got {len(drawn)}")
     ax.add_patch(Polygon(_moved(object_outline(grasp), pose), closed=True,
                          facecolor=OBJECT_COLOUR, edgecolor="black", lw=1.0, zorder=1))
-    for i, c in enumerate(grasp.contacts, start=1):
-        ax.add_patch(Polygon(_finger_polygon(c, finger_length), closed=True,
-                             facecolor=FINGER_COLOUR, edgecolor="black", lw=0.8, zorder=2))
+    for i, (c, offset, draw) in enumerate(zip(grasp.contacts, offsets, drawn, strict=True),
+                                          start=1):
+        if draw:
+            ax.add_patch(Polygon(_finger_polygon(c, finger_length, offset), closed=True,
+                                 facecolor=FINGER_COLOUR, edgecolor="black", lw=0.8, zorder=2))
         if show_lines:
             span = np.array([c.position - 1.2 * finger_length * c.direction,
                              c.position + (np.hypot(*c.position) + 10) * c.direction])
             ax.plot(span[:, 0], span[:, 1], ls="--", lw=0.8, color="black", zorder=3)
-        ax.add_patch(FancyArrowPatch(c.position - 0.8 * finger_length * c.direction, c.position,
-                                     arrowstyle="-|>", mutation_scale=10, color="#d62728",
-                                     zorder=4))
+        if forces:
+            ax.add_patch(FancyArrowPatch(c.position - 0.8 * finger_length * c.direction,
+                                         c.position, arrowstyle="-|>", mutation_scale=10,
+                                         color=FORCE_COLOUR, zorder=4))
         if labels:
             at = c.position - 1.35 * finger_length * c.direction
-            ax.annotate(str(i), at, ha="center", va="center", fontsize=9,
+            ax.annotate(str(i), at, ha="center", va="center", fontsize=SMALLEST_FONT,
                         bbox={"boxstyle": "circle", "fc": "white", "lw": 0.6})
     if labels:
         ax.plot([0], [0], "ko", ms=3, zorder=5)
-        ax.annotate("O", (0, 0), xytext=(4, -10), textcoords="offset points")
+        ax.annotate("O", (0, 0), xytext=(4, -12), textcoords="offset points")
     ax.set_aspect("equal")
     ax.set_xlabel("x [mm]")
     ax.set_ylabel("y [mm]")
@@ -146,13 +364,20 @@ def plot_grasp(grasp: Grasp, ax=None, finger_length: float = 14.0, show_lines: b
 
 
 def plot_limit_cases(grasps: dict, axes=None):
-    """Fig. 4: one small drawing per case; ``grasps`` maps a case name to a Grasp."""
+    """The paper's Fig. 4: one small drawing per case (``grasps`` maps a name to a Grasp).
+
+    Four columns fit the book's column since the drawings carry only their names.
+    """
     if axes is None:
-        _, axes = plt.subplots(2, (len(grasps) + 1) // 2, figsize=(10, 5))
+        rows = (len(grasps) + 3) // 4
+        _, axes = plt.subplots(rows, 4, figsize=figure_size(1.9 * rows), dpi=DPI)
     axes = np.atleast_1d(axes).ravel()
     for ax, (name, grasp) in zip(axes, grasps.items(), strict=False):
-        plot_grasp(grasp, ax=ax, finger_length=14.0, show_lines=False, labels=False)
-        ax.set_title(name)
+        plot_grasp(grasp, ax=ax, finger_length=14.0, show_lines=False, labels=False,
+                   forces=False)
+        ax.set_title(name, fontsize=11, style="italic")
+        ax.set_axis_off()
+    for ax in axes[len(grasps):]:
         ax.set_axis_off()
     return axes
 
@@ -163,7 +388,7 @@ def _arc(centre, radius, angle_from, angle_to, n=60):
 
 
 def plot_contact_frame(radius_finger: float = 3.0, radius_object: float = 2.0, ax=None):
-    """Fig. 2: finger and object circles touching at O_i, the local frame and u_A, u_B, w."""
+    """The paper's Fig. 2: finger and object circles touching at O_i, the frame, u_A, u_B, w."""
     ax = _axes(ax)
     ca, cb = np.array([0.0, -radius_finger]), np.array([0.0, radius_object])
     ax.add_patch(Circle(ca, radius_finger, fc=FINGER_COLOUR, ec="black", alpha=0.6))
@@ -171,28 +396,28 @@ def plot_contact_frame(radius_finger: float = 3.0, radius_object: float = 2.0, a
     for vec, name in (((1.6, 0), "$x_i$"), ((0, 1.6), "$y_i$")):
         ax.add_patch(FancyArrowPatch((0, 0), vec, arrowstyle="-|>", mutation_scale=10))
         ax.annotate(name, vec, xytext=(3, 3), textcoords="offset points")
-    ax.annotate("$O_i$", (0, 0), xytext=(-18, -12), textcoords="offset points")
-    ax.annotate("finger A, $K_A = 1/R_A$", ca, ha="center")
-    ax.annotate("object B, $K_B = 1/R_B$", cb, ha="center")
+    ax.annotate("$O_i$", (0, 0), xytext=(-20, -14), textcoords="offset points")
+    ax.annotate("finger A\n$K_A = 1/R_A$", ca + np.array([0, -0.6]), ha="center")
+    ax.annotate("object B\n$K_B = 1/R_B$", cb + np.array([0, 0.1]), ha="center")
     x, y = _arc(ca, radius_finger, math.pi / 2, math.pi / 2 - 0.35)
-    ax.plot(x, y, color="#d62728", lw=2.5)
-    ax.annotate("$u_A$", (x[-1], y[-1]), xytext=(4, 0), textcoords="offset points")
+    ax.plot(x, y, color=OKABE_ITO["vermillion"], ls="-", lw=2.5)
+    ax.annotate("$u_A$", (x[-1], y[-1]), xytext=(4, -2), textcoords="offset points")
     x, y = _arc(cb, radius_object, -math.pi / 2, -math.pi / 2 - 0.45)
-    ax.plot(x, y, color="#1f77b4", lw=2.5)
-    ax.annotate("$u_B$", (x[-1], y[-1]), xytext=(-16, 2), textcoords="offset points")
-    ax.annotate("$w$: overlap along $-y_i$", (0, 0), xytext=(0.35, -0.8))
+    ax.plot(x, y, color=OKABE_ITO["blue"], lw=2.5, ls="--")
+    ax.annotate("$u_B$", (x[-1], y[-1]), xytext=(-18, 2), textcoords="offset points")
+    ax.annotate("$w$: overlap along $-y_i$", (0, 0), xytext=(0.4, -0.9))
     ax.set_aspect("equal")
-    ax.set_xlim(-4, 4)
-    ax.set_ylim(-4.5, 4.5)
+    ax.set_xlim(-4, 4.5)
+    ax.set_ylim(-4.5, 4.6)
     ax.set_axis_off()
     return ax
 
 
 def plot_slip_roll(radius_finger: float = 3.0, radius_object: float = 2.0, slip: float = 0.9,
                    roll: float = 0.45, axes=None):
-    """Fig. 3: pure slip (left) and pure roll (right) of the object on the finger."""
+    """The paper's Fig. 3: pure slip (left) and pure roll (right) of the object on the finger."""
     if axes is None:
-        _, axes = plt.subplots(1, 2, figsize=(9, 4))
+        _, axes = figure(1, 2, height=3.0)
     ca = np.array([0.0, -radius_finger])
     moves = {"slip $\\Delta x_i$": (np.array([slip, 0.0]), 0.0),
              "roll $\\Delta\\theta_i$ about $O_i$": (np.zeros(2), roll)}
@@ -204,61 +429,173 @@ def plot_slip_roll(radius_finger: float = 3.0, radius_object: float = 2.0, slip:
         ax.add_patch(Circle(cb, radius_object, fc=OBJECT_COLOUR, ec="black", alpha=0.9))
         e = (cb - ca) / np.linalg.norm(cb - ca)
         ax.plot(*np.c_[ca, cb], color="black", lw=0.8, ls="--")
-        ax.plot(*(ca + radius_finger * e), "o", color="#d62728", ms=5, label="new contact")
+        ax.plot(*(ca + radius_finger * e), "o", color=OKABE_ITO["vermillion"], ms=6,
+                label="new contact point")
         marker = cb + radius_object * np.array([s, -c])  # the object's old contact point
-        ax.plot(*marker, "x", color="#1f77b4", ms=7, label="material point at old contact")
+        ax.plot(*marker, "x", color=OKABE_ITO["blue"], ms=8, mew=2,
+                label="old contact point\n(on the object)")
         ax.set_title(title)
         ax.set_aspect("equal")
         ax.set_xlim(-3.5, 3.5)
-        ax.set_ylim(-4, 4.5)
+        ax.set_ylim(-6.2, 4.5)
         ax.set_axis_off()
-    axes[0].legend(loc="lower left", fontsize=8)
+    axes[0].legend(loc="lower left", fontsize=SMALLEST_FONT, handletextpad=0.3,
+                   borderaxespad=0.0)
     return axes
 
 
-def plot_stability_regions(thresholds, r_range=(-100.0, 100.0), ax=None):
-    """Stable (green) and unstable (red) ranges of r for several cases.
+def _zigzag(start, end, turns: int = 5, width: float = 2.0) -> np.ndarray:
+    """A spring drawn from ``start`` to ``end`` [mm], shape (m, 2)."""
+    start, end = np.asarray(start, float), np.asarray(end, float)
+    axis = end - start
+    side = np.array([-axis[1], axis[0]]) / np.linalg.norm(axis)
+    s = np.linspace(0.0, 1.0, 2 * turns + 1)[1:-1]
+    wiggle = width * np.where(np.arange(s.size) % 2 == 0, 1.0, -1.0)
+    points = start + np.outer(s, axis) + np.outer(wiggle, side)
+    return np.vstack([start, start + 0.1 * axis, points, end - 0.1 * axis, end])
+
+
+def plot_spring_placement(grasp: Grasp, contact: int = 2, axes=None,
+                          spring_length: float = 22.0):
+    """The paper's Fig. 5: a finite stiffness at one contact, in the object or in the finger.
+
+    Left, the spring sits in the object: a slider under the contact point is
+    sprung along the object's normal and turns with the object. Right, it sits
+    in the finger: the finger's tip slides along the finger's axis, which does
+    not turn. The other contacts are drawn as they are (rigid in the paper's
+    check).
+
+    Parameters
+    ----------
+    grasp : Grasp
+    contact : int
+        Index (from 0) of the sprung contact; 2 is the paper's contact 3.
+    axes : two Axes, optional
+    spring_length : float  [mm]
+
+    Returns
+    -------
+    numpy.ndarray of two Axes
+    """
+    if not (isinstance(contact, int) and 0 <= contact < len(grasp.contacts)):
+        raise ValueError(f"contact must be an index in 0..{len(grasp.contacts) - 1}, "
+                         f"got {contact!r}")
+    if axes is None:
+        _, axes = figure(1, 2, height=3.6)
+    c = grasp.contacts[contact]
+    p, n, t = c.position, c.direction, _tangent(c.direction)
+    L, w = spring_length, 0.18 * spring_length  # spring length and half width [mm]
+    for ax, where in zip(axes, ("object", "finger"), strict=True):
+        plot_grasp(grasp, ax=ax, show_lines=False, labels=False, forces=False,
+                   fingers=[i != contact for i in range(len(grasp.contacts))])
+        if where == "object":
+            # A slider at the contact point, sprung along the normal in a groove that is
+            # fixed to the object, so the spring turns with the object.
+            depth = 0.3 * L
+            block = np.array([p + w * t, p - w * t, p - w * t + depth * n, p + w * t + depth * n])
+            spring = _zigzag(p + depth * n, p + (depth + L) * n, width=0.7 * w)
+            for side in (-1.25 * w, 1.25 * w):
+                groove = np.array([p + side * t, p + side * t + (depth + L) * n])
+                ax.plot(*groove.T, color="black", ls="-", lw=1.2, zorder=6)
+            ax.plot(*np.array([p + (depth + L) * n - 1.25 * w * t,
+                               p + (depth + L) * n + 1.25 * w * t]).T,
+                    color="black", ls="-", lw=1.2, zorder=6)
+            ax.add_patch(Polygon(_finger_polygon(c, 14.0), closed=True, fc=FINGER_COLOUR,
+                                 ec="black", lw=0.8, zorder=7))
+        else:
+            # The finger's tip slides along the finger's axis, which does not turn.
+            tip_length = 0.3 * L
+            block = np.array([p, p - tip_length * n + w * t, p - tip_length * n - w * t])
+            spring = _zigzag(p - tip_length * n, p - (tip_length + L) * n, width=0.7 * w)
+            base = p - (tip_length + L) * n
+            body = np.array([base + 1.4 * w * t, base - 1.4 * w * t,
+                             base - 1.4 * w * t - 0.5 * L * n, base + 1.4 * w * t - 0.5 * L * n])
+            ax.add_patch(Polygon(body, closed=True, fc=FINGER_COLOUR, ec="black", lw=0.8,
+                                 zorder=7))
+        ax.add_patch(Polygon(block, closed=True, fc="white", ec="black", lw=0.9, zorder=7))
+        ax.plot(*spring.T, color=OKABE_ITO["blue"], ls="-", lw=1.8, zorder=8)
+        ax.set_title(f"spring in the {where}")
+        ax.autoscale_view()
+        ax.set_axis_off()
+    return axes
+
+
+def _regions(thresholds, r_range):
+    lo, hi = r_range
+    for row, (label, relation, r_star) in enumerate(thresholds):
+        if relation not in (">", "<"):
+            raise ValueError(f"relation must be '>' or '<', got {relation!r} for {label!r}")
+        stable = (r_star, hi) if relation == ">" else (lo, r_star)
+        unstable = (lo, r_star) if relation == ">" else (r_star, hi)
+        yield row, label, r_star, stable, unstable
+
+
+def plot_stability_regions(thresholds, r_range=(-100.0, 100.0), ax=None, legend: bool = True):
+    """Stable (solid blue) and unstable (hatched vermillion) ranges of r for several cases.
 
     Parameters
     ----------
     thresholds : sequence of (label, relation, r_star)
-        Stable for ``r relation r_star``; ``relation`` is '>' or '<'.
+        Stable for ``r relation r_star``; ``relation`` is '>' or '<'; r_star [mm].
     r_range : (float, float)  [mm]
+    legend : bool
+        Say which is which above the bars.
     """
     ax = _axes(ax)
     lo, hi = r_range
-    for row, (_label, relation, r_star) in enumerate(thresholds):
-        stable = (r_star, hi) if relation == ">" else (lo, r_star)
-        unstable = (lo, r_star) if relation == ">" else (r_star, hi)
-        for (a, b), colour in ((stable, STABLE_COLOUR), (unstable, UNSTABLE_COLOUR)):
-            ax.barh(row, b - a, left=a, height=0.6, color=colour, alpha=0.8)
-        ax.plot([r_star, r_star], [row - 0.35, row + 0.35], color="black", lw=1)
+    for row, _label, r_star, stable, unstable in _regions(thresholds, r_range):
+        ax.barh(row, stable[1] - stable[0], left=stable[0], height=0.6, color=STABLE_COLOUR,
+                label="stable" if row == 0 else None)
+        ax.barh(row, unstable[1] - unstable[0], left=unstable[0], height=0.6, facecolor="white",
+                edgecolor=UNSTABLE_COLOUR, hatch=UNSTABLE_HATCH, lw=0.8,
+                label="unstable" if row == 0 else None)
+        ax.plot([r_star, r_star], [row - 0.38, row + 0.38], color="black", ls="-", lw=1.2)
     ax.set_yticks(range(len(thresholds)), [t[0] for t in thresholds])
     ax.invert_yaxis()
     ax.set_xlim(lo, hi)
-    ax.set_xlabel("r [mm]")
+    ax.set_xlabel("$r$ [mm]")
     ax.grid(axis="y", visible=False)
+    if legend:
+        ax.legend(loc="lower center", bbox_to_anchor=(0.5, 1.0), ncol=2, frameon=False,
+                  borderaxespad=0.2)
     return ax
 
 
-def plot_margin(r, margin, ax=None, label=None, r_star=None):
-    """Smallest eigenvalue of the (reduced) stiffness against r, with r* marked."""
+#: Line styles and markers that keep overlapping series apart without colour.
+SERIES_STYLES = (("-", "o"), ("--", "s"), (":", "^"), ("-.", "D"), ("-", "v"), ("--", "P"),
+                 (":", "X"), ("-.", "*"))
+
+
+def series_style(i: int) -> dict:
+    """Colour, line style and marker of series ``i`` (Okabe-Ito order)."""
+    colours = [OKABE_ITO[k] for k in ("blue", "vermillion", "bluish green", "orange",
+                                      "reddish purple", "sky blue", "black", "yellow")]
+    ls, marker = SERIES_STYLES[i % len(SERIES_STYLES)]
+    return {"color": colours[i % len(colours)], "ls": ls, "marker": marker}
+
+
+def plot_margin(r, margin, ax=None, label=None, r_star=None,
+                ylabel="stability margin [N/mm]", **line_kw):
+    """A stability margin against r [mm], with r* marked and the unstable side hatched."""
     ax = _axes(ax)
-    (line,) = ax.plot(r, margin, label=label)
+    r, margin = np.asarray(r, float), np.asarray(margin, float)
+    kw = {"markevery": max(1, r.size // 8), "ms": 5, "mfc": "white"} | line_kw
+    (line,) = ax.plot(r, margin, label=label, **kw)
     if r_star is not None:
         ax.axvline(r_star, color=line.get_color(), ls=":", lw=1)
     ax.axhline(0.0, color="black", lw=0.8)
-    ax.set_xlabel("r [mm]")
-    ax.set_ylabel("smallest eigenvalue of K")
+    ax.set_xlabel("$r$ [mm]")
+    ax.set_ylabel(ylabel)
     return ax
 
 
 def plot_threshold_shift(ratio, shift, ax=None, label=None, **line_kw):
     """Shift of r* from its rigid value [mm] against F_n0 / k_n [mm], log-log."""
     ax = _axes(ax)
-    ax.loglog(ratio, np.abs(shift), label=label, **line_kw)
+    kw = {"ms": 5, "mfc": "white"} | line_kw
+    ax.loglog(ratio, np.abs(shift), label=label, **kw)
     ax.set_xlabel("$F_{n0}/k_n$ [mm]")
-    ax.set_ylabel("$|r^* - r^*_{rigid}|$ [mm]")
+    ax.set_ylabel("$|r^* - r^*_\\mathrm{rigid}|$ [mm]")
     return ax
 
 
@@ -266,7 +603,7 @@ def plot_time_response(time_ms, rotation, ax=None, label=None, **line_kw):
     """Rotation of the object [rad] against time [ms] after a kick."""
     ax = _axes(ax)
     ax.plot(time_ms, rotation, label=label, **line_kw)
-    ax.set_xlabel("t [ms]")
+    ax.set_xlabel("$t$ [ms]")
     ax.set_ylabel("$\\theta$ [rad]")
     return ax
 
@@ -274,6 +611,9 @@ def plot_time_response(time_ms, rotation, ax=None, label=None, **line_kw):
 def grasp_animation_gif(grasp: Grasp, poses, frames: int = 30, size: float = 3.0,
                         dpi: int = 60, frame_ms: int = 80) -> bytes:
     """An animated GIF of the object moving through ``poses`` (no file is written).
+
+    Kept for chapter 5 until it moves to :func:`grasp_animation`, which has
+    play controls, a caption and moving fingers.
 
     Parameters
     ----------
@@ -290,13 +630,9 @@ def grasp_animation_gif(grasp: Grasp, poses, frames: int = 30, size: float = 3.0
     bytes
         The GIF, for ``IPython.display`` or a data URI.
     """
-    import io
-
     from PIL import Image
 
-    poses = np.asarray(poses, dtype=float)
-    if poses.ndim != 2 or poses.shape[1] != 3 or len(poses) < 2:
-        raise ValueError("poses must have shape (n, 3) with n >= 2")
+    poses = _poses(poses)
     picks = np.linspace(0, len(poses) - 1, frames).round().astype(int)
     images = []
     fig, ax = plt.subplots(figsize=(size, size), dpi=dpi)
@@ -317,3 +653,298 @@ def grasp_animation_gif(grasp: Grasp, poses, frames: int = 30, size: float = 3.0
     images[0].save(out, format="GIF", save_all=True, append_images=images[1:],
                    duration=frame_ms, loop=0, optimize=True)
     return out.getvalue()
+
+
+def _poses(poses) -> np.ndarray:
+    poses = np.asarray(poses, dtype=float)
+    if poses.ndim != 2 or poses.shape[1] != 3 or len(poses) < 2 or not np.all(np.isfinite(poses)):
+        raise ValueError("poses must be finite with shape (n, 3), n >= 2 "
+                         "(x [mm], y [mm], theta [rad])")
+    return poses
+
+
+# --- Kernel-free interactive figures -------------------------------------------------
+
+
+@dataclass(frozen=True)
+class FramePlayer:
+    """Precomputed frames and the controls that switch between them, as one HTML block.
+
+    Shown by Jupyter and by the book through ``_repr_html_``: the frames are
+    PNG data URIs and a few lines of inline JavaScript, so the page needs no
+    kernel and loads nothing else.
+
+    Attributes
+    ----------
+    frames : tuple of bytes
+        PNG images, in the order of ``numpy.ndindex(shape)``.
+    shape : tuple of int
+        Frames along each slider: one slider per axis.
+    sliders : tuple of dict
+        Per axis: ``name`` (the label, HTML) and ``values`` (the text shown for
+        each position).
+    captions : tuple of str
+        A line of text (HTML) under the picture, per frame.
+    play : bool
+        Add play/pause for the first slider (an animation).
+    frame_ms : int
+        Display time of a frame when playing.
+    title : str
+        Accessible name of the figure.
+    """
+
+    frames: tuple
+    shape: tuple
+    sliders: tuple
+    captions: tuple
+    play: bool = False
+    frame_ms: int = 80
+    title: str = "interactive figure"
+
+    def __post_init__(self):
+        if int(np.prod(self.shape)) != len(self.frames) or len(self.captions) != len(self.frames):
+            raise ValueError(f"shape {self.shape} needs {int(np.prod(self.shape))} frames and "
+                             f"captions, got {len(self.frames)} and {len(self.captions)}")
+        if len(self.sliders) != len(self.shape):
+            raise ValueError("one slider per axis of shape")
+        for axis, slider in zip(self.shape, self.sliders, strict=True):
+            if len(slider["values"]) != axis:
+                raise ValueError(f"slider {slider['name']!r} needs {axis} values")
+
+    @property
+    def nbytes(self) -> int:
+        """Size of the frames [bytes], before base64."""
+        return sum(len(f) for f in self.frames)
+
+    def _repr_html_(self):
+        digest = hashlib.sha1(b"".join(self.frames[:3]) + repr(self.shape).encode()).hexdigest()
+        uid = f"graspnb-player-{digest[:10]}"
+        images = [f"data:image/png;base64,{base64.b64encode(f).decode()}" for f in self.frames]
+        width, height = _png_size(self.frames[0])
+        start = [0] * len(self.shape)
+        controls = []
+        if self.play:
+            controls.append('<button type="button" data-role="play" '
+                            'style="font:inherit;padding:0.1rem 0.6rem">&#9654; play</button>')
+        for k, (axis, slider) in enumerate(zip(self.shape, self.sliders, strict=True)):
+            controls.append(
+                f'<label style="display:flex;flex-wrap:wrap;align-items:center;gap:0.4rem;'
+                f'flex:1 1 14rem">{slider["name"]} '
+                f'<input type="range" min="0" max="{axis - 1}" step="1" value="{start[k]}" '
+                f'data-axis="{k}" aria-label="{html.escape(_plain(slider["name"]))}" '
+                f'style="flex:1 1 8rem;min-width:6rem">'
+                f'<output data-axis="{k}" style="min-width:4.5rem">'
+                f'{html.escape(str(slider["values"][start[k]]))}</output></label>')
+        data = json.dumps({"images": images, "shape": list(self.shape),
+                           "values": [list(map(str, s["values"])) for s in self.sliders],
+                           "captions": list(self.captions), "ms": self.frame_ms})
+        data = data.replace("</", "<\\/")  # keep "</script>" out of the JSON block
+        buttons = "".join(controls)
+        return f"""<div class="graspnb-player" id="{uid}" role="group"
+ aria-label="{html.escape(self.title)}" style="max-width:100%;margin:0.5rem 0">
+<img src="{images[0]}" alt="{html.escape(self.title)}" width="{width}" height="{height}"
+ style="display:block;max-width:100%;height:auto">
+<div class="graspnb-caption" aria-live="polite" style="margin:0.3rem 0">{self.captions[0]}</div>
+<div class="graspnb-controls" style="display:flex;flex-wrap:wrap;align-items:center;gap:0.5rem">
+{buttons}</div>
+<script type="application/json" class="graspnb-data">{data}</script>
+<script>
+(function () {{
+  var root = document.getElementById("{uid}");
+  if (!root || root.dataset.ready) return;
+  root.dataset.ready = "1";
+  var d = JSON.parse(root.querySelector(".graspnb-data").textContent);
+  var img = root.querySelector("img"), cap = root.querySelector(".graspnb-caption");
+  var inputs = root.querySelectorAll("input[type=range]");
+  var outs = root.querySelectorAll("output");
+  function show() {{
+    var index = 0;
+    for (var k = 0; k < inputs.length; k++) {{
+      var v = Number(inputs[k].value);
+      index = index * d.shape[k] + v;
+      outs[k].textContent = d.values[k][v];
+    }}
+    img.src = d.images[index];
+    cap.innerHTML = d.captions[index];
+    root.dataset.frame = index;
+  }}
+  for (var k = 0; k < inputs.length; k++) inputs[k].addEventListener("input", show);
+  var button = root.querySelector("[data-role=play]"), timer = null;
+  if (button) button.addEventListener("click", function () {{
+    if (timer) {{ clearInterval(timer); timer = null; button.innerHTML = "&#9654; play"; return; }}
+    button.innerHTML = "&#10073;&#10073; pause";
+    timer = setInterval(function () {{
+      var s = inputs[0];
+      s.value = (Number(s.value) + 1) % d.shape[0];
+      show();
+    }}, d.ms);
+  }});
+  show();
+}})();
+</script>
+</div>"""
+
+
+def _plain(text: str) -> str:
+    import re
+
+    return re.sub(r"<[^>]+>", "", text)
+
+
+def _frame(fig) -> bytes:
+    try:
+        return _png_bytes(fig, DPI, quantize=True)
+    finally:
+        plt.close(fig)
+
+
+def stability_explorer(make_grasp, r_values, tip_radii=(0.0,), mode_scale: float = 8.0,
+                       r_star=None):
+    """A slider over r (and the tip radius of finger 3): the grasp, its least stable
+    motion and its stability margin, precomputed for the static book.
+
+    Each frame draws the grasp at r with the object displaced along its least
+    stable motion (``assess_stability(grasp).modes[:, 0]``, scaled so that its
+    largest point moves ``mode_scale`` mm), and under it the margin against r
+    for the current tip radius with the current r marked.
+
+    Parameters
+    ----------
+    make_grasp : callable (r [mm], tip_radius [mm]) -> Grasp
+    r_values : array_like, shape (n,)  [mm]
+    tip_radii : sequence of float  [mm]
+        0 is a pointed tip.
+    mode_scale : float  [mm]
+    r_star : callable tip_radius -> float, optional
+        The critical distance to mark, per radius [mm].
+
+    Returns
+    -------
+    FramePlayer
+    """
+    from .stability import assess_stability
+
+    r_values = np.asarray(r_values, dtype=float)
+    radii = np.asarray(tip_radii, dtype=float)
+    if r_values.ndim != 1 or r_values.size < 2 or not np.all(np.diff(r_values) > 0):
+        raise ValueError("r_values must be increasing, at least 2 values [mm]")
+    if radii.ndim != 1 or radii.size < 1 or np.any(radii < 0) or not np.all(np.isfinite(radii)):
+        raise ValueError("tip_radii must be finite values >= 0 [mm]")
+    if not mode_scale > 0:
+        raise ValueError(f"mode_scale must be > 0 [mm], got {mode_scale!r}")
+    results = [[assess_stability(make_grasp(float(r), float(R))) for r in r_values]
+               for R in radii]
+    margins = np.array([[s.margin for s in row] for row in results])
+    frames, captions = [], []
+    low = float(np.nanmin(margins))
+    high = float(np.nanmax(margins))
+    pad = 0.08 * (high - low if high > low else 1.0)
+    with style():
+        for j, R in enumerate(radii):
+            threshold = None if r_star is None else r_star(float(R))
+            for i, r in enumerate(r_values):
+                grasp = make_grasp(float(r), float(R))
+                result = results[j][i]
+                fig, (top, bottom) = figure(2, 1, height=6.4,
+                                            gridspec_kw={"height_ratios": (1.9, 1.0)})
+                mode = np.asarray(result.modes[:, 0], dtype=float)
+                outline = object_outline(grasp)
+                # The largest displacement of the outline under the motion, to first order.
+                moved = mode[:2] + mode[2] * np.c_[-outline[:, 1], outline[:, 0]]
+                reach = float(np.max(np.hypot(moved[:, 0], moved[:, 1])))
+                scale = mode_scale / reach if reach > 0 else 0.0
+                plot_grasp(grasp, ax=top, show_lines=False, labels=True)
+                ghost = _moved(outline, scale * mode)
+                top.add_patch(Polygon(ghost, closed=True, fill=False, ec=MODE_COLOUR, lw=1.8,
+                                      ls="--", zorder=6, label="least stable motion (scaled)"))
+                top.set_xlim(-48, 48)
+                top.set_ylim(-32, max(r_values) + 28)
+                top.legend(loc="upper left", fontsize=SMALLEST_FONT, frameon=False,
+                           borderaxespad=0.0)
+                stable = result.stable is True
+                top.set_title(("stable" if stable else "unstable") + f" at $r$ = {r:g} mm",
+                              color=STABLE_COLOUR if stable else UNSTABLE_COLOUR)
+                bottom.plot(r_values, margins[j], color="black", ls="-", lw=1.4)
+                bottom.fill_between(r_values, low - pad, high + pad, where=margins[j] <= 0,
+                                    facecolor="white", edgecolor=UNSTABLE_COLOUR,
+                                    hatch=UNSTABLE_HATCH, lw=0, label="unstable")
+                bottom.axhline(0.0, color="black", lw=0.8)
+                if threshold is not None:
+                    bottom.axvline(threshold, color="black", ls=":", lw=1)
+                bottom.plot([r], [margins[j, i]], "o", ms=8, mfc=STABLE_COLOUR if stable
+                            else UNSTABLE_COLOUR, mec="black", zorder=5)
+                bottom.set_ylim(low - pad, high + pad)
+                bottom.set_xlabel("$r$ [mm]")
+                bottom.set_ylabel("margin [N/mm]")
+                bottom.legend(loc="lower right", fontsize=SMALLEST_FONT, frameon=True)
+                fig.tight_layout()
+                frames.append(_frame(fig))
+                verdict = "stable" if stable else "unstable"
+                captions.append(f"r = {r:g} mm, tip radius {R:g} mm: <b>{verdict}</b>, "
+                                f"margin {margins[j, i]:.3g} N/mm")
+    # Frames are stored radius-major, matching the slider order below.
+    sliders = [{"name": "tip radius of finger 3 [mm]", "values": [f"{R:g}" for R in radii]},
+               {"name": "<i>r</i> [mm]", "values": [f"{r:g}" for r in r_values]}]
+    shape = (radii.size, r_values.size)
+    if radii.size == 1:
+        sliders, shape = sliders[1:], shape[1:]
+    return FramePlayer(tuple(frames), shape, tuple(sliders), tuple(captions),
+                       title="stability explorer: the grasp against r")
+
+
+def grasp_animation(grasp: Grasp, times_ms, poses, finger_offsets=None, frames: int = 48,
+                    frame_ms: int = 100, xlim=(-48.0, 48.0), ylim=(-35.0, 88.0)):
+    """An animation with play controls of the object (and the fingers) moving.
+
+    Parameters
+    ----------
+    grasp : Grasp
+        The grasp at rest.
+    times_ms : array_like, shape (n,)  [ms]
+    poses : array_like, shape (n, 3)
+        The object's pose ``(x [mm], y [mm], theta [rad])`` about its rest pose.
+    finger_offsets : array_like, shape (n, n_contacts), optional  [mm]
+        Each finger's motion along the direction it pushes (for example a
+        sprung finger tip's compression); None keeps the fingers at rest.
+    frames : int
+        Frames drawn, evenly spaced over the record (at least 2).
+    frame_ms : int
+        Display time of a frame when playing.
+    xlim, ylim : (float, float)  [mm]
+        The drawn window.
+
+    Returns
+    -------
+    FramePlayer
+        Captioned per frame with the time and the rotation.
+    """
+    poses = _poses(poses)
+    times = np.asarray(times_ms, dtype=float)
+    if times.shape != (len(poses),) or not np.all(np.isfinite(times)):
+        raise ValueError(f"times_ms must have shape ({len(poses)},) like poses")
+    if finger_offsets is not None:
+        finger_offsets = np.asarray(finger_offsets, dtype=float)
+        if finger_offsets.shape != (len(poses), len(grasp.contacts)):
+            raise ValueError(f"finger_offsets must have shape ({len(poses)}, "
+                             f"{len(grasp.contacts)}) [mm], got {finger_offsets.shape}")
+    if not (isinstance(frames, int) and 2 <= frames <= 400):
+        raise ValueError(f"frames must be an int in 2..400, got {frames!r}")
+    if not (isinstance(frame_ms, int) and frame_ms > 0):
+        raise ValueError(f"frame_ms must be a positive int, got {frame_ms!r}")
+    picks = np.linspace(0, len(poses) - 1, frames).round().astype(int)
+    images, captions = [], []
+    with style():
+        for i in picks:
+            fig, ax = figure(height=4.6, width=4.0)
+            offsets = None if finger_offsets is None else finger_offsets[i]
+            plot_grasp(grasp, ax=ax, show_lines=False, labels=True, pose=poses[i],
+                       finger_offsets=offsets, forces=False)
+            ax.set_xlim(*xlim)
+            ax.set_ylim(*ylim)
+            ax.set_title(f"$t$ = {times[i]:.0f} ms")
+            fig.tight_layout()
+            images.append(_frame(fig))
+            captions.append(f"t = {times[i]:.1f} ms, rotation {poses[i, 2]:+.3f} rad")
+    slider = {"name": "<i>t</i> [ms]", "values": [f"{times[i]:.0f}" for i in picks]}
+    return FramePlayer(tuple(images), (frames,), (slider,), tuple(captions), play=True,
+                       frame_ms=frame_ms, title="animation of the grasp")

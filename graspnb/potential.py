@@ -1,4 +1,4 @@
-r"""Contact potential of GEOMETRY.md: overlap of the finger and object circles.
+r"""Contact potential: the overlap of the finger and object circles.
 
 At contact i the finger surface is a circle of radius :math:`1/K_A` with its
 centre fixed in space, the object surface a circle of radius :math:`1/K_B`

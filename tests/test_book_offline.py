@@ -1,11 +1,17 @@
-"""The built book works offline: checked on _build/html after `jupyter-book build`.
+"""The built book, checked after `jupyter-book build` (``make book``).
 
-The browser test drives Debian's headless Chromium over the DevTools protocol
-(``--remote-debugging-pipe``, so no driver package is needed), with every
-network host made unreachable, and reads the rendered DOM. Locally the tests
-skip when the book or Chromium is missing; under ``CI=true`` they fail.
+The pages are read from ``_build/html``, or from ``$GRASPNB_BOOK_HTML`` when
+set. The browser tests drive Debian's headless Chromium over the DevTools
+protocol (``--remote-debugging-pipe``, so no driver package is needed), with
+every network host made unreachable, and read the rendered DOM at a desktop
+width (1280 px) and a phone width (400 px): nothing overflows its column,
+figure text is shown at 9 CSS px or more, the interactive figure responds.
+Set ``$GRASPNB_SCREENSHOTS`` to a folder to keep a screenshot of each page.
+Locally the tests skip when the book or Chromium is missing; under
+``CI=true`` they fail.
 """
 
+import base64
 import json
 import os
 import re
@@ -13,12 +19,16 @@ import shutil
 import subprocess
 import time
 from pathlib import Path
+from urllib.parse import unquote, urlparse
 
 import pytest
 
+from graspnb.plotting import FONT_KEY, png_text
+
 pytestmark = pytest.mark.book
 
-HTML = Path(__file__).resolve().parents[1] / "_build" / "html"
+ROOT = Path(__file__).resolve().parents[1]
+HTML = Path(os.environ.get("GRASPNB_BOOK_HTML") or ROOT / "_build" / "html")
 CHAPTER = HTML / "book" / "02_contact_model.html"
 IN_CI = os.environ.get("CI", "").lower() == "true"
 MAX_BYTES = 15 * 1024 * 1024
@@ -171,7 +181,7 @@ def test_chapter_renders_offline_in_chromium(html_dir, tmp_path):
     assert remote == [], remote
 
 
-NOTEBOOKS = sorted((HTML.parents[1] / "book").glob("*.ipynb"))
+NOTEBOOKS = sorted((ROOT / "book").glob("*.ipynb"))
 
 
 @pytest.mark.parametrize("notebook", NOTEBOOKS, ids=lambda p: p.stem)
@@ -194,3 +204,275 @@ def test_markdown_outputs_are_rendered(html_dir):
     raw = [name for name, text in outside_code.items() if "|---|" in text]
     assert raw == []
     assert "<table" in (html_dir / "book" / "04_stability.html").read_text()
+
+
+# --- Freshness, numbering, references -------------------------------------------------
+
+PAGES = ["index", "01_introduction", "02_contact_model", "03_grasp_stiffness", "04_stability",
+         "05_dynamic_check", "conclusions", "api", "bibliography"]
+# Chapters not yet converted to plotting.png (issue 9): their figures carry no font record.
+NOT_YET_CONVERTED = {"04_stability", "05_dynamic_check"}
+
+
+def _page(html_dir, name):
+    path = html_dir / "book" / f"{name}.html"
+    _need(path.is_file(), f"{path} is missing")
+    return path
+
+
+@pytest.mark.parametrize("notebook", NOTEBOOKS, ids=lambda p: p.stem)
+def test_every_chapter_was_built_after_the_package_and_its_notebook(html_dir, notebook):
+    """A stale page (built before the last change of graspnb/ or of its notebook) fails."""
+    page = _page(html_dir, notebook.stem)
+    sources = [notebook, *sorted((ROOT / "graspnb").glob("*.py"))]
+    newer = [str(p.relative_to(ROOT)) for p in sources if p.stat().st_mtime > page.stat().st_mtime]
+    assert newer == [], f"{page.name} is older than {newer}: rebuild the book (make book)"
+
+
+def _all_pages(html_dir):
+    return {p.stem: p.read_text() for p in (html_dir / "book").glob("*.html")}
+
+
+def test_paper_equations_are_numbered_as_in_the_paper(html_dir):
+    """Eqs. 1-9 each appear once in the book, numbered (N), where they are derived."""
+    homes = {}
+    for name, text in _all_pages(html_dir).items():
+        for number, eqno in re.findall(
+                r'id="equation-paper-eq-(\d+)">.*?<span class="eqno">\((\d+)\)', text, re.S):
+            assert number == eqno, (name, number, eqno)
+            assert number not in homes, f"Eq. {number} in {homes.get(number)} and {name}"
+            homes[number] = name
+    expected = {str(n): "02_contact_model" for n in range(1, 6)}
+    expected |= {str(n): "03_grasp_stiffness" for n in range(6, 10)}
+    assert homes == expected
+
+
+def test_equation_references_resolve_to_the_paper_numbers(html_dir):
+    pages = _all_pages(html_dir)
+    links = [(name, target, number, text) for name, page in pages.items()
+             for target, number, text in re.findall(
+                 r'href="(?:([\w.]+)\.html)?#equation-paper-eq-(\d+)"[^>]*>'
+                 r'(?:<span[^>]*>)?\(([^)<]*)\)', page)]
+    assert len(links) >= 20, links
+    for name, target, number, text in links:
+        assert text == number, (name, number, text)
+        assert f'id="equation-paper-eq-{number}"' in pages[target or name], (name, number)
+    for page in pages.values():  # an unresolved {eq} leaves its label as literal text
+        assert "paper-eq-" not in re.sub(r'(id|href)="[^"]*"', "", page)
+
+
+def test_figures_and_tables_are_numbered_by_chapter_and_referenced(html_dir):
+    pages = _all_pages(html_dir)
+    for name in ("01_introduction", "02_contact_model", "03_grasp_stiffness"):
+        chapter = int(name[:2])
+        numbers = re.findall(r'<span class="caption-number">(Figure|Table) ([\d.]+)', pages[name])
+        assert numbers, name
+        assert all(n.startswith(f"{chapter}.") for _, n in numbers), (name, numbers)
+        # Every caption of a redrawn figure names the paper's figure, not a bare "Fig. N".
+        captions = re.findall(r"<figcaption>(.*?)</figcaption>", pages[name], re.S)
+        assert not any(re.search(r"(?<!paper&#8217;s )(?<!paper’s )\bFig\. \d", c)
+                       for c in captions), captions
+        refs = re.findall(r'class="std std-numref">(Figure|Table) ([\d.]+)', pages[name])
+        assert refs, f"{name} references none of its figures"
+
+
+def test_bibliography_and_citations(html_dir):
+    pages = _all_pages(html_dir)
+    bibliography = pages["bibliography"]
+    entries = re.findall(r'<div class="citation" id="[^"]+" role="doc-biblioentry">', bibliography)
+    assert len(entries) >= 10, len(entries)  # the paper's 8, Kao-Cutkosky, the paper
+    for needle in ("On the stability of grasped objects", "Friction, stability and the design",
+                   "Dextrous manipulation with compliance and sliding",
+                   "On the influence of contact geometry on grasp stability"):
+        assert needle in bibliography, needle
+    for name in ("index", "01_introduction", "02_contact_model", "conclusions"):
+        assert 'href="bibliography.html#' in pages[name], f"{name} cites nothing"
+
+
+def test_api_page_documents_the_package_and_chapters_link_to_it(html_dir):
+    pages = _all_pages(html_dir)
+    api = pages["api"]
+    for obj in ("graspnb.grasp.Contact", "graspnb.grasp.Grasp",
+                "graspnb.stability.assess_stability", "graspnb.contact.local_stiffness",
+                "graspnb.plotting.stability_explorer",
+                "graspnb.formatting.table"):
+        assert f'id="{obj}"' in api, obj
+    for name in ("01_introduction", "02_contact_model", "03_grasp_stiffness"):
+        assert 'href="api.html#graspnb.' in pages[name], f"{name} links nowhere into the API"
+
+
+def test_no_page_points_outside_the_book(html_dir):
+    offenders = [name for name, page in _all_pages(html_dir).items()
+                 if "GEOMETRY.md" in page or "../shared" in page]
+    assert offenders == []
+
+
+# --- Layout in the browser ----------------------------------------------------------------
+
+LAYOUT_PROBE = """
+(async () => {
+  const deadline = Date.now() + 30000;
+  const ready = () => window.MathJax && MathJax.startup && MathJax.startup.promise;
+  while (!ready() && Date.now() < deadline) await new Promise(r => setTimeout(r, 100));
+  if (ready()) await MathJax.startup.promise;
+  const images = [...document.querySelectorAll('main img')];
+  await Promise.all(images.map(i => i.complete ? null
+                                   : new Promise(r => { i.onload = i.onerror = r; })));
+  const column = document.querySelector('main article') || document.querySelector('main');
+  const right = column.getBoundingClientRect().right;
+  const wide = (e) => {
+    const box = e.getBoundingClientRect();
+    return box.right > right + 1 || e.scrollWidth > e.clientWidth + 1;
+  };
+  const describe = (e) => (e.id || e.className || e.tagName) + ': ' +
+    (e.textContent || '').trim().slice(0, 60);
+  const equations = [...document.querySelectorAll('main div.math')];
+  const tables = [...document.querySelectorAll('main table')];
+  const tableBoxes = tables.map(t => t.closest('.pst-scrollable-table-container') || t);
+  return JSON.stringify({
+    equations: equations.length,
+    wideEquations: equations.filter(wide).map(describe),
+    tables: tables.length,
+    wideTables: tables.filter((t, k) => wide(t) || wide(tableBoxes[k])).map(describe),
+    pageWidth: document.scrollingElement.scrollWidth, viewport: window.innerWidth,
+    images: images.filter(i => i.offsetParent !== null).map(i => ({
+      src: i.currentSrc, natural: i.naturalWidth, shown: i.getBoundingClientRect().width})),
+    mathErrors: document.querySelectorAll('mjx-merror, [data-mjx-error]').length,
+  });
+})()
+"""
+
+
+@pytest.fixture(scope="module")
+def browser(tmp_path_factory):
+    chromium = shutil.which("chromium") or shutil.which("chromium-browser")
+    _need(chromium is not None, "headless Chromium is not installed (Debian package chromium)")
+    client = DevTools(chromium, tmp_path_factory.mktemp("profile"))
+    target = client.send("Target.createTarget", {"url": "about:blank"})["targetId"]
+    client.session = client.send("Target.attachToTarget", {"targetId": target, "flatten": True})[
+        "sessionId"]
+    client.send("Page.enable", session=client.session)
+    yield client
+    client.close()
+
+
+def _open(browser, url, width):
+    s = browser.session
+    browser.send("Emulation.setDeviceMetricsOverride",
+                 {"width": width, "height": 900, "deviceScaleFactor": 1, "mobile": width < 600},
+                 session=s)
+    browser.send("Page.navigate", {"url": url}, session=s)
+    for _ in range(200):  # until the new document has loaded
+        state = browser.send("Runtime.evaluate", {
+            "expression": "document.readyState + location.href", "returnByValue": True},
+            session=s)
+        if state["result"]["value"] == "complete" + url:
+            break
+        time.sleep(0.05)
+
+
+def _evaluate(browser, expression):
+    result = browser.send("Runtime.evaluate", {"expression": expression, "awaitPromise": True,
+                                               "returnByValue": True},
+                          session=browser.session, timeout=60.0)
+    if "exceptionDetails" in result:
+        raise RuntimeError(result["exceptionDetails"])
+    return result["result"]["value"]
+
+
+def _screenshot(browser, name):
+    folder = os.environ.get("GRASPNB_SCREENSHOTS")
+    if not folder:
+        return
+    shot = browser.send("Page.captureScreenshot", {"format": "png", "captureBeyondViewport": True},
+                        session=browser.session, timeout=60.0)
+    Path(folder).mkdir(parents=True, exist_ok=True)
+    (Path(folder) / f"{name}.png").write_bytes(base64.b64decode(shot["data"]))
+
+
+def _image_bytes(html_dir, src):
+    if src.startswith("data:image/png;base64,"):
+        return base64.b64decode(src.split(",", 1)[1])
+    path = Path(unquote(urlparse(src).path))
+    assert path.is_file() and html_dir.resolve() in path.resolve().parents, src
+    return path.read_bytes()
+
+
+def _rendered_font_px(html_dir, image):
+    """Smallest text of a figure as shown [CSS px], from its PNG's font record."""
+    data = _image_bytes(html_dir, image["src"])
+    if data[:8] != b"\x89PNG\r\n\x1a\n":
+        return None
+    chunks = png_text(data)
+    if FONT_KEY not in chunks:
+        return None
+    natural_px = float(chunks[FONT_KEY]) * float(chunks["graspnb:dpi"]) / 72.0
+    return natural_px * image["shown"] / image["natural"]
+
+
+WIDTHS = (1280, 400)
+
+
+@pytest.mark.parametrize("width", WIDTHS)
+@pytest.mark.parametrize("name", PAGES)
+def test_layout_fits_the_column(html_dir, browser, name, width):
+    _open(browser, _page(html_dir, name).as_uri(), width)
+    page = json.loads(_evaluate(browser, LAYOUT_PROBE))
+    _screenshot(browser, f"{name}-{width}px")
+    assert page["mathErrors"] == 0
+    assert page["pageWidth"] <= page["viewport"], "the page scrolls sideways"
+    if name not in NOT_YET_CONVERTED:
+        assert page["wideEquations"] == [], page["wideEquations"]
+        assert page["wideTables"] == [], page["wideTables"]
+
+
+MIN_FONT_PX = 9.0
+
+
+@pytest.mark.parametrize("width", WIDTHS)
+@pytest.mark.parametrize("name", [p for p in PAGES if p not in NOT_YET_CONVERTED] + [
+    pytest.param(p, marks=pytest.mark.xfail(reason="figures not yet drawn with plotting.png",
+                                            strict=False)) for p in sorted(NOT_YET_CONVERTED)])
+def test_figure_text_is_at_least_9_css_px(html_dir, browser, name, width):
+    _open(browser, _page(html_dir, name).as_uri(), width)
+    page = json.loads(_evaluate(browser, LAYOUT_PROBE))
+    sizes = {image["src"][-40:]: _rendered_font_px(html_dir, image) for image in page["images"]}
+    unrecorded = [src for src, px in sizes.items() if px is None]
+    assert unrecorded == [], f"figures without a font record (use plotting.png): {unrecorded}"
+    small = {src: round(px, 2) for src, px in sizes.items() if px < MIN_FONT_PX}
+    assert small == {}, f"figure text below {MIN_FONT_PX} px at {width} px: {small}"
+    print(f"{name} at {width} px: smallest figure text "
+          f"{min(sizes.values(), default=float('nan')):.1f} px over {len(sizes)} figures")
+
+
+SLIDE = """
+(() => {
+  const player = document.querySelector('.graspnb-player');
+  const img = player.querySelector('img');
+  const before = [img.src, player.querySelector('.graspnb-caption').textContent];
+  const moved = [];
+  for (const input of player.querySelectorAll('input[type=range]')) {
+    input.value = String(Number(input.max));
+    input.dispatchEvent(new Event('input', {bubbles: true}));
+    const readout = player.querySelector('output[data-axis="' + input.dataset.axis + '"]');
+    moved.push([img.src, player.querySelector('.graspnb-caption').textContent,
+                readout.textContent]);
+  }
+  return JSON.stringify({before, moved, sliders: moved.length,
+                         shown: img.getBoundingClientRect().width, natural: img.naturalWidth});
+})()
+"""
+
+
+@pytest.mark.parametrize("width", WIDTHS)
+def test_interactive_figure_responds_to_its_sliders(html_dir, browser, width):
+    _open(browser, _page(html_dir, "01_introduction").as_uri(), width)
+    json.loads(_evaluate(browser, LAYOUT_PROBE))  # wait until the page is typeset
+    result = json.loads(_evaluate(browser, SLIDE))
+    assert result["sliders"] == 2  # r and the tip radius
+    seen = [result["before"][0]] + [m[0] for m in result["moved"]]
+    assert len(set(seen)) == len(seen), "moving a slider did not change the picture"
+    captions = [result["before"][1]] + [m[1] for m in result["moved"]]
+    assert len(set(captions)) == len(captions)
+    assert result["moved"][-1][2] == "100"  # the r slider's readout at its end [mm]
+    assert 0 < result["shown"] <= result["natural"]
