@@ -1,15 +1,18 @@
 """graspnb: the Howard–Kumar grasp stability model of the paper, tested and reusable.
 
 Start with :class:`Contact` and :class:`Grasp` for your own grasp, and
-:func:`assess_stability`; :mod:`graspnb.paper` holds the paper's example.
+:func:`assess_stability`; for many grasps at once, :class:`GraspArray` and
+:func:`assess_many`. :mod:`graspnb.paper` holds the paper's example.
 """
 
 from .contact import local_stiffness, local_stiffness_symbolic
-from .grasp import Contact, Grasp
+from .grasp import Contact, Grasp, GraspArray
 from .stability import (
     ReducedStiffness,
     Stability,
+    StabilityArray,
     Threshold,
+    assess_many,
     assess_stability,
     critical_distance,
     is_stable,
@@ -19,9 +22,12 @@ from .stability import (
 __all__ = [
     "Contact",
     "Grasp",
+    "GraspArray",
     "ReducedStiffness",
     "Stability",
+    "StabilityArray",
     "Threshold",
+    "assess_many",
     "assess_stability",
     "critical_distance",
     "is_stable",

@@ -44,6 +44,12 @@ def curvature(value, name: str) -> float:
 
 def vector2(value, name: str) -> np.ndarray:
     """A finite planar vector, shape (2,)."""
+    raw = np.asarray(value, dtype=object) if not isinstance(value, np.ndarray) else value
+    if isinstance(value, (str, bytes)) or any(
+            isinstance(x, (bool, np.bool_, str, bytes)) for x in np.ravel(raw)):
+        raise ValueError(f"{name} must be 2 finite numbers, got {value!r}")
+    if isinstance(value, np.ndarray) and value.dtype == bool:
+        raise ValueError(f"{name} must be 2 finite numbers, got {value!r}")
     try:
         v = np.asarray(value, dtype=float)
     except (TypeError, ValueError):

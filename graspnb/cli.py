@@ -8,12 +8,49 @@ from __future__ import annotations
 import argparse
 import json
 import math
+import re
 import sys
+
+# argparse takes "-1e3" or "-inf" for an option unless told that they are numbers.
+_NEGATIVE_NUMBER = re.compile(r"^-(\d+\.?\d*|\.\d+)([eE][-+]?\d+)?$|^-inf(inity)?$", re.IGNORECASE)
 
 
 class _Parser(argparse.ArgumentParser):
+    def __init__(self, *args, **kwargs):
+        super().__init__(*args, **kwargs)
+        self._negative_number_matcher = _NEGATIVE_NUMBER
+
     def error(self, message):  # one line, status 2, no usage dump
         self.exit(2, f"{self.prog}: error: {message}\n")
+
+
+def _finite_or_text(value):
+    """JSON has no infinity: non-finite numbers are written as the strings "inf", "-inf"."""
+    if isinstance(value, float) and not math.isfinite(value):
+        return "nan" if math.isnan(value) else ("inf" if value > 0 else "-inf")
+    if isinstance(value, dict):
+        return {k: _finite_or_text(v) for k, v in value.items()}
+    if isinstance(value, (list, tuple)):
+        return [_finite_or_text(v) for v in value]
+    return value
+
+
+def _dumps(data) -> str:
+    return json.dumps(_finite_or_text(data), allow_nan=False)
+
+
+def _number(text: str, name: str) -> float:
+    try:
+        return float(text)
+    except ValueError:
+        raise argparse.ArgumentTypeError(f"{name} must be a number, got {text!r}") from None
+
+
+def _length(text: str) -> float:
+    value = _number(text, "bracket")
+    if not math.isfinite(value):
+        raise argparse.ArgumentTypeError(f"bracket must be finite [mm], got {text!r}")
+    return value
 
 
 def _stiffness(text: str) -> float:
@@ -68,7 +105,7 @@ def build_parser() -> argparse.ArgumentParser:
                                 "pymunk simulation")
     threshold.add_argument("--spring-in", choices=["finger", "object"], default="finger",
                            help="with --method simulation: where the springs sit (Fig. 5)")
-    threshold.add_argument("--bracket", nargs=2, type=float, default=[-100.0, 100.0],
+    threshold.add_argument("--bracket", nargs=2, type=_length, default=[-100.0, 100.0],
                            metavar=("LO", "HI"),
                            help="with --method simulation: range of r [mm] searched "
                                 "(default -100 100)")
@@ -80,16 +117,12 @@ def _k_text(k):
     return ", ".join("inf" if math.isinf(v) else f"{v:g}" for v in k)
 
 
-def _json_k(k):
-    return ["inf" if math.isinf(v) else v for v in k]
-
-
 def _table1(args) -> int:
     from .tables import derive_table1
 
     rows = derive_table1(args.k, args.preload)
     if args.json:
-        print(json.dumps({"k": _json_k(args.k), "preload": args.preload, "rows": rows}))
+        print(_dumps({"k": list(args.k), "preload": args.preload, "rows": rows}))
         return 0
     print(f"Table 1 (derived): stable range of r [mm]; finite column with k = "
           f"({_k_text(args.k)}) N/mm, F_n0 = {args.preload:g} N")
@@ -126,7 +159,7 @@ def _threshold(args) -> int:
         relation, r_star = found.relation, found.r_star
         extra = {"spring_in": args.spring_in, "steps": found.steps, "seconds": found.seconds}
     if args.json:
-        print(json.dumps({"shapes": args.shapes, "k": _json_k(args.k), "preload": args.preload,
+        print(_dumps({"shapes": args.shapes, "k": list(args.k), "preload": args.preload,
                           "method": args.method, "relation": relation, "r_star": r_star,
                           **extra}))
     else:

@@ -199,16 +199,73 @@ def tip_stiffness_symbolic(tip: str, stiffness=k_n, preload=F_n0):
     return local_stiffness_symbolic(*TIP_CURVATURES[tip], stiffness, preload)
 
 
+# Finite curvatures in the numeric form below: K = s * (a, b), s > 0.
+_scale = sp.Symbol("s", positive=True)
+_a, _b = sp.symbols("a b", real=True)
+
+
+def _entrywise(args, matrix):
+    """``lambdify`` a matrix so that it broadcasts over arrays, constant entries too."""
+    entries = sp.lambdify(args, list(matrix), modules="numpy")
+    rows, cols = matrix.shape
+
+    def evaluate(*values):
+        out = np.stack(np.broadcast_arrays(*entries(*values), *values)[: rows * cols], axis=-1)
+        return out.reshape(*out.shape[:-1], rows, cols).astype(float, copy=False)
+
+    return evaluate
+
+
 @cache
 def _numeric_local_stiffness(case: str):
-    """``lambdify`` of Eq. 5: the one place where the model becomes numeric."""
+    """``lambdify`` of Eq. 5: the one place where the contact model becomes numeric.
+
+    Finite curvatures are passed as ``K = s * (a, b)`` with ``s = max(|K_A|, |K_B|)``:
+    Eq. 5 is homogeneous in the curvatures (its entries have degrees 1, 0 and -1),
+    so this form neither overflows nor underflows for any float curvature.
+    """
     if case == "finite":
-        args, expr = (K_A, K_B, k_n, F_n0), local_stiffness_symbolic()
-    elif case == "pointed":  # K_A infinite
-        args, expr = (K_B, k_n, F_n0), local_stiffness_symbolic(finger_curvature=sp.oo)
-    else:  # K_B infinite
-        args, expr = (K_A, k_n, F_n0), local_stiffness_symbolic(object_curvature=sp.oo)
-    return sp.lambdify(args, expr, modules="numpy")
+        expr = local_stiffness_symbolic(_scale * _a, _scale * _b)
+        return _entrywise((_scale, _a, _b, k_n, F_n0), expr)
+    if case == "pointed":  # K_A infinite
+        return _entrywise((K_B, k_n, F_n0), local_stiffness_symbolic(finger_curvature=sp.oo))
+    return _entrywise((K_A, k_n, F_n0), local_stiffness_symbolic(object_curvature=sp.oo))
+
+
+def local_stiffness_array(finger_curvature, object_curvature, stiffness, preload) -> np.ndarray:
+    r"""Numeric :math:`\mathbf{K}_i` of Eq. 5 for arrays of contacts (no validation).
+
+    Parameters
+    ----------
+    finger_curvature, object_curvature : array_like  [1/mm]
+        Signed; ``inf`` for a sharp point (not both), ``K_A + K_B > 0``.
+    stiffness : array_like  [N/mm]
+        ``inf`` puts ``inf`` in entry (1, 1); pass 0 to leave a rigid contact's out.
+    preload : array_like  [N]
+        All four broadcast to one shape ``S``.
+
+    Returns
+    -------
+    numpy.ndarray, shape S + (3, 3)  [N/mm, N, N mm]
+    """
+    ka, kb, k, f = np.broadcast_arrays(*(np.asarray(v, dtype=float) for v in (
+        finger_curvature, object_curvature, stiffness, preload)))
+    pointed, flat = np.isinf(ka), np.isinf(kb)
+    finite = ~(pointed | flat)
+    scale = np.where(finite, np.maximum(np.abs(ka), np.abs(kb)), 1.0)
+    scale = np.where(scale > 0, scale, 1.0)
+    out = np.zeros(ka.shape + (3, 3))
+    # Each limit is its own formula; evaluate only the ones that occur.
+    if finite.any():
+        out = _numeric_local_stiffness("finite")(
+            scale, np.where(finite, ka / scale, 1.0), np.where(finite, kb / scale, 1.0), k, f)
+    if pointed.any():
+        out = np.where(pointed[..., None, None],
+                       _numeric_local_stiffness("pointed")(np.where(pointed, kb, 0.0), k, f), out)
+    if flat.any():
+        out = np.where(flat[..., None, None],
+                       _numeric_local_stiffness("flat")(np.where(flat, ka, 0.0), k, f), out)
+    return out
 
 
 def check_curvatures(finger_curvature, object_curvature):
@@ -246,10 +303,4 @@ def local_stiffness(finger_curvature, object_curvature, stiffness, preload) -> n
     ka, kb = check_curvatures(finger_curvature, object_curvature)
     k = _validate.real(stiffness, "stiffness", allow_inf=True, minimum=0.0)
     f = _validate.real(preload, "preload", minimum=0.0)
-    if math.isinf(ka):
-        K = _numeric_local_stiffness("pointed")(kb, k, f)
-    elif math.isinf(kb):
-        K = _numeric_local_stiffness("flat")(ka, k, f)
-    else:
-        K = _numeric_local_stiffness("finite")(ka, kb, k, f)
-    return np.array(K, dtype=float)
+    return local_stiffness_array(ka, kb, k, f)

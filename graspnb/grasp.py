@@ -1,15 +1,17 @@
 r"""From contacts to the grasp: paper Eqs. 6–7, for any number of planar contacts.
 
-A grasp is a list of :class:`Contact`. Each contact is given in the global
-frame O by where it touches the object and the direction in which the finger
-pushes; :meth:`Contact.frame` turns that into the paper's
-:math:`(\Phi_i, d_{x_i}, d_{y_i})` of Fig. 2 (see ``GEOMETRY.md``: the local
-:math:`y_i` axis is :math:`(\sin\Phi_i, \cos\Phi_i)` and the contact point is
-:math:`p_i = -R(\Phi_i)^T d_i`).
+A grasp is a list of :class:`Contact`; many grasps at once are a :class:`GraspArray`,
+and every numeric result of one grasp is computed by the array code. Each contact is
+given in the global frame O by where it touches the object and the direction in
+which the finger pushes; :meth:`Contact.frame` turns that into the paper's
+:math:`(\Phi_i, d_{x_i}, d_{y_i})` of Fig. 2: the local :math:`y_i` axis is the
+force direction :math:`(\sin\Phi_i, \cos\Phi_i)`, and :math:`d_i` is O as seen
+from the contact point :math:`p_i` in the local frame, :math:`p_i = -R(\Phi_i)^T d_i`.
 """
 
 from __future__ import annotations
 
+import dataclasses
 import math
 from dataclasses import dataclass
 from functools import cache
@@ -18,7 +20,7 @@ import numpy as np
 import sympy as sp
 
 from . import _validate
-from .contact import check_curvatures, local_stiffness
+from .contact import _entrywise, check_curvatures, local_stiffness, local_stiffness_array
 
 phi, d_x, d_y = sp.symbols("Phi_i d_x_i d_y_i", real=True)
 
@@ -51,7 +53,7 @@ def grasp_stiffness_symbolic(transformations, local_stiffnesses):
 
 @cache
 def _numeric_transformation():
-    return sp.lambdify((phi, d_x, d_y), transformation_symbolic(), modules="numpy")
+    return _entrywise((phi, d_x, d_y), transformation_symbolic())
 
 
 @dataclass(frozen=True)
@@ -84,9 +86,11 @@ class Contact:
     def __post_init__(self):
         position = _validate.vector2(self.position, "position")
         direction = _validate.vector2(self.direction, "direction")
-        norm = float(np.hypot(*direction))
-        if norm == 0.0:
+        big = float(np.max(np.abs(direction)))
+        if big == 0.0:
             raise ValueError("direction must be a non-zero vector (the line of the contact force)")
+        direction = direction / big  # first, so that huge components do not overflow
+        norm = float(np.hypot(*direction))
         ka, kb = check_curvatures(self.finger_curvature, self.object_curvature)
         set_ = object.__setattr__
         set_(self, "position", position)
@@ -112,7 +116,7 @@ class Contact:
 
     def transformation(self) -> np.ndarray:
         """Numeric :math:`\\mathbf{T}_i` of Eq. 7, shape (3, 3)."""
-        return np.array(_numeric_transformation()(*self.frame()), dtype=float)
+        return _numeric_transformation()(*self.frame())
 
     def local_stiffness(self, rigid_as_zero: bool = False) -> np.ndarray:
         """Numeric :math:`\\mathbf{K}_i` of Eq. 5; a rigid contact's k can be left out."""
@@ -132,6 +136,260 @@ class Contact:
         shift = _validate.vector2(translation, "translation")
         return Contact(R @ self.position + shift, R @ self.direction, self.finger_curvature,
                        self.object_curvature, self.stiffness, self.preload)
+
+
+def _first_bad(mask) -> tuple:
+    return tuple(int(i) for i in np.argwhere(mask)[0])
+
+
+def _real_array(values, name: str, shape=None) -> np.ndarray:
+    """A float array (no bools, no strings, no objects), with a clear error."""
+    array = np.asarray(values)
+    if array.dtype == bool or not (np.issubdtype(array.dtype, np.number)):
+        raise ValueError(f"{name} must be an array of real numbers, got dtype {array.dtype}")
+    if np.iscomplexobj(array):
+        raise ValueError(f"{name} must be real, got complex values")
+    array = array.astype(float)
+    if shape is not None and array.shape != shape:
+        raise ValueError(f"{name} must have shape {shape}, got {array.shape}")
+    return array
+
+
+@dataclass(frozen=True, eq=False)
+class GraspArray:
+    """Many grasps with the same number of contacts, as arrays (the batch form of :class:`Grasp`).
+
+    Every field is indexed ``[grasp, contact]``; the units and conventions are
+    those of :class:`Contact`. Maps and surveys build one of these instead of
+    a list of :class:`Grasp`, and every numeric result of a single grasp is
+    computed by the same array code.
+
+    Parameters
+    ----------
+    position : array_like, shape (m, n, 2)  [mm]
+        Contact points in frame O.
+    direction : array_like, shape (m, n, 2)
+        Directions of the fingers' forces on the object; normalised here.
+    finger_curvature, object_curvature : array_like, shape (m, n)  [1/mm]
+        :math:`K_A, K_B`, signed, ``inf`` for a sharp point (not both),
+        :math:`K_A + K_B > 0`.
+    stiffness : array_like, shape (m, n)  [N/mm]
+        :math:`k_n \\ge 0`, ``inf`` for a rigid contact.
+    preload : array_like, shape (m, n)  [N]
+        :math:`F_{n0} \\ge 0`, finite.
+    equilibrium_tolerance : float
+        Relative tolerance of :meth:`in_equilibrium`.
+    """
+
+    position: np.ndarray
+    direction: np.ndarray
+    finger_curvature: np.ndarray
+    object_curvature: np.ndarray
+    stiffness: np.ndarray
+    preload: np.ndarray
+    equilibrium_tolerance: float = 1e-9
+
+    def __post_init__(self):
+        position = _real_array(self.position, "position")
+        if position.ndim != 3 or position.shape[-1] != 2 or 0 in position.shape[:2]:
+            raise ValueError("position must have shape (m, n, 2) with m, n >= 1, got "
+                             f"{position.shape}")
+        shape = position.shape[:2]
+        direction = _real_array(self.direction, "direction", shape + (2,))
+        fields = {name: _real_array(getattr(self, name), name, shape) for name in (
+            "finger_curvature", "object_curvature", "stiffness", "preload")}
+        for name, array in (("position", position), ("direction", direction)):
+            bad = ~np.all(np.isfinite(array), axis=-1)
+            if bad.any():
+                raise ValueError(f"{name}[{_first_bad(bad)}] must be 2 finite numbers, got "
+                                 f"{array[_first_bad(bad)].tolist()}")
+        # Normalise by the largest component first, so that huge vectors do not overflow.
+        big = np.max(np.abs(direction), axis=-1, keepdims=True)
+        if not np.all(big > 0):
+            raise ValueError(f"direction[{_first_bad(big[..., 0] == 0)}] must be a non-zero "
+                             "vector (the line of the contact force)")
+        direction = direction / big
+        direction = direction / np.hypot(direction[..., 0], direction[..., 1])[..., None]
+        ka, kb = fields["finger_curvature"], fields["object_curvature"]
+        for name, array in (("finger_curvature", ka), ("object_curvature", kb)):
+            bad = np.isnan(array) | (array == -np.inf)
+            if bad.any():
+                raise ValueError(f"{name}[{_first_bad(bad)}] must be a curvature [1/mm] in "
+                                 f"(-inf, inf], got {array[_first_bad(bad)]}")
+        both = np.isinf(ka) & np.isinf(kb)
+        if both.any():
+            raise ValueError(f"finger_curvature and object_curvature[{_first_bad(both)}] "
+                             "cannot both be inf (a point on a point has no contact normal)")
+        total = np.where(np.isinf(ka) | np.isinf(kb), np.inf, ka + kb)
+        bad = ~(total > 0)
+        if bad.any():
+            i = _first_bad(bad)
+            raise ValueError(f"finger_curvature + object_curvature must be > 0 so that the "
+                             f"contact can roll, got {ka[i]} + {kb[i]} at {i}; a flat finger "
+                             "on a flat or concave face is outside the model")
+        k, f = fields["stiffness"], fields["preload"]
+        bad = np.isnan(k) | ~(k >= 0)
+        if bad.any():
+            raise ValueError(f"stiffness[{_first_bad(bad)}] must be >= 0 [N/mm] or inf, got "
+                             f"{k[_first_bad(bad)]}")
+        bad = ~np.isfinite(f) | ~(f >= 0)
+        if bad.any():
+            raise ValueError(f"preload[{_first_bad(bad)}] must be finite and >= 0 [N], got "
+                             f"{f[_first_bad(bad)]}")
+        tolerance = _validate.real(self.equilibrium_tolerance, "equilibrium_tolerance",
+                                   minimum=0.0)
+        set_ = object.__setattr__
+        for name, array in (("position", position), ("direction", direction), *fields.items()):
+            array.setflags(write=False)
+            set_(self, name, array)
+        set_(self, "equilibrium_tolerance", tolerance)
+
+    @classmethod
+    def from_grasps(cls, grasps) -> GraspArray:
+        """Stack grasps that have the same number of contacts."""
+        grasps = list(grasps)
+        if not grasps or not all(isinstance(g, Grasp) for g in grasps):
+            raise ValueError("grasps must be a non-empty sequence of graspnb.Grasp")
+        sizes = {len(g) for g in grasps}
+        if len(sizes) != 1:
+            raise ValueError("grasps must all have the same number of contacts, got "
+                             f"{sorted(sizes)}")
+        cs = [g.contacts for g in grasps]
+        return cls(np.array([[c.position for c in row] for row in cs]),
+                   np.array([[c.direction for c in row] for row in cs]),
+                   *(np.array([[getattr(c, name) for c in row] for row in cs]) for name in (
+                       "finger_curvature", "object_curvature", "stiffness", "preload")),
+                   equilibrium_tolerance=max(g.equilibrium_tolerance for g in grasps))
+
+    def __len__(self):
+        return self.position.shape[0]
+
+    @property
+    def n_contacts(self) -> int:
+        return self.position.shape[1]
+
+    @property
+    def rigid(self) -> np.ndarray:
+        """Shape (m, n): contacts with infinite stiffness (constraints)."""
+        return np.isinf(self.stiffness)
+
+    def grasp(self, index: int) -> Grasp:
+        """Grasp ``index`` as a :class:`Grasp`."""
+        i = int(index)
+        return Grasp([Contact(self.position[i, j], self.direction[i, j],
+                              self.finger_curvature[i, j], self.object_curvature[i, j],
+                              self.stiffness[i, j], self.preload[i, j])
+                      for j in range(self.n_contacts)], self.equilibrium_tolerance)
+
+    def replace(self, **fields) -> GraspArray:
+        """A copy with some fields replaced (validated again); arrays broadcast to (m, n)."""
+        shape = self.position.shape[:2]
+        for name in ("finger_curvature", "object_curvature", "stiffness", "preload"):
+            if name in fields:
+                fields[name] = np.broadcast_to(_real_array(fields[name], name), shape)
+        return dataclasses.replace(self, **fields)
+
+    def reference(self) -> tuple[np.ndarray, np.ndarray]:
+        """The point and length that make every verdict independent of frame and unit.
+
+        Returns
+        -------
+        centroid : numpy.ndarray, shape (m, 2)  [mm]
+            Mean of the contact points.
+        length : numpy.ndarray, shape (m,)  [mm]
+            RMS distance of the contact points from it (1 mm where all coincide).
+            With rotations measured as ``length * dtheta``, the Euclidean norm of
+            a motion ``(dx, dy, length * dtheta)`` about the centroid is the RMS
+            displacement of the contact points.
+        """
+        centroid = self.position.mean(axis=1)
+        length = np.sqrt(np.mean(np.sum((self.position - centroid[:, None]) ** 2, axis=-1),
+                                 axis=1))
+        return centroid, np.where(length > 0, length, 1.0)
+
+    def net_wrench(self) -> np.ndarray:
+        """Net preload wrench ``(F_x, F_y, M_O)`` [N, N, N mm] about O, shape (m, 3)."""
+        force = self.preload[..., None] * self.direction
+        p = self.position
+        moment = p[..., 0] * force[..., 1] - p[..., 1] * force[..., 0]
+        return np.c_[force.sum(axis=1), moment.sum(axis=1)]
+
+    def equilibrium_residual(self) -> np.ndarray:
+        """Net preload wrench relative to the total preload, shape (m,), dimensionless.
+
+        ``max(|F_net|, |M_net| / L) / sum(F_n0)``, with the moment about the
+        centroid and L of :meth:`reference`: the same in every frame and unit.
+        """
+        centroid, length = self.reference()
+        force = self.preload[..., None] * self.direction
+        arm = self.position - centroid[:, None]
+        moment = np.sum(arm[..., 0] * force[..., 1] - arm[..., 1] * force[..., 0], axis=1)
+        net = np.hypot(*force.sum(axis=1).T)
+        total = self.preload.sum(axis=1)
+        residual = np.maximum(net, np.abs(moment) / length)
+        return np.where(total > 0, residual / np.where(total > 0, total, 1.0), 0.0)
+
+    def in_equilibrium(self) -> np.ndarray:
+        """Shape (m,): the preloads balance to ``equilibrium_tolerance``."""
+        return self.equilibrium_residual() <= self.equilibrium_tolerance
+
+    def transformations(self, about: str = "O") -> np.ndarray:
+        r""":math:`\mathbf{T}_i` of Eq. 7 for every contact, shape (m, n, 3, 3).
+
+        Parameters
+        ----------
+        about : {'O', 'centroid'}
+            ``'O'``: the paper's Eq. 7, motions ``(dx [mm], dy [mm], dtheta [rad])``
+            about O. ``'centroid'``: motions ``(dx, dy, L dtheta)`` [mm] about the
+            centroid of the contacts, L of :meth:`reference`.
+        """
+        if about not in ("O", "centroid"):
+            raise ValueError(f"about must be 'O' or 'centroid', got {about!r}")
+        p = self.position
+        if about == "centroid":
+            centroid, length = self.reference()
+            p = p - centroid[:, None]
+        n = self.direction
+        angle = np.arctan2(n[..., 0], n[..., 1])
+        c, s = np.cos(angle), np.sin(angle)
+        T = _numeric_transformation()(angle, -(c * p[..., 0] - s * p[..., 1]),
+                                      -(s * p[..., 0] + c * p[..., 1]))
+        if about == "centroid":
+            T = T / np.stack([np.ones_like(length), np.ones_like(length), length],
+                             axis=-1)[:, None, None, :]
+        return T
+
+    def local_stiffnesses(self, rigid_as_zero: bool = False) -> np.ndarray:
+        r""":math:`\mathbf{K}_i` of Eq. 5 for every contact, shape (m, n, 3, 3)."""
+        k = np.where(self.rigid, 0.0, self.stiffness) if rigid_as_zero else self.stiffness
+        return local_stiffness_array(self.finger_curvature, self.object_curvature, k,
+                                     self.preload)
+
+    def stiffness_matrices(self, require_equilibrium: bool = True, rigid_as_zero: bool = False,
+                           about: str = "O") -> np.ndarray:
+        r""":math:`\mathbf{K}_{tot} = \sum_i \mathbf{T}_i^T \mathbf{K}_i \mathbf{T}_i`, Eq. 6.
+
+        Returns
+        -------
+        numpy.ndarray, shape (m, 3, 3)
+            About O: [N/mm, N, N mm], order (x, y, theta). About the centroid:
+            [N/mm] throughout (see :meth:`transformations`).
+        """
+        if self.rigid.any() and not rigid_as_zero:
+            raise ValueError(f"contacts {_first_bad(self.rigid)} are rigid (stiffness=inf), so "
+                             "K_tot is not finite; use graspnb.reduced_stiffness(grasp) instead")
+        if require_equilibrium:
+            balanced = self.in_equilibrium()
+            if not balanced.all():
+                i = int(np.flatnonzero(~balanced)[0])
+                raise ValueError(
+                    f"the preloads are not in equilibrium (grasp {i}: net wrench "
+                    f"{np.round(self.net_wrench()[i], 12).tolist()} N, N, N mm, relative "
+                    f"residual {self.equilibrium_residual()[i]:.2e} > equilibrium_tolerance "
+                    f"{self.equilibrium_tolerance:g}), so K_tot is not a stiffness about an "
+                    "equilibrium")
+        T = self.transformations(about)
+        return np.einsum("mnji,mnjk,mnkl->mil", T, self.local_stiffnesses(rigid_as_zero=True), T)
 
 
 class Grasp:
@@ -154,6 +412,7 @@ class Grasp:
         self.contacts = tuple(contacts)
         self.equilibrium_tolerance = _validate.real(equilibrium_tolerance,
                                                     "equilibrium_tolerance", minimum=0.0)
+        self._array = None
 
     def __len__(self):
         return len(self.contacts)
@@ -161,18 +420,31 @@ class Grasp:
     def __repr__(self):
         return f"Grasp({len(self)} contacts, rigid={[c.rigid for c in self.contacts]})"
 
+    def as_array(self) -> GraspArray:
+        """This grasp as a :class:`GraspArray` of one (the code path every result goes through)."""
+        if self._array is None:
+            self._array = GraspArray.from_grasps([self])
+        return self._array
+
     def net_wrench(self) -> np.ndarray:
         """Sum of the preload wrenches ``(F_x, F_y, M_O)`` [N, N, N mm] on the object."""
-        return sum(c.preload_wrench() for c in self.contacts)
+        return self.as_array().net_wrench()[0]
 
-    def _wrench_scale(self) -> float:
-        size = max(1.0, max(float(np.hypot(*c.position)) for c in self.contacts))
-        return max(sum(c.preload for c in self.contacts), 1e-300) * size
+    def equilibrium_residual(self) -> float:
+        """Net preload wrench relative to the total preload, dimensionless.
+
+        See :meth:`GraspArray.equilibrium_residual`.
+        """
+        return float(self.as_array().equilibrium_residual()[0])
 
     def in_equilibrium(self) -> bool:
-        """Whether the preloads balance, to the relative ``equilibrium_tolerance``."""
-        residual = float(np.max(np.abs(self.net_wrench())))
-        return residual <= self.equilibrium_tolerance * self._wrench_scale()
+        """Whether the preloads balance, to the relative ``equilibrium_tolerance``.
+
+        The test is the same in every frame and unit: the net force and the net
+        moment about the contacts' centroid divided by their RMS distance from it,
+        relative to the sum of the preloads.
+        """
+        return bool(self.as_array().in_equilibrium()[0])
 
     def stiffness_matrix(self, require_equilibrium: bool = True,
                          rigid_as_zero: bool = False) -> np.ndarray:
@@ -192,28 +464,16 @@ class Grasp:
         -------
         numpy.ndarray, shape (3, 3)  [N/mm, N, N mm], about O, order (x, y, theta)
         """
-        rigid = [i for i, c in enumerate(self.contacts) if c.rigid]
-        if rigid and not rigid_as_zero:
-            raise ValueError(f"contacts {rigid} are rigid (stiffness=inf), so K_tot is not "
-                             "finite; use graspnb.reduced_stiffness(grasp) instead")
-        if require_equilibrium and not self.in_equilibrium():
-            raise ValueError("the preloads are not in equilibrium (net wrench "
-                             f"{np.round(self.net_wrench(), 12).tolist()} N, N, N mm), so K_tot "
-                             "is not a stiffness about an equilibrium")
-        K = np.zeros((3, 3))
-        for c in self.contacts:
-            T = c.transformation()
-            K += T.T @ c.local_stiffness(rigid_as_zero=True) @ T
-        return K
+        return self.as_array().stiffness_matrices(require_equilibrium, rigid_as_zero)[0]
 
     def constraint_rows(self) -> np.ndarray:
-        """Rows of the rigid contacts' first-order constraints, shape (m, 3).
+        """Rows of the rigid contacts' first-order constraints about O, shape (m, 3).
 
         A rigid contact allows no indentation: :math:`\\Delta y_i = 0`, the second
         row of :math:`\\mathbf{T}_i`.
         """
-        rows = [c.transformation()[1] for c in self.contacts if c.rigid]
-        return np.array(rows).reshape(-1, 3)
+        T = self.as_array().transformations()[0]
+        return T[[c.rigid for c in self.contacts], 1].reshape(-1, 3)
 
     def moved(self, rotation: float, translation) -> Grasp:
         """The whole grasp after a rigid motion [rad, mm]."""

@@ -10,6 +10,7 @@ stiffness (their preload terms stay).
 
 from __future__ import annotations
 
+import math
 from collections.abc import Callable
 from dataclasses import dataclass
 
@@ -17,22 +18,30 @@ import numpy as np
 import sympy as sp
 
 from . import _validate
-from .grasp import Grasp
+from .contact import local_stiffness_array
+from .grasp import Grasp, GraspArray
+
+_EPS = np.finfo(float).eps
+#: Status of a verdict; ``stable`` is True for the first two.
+STATUSES = ("stable", "immobilised", "unstable", "marginal", "undetermined")
 
 
 @dataclass(frozen=True)
 class ReducedStiffness:
-    """Stiffness on the motions that the rigid contacts allow.
+    r"""Stiffness on the motions that the rigid contacts allow, about the contacts' centroid.
 
     Attributes
     ----------
-    matrix : numpy.ndarray, shape (n, n)
-        :math:`\\mathbf{N}^T \\mathbf{K} \\mathbf{N}`.
+    matrix : numpy.ndarray, shape (n, n)  [N/mm]
+        :math:`\mathbf{N}^T \mathbf{K} \mathbf{N}` per mm of RMS displacement of
+        the contact points (see :func:`assess_many`), in the basis below, which
+        is its eigenvectors: a diagonal matrix.
     basis : numpy.ndarray, shape (3, n)
-        Orthonormal columns :math:`\\mathbf{N}` spanning the allowed motions
-        ``(dx [mm], dy [mm], dtheta [rad])`` about O.
-    full : numpy.ndarray, shape (3, 3)
-        :math:`\\mathbf{K}` before the reduction (rigid contacts' normal stiffness left out).
+        The allowed motions as columns ``(dx [mm], dy [mm], dtheta [rad])`` about
+        O, each with an RMS contact displacement of 1 mm.
+    full : numpy.ndarray, shape (3, 3)  [N/mm, N, N mm]
+        :math:`\mathbf{K}` about O before the reduction (rigid contacts' normal
+        stiffness left out).
     """
 
     matrix: np.ndarray
@@ -45,18 +54,290 @@ class ReducedStiffness:
         return self.basis.shape[1]
 
 
+@dataclass(frozen=True, eq=False)
+class StabilityArray:
+    """Verdicts on many grasps (see :func:`assess_many`); every field is indexed by grasp.
+
+    Attributes
+    ----------
+    status : numpy.ndarray of str, shape (m,)
+        One of :data:`STATUSES`.
+    stable : numpy.ndarray of bool, shape (m,)
+        ``status`` is ``'stable'`` or ``'immobilised'``.
+    dof : numpy.ndarray of int, shape (m,)
+        First-order degrees of freedom left by the rigid contacts.
+    margin : numpy.ndarray, shape (m,)  [N/mm]
+        Smallest eigenvalue of the stiffness per mm of RMS contact displacement
+        (``inf`` when immobilised).
+    relative_margin : numpy.ndarray, shape (m,)
+        Smallest eigenvalue of the equilibrated, dimensionless stiffness that
+        decides the verdict (``inf`` when immobilised).
+    tolerance : numpy.ndarray, shape (m,)
+        Rounding bound on ``relative_margin``: within it the verdict is ``marginal``.
+    eigenvalues : numpy.ndarray, shape (m, 3)  [N/mm]
+        Ascending, ``nan`` past ``dof``.
+    modes : numpy.ndarray, shape (m, 3, 3)
+        Matching motions ``(dx [mm], dy [mm], dtheta [rad])`` about O as columns,
+        each of 1 mm RMS contact displacement, ``nan`` past ``dof``.
+    unloaded : numpy.ndarray of bool, shape (m, n)
+        Contacts with zero preload (free to separate).
+    """
+
+    status: np.ndarray
+    stable: np.ndarray
+    dof: np.ndarray
+    margin: np.ndarray
+    relative_margin: np.ndarray
+    tolerance: np.ndarray
+    eigenvalues: np.ndarray
+    modes: np.ndarray
+    unloaded: np.ndarray
+
+    def __len__(self):
+        return self.status.shape[0]
+
+
+def _frobenius(M):
+    return np.sqrt(np.sum(M**2, axis=(-2, -1)))
+
+
+def _jacobi_eigh(K, sweeps: int = 8):
+    """Eigenvalues (ascending) and eigenvectors of symmetric matrices, shape (m, f, f).
+
+    Cyclic two-sided Jacobi with Rutishauser's updates: unlike LAPACK's eigh, it
+    keeps the relative accuracy of the small eigenvalues of a graded matrix (a
+    soft motion among very stiff springs), because each rotation changes the
+    diagonal only by t * a_pq (Demmel and Veselic 1992). f <= 3 converges in a
+    few sweeps.
+    """
+    A = np.array(K, dtype=float)
+    m, f, _ = A.shape
+    V = np.broadcast_to(np.eye(f), A.shape).copy()
+    rows = np.arange(m)
+    for _ in range(sweeps):
+        off = np.abs(A[:, ~np.eye(f, dtype=bool)])
+        scale = np.sqrt(np.abs(np.diagonal(A, axis1=1, axis2=2)))
+        if np.all(off <= _EPS * 1e-3 * np.max(scale, axis=1, keepdims=True) ** 2):
+            break
+        for p in range(f - 1):
+            for q in range(p + 1, f):
+                apq = A[:, p, q]
+                app, aqq = A[:, p, p], A[:, q, q]
+                rotate = apq != 0
+                # t = tan of the rotation angle, in a form that cannot overflow.
+                delta = aqq - app
+                sign = np.where(delta >= 0, 1.0, -1.0)
+                t = np.where(rotate, 2 * apq * sign / np.where(
+                    rotate, np.abs(delta) + np.hypot(delta, 2 * apq), 1.0), 0.0)
+                c = 1.0 / np.sqrt(1.0 + t**2)
+                s_ = t * c
+                A[:, p, p] = app - t * apq
+                A[:, q, q] = aqq + t * apq
+                A[:, p, q] = A[:, q, p] = 0.0
+                for r in range(f):
+                    if r in (p, q):
+                        continue
+                    arp, arq = A[:, r, p].copy(), A[:, r, q].copy()
+                    A[:, r, p] = A[:, p, r] = c * arp - s_ * arq
+                    A[:, r, q] = A[:, q, r] = s_ * arp + c * arq
+                vp, vq = V[:, :, p].copy(), V[:, :, q].copy()
+                V[:, :, p] = c[:, None] * vp - s_[:, None] * vq
+                V[:, :, q] = s_[:, None] * vp + c[:, None] * vq
+    values = np.diagonal(A, axis1=1, axis2=2)
+    order = np.argsort(values, axis=1)
+    return values[rows[:, None], order], V[rows[:, None, None], np.arange(f)[None, :, None],
+                                            order[:, None, :]]
+
+
+def _definiteness(grasps: GraspArray, active):
+    """Second-order test of every grasp with only the contacts where ``active`` (m, n).
+
+    Returns ``(status, dof, margin, relative_margin, tolerance, eigenvalues, modes)``
+    as arrays over the grasps; see :func:`assess_many` for the method.
+    """
+    m, n = grasps.position.shape[:2]
+    centroid, length = grasps.reference()
+    T = grasps.transformations("centroid")
+    rigid = grasps.rigid & active
+    spring = active & ~rigid
+    # Eq. 5 splits into the normal spring k e_y e_y^T and the preload terms G_i.
+    G_local = local_stiffness_array(grasps.finger_curvature, grasps.object_curvature, 0.0,
+                                    np.where(active, grasps.preload, 0.0))
+    G = np.einsum("mnji,mnjk,mnkl->mil", T, G_local, T)
+    # Magnitudes of the terms summed; |cos|, |sin| <= 1 keeps the bound the same in any frame.
+    T_bar = np.abs(T)
+    T_bar[..., :2, :2] = 1.0
+    A_G = np.einsum("mnji,mnjk,mnkl->mil", T_bar, np.abs(G_local), T_bar)
+    b = T[:, :, 1, :]  # normal displacement of each contact per unit motion
+    root_k = np.sqrt(np.where(spring, grasps.stiffness, 0.0))
+    # Conditioning of the data: points given far from their centroid, and K_A + K_B
+    # cancelling on a concave surface, cost digits before any of this starts.
+    far = 1.0 + np.max(np.hypot(*grasps.position.transpose(2, 0, 1)), axis=1) / length
+    ka, kb = grasps.finger_curvature, grasps.object_curvature
+    finite = np.isfinite(ka) & np.isfinite(kb)
+    cancel = np.where(finite, (np.abs(ka) + np.abs(kb)) / np.where(finite, ka + kb, 1.0), 1.0)
+    kappa = far * np.max(cancel, axis=1)
+    gamma = (20 * n + 10) * _EPS * kappa
+    spring_norm = 10 * _EPS * far * np.sqrt(np.sum(root_k**2 * np.sum(b**2, axis=-1), axis=1))
+
+    # Rigid contacts: first-order constraints b_i . q = 0; free motions first in V.
+    C = np.where(rigid[..., None], b, 0.0)
+    if n < 3:
+        C = np.concatenate([C, np.zeros((m, 3 - n, 3))], axis=1)
+    _, sv, Vt = np.linalg.svd(C)
+    top = sv[:, 0]
+    rank_tol = max(100 * _EPS, 10.0 * np.sqrt(n) * grasps.equilibrium_tolerance)
+    dof = np.where(top > 0, 3 - np.sum(sv > rank_tol * top[:, None], axis=1), 3)
+    V = np.swapaxes(Vt, 1, 2)[:, :, ::-1]
+
+    status = np.full(m, "immobilised", dtype=object)
+    margin = np.full(m, np.inf)
+    low = np.full(m, np.inf)
+    tolerance = np.zeros(m)
+    values = np.full((m, 3), np.nan)
+    modes = np.full((m, 3, 3), np.nan)
+    for f in (1, 2, 3):
+        g = np.flatnonzero(dof == f)
+        if g.size == 0:
+            continue
+        Y = V[g][:, :, :f]
+        # A basis adapted to the springs: the right singular vectors of the weighted
+        # normal rows. Their products with the rows are formed before squaring, so a
+        # soft motion among very stiff springs keeps its digits (error k u^2, not k u).
+        _, _, Ws = np.linalg.svd(root_k[g][..., None] * (b[g] @ Y))
+        W = Y @ np.swapaxes(Ws, 1, 2)
+        S = root_k[g][..., None] * (b[g] @ W)
+        Gw = np.swapaxes(W, 1, 2) @ G[g] @ W
+        K = np.swapaxes(S, 1, 2) @ S + 0.5 * (Gw + np.swapaxes(Gw, 1, 2))
+        skew = 0.5 * (Gw - np.swapaxes(Gw, 1, 2))  # a net force left by inexact balance
+        absW = np.abs(W)
+        A = np.swapaxes(np.abs(S), 1, 2) @ np.abs(S) + np.swapaxes(absW, 1, 2) @ A_G[g] @ absW
+        eps = spring_norm[g][:, None]
+        column = np.sqrt(np.sum(S**2, axis=1))
+        E = (gamma[g][:, None, None] * A + eps[:, :, None] * (column[:, :, None]
+             + column[:, None, :]) + eps[:, :, None] ** 2)
+        diagonal = np.diagonal(A, axis1=1, axis2=2) + eps**2
+        row = np.max(A, axis=2)
+        scale = np.where(diagonal > 0, diagonal, row)
+        scale = np.where(scale > 0, scale, np.max(scale, axis=1, keepdims=True))
+        d = 1.0 / np.sqrt(np.where(scale > 0, scale, 1.0))
+        dd = d[:, :, None] * d[:, None, :]
+        hat, x = np.linalg.eigh(dd * K)
+        low[g] = hat[:, 0]
+        # Perturbation bound of the smallest eigenvalue: |x|^T |E| |x| to first order,
+        # plus |E|^2 / gap (Weyl's |E| when the gap is too small). Errors in a coupling
+        # between a soft and a stiff motion enter only at second order.
+        E_hat = dd * E + 10 * _EPS * dd * A
+        size = _frobenius(E_hat)
+        x0 = np.abs(x[:, :, 0])
+        first = np.einsum("mi,mij,mj->m", x0, E_hat, x0)
+        gap = hat[:, 1] - hat[:, 0] if f > 1 else np.full(g.size, np.inf)
+        bound = np.where(size < 0.5 * gap, first + size**2 / np.where(gap > 0, gap, 1.0), size)
+        tolerance[g] = bound + _frobenius(dd * skew)
+        w, vectors = np.linalg.eigh(K)
+        # LAPACK loses the small eigenvalues of a graded matrix (soft among very stiff
+        # springs); Jacobi keeps them. Only those grasps pay for it.
+        diag = np.abs(np.diagonal(K, axis1=1, axis2=2))
+        graded = np.max(diag, axis=1) > 1e4 * np.maximum(np.min(diag, axis=1), 1e-300)
+        if graded.any():
+            w[graded], vectors[graded] = _jacobi_eigh(K[graded])
+        values[g, :f] = w
+        margin[g] = w[:, 0]
+        modes_c = W @ vectors
+        # Back to motions about O: dtheta = (L dtheta) / L; O moves by dtheta x (O - c).
+        theta = modes_c[:, 2] / length[g][:, None]
+        modes[g, :, :f] = np.stack([modes_c[:, 0] + theta * centroid[g, 1:2],
+                                    modes_c[:, 1] - theta * centroid[g, 0:1], theta], axis=1)
+        status[g] = np.select([low[g] > tolerance[g], low[g] < -tolerance[g]],
+                              ["stable", "unstable"], "marginal")
+    return status.astype(str), dof, margin, low, tolerance, values, modes
+
+
+def assess_many(grasps: GraspArray) -> StabilityArray:
+    r"""Verdicts on many grasps at once: positive definiteness of K_tot (Eq. 6).
+
+    The grasp is stable when the tangent stiffness is positive definite on the
+    motions its rigid contacts allow. The test is the same in every frame and
+    unit of length or force:
+
+    1. K is assembled about the centroid c of the contact points, with a
+       rotation measured as its arc length :math:`L\,\Delta\theta` at the RMS
+       distance L of the contacts from c. Then every entry is in N/mm, and the
+       Euclidean norm of a motion is the RMS displacement of the contact
+       points; a rigid motion of the grasp turns K by an orthogonal
+       congruence and a change of unit scales it.
+    2. Rigid contacts are first-order constraints :math:`\Delta y_i = 0`; their
+       null space (rank decided relative to the equilibrium tolerance) holds
+       the free motions, ``dof`` of them. None left is first-order form
+       closure: the grasp is *immobilised*, stable for any large stiffness.
+    3. The sign is decided on :math:`\hat{K} = D K D`, with D from a bound A on
+       the magnitudes of the terms that Eq. 6 sums (so a stiff translation
+       and a soft rotation are resolved alike), restricted to the free motions.
+       Its smallest eigenvalue is ``relative_margin``; within ``tolerance`` of
+       zero the verdict is *marginal*. The tolerance is the standard rounding
+       bound :math:`\gamma\,\|D A D\|_F` of such a sum, grown by the
+       conditioning of the data, plus any asymmetry left by preloads that
+       balance only to the equilibrium tolerance.
+    4. A contact with zero preload can separate, so it is not the two-sided
+       spring of the linear model. Leaving such contacts out gives a stiffness
+       that the real grasp exceeds in every direction: if that is positive
+       definite the grasp is stable. If K with them is not, it is not stable.
+       With one such contact the even quadratic form makes the first test
+       exact; with two or more, a grasp between the two is *undetermined* by
+       the linear model.
+
+    Parameters
+    ----------
+    grasps : GraspArray
+        All in equilibrium (``ValueError`` otherwise).
+
+    Returns
+    -------
+    StabilityArray
+    """
+    if not isinstance(grasps, GraspArray):
+        raise ValueError(f"grasps must be a graspnb.GraspArray, got {type(grasps).__name__}")
+    balanced = grasps.in_equilibrium()
+    if not balanced.all():
+        i = int(np.flatnonzero(~balanced)[0])
+        raise ValueError(
+            f"{np.sum(~balanced)} of {len(grasps)} grasps are not in equilibrium (the first is "
+            f"grasp {i}, net wrench {np.round(grasps.net_wrench()[i], 12).tolist()} N, N, N mm, "
+            f"relative residual {grasps.equilibrium_residual()[i]:.2e} > "
+            f"{grasps.equilibrium_tolerance:g}), so K_tot is not a stiffness about an equilibrium")
+    everything = np.ones(grasps.preload.shape, dtype=bool)
+    status, dof, margin, low, tol, values, modes = _definiteness(grasps, everything)
+    unloaded = grasps.preload == 0
+    some = unloaded.any(axis=1)
+    if some.any():
+        without = _definiteness(grasps, ~unloaded)
+        holds = np.isin(without[0], ("stable", "immobilised"))
+        single = unloaded.sum(axis=1) == 1
+        fails = status == "unstable"
+        # Leaving them out is exact with one unloaded contact (see the docstring).
+        use_without = some & (holds | (single & ~fails))
+        status = np.where(use_without, without[0], status)
+        status = np.where(some & ~use_without & ~fails, "undetermined", status)
+        dof, margin, low, tol = (np.where(use_without, w, v) for w, v in zip(
+            without[1:5], (dof, margin, low, tol), strict=True))
+        values = np.where(use_without[:, None], without[5], values)
+        modes = np.where(use_without[:, None, None], without[6], modes)
+    stable = np.isin(status, ("stable", "immobilised"))
+    return StabilityArray(status, stable, dof, margin, low, tol, values, modes, unloaded)
+
+
 def reduced_stiffness(grasp: Grasp) -> ReducedStiffness:
-    """Reduced stiffness of a grasp in equilibrium (rigid contacts as constraints)."""
+    """Reduced stiffness of a grasp in equilibrium (rigid contacts as constraints).
+
+    The same reduction as :func:`assess_stability`, in its frame-free coordinates.
+    """
     if not isinstance(grasp, Grasp):
         raise ValueError(f"grasp must be a graspnb.Grasp, got {type(grasp).__name__}")
-    K = grasp.stiffness_matrix(rigid_as_zero=True)
-    C = grasp.constraint_rows()
-    if C.shape[0] == 0:
-        return ReducedStiffness(K, np.eye(3), K)
-    _, sv, Vt = np.linalg.svd(C)
-    rank = int(np.sum(sv > 1e-12 * max(sv[0], 1.0)))
-    N = Vt[rank:].T
-    return ReducedStiffness(N.T @ K @ N, N, K)
+    full = grasp.stiffness_matrix(rigid_as_zero=True)
+    verdict = assess_many(grasp.as_array())
+    dof = int(verdict.dof[0])
+    basis = verdict.modes[0][:, :dof]
+    return ReducedStiffness(np.diag(verdict.eigenvalues[0][:dof]), basis, full)
 
 
 @dataclass(frozen=True)
@@ -65,83 +346,136 @@ class Stability:
 
     Attributes
     ----------
-    stable : bool or None
-        None when no degree of freedom is left (stability is not a question
-        of stiffness then: the paper's N/A).
+    stable : bool
+        True when ``status`` is ``'stable'`` or ``'immobilised'``.
+    status : str
+        One of :data:`STATUSES`: ``'immobilised'`` is first-order form closure
+        (the rigid contacts leave no motion); ``'marginal'`` is singular to
+        rounding; ``'undetermined'`` needs more than the linear model (two or
+        more contacts with zero preload, which can separate).
     reason : str
         Why, in words.
-    eigenvalues : numpy.ndarray
-        Eigenvalues of the symmetric reduced stiffness, ascending (mixed units:
-        only their signs are frame- and unit-independent).
-    modes : numpy.ndarray, shape (3, n)
-        The matching motions ``(dx, dy, dtheta)`` about O, as columns.
+    eigenvalues : numpy.ndarray, shape (dof,)  [N/mm]
+        Of the stiffness on the free motions, per mm of RMS displacement of the
+        contact points; ascending. The same in every frame (and scaled by a
+        change of unit as a stiffness is).
+    modes : numpy.ndarray, shape (3, dof)
+        The matching motions ``(dx [mm], dy [mm], dtheta [rad])`` about O as
+        columns, each moving the contact points by 1 mm RMS.
+    dof : int
+        First-order degrees of freedom left by the rigid contacts.
+    relative_margin : float
+        Dimensionless smallest eigenvalue that decides the verdict (see
+        :func:`assess_many`); ``tolerance`` is its rounding bound.
+    tolerance : float
+    unloaded : tuple of int
+        Contacts (counted from 0) with zero preload.
     """
 
-    stable: bool | None
+    stable: bool
+    status: str
     reason: str
     eigenvalues: np.ndarray
     modes: np.ndarray
+    dof: int
+    relative_margin: float
+    tolerance: float
+    unloaded: tuple = ()
 
     @property
     def margin(self) -> float:
-        """Smallest eigenvalue of the reduced stiffness (nan when no DOF is left)."""
-        return float(self.eigenvalues[0]) if self.eigenvalues.size else float("nan")
+        """Smallest eigenvalue [N/mm] per mm of RMS contact displacement (inf when immobilised)."""
+        return float(self.eigenvalues[0]) if self.eigenvalues.size else math.inf
 
 
-def assess_stability(grasp: Grasp, rtol: float = 1e-12) -> Stability:
-    """Whether the grasp is stable, and why (positive definiteness of K).
+def _reason(status, dof, low, tol, margin, mode, unloaded, n_rigid):
+    mode = np.round(mode, 6).tolist() if mode is not None else None
+    free = (f"unloaded contacts {list(unloaded)} (zero preload, free to separate) left out; "
+            if unloaded else "")
+    if status == "immobilised":
+        return (f"immobilised: the {n_rigid} rigid contacts leave no motion to first order "
+                "(first-order form closure), so the grasp is stable for any large stiffness")
+    if status == "stable":
+        return (f"{free}positive definite on {dof} DOF (smallest stiffness {margin:.6g} N/mm "
+                f"per mm of RMS contact motion; relative margin {low:.3g})")
+    if status == "unstable":
+        return (f"{free}not positive definite: stiffness {margin:.6g} N/mm < 0 along the "
+                f"motion (dx, dy, dtheta) = {mode} about O")
+    if status == "marginal":
+        return (f"{free}marginal: K is singular to rounding (relative margin {low:.3g}, "
+                f"within {tol:.1e}) along the motion {mode}")
+    return (f"undetermined: positive definite only while the unloaded contacts "
+            f"{list(unloaded)} stay pressed, and they can separate (zero preload); the "
+            "linear model cannot decide")
+
+
+def assess_stability(grasp: Grasp) -> Stability:
+    """Whether the grasp is stable, and why (positive definiteness of K_tot, Eq. 6).
+
+    The same computation as :func:`assess_many`, for one grasp.
 
     Parameters
     ----------
     grasp : Grasp
         In equilibrium; otherwise ``ValueError``.
-    rtol : float
-        An eigenvalue within ``rtol * max|K|`` of zero counts as zero (marginal).
     """
-    red = reduced_stiffness(grasp)
-    # Zero is judged against the scale of the whole K, not of the reduced block,
-    # which is exactly zero at r* when only one DOF is left.
-    scale = float(np.max(np.abs(red.full)))
-    if red.dof == 0:
-        return Stability(None, "no degree of freedom: the rigid contacts fix the object to "
-                         "first order, so K says nothing about stability (N/A)",
-                         np.empty(0), np.empty((3, 0)))
-    K = 0.5 * (red.matrix + red.matrix.T)  # symmetric at equilibrium, up to rounding
-    values, vectors = np.linalg.eigh(K)
-    modes = red.basis @ vectors
-    tol = rtol * max(scale, 1e-300)
-    low, mode = values[0], np.round(modes[:, 0], 6).tolist()
-    if low > tol:
-        return Stability(True, f"positive definite on {red.dof} DOF (smallest eigenvalue "
-                         f"{low:.6g})", values, modes)
-    if low < -tol:
-        return Stability(False, f"not positive definite: eigenvalue {low:.6g} < 0 along the "
-                         f"motion (dx, dy, dtheta) = {mode}", values, modes)
-    return Stability(False, f"marginal: K is singular along the motion {mode}", values, modes)
+    if not isinstance(grasp, Grasp):
+        raise ValueError(f"grasp must be a graspnb.Grasp, got {type(grasp).__name__}")
+    v = assess_many(grasp.as_array())
+    dof = int(v.dof[0])
+    status = str(v.status[0])
+    unloaded = tuple(int(i) for i in np.flatnonzero(v.unloaded[0]))
+    modes = v.modes[0][:, :dof]
+    eigenvalues = v.eigenvalues[0][:dof]
+    n_rigid = sum(c.rigid for c in grasp.contacts)
+    reason = _reason(status, dof, float(v.relative_margin[0]), float(v.tolerance[0]),
+                     float(v.margin[0]), modes[:, 0] if dof else None, unloaded, n_rigid)
+    return Stability(bool(v.stable[0]), status, reason, eigenvalues, modes, dof,
+                     float(v.relative_margin[0]), float(v.tolerance[0]), unloaded)
 
 
 def is_stable(grasp: Grasp) -> bool:
-    """True when :func:`assess_stability` finds K positive definite."""
-    return assess_stability(grasp).stable is True
+    """True when :func:`assess_stability` finds the grasp stable."""
+    return assess_stability(grasp).stable
 
 
 @dataclass(frozen=True)
 class Threshold:
-    """A critical distance and its stable side: stable for ``r <relation> r_star``."""
+    """A critical distance and its stable side: stable for ``r <relation> r_star``.
+
+    ``uncertainty`` [mm] is the half-width of the interval left around ``r_star``:
+    the bisection's last step, or the band where rounding leaves the verdict marginal.
+    """
 
     r_star: float
     relation: str
+    uncertainty: float = 0.0
 
     def __str__(self):
         return f"r {self.relation} {self.r_star:.12g}"
+
+
+def _bracket(bracket, name="bracket"):
+    if isinstance(bracket, (str, bytes)) or not hasattr(bracket, "__len__") or len(bracket) != 2:
+        raise ValueError(f"{name} must be two numbers (low, high) [mm], got {bracket!r}")
+    lo = _validate.real(bracket[0], f"{name}[0]")
+    hi = _validate.real(bracket[1], f"{name}[1]")
+    if not lo < hi:
+        raise ValueError(f"{name} must be (low, high) with low < high, got {tuple(bracket)}")
+    return lo, hi
+
+
+def _side(verdict: Stability) -> int:
+    """+1 stable, -1 unstable, 0 marginal or undetermined."""
+    return {"stable": 1, "immobilised": 1, "unstable": -1}.get(verdict.status, 0)
 
 
 def critical_distance(make_grasp: Callable[[float], Grasp], bracket=(-1000.0, 1000.0),
                       samples: int = 201, xtol: float = 1e-12) -> Threshold:
     """Critical distance r* of a grasp parametrised by r, found numerically.
 
-    The smallest eigenvalue of the reduced stiffness is sampled over
-    ``bracket`` and the one sign change is refined by bisection.
+    The verdict of :func:`assess_stability` is sampled over ``bracket`` and the
+    one change between stable and unstable is refined by bisection.
 
     Parameters
     ----------
@@ -149,53 +483,66 @@ def critical_distance(make_grasp: Callable[[float], Grasp], bracket=(-1000.0, 10
         ``r [mm] -> Grasp``, in equilibrium for every r.
     bracket : (float, float)  [mm]
     samples : int
-        Grid points for locating the sign change (at least 3).
-    xtol : float  [mm]
-        Bisection stops when the interval is shorter than ``xtol * max(1, |r|)``.
+        Grid points for locating the change (at least 3).
+    xtol : float
+        Bisection stops when the interval is shorter than ``xtol * max(1, |r|)``
+        (relative, > 0).
 
     Raises
     ------
     ValueError
-        If no degree of freedom is left, or the stability does not change
-        exactly once inside ``bracket``.
+        If the stability does not change exactly once inside ``bracket``.
     """
     if not callable(make_grasp):
         raise ValueError("make_grasp must be a callable r -> Grasp")
-    lo = _validate.real(bracket[0], "bracket[0]")
-    hi = _validate.real(bracket[1], "bracket[1]")
-    if not lo < hi:
-        raise ValueError(f"bracket must be (low, high) with low < high, got {bracket}")
+    lo, hi = _bracket(bracket)
     if isinstance(samples, bool) or not isinstance(samples, int) or samples < 3:
         raise ValueError(f"samples must be an integer >= 3, got {samples!r}")
+    xtol = _validate.real(xtol, "xtol", minimum=0.0, strict=True)
 
-    def margin(r):
-        verdict = assess_stability(make_grasp(r))
-        if verdict.stable is None:
-            raise ValueError(f"at r = {r} the grasp has no degree of freedom: {verdict.reason}")
-        return verdict.margin
+    def side(r):
+        return _side(assess_stability(make_grasp(float(r))))
 
     grid = np.linspace(lo, hi, samples)
-    signs = np.sign([margin(r) for r in grid])
-    changes = np.flatnonzero(signs[:-1] * signs[1:] < 0)
+    grasps = [make_grasp(float(r)) for r in grid]
+    if len({len(g) for g in grasps}) == 1:  # one batch for the whole grid
+        status = assess_many(GraspArray.from_grasps(grasps)).status
+        signs = np.array([{"stable": 1, "immobilised": 1, "unstable": -1}.get(v, 0)
+                          for v in status])
+    else:
+        signs = np.array([side(r) for r in grid])
+    known = np.flatnonzero(signs != 0)
+    changes = known[:-1][signs[known[:-1]] * signs[known[1:]] < 0]
     if changes.size != 1:
-        raise ValueError(f"the stability changes {changes.size} times in bracket {bracket}; "
-                         "give a bracket that holds exactly one critical distance")
-    a, b = grid[changes[0]], grid[changes[0] + 1]
-    sign_a = signs[changes[0]]
-    while b - a > xtol * max(1.0, abs(a)):
-        mid = 0.5 * (a + b)
-        if mid in (a, b):
-            break
-        if np.sign(margin(mid)) == sign_a:
-            a = mid
-        else:
-            b = mid
-    return Threshold(0.5 * (a + b), ">" if sign_a < 0 else "<")
+        raise ValueError(f"the stability changes {changes.size} times in bracket "
+                         f"{(lo, hi)}; give a bracket that holds exactly one critical distance")
+    i = changes[0]
+    a, b = grid[i], grid[known[np.searchsorted(known, i) + 1]]
+    sign_a = int(signs[i])
+
+    def refine(a, b, inside):
+        """Bisect until [a, b] is short; ``inside(side)`` says a point belongs to a's side."""
+        while b - a > xtol * max(1.0, abs(a), abs(b)):
+            mid = 0.5 * (a + b)
+            if mid in (a, b):
+                break
+            if inside(side(mid)):
+                a = mid
+            else:
+                b = mid
+        return a, b
+
+    # A verdict that rounding cannot resolve (marginal) may sit between the two sides;
+    # then r* is the middle of that band and its half-width the uncertainty.
+    low, first = refine(a, b, lambda s: s == sign_a)
+    high = first if side(first) == -sign_a else refine(a, b, lambda s: s != -sign_a)[1]
+    return Threshold(0.5 * (low + high), ">" if sign_a < 0 else "<", 0.5 * (high - low))
 
 
 def margin_curve(make_grasp: Callable[[float], Grasp], r_values) -> np.ndarray:
-    """Smallest eigenvalue of the reduced stiffness for each r (nan where no DOF)."""
-    return np.array([assess_stability(make_grasp(float(v))).margin for v in r_values])
+    """:attr:`Stability.margin` [N/mm] for each r (inf where immobilised), in one batch."""
+    grasps = [make_grasp(float(v)) for v in np.ravel(r_values)]
+    return assess_many(GraspArray.from_grasps(grasps)).margin
 
 
 def reduced_stiffness_symbolic(K, constraint_rows=()):

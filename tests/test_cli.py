@@ -88,3 +88,35 @@ def test_threshold_simulation_all_rigid_is_not_applicable():
 def test_threshold_simulation_bad_spring_placement():
     out = run("threshold", "ffp", "--method", "simulation", "--spring-in", "hand")
     assert out.returncode == 2 and "spring-in" in out.stderr
+
+
+def test_json_is_valid_for_tiny_stiffness():
+    """Found: r* overflowed to Infinity, which is not JSON (and the exit status was 0)."""
+    out = run("threshold", "ffp", "--k", "1e-310", "1e-310", "1e-310", "--json")
+    assert out.returncode == 0, out.stderr
+    data = json.loads(out.stdout, parse_constant=lambda name: pytest.fail(f"{name} in JSON"))
+    assert data["r_star"] == "inf"
+
+
+def test_rigid_stiffness_is_text_in_json():
+    out = run("threshold", "ffp", "--k", "inf", "30", "inf", "--json")
+    data = json.loads(out.stdout, parse_constant=lambda name: pytest.fail(f"{name} in JSON"))
+    assert data["k"] == ["inf", 30.0, "inf"]
+
+
+@pytest.mark.parametrize("args, word", [
+    (["threshold", "ffp", "--k", "-inf", "30", "30"], "stiffness must be > 0"),
+    (["threshold", "ffp", "--k", "-1e3", "30", "30"], "stiffness must be > 0"),
+    (["threshold", "ffp", "--method", "simulation", "--bracket", "-inf", "100"], "finite"),
+])
+def test_negative_numbers_reach_the_checks(args, word):
+    """Found: argparse took -inf and -1e3 for options ("expected 3 arguments")."""
+    out = run(*args)
+    assert out.returncode == 2 and word in out.stderr, out.stderr
+
+
+def test_negative_exponent_bracket_is_parsed():
+    from graspnb.cli import build_parser
+
+    args = build_parser().parse_args(["threshold", "ffp", "--bracket", "-1e3", "100"])
+    assert args.bracket == [-1000.0, 100.0]

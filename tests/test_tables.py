@@ -72,22 +72,10 @@ def test_table2_row_a_has_no_degree_of_freedom_in_translation():
     assert verdict.eigenvalues.size == 1 and verdict.stable is True
 
 
-def test_no_dof_is_reported_as_na():
-    from graspnb import Contact, Grasp
-
-    # Four rigid contacts whose normals do not all meet: nothing can move.
-    # The two couples (vertical pair and horizontal pair) cancel.
-    contacts = [Contact((-0.3, -1), (0, 1), math.inf, 0.0, math.inf, 1.0),
-                Contact((0.3, 1), (0, -1), math.inf, 0.0, math.inf, 1.0),
-                Contact((-1, 0.2), (1, 0), math.inf, 0.0, math.inf, 1.0),
-                Contact((1, 0.8), (-1, 0), math.inf, 0.0, math.inf, 1.0)]
-    verdict = assess_stability(Grasp(contacts))
-    assert verdict.stable is None and "N/A" in verdict.reason
-
-
 def test_unstable_reason_names_the_mode():
     verdict = assess_stability(paper.fig1_grasp("ffp", distance=50.0))
-    assert verdict.stable is False and "not positive definite" in verdict.reason
+    assert verdict.stable is False and verdict.status == "unstable"
+    assert "not positive definite" in verdict.reason and "dtheta" in verdict.reason
 
 
 def test_derive_table1_rows():
