@@ -691,6 +691,8 @@ class FramePlayer:
         Display time of a frame when playing.
     title : str
         Accessible name of the figure.
+    start : tuple of int
+        The slider positions shown first (default: all at 0).
     """
 
     frames: tuple
@@ -700,6 +702,7 @@ class FramePlayer:
     play: bool = False
     frame_ms: int = 80
     title: str = "interactive figure"
+    start: tuple = ()
 
     def __post_init__(self):
         if int(np.prod(self.shape)) != len(self.frames) or len(self.captions) != len(self.frames):
@@ -710,6 +713,10 @@ class FramePlayer:
         for axis, slider in zip(self.shape, self.sliders, strict=True):
             if len(slider["values"]) != axis:
                 raise ValueError(f"slider {slider['name']!r} needs {axis} values")
+        if self.start and (len(self.start) != len(self.shape) or not all(
+                0 <= s < n for s, n in zip(self.start, self.shape, strict=True))):
+            raise ValueError(f"start must give a position on each of the {len(self.shape)} "
+                             f"sliders, got {self.start!r}")
 
     @property
     def nbytes(self) -> int:
@@ -721,7 +728,8 @@ class FramePlayer:
         uid = f"graspnb-player-{digest[:10]}"
         images = [f"data:image/png;base64,{base64.b64encode(f).decode()}" for f in self.frames]
         width, height = _png_size(self.frames[0])
-        start = [0] * len(self.shape)
+        start = list(self.start) or [0] * len(self.shape)
+        first = int(np.ravel_multi_index(start, self.shape))
         controls = []
         if self.play:
             controls.append('<button type="button" data-role="play" '
@@ -742,9 +750,9 @@ class FramePlayer:
         buttons = "".join(controls)
         return f"""<div class="graspnb-player" id="{uid}" role="group"
  aria-label="{html.escape(self.title)}" style="max-width:100%;margin:0.5rem 0">
-<img src="{images[0]}" alt="{html.escape(self.title)}" width="{width}" height="{height}"
+<img src="{images[first]}" alt="{html.escape(self.title)}" width="{width}" height="{height}"
  style="display:block;max-width:100%;height:auto">
-<div class="graspnb-caption" aria-live="polite" style="margin:0.3rem 0">{self.captions[0]}</div>
+<div class="graspnb-caption" aria-live="polite" style="margin:0.3rem 0">{self.captions[first]}</div>
 <div class="graspnb-controls" style="display:flex;flex-wrap:wrap;align-items:center;gap:0.5rem">
 {buttons}</div>
 <script type="application/json" class="graspnb-data">{data}</script>
@@ -799,7 +807,7 @@ def _frame(fig) -> bytes:
 
 
 def stability_explorer(make_grasp, r_values, tip_radii=(0.0,), mode_scale: float = 8.0,
-                       r_star=None):
+                       r_star=None, start_r=None):
     """A slider over r (and the tip radius of finger 3): the grasp, its least stable
     motion and its stability margin, precomputed for the static book.
 
@@ -817,6 +825,8 @@ def stability_explorer(make_grasp, r_values, tip_radii=(0.0,), mode_scale: float
     mode_scale : float  [mm]
     r_star : callable tip_radius -> float, optional
         The critical distance to mark, per radius [mm].
+    start_r : float, optional  [mm]
+        Show the frame nearest this r first (with the first tip radius).
 
     Returns
     -------
@@ -886,10 +896,11 @@ def stability_explorer(make_grasp, r_values, tip_radii=(0.0,), mode_scale: float
     sliders = [{"name": "tip radius of finger 3 [mm]", "values": [f"{R:g}" for R in radii]},
                {"name": "<i>r</i> [mm]", "values": [f"{r:g}" for r in r_values]}]
     shape = (radii.size, r_values.size)
+    start = (0, 0 if start_r is None else int(np.argmin(np.abs(r_values - start_r))))
     if radii.size == 1:
-        sliders, shape = sliders[1:], shape[1:]
+        sliders, shape, start = sliders[1:], shape[1:], start[1:]
     return FramePlayer(tuple(frames), shape, tuple(sliders), tuple(captions),
-                       title="stability explorer: the grasp against r")
+                       title="stability explorer: the grasp against r", start=start)
 
 
 def grasp_animation(grasp: Grasp, times_ms, poses, finger_offsets=None, frames: int = 48,

@@ -258,7 +258,8 @@ def test_equation_references_resolve_to_the_paper_numbers(html_dir):
         assert text == number, (name, number, text)
         assert f'id="equation-paper-eq-{number}"' in pages[target or name], (name, number)
     for page in pages.values():  # an unresolved {eq} leaves its label as literal text
-        assert "paper-eq-" not in re.sub(r'(id|href)="[^"]*"', "", page)
+        prose = re.sub(r"<(pre|code)\b.*?</\1>", "", page, flags=re.S)  # code may name labels
+        assert "paper-eq-" not in re.sub(r'(id|href)="[^"]*"', "", prose)
 
 
 def test_figures_and_tables_are_numbered_by_chapter_and_referenced(html_dir):

@@ -60,3 +60,45 @@ def test_every_chapter_asserts_something(path):
 @pytest.mark.parametrize("path", NOTEBOOKS, ids=lambda p: p.name)
 def test_chapter_is_in_the_toc(path):
     assert f"book/{path.stem}" in TOC
+
+
+# Chapters 04 and 05 are being converted to the rules below (issue 9).
+NOT_YET_CONVERTED = {"04_stability", "05_dynamic_check"}
+
+
+def _converted(path):
+    if path.stem in NOT_YET_CONVERTED:
+        return pytest.param(path, marks=pytest.mark.xfail(
+            reason="figures not yet drawn with plotting.figure/png", strict=False))
+    return path
+
+
+@pytest.mark.parametrize("path", [_converted(p) for p in NOTEBOOKS], ids=lambda p: p.name)
+def test_figures_come_from_the_plotting_module(path):
+    """Sizes come from plotting.figure (column width), images from plotting.png."""
+    code = "\n".join(source(c) for c in cells(path, "code"))
+    assert "figsize" not in code and "plt.subplots" not in code
+    captioned = [c for c in cells(path, "code")
+                 if "figure" in c.get("metadata", {}).get("mystnb", {})]
+    for cell in captioned:
+        assert "plotting.png(" in source(cell).strip().splitlines()[-1], source(cell)
+
+
+@pytest.mark.parametrize("path", [_converted(p) for p in NOTEBOOKS], ids=lambda p: p.name)
+def test_captions_name_the_papers_figures(path):
+    """Book figures are numbered by the book; a caption says "the paper's Fig. N"."""
+    import re
+
+    for cell in cells(path, "code"):
+        figure = cell.get("metadata", {}).get("mystnb", {}).get("figure")
+        if figure:
+            caption = figure["caption"]
+            assert not re.match(r"\s*Fig\. \d", caption), caption
+            bare = re.findall(r"(?<!paper's )\bFig\. \d", caption)
+            assert bare == [], caption
+
+
+@pytest.mark.parametrize("path", NOTEBOOKS, ids=lambda p: p.name)
+def test_nothing_points_outside_the_repository(path):
+    text = path.read_text()
+    assert "GEOMETRY.md" not in text and "../shared" not in text

@@ -37,21 +37,30 @@ def test_limit_cases_one_axes_per_case():
     assert [ax.get_title() for ax in axes] == list(paper.CASES)
 
 
-def test_stability_regions_colours_the_stable_side():
+def test_stability_regions_mark_the_stable_side_by_colour_and_the_other_by_hatching():
     ax = plotting.plot_stability_regions([("ffp", ">", 60.0), ("ppf", "<", 60.0)],
                                          r_range=(-100, 100))
     bars = ax.patches
     assert len(bars) == 4
-    stable_ffp = bars[0]
+    stable_ffp, unstable_ffp, stable_ppf, unstable_ppf = bars
     assert stable_ffp.get_x() == 60.0 and stable_ffp.get_width() == 40.0
     assert matplotlib.colors.to_hex(stable_ffp.get_facecolor()) == plotting.STABLE_COLOUR
-    stable_ppf = bars[2]
     assert stable_ppf.get_x() == -100.0 and stable_ppf.get_width() == 160.0
+    # The second cue: unstable bars are hatched, stable ones are not.
+    assert [b.get_hatch() for b in bars] == [None, plotting.UNSTABLE_HATCH] * 2
+    assert unstable_ppf.get_x() == 60.0 and unstable_ppf.get_width() == 40.0
+    assert [t.get_text() for t in ax.get_legend().get_texts()] == ["stable", "unstable"]
 
 
-def test_margin_and_shift_plots():
+def test_stability_regions_reject_an_unknown_relation():
+    with pytest.raises(ValueError, match="relation"):
+        plotting.plot_stability_regions([("ffp", ">=", 60.0)])
+
+
+def test_margin_and_shift_plots_carry_units():
     ax = plotting.plot_margin([0, 1, 2], [-1, 0, 1], r_star=1.0, label="x")
-    assert ax.get_xlabel() == "r [mm]" and len(ax.lines) == 3
+    assert ax.get_xlabel() == "$r$ [mm]" and ax.get_ylabel().endswith("[N/mm]")
+    assert len(ax.lines) == 3
     ax = plotting.plot_threshold_shift([1e-3, 1e-2], [1e-3, 1e-2])
     assert ax.get_xscale() == "log" and ax.get_yscale() == "log"
 
@@ -60,6 +69,140 @@ def test_contact_and_slip_roll_figures():
     assert plotting.plot_contact_frame().patches
     axes = plotting.plot_slip_roll()
     assert len(axes) == 2 and all(len(ax.patches) == 3 for ax in axes)
+
+
+def test_time_axes_have_units():
+    ax = plotting.plot_time_response([0.0, 1.0], [0.0, 1e-3])
+    assert ax.get_xlabel() == "$t$ [ms]" and ax.get_ylabel() == "$\\theta$ [rad]"
+
+
+def test_colours_are_the_okabe_ito_palette():
+    assert plotting.STABLE_COLOUR == "#0072b2" and plotting.UNSTABLE_COLOUR == "#d55e00"
+    styles = {tuple(plotting.series_style(i).values()) for i in range(8)}
+    assert len(styles) == 8  # eight series, each with its own colour, line and marker
+
+
+def test_figure_fits_the_column_and_refuses_more():
+    fig, axes = plotting.figure(2, 1)
+    assert tuple(fig.get_size_inches()) == (plotting.COLUMN_WIDTH, 6.8) and len(axes) == 2
+    with pytest.raises(ValueError, match="width"):
+        plotting.figure(width=plotting.COLUMN_WIDTH + 1)
+    with pytest.raises(ValueError, match="ncols"):
+        plotting.figure(1, 3)
+
+
+def test_png_records_the_smallest_font_it_draws():
+    with plotting.style():
+        fig, ax = plotting.figure()
+        ax.plot([0, 1], [0, 1])
+        ax.set_xlabel("x [mm]")
+        ax.text(0.5, 0.5, "small", fontsize=7.25)
+        ax.text(0.5, 0.2, "", fontsize=3.0)  # empty text is not drawn
+    image = plotting.png(fig)
+    assert image.smallest_font == 7.25
+    assert plotting.png_text(image.data)[plotting.FONT_KEY] == "7.25"
+    width, _ = image.size
+    assert width <= plotting.COLUMN_WIDTH * plotting.DPI  # the tight bounding box only crops
+    assert not plt.fignum_exists(fig.number)  # closed, so the inline backend shows it once
+
+
+def test_png_ignores_tick_labels_outside_the_view():
+    with plotting.style():
+        fig, ax = plotting.figure()
+        ax.plot([0, 10], [0, 10])
+        ax.set_xlim(0, 10)
+        ax.set_ylim(0, 10)
+        ax.tick_params(labelsize=12)
+        ax.set_xlabel("x [mm]", fontsize=12)
+        ax.set_ylabel("y [mm]", fontsize=12)
+    assert plotting.png(fig).smallest_font == 12
+
+
+def test_book_figures_keep_their_text_at_the_book_minimum():
+    with plotting.style():
+        figures = [plotting.plot_grasp(paper.fig1_grasp("ffp")).figure,
+                   plotting.plot_slip_roll()[0].figure,
+                   plotting.plot_spring_placement(paper.fig1_grasp("ffp"))[0].figure,
+                   plotting.plot_limit_cases({c: paper.fig1_grasp(c) for c in paper.CASES})[0]
+                   .figure,
+                   plotting.plot_stability_regions([("ffp", ">", 60.0)]).figure]
+    for fig in figures:
+        assert plotting.png(fig).smallest_font >= plotting.SMALLEST_FONT
+
+
+def test_spring_placement_draws_a_spring_in_the_object_and_in_the_finger():
+    grasp = paper.fig1_grasp("ffp", k=(math.inf, math.inf, 30.0))
+    left, right = plotting.plot_spring_placement(grasp)
+    assert [left.get_title(), right.get_title()] == ["spring in the object", "spring in the finger"]
+    p = grasp.contacts[2].position  # (0, 60): the object lies below it, the finger above
+    for ax, side in ((left, -1), (right, +1)):
+        spring = [line for line in ax.lines if len(line.get_xydata()) > 8]
+        assert len(spring) == 1
+        ys = spring[0].get_xydata()[:, 1]
+        assert np.all(side * (ys - p[1]) > 0), "spring on the wrong side of the contact"
+    with pytest.raises(ValueError, match="contact"):
+        plotting.plot_spring_placement(grasp, contact=3)
+
+
+def test_plot_grasp_moves_the_fingers_along_their_axes():
+    grasp = paper.fig1_grasp("ffp")
+    rest = plotting.plot_grasp(grasp).patches
+    moved = plotting.plot_grasp(grasp, finger_offsets=(0.0, 0.0, 2.0)).patches
+    fingers_rest = [p.get_xy() for p in rest if isinstance(p, Polygon)][1:]
+    fingers_moved = [p.get_xy() for p in moved if isinstance(p, Polygon)][1:]
+    np.testing.assert_allclose(fingers_moved[0], fingers_rest[0])
+    np.testing.assert_allclose(fingers_moved[2] - fingers_rest[2],
+                               np.tile(2.0 * grasp.contacts[2].direction,
+                                       (len(fingers_rest[2]), 1)), atol=1e-12)
+    with pytest.raises(ValueError, match="finger_offsets"):
+        plotting.plot_grasp(grasp, finger_offsets=(1.0, 2.0))
+
+
+def _tip_grasp(r, radius):
+    c1, c2, c3 = paper.fig1_grasp("ffp", distance=r).contacts
+    curvature = math.inf if radius == 0 else 1.0 / radius
+    return type(paper.fig1_grasp("ffp"))([c1, c2, type(c3)(c3.position, c3.direction, curvature,
+                                                           0.0, c3.stiffness, c3.preload)])
+
+
+def test_stability_explorer_has_a_frame_per_setting_with_its_verdict():
+    r_values = np.array([40.0, 80.0])
+    player = plotting.stability_explorer(_tip_grasp, r_values, tip_radii=(0.0, 30.0))
+    assert player.shape == (2, 2) and len(player.frames) == 4
+    # ffp is stable above r* = 60 - R + 4 eps: unstable at 40 with a pointed tip only.
+    verdicts = ["unstable" in c for c in player.captions]
+    assert verdicts == [True, False, False, False]
+    assert len(set(player.frames)) == 4
+    for frame in player.frames:
+        assert float(plotting.png_text(frame)[plotting.FONT_KEY]) >= plotting.SMALLEST_FONT
+    html = player._repr_html_()
+    assert html.count('type="range"') == 2 and "http" not in html.replace(
+        'xmlns="http', "")
+    assert html.count("data:image/png;base64,") == 4 + 1  # the frames and the first shown
+
+
+def test_stability_explorer_rejects_bad_ranges():
+    with pytest.raises(ValueError, match="r_values"):
+        plotting.stability_explorer(_tip_grasp, [50.0, 40.0])
+    with pytest.raises(ValueError, match="tip_radii"):
+        plotting.stability_explorer(_tip_grasp, [40.0, 50.0], tip_radii=(-1.0,))
+
+
+def test_grasp_animation_plays_the_record_with_moving_fingers():
+    grasp = paper.fig1_grasp("ffp")
+    t = np.linspace(0.0, 100.0, 11)
+    poses = np.c_[np.zeros(11), np.zeros(11), np.linspace(0.0, 0.3, 11)]
+    offsets = np.c_[np.zeros(11), np.zeros(11), np.linspace(0.0, 3.0, 11)]
+    player = plotting.grasp_animation(grasp, t, poses, finger_offsets=offsets, frames=3)
+    assert player.play and player.shape == (3,)
+    assert player.captions[-1] == "t = 100.0 ms, rotation +0.300 rad"
+    assert len(set(player.frames)) == 3
+    html = player._repr_html_()
+    assert 'data-role="play"' in html and html.count('type="range"') == 1
+    with pytest.raises(ValueError, match="finger_offsets"):
+        plotting.grasp_animation(grasp, t, poses, finger_offsets=offsets[:, :2])
+    with pytest.raises(ValueError, match="times_ms"):
+        plotting.grasp_animation(grasp, t[:-1], poses)
 
 
 def test_style_leaves_global_state_alone():
@@ -85,7 +228,7 @@ def test_plot_grasp_draws_the_moved_object():
 
 def test_time_response_axes():
     ax = plotting.plot_time_response([0.0, 1.0, 2.0], [0.0, 1e-8, 2e-8], label="x")
-    assert ax.get_xlabel() == "t [ms]" and len(ax.lines) == 1
+    assert ax.get_xlabel() == "$t$ [ms]" and len(ax.lines) == 1
 
 
 def test_animation_is_a_small_gif():
