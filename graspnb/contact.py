@@ -19,7 +19,7 @@ from functools import cache
 import numpy as np
 import sympy as sp
 
-from . import _validate
+from . import _numeric_forms, _validate
 
 # Symbols of the contact model, shared by the derivations and the tests.
 K_A, K_B = sp.symbols("K_A K_B", real=True)
@@ -204,32 +204,28 @@ _scale = sp.Symbol("s", positive=True)
 _a, _b = sp.symbols("a b", real=True)
 
 
-def _entrywise(args, matrix):
-    """``lambdify`` a matrix so that it broadcasts over arrays, constant entries too."""
-    entries = sp.lambdify(args, list(matrix), modules="numpy")
-    rows, cols = matrix.shape
+def _entrywise(entries, shape=(3, 3)):
+    """Wrap a generated function of matrix entries so that it broadcasts over arrays."""
+    size = shape[0] * shape[1]
 
     def evaluate(*values):
-        out = np.stack(np.broadcast_arrays(*entries(*values), *values)[: rows * cols], axis=-1)
-        return out.reshape(*out.shape[:-1], rows, cols).astype(float, copy=False)
+        out = np.stack(np.broadcast_arrays(*entries(*values), *values)[:size], axis=-1)
+        return out.reshape(*out.shape[:-1], *shape).astype(float, copy=False)
 
     return evaluate
 
 
 @cache
 def _numeric_local_stiffness(case: str):
-    """``lambdify`` of Eq. 5: the one place where the contact model becomes numeric.
+    """Eq. 5 as numbers, from :mod:`graspnb._numeric_forms` (printed from the derivation).
 
     Finite curvatures are passed as ``K = s * (a, b)`` with ``s = max(|K_A|, |K_B|)``:
     Eq. 5 is homogeneous in the curvatures (its entries have degrees 1, 0 and -1),
     so this form neither overflows nor underflows for any float curvature.
     """
-    if case == "finite":
-        expr = local_stiffness_symbolic(_scale * _a, _scale * _b)
-        return _entrywise((_scale, _a, _b, k_n, F_n0), expr)
-    if case == "pointed":  # K_A infinite
-        return _entrywise((K_B, k_n, F_n0), local_stiffness_symbolic(finger_curvature=sp.oo))
-    return _entrywise((K_A, k_n, F_n0), local_stiffness_symbolic(object_curvature=sp.oo))
+    return _entrywise({"finite": _numeric_forms.local_stiffness_finite,
+                       "pointed": _numeric_forms.local_stiffness_pointed,
+                       "flat": _numeric_forms.local_stiffness_flat}[case])
 
 
 def local_stiffness_array(finger_curvature, object_curvature, stiffness, preload) -> np.ndarray:

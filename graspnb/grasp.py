@@ -19,7 +19,7 @@ from functools import cache
 import numpy as np
 import sympy as sp
 
-from . import _validate
+from . import _numeric_forms, _validate
 from .contact import _entrywise, check_curvatures, local_stiffness, local_stiffness_array
 
 phi, d_x, d_y = sp.symbols("Phi_i d_x_i d_y_i", real=True)
@@ -53,7 +53,7 @@ def grasp_stiffness_symbolic(transformations, local_stiffnesses):
 
 @cache
 def _numeric_transformation():
-    return _entrywise((phi, d_x, d_y), transformation_symbolic())
+    return _entrywise(_numeric_forms.transformation)
 
 
 @dataclass(frozen=True)
@@ -364,6 +364,32 @@ class GraspArray:
         k = np.where(self.rigid, 0.0, self.stiffness) if rigid_as_zero else self.stiffness
         return local_stiffness_array(self.finger_curvature, self.object_curvature, k,
                                      self.preload)
+
+    def contact_terms(self, active=None) -> tuple[np.ndarray, np.ndarray]:
+        """Each contact's local stiffness split into springs and the preload-driven rest.
+
+        :math:`\\mathbf{K}_i = \\mathrm{diag}(k_x, k_y, k_\\theta) + \\mathbf{G}_i`: for the
+        frictionless contact of Eq. 5 the only spring is the normal one, :math:`k_y = k_n`.
+        The stability analysis keeps the springs apart (an infinite one is a
+        constraint) and sums the rest.
+
+        Parameters
+        ----------
+        active : array_like of bool, shape (m, n), optional
+            Contacts to keep; the others contribute nothing.
+
+        Returns
+        -------
+        G : numpy.ndarray, shape (m, n, 3, 3)  [N/mm, N, N mm]
+        springs : numpy.ndarray, shape (m, n, 3)  [N/mm, N/mm, N mm]
+            Along the local x, y and theta axes; ``inf`` for a constraint.
+        """
+        active = np.ones(self.preload.shape, dtype=bool) if active is None else np.asarray(active)
+        G = local_stiffness_array(self.finger_curvature, self.object_curvature, 0.0,
+                                  np.where(active, self.preload, 0.0))
+        zero = np.zeros(self.preload.shape)
+        springs = np.stack([zero, np.where(active, self.stiffness, 0.0), zero], axis=-1)
+        return G, springs
 
     def stiffness_matrices(self, require_equilibrium: bool = True, rigid_as_zero: bool = False,
                            about: str = "O") -> np.ndarray:

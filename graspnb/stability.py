@@ -18,7 +18,6 @@ import numpy as np
 import sympy as sp
 
 from . import _validate
-from .contact import local_stiffness_array
 from .grasp import Grasp, GraspArray
 
 _EPS = np.finfo(float).eps
@@ -158,18 +157,20 @@ def _definiteness(grasps: GraspArray, active):
     m, n = grasps.position.shape[:2]
     centroid, length = grasps.reference()
     T = grasps.transformations("centroid")
-    rigid = grasps.rigid & active
-    spring = active & ~rigid
-    # Eq. 5 splits into the normal spring k e_y e_y^T and the preload terms G_i.
-    G_local = local_stiffness_array(grasps.finger_curvature, grasps.object_curvature, 0.0,
-                                    np.where(active, grasps.preload, 0.0))
+    # Each contact: springs along its local x, y, theta (inf: a constraint) and the
+    # preload-driven geometric part G_i (for Eq. 5, the normal spring k_n e_y e_y^T
+    # and the rest).
+    G_local, springs = grasps.contact_terms(active)
     G = np.einsum("mnji,mnjk,mnkl->mil", T, G_local, T)
     # Magnitudes of the terms summed; |cos|, |sin| <= 1 keeps the bound the same in any frame.
     T_bar = np.abs(T)
     T_bar[..., :2, :2] = 1.0
     A_G = np.einsum("mnji,mnjk,mnkl->mil", T_bar, np.abs(G_local), T_bar)
-    b = T[:, :, 1, :]  # normal displacement of each contact per unit motion
-    root_k = np.sqrt(np.where(spring, grasps.stiffness, 0.0))
+    # One row per spring: the displacement along its axis per unit motion.
+    b = T.reshape(m, 3 * n, 3)
+    k = springs.reshape(m, 3 * n)
+    rigid = np.isinf(k)
+    root_k = np.sqrt(np.where(rigid, 0.0, k))
     # Conditioning of the data: points given far from their centroid, and K_A + K_B
     # cancelling on a concave surface, cost digits before any of this starts.
     far = 1.0 + np.max(np.hypot(*grasps.position.transpose(2, 0, 1)), axis=1) / length
@@ -180,13 +181,13 @@ def _definiteness(grasps: GraspArray, active):
     gamma = (20 * n + 10) * _EPS * kappa
     spring_norm = 10 * _EPS * far * np.sqrt(np.sum(root_k**2 * np.sum(b**2, axis=-1), axis=1))
 
-    # Rigid contacts: first-order constraints b_i . q = 0; free motions first in V.
+    # Rigid springs are first-order constraints b . q = 0; free motions first in V.
     C = np.where(rigid[..., None], b, 0.0)
-    if n < 3:
-        C = np.concatenate([C, np.zeros((m, 3 - n, 3))], axis=1)
+    if C.shape[1] < 3:
+        C = np.concatenate([C, np.zeros((m, 3 - C.shape[1], 3))], axis=1)
     _, sv, Vt = np.linalg.svd(C)
     top = sv[:, 0]
-    rank_tol = max(100 * _EPS, 10.0 * np.sqrt(n) * grasps.equilibrium_tolerance)
+    rank_tol = max(100 * _EPS, 10.0 * np.sqrt(C.shape[1]) * grasps.equilibrium_tolerance)
     dof = np.where(top > 0, 3 - np.sum(sv > rank_tol * top[:, None], axis=1), 3)
     V = np.swapaxes(Vt, 1, 2)[:, :, ::-1]
 
