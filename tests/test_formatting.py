@@ -1,0 +1,55 @@
+"""Tables and equations for the chapters (graspnb.formatting)."""
+
+import math
+
+import pytest
+
+from graspnb import contact, formatting, paper
+
+
+def test_table_right_aligns_numeric_columns_and_carries_a_caption():
+    text = formatting.table(["case", "$r^*$ [mm]"], [["ffp", 60.0666666667], ["ppf", -1e-6]],
+                            caption="Thresholds.", name="tab-x")
+    lines = text.splitlines()
+    assert lines[0] == "````{table} Thresholds." and lines[1] == ":name: tab-x"
+    assert lines[-1] == "````"
+    assert lines[4] == "|:---|---:|"  # text left, numbers right
+    assert lines[5] == "| ffp | 60.07 |"  # four significant figures by default
+    assert lines[6] == "| ppf | $-1 \\times 10^{-6}$ |"
+
+
+@pytest.mark.parametrize(("value", "kwargs", "text"), [
+    (60.0166666667, {}, "60.02"), (60.0166666667, {"digits": 6}, "60.0167"), (-3.5, {}, "−3.5"),
+    (7, {}, "7"), (math.inf, {}, "∞"), (0.1, {"exact": True}, "0.1")])
+def test_number(value, kwargs, text):
+    assert formatting.number(value, **kwargs) == text
+
+
+@pytest.mark.parametrize(("args", "match"), [
+    ((["a"], [], "c"), "rows"), ((["a"], [[1, 2]], "c"), "row 0"),
+    ((["a"], [[1]], " "), "caption"), ((["a"], [["x|y"]], "c"), r"\|")])
+def test_table_rejects_bad_input(args, match):
+    with pytest.raises(ValueError, match=match):
+        formatting.table(*args)
+
+
+def test_table_rejects_a_bad_alignment_and_name():
+    with pytest.raises(ValueError, match="align"):
+        formatting.table(["a"], [[1]], "c", align=["up"])
+    with pytest.raises(ValueError, match="name"):
+        formatting.table(["a"], [[1]], "c", name="has space")
+
+
+def test_latex_uses_the_papers_symbols():
+    assert formatting.latex(paper.PAPER_EQ8[0, 1]) == \
+        r"\frac{\sqrt{3} \left(k_{n,1} - k_{n,2}\right)}{4}"
+    assert formatting.latex(contact.normal_force()) == r"\Delta w k_{n} + F_{n0}"
+
+
+def test_equation_is_labelled_display_math():
+    assert formatting.equation("a = b", "paper-eq-1") == "$$\na = b\n$$ (paper-eq-1)"
+    assert formatting.equation("a = b") == "$$\na = b\n$$"
+    with pytest.raises(ValueError, match="label"):
+        formatting.equation("a", "bad label")
+    with pytest.raises(ValueError, match="body"):
+        formatting.equation("$$a$$")
