@@ -1,4 +1,4 @@
-"""Command line: ``python -m graspnb table1 | threshold SHAPES``.
+"""Command line: ``python -m graspnb table1 | threshold SHAPES | analyze GRASP.toml``.
 
 Usage errors exit with status 2 and one line on stderr.
 """
@@ -110,7 +110,35 @@ def build_parser() -> argparse.ArgumentParser:
                            help="with --method simulation: range of r [mm] searched "
                                 "(default -100 100)")
     _common(threshold)
+    _analyze_parser(sub)
     return parser
+
+
+def _tolerance(text: str) -> float:
+    value = _number(text, "equilibrium tolerance")
+    if not 0 <= value < 1:
+        raise argparse.ArgumentTypeError(f"equilibrium tolerance must be in [0, 1), got {text!r}")
+    return value
+
+
+def _analyze_parser(sub):
+    analyze = sub.add_parser("analyze", help="stability of a grasp written in a TOML file")
+    analyze.add_argument("file", metavar="GRASP.toml",
+                         help="one [[contact]] table per contact (see README)")
+    analyze.add_argument("--json", action="store_true", help="print JSON")
+    analyze.add_argument("--critical", metavar="contact.N.FIELD",
+                         help="find where the verdict changes as one field of contact N varies: "
+                              "finger_radius, object_radius, stiffness, preload or offset "
+                              "(along the normal)")
+    analyze.add_argument("--bracket", nargs=2, type=_length, metavar=("LO", "HI"),
+                         help="with --critical: the range searched, in the field's unit")
+    analyze.add_argument("--plot", metavar="OUT.png",
+                         help="draw the grasp and its least stable motion")
+    analyze.add_argument("--simulate", action="store_true",
+                         help="confirm the verdict with the pymunk force model")
+    analyze.add_argument("--equilibrium-tolerance", type=_tolerance, metavar="TOL",
+                         help="relative tolerance on the net preload wrench (default: the "
+                              "file's, else 1e-6)")
 
 
 def _k_text(k):
@@ -171,10 +199,34 @@ def _threshold(args) -> int:
     return 0
 
 
+def _analyze(args) -> int:
+    from . import grasp_file
+
+    if args.bracket is not None and args.critical is None:
+        raise ValueError("--bracket needs --critical contact.N.FIELD")
+    loaded = grasp_file.read_grasp_file(args.file, args.equilibrium_tolerance)
+    report = grasp_file.analyze(loaded)
+    status = 0
+    if args.critical is not None:
+        try:
+            report["critical"] = grasp_file.critical(loaded, args.critical, args.bracket)
+        except grasp_file.CriticalNotFound as err:
+            print(f"python -m graspnb analyze: {err}", file=sys.stderr)
+            return 1
+    if args.simulate:
+        report["simulation"] = grasp_file.simulate(loaded, report["stable"])
+        status = 1 if report["simulation"]["eigenvalue"] is None else 0
+    if args.plot is not None:
+        grasp_file.plot(loaded, args.plot)
+    print(_dumps(report) if args.json else grasp_file.format_report(report, loaded))
+    return status
+
+
 def main(argv=None) -> int:
     args = build_parser().parse_args(argv)
     try:
-        return {"table1": _table1, "threshold": _threshold}[args.command](args)
+        return {"table1": _table1, "threshold": _threshold,
+                "analyze": _analyze}[args.command](args)
     except ValueError as err:  # validation of the model's input
         print(f"python -m graspnb: error: {err}", file=sys.stderr)
         return 2

@@ -959,3 +959,159 @@ def grasp_animation(grasp: Grasp, times_ms, poses, finger_offsets=None, frames: 
     slider = {"name": "<i>t</i> [ms]", "values": [f"{times[i]:.0f}" for i in picks]}
     return FramePlayer(tuple(images), (frames,), (slider,), tuple(captions), play=True,
                        frame_ms=frame_ms, title="animation of the grasp")
+
+
+# --- Finite tip radii and grasp files (chapter 6, ``python -m graspnb analyze``) -----------
+
+#: Fill and hatch of geometry outside the contact model (a flat finger on a flat face, a
+#: concave surface round a tighter one).
+OUTSIDE_COLOUR = "#d9d9d9"
+OUTSIDE_HATCH = ".."
+
+
+def plot_stability_map(x, y, stable, valid=None, ax=None, legend: bool = True):
+    """A stability map: stable cells solid blue, unstable hatched vermillion, invalid grey.
+
+    Parameters
+    ----------
+    x : array_like, shape (nx,)
+    y : array_like, shape (ny,)
+        Cell centres, increasing (any units; label the axes afterwards).
+    stable : array_like of bool, shape (ny, nx)
+    valid : array_like of bool, shape (ny, nx), optional
+        Cells inside the contact model; the others are drawn grey and dotted.
+    legend : bool
+        Name the three fills.
+    """
+    ax = _axes(ax)
+    x, y = np.asarray(x, dtype=float), np.asarray(y, dtype=float)
+    stable = np.asarray(stable, dtype=bool)
+    if stable.shape != (y.size, x.size):
+        raise ValueError(f"stable must have shape (len(y), len(x)) = {(y.size, x.size)}, "
+                         f"got {stable.shape}")
+    valid = np.ones(stable.shape, dtype=bool) if valid is None else np.asarray(valid, bool)
+    if valid.shape != stable.shape:
+        raise ValueError(f"valid must have the shape of stable {stable.shape}")
+    field = np.where(valid, stable.astype(float), np.nan)
+    fills = ax.contourf(x, y, field, levels=[-0.5, 0.5, 1.5],
+                        colors=["white", STABLE_COLOUR], hatches=[UNSTABLE_HATCH, None])
+    fills.set_hatchcolor(UNSTABLE_COLOUR)
+    if not valid.all():
+        outside = ax.contourf(x, y, (~valid).astype(float), levels=[0.5, 1.5],
+                              colors=[OUTSIDE_COLOUR], hatches=[OUTSIDE_HATCH])
+        outside.set_hatchcolor("#7f7f7f")
+    if legend:
+        handles = [Polygon(np.zeros((3, 2)), facecolor=STABLE_COLOUR, label="stable"),
+                   Polygon(np.zeros((3, 2)), facecolor="white", edgecolor=UNSTABLE_COLOUR,
+                           hatch=UNSTABLE_HATCH, label="unstable")]
+        if not valid.all():
+            handles.append(Polygon(np.zeros((3, 2)), facecolor=OUTSIDE_COLOUR,
+                                   edgecolor="#7f7f7f", hatch=OUTSIDE_HATCH,
+                                   label="outside the model"))
+        ax.legend(handles=handles, loc="lower center", bbox_to_anchor=(0.5, 1.0),
+                  ncol=len(handles), frameon=False, borderaxespad=0.2, handlelength=1.4,
+                  columnspacing=1.0)
+    ax.set_xlim(x[0], x[-1])
+    ax.set_ylim(y[0], y[-1])
+    ax.grid(False)
+    return ax
+
+
+def mark_points(ax, points, stable=None, fontsize: float = SMALLEST_FONT, offset=(4, 4)):
+    """Mark labelled points, e.g. the paper's limit cases on a map.
+
+    Parameters
+    ----------
+    ax : matplotlib Axes
+    points : dict
+        ``label -> (x, y)``.
+    stable : dict, optional
+        ``label -> bool``: a filled circle for stable, an open square for
+        unstable (shape, not colour alone, tells them apart).
+    offset : (float, float) or dict
+        Label offset [points], one for all or ``label -> (dx, dy)``.
+    """
+    for label, (px, py) in points.items():
+        good = None if stable is None else bool(stable[label])
+        style = {None: {"marker": "D", "mfc": "black"},
+                 True: {"marker": "o", "mfc": STABLE_COLOUR},
+                 False: {"marker": "s", "mfc": "white"}}[good]
+        ax.plot([px], [py], ls="none", ms=7, mec="black", mew=1.2, zorder=7, clip_on=False,
+                **style)
+        dx, dy = offset[label] if isinstance(offset, dict) else offset
+        ax.annotate(label, (px, py), xytext=(dx, dy), textcoords="offset points",
+                    fontsize=fontsize, style="italic", zorder=8,
+                    bbox={"boxstyle": "round,pad=0.15", "fc": "white", "ec": "none",
+                          "alpha": 0.85})
+    return ax
+
+
+def _concave_finger_polygon(c: Contact, length: float) -> np.ndarray:
+    """A concave finger tip [mm]: a cradle whose centre lies on the object's side."""
+    p, n, t = c.position, c.direction, _tangent(c.direction)
+    radius = -1.0 / c.finger_curvature
+    half = min(0.45 * length, 0.95 * radius)
+    reach = math.asin(half / radius)
+    centre = p + radius * n
+    arc = [centre - radius * (math.cos(a) * n) + radius * math.sin(a) * t
+           for a in np.linspace(-reach, reach, 25)]
+    depth = 0.6 * length
+    return np.array([*arc, arc[-1] - depth * n, arc[0] - depth * n])
+
+
+def plot_grasp_mode(grasp: Grasp, stability, ax=None, mode_scale: float | None = None,
+                    finger_length: float | None = None):
+    """The grasp with its tips (pointed, rounded, flat or concave) and its least stable motion.
+
+    The object's outline is drawn again, dashed, moved along the least stable
+    motion (``stability.modes[:, 0]``, scaled so that its farthest point moves
+    ``mode_scale`` mm), and the point it turns about is marked when the motion
+    turns the object.
+
+    Parameters
+    ----------
+    grasp : Grasp
+    stability : Stability
+        Its verdict (:func:`graspnb.assess_stability`).
+    mode_scale : float, optional  [mm]
+        Default: 0.2 times the RMS distance of the contacts from their centroid.
+    finger_length : float, optional  [mm]
+        Drawn size of the fingers; default 0.35 times that distance.
+    """
+    ax = _axes(ax)
+    _, length = grasp.as_array().reference()
+    size = float(length[0])
+    finger_length = 0.35 * size if finger_length is None else float(finger_length)
+    mode_scale = 0.2 * size if mode_scale is None else float(mode_scale)
+    if not (finger_length > 0 and mode_scale > 0):
+        raise ValueError("finger_length and mode_scale must be > 0 [mm]")
+    concave = [c.finger_curvature < 0 for c in grasp.contacts]
+    plot_grasp(grasp, ax=ax, finger_length=finger_length, show_lines=True, labels=True,
+               fingers=[not bent for bent in concave])
+    for c, bent in zip(grasp.contacts, concave, strict=True):
+        if bent:
+            ax.add_patch(Polygon(_concave_finger_polygon(c, finger_length), closed=True,
+                                 facecolor=FINGER_COLOUR, edgecolor="black", lw=0.8, zorder=2))
+    if stability.dof:
+        mode = np.asarray(stability.modes[:, 0], dtype=float)
+        outline = object_outline(grasp)
+        moved = mode[:2] + mode[2] * np.c_[-outline[:, 1], outline[:, 0]]
+        reach = float(np.max(np.hypot(moved[:, 0], moved[:, 1])))
+        scale = mode_scale / reach if reach > 0 else 0.0
+        ax.add_patch(Polygon(_moved(outline, scale * mode), closed=True, fill=False,
+                             ec=MODE_COLOUR, lw=1.8, ls="--", zorder=6,
+                             label="least stable motion (scaled)"))
+        if abs(mode[2]) * size > 1e-6 * np.hypot(mode[0], mode[1]):
+            pivot = np.array([-mode[1], mode[0]]) / mode[2]  # where dx, dy vanish
+            if np.hypot(*pivot) < 6 * size + np.max(np.abs(outline)):
+                ax.plot(*pivot, marker="X", ms=9, color=MODE_COLOUR, mec="black", ls="none",
+                        zorder=7, label="it turns about")
+        ax.legend(loc="upper center", bbox_to_anchor=(0.5, -0.13), ncol=2, frameon=False,
+                  fontsize=SMALLEST_FONT, borderaxespad=0.2)
+    good = stability.stable
+    ax.set_title(f"{stability.status}: margin {stability.margin:.3g} N/mm",
+                 color=STABLE_COLOUR if good else UNSTABLE_COLOUR)
+    # Keep the fingers' numbers (drawn beyond the fingers) inside the view.
+    ax.update_datalim([c.position - 1.6 * finger_length * c.direction for c in grasp.contacts])
+    ax.autoscale_view()
+    return ax

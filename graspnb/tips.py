@@ -1,0 +1,696 @@
+r"""Finite tip radii: the continuum between the paper's pointed and flat tips.
+
+The paper studies only the limits of Eq. 5: a *pointed* tip (finger radius
+:math:`\rho_A = 0` on a flat face of the object, :math:`\rho_B = \infty`) and a
+*flat* finger (:math:`\rho_A = \infty` on a vertex, :math:`\rho_B = 0`). This
+module covers everything in between, for any signed radii (negative is concave):
+
+* the rotational stiffness that one contact contributes about a point on its
+  normal, derived in sympy from Eqs. 5 and 7 (:func:`rotational_stiffness_symbolic`),
+* closed forms of the critical distance r* of the Fig. 1 grasp with a finite tip 3
+  (:func:`fig1_determinant_symbolic`, :func:`fig1_threshold_radius_symbolic`,
+  :func:`fig1_roots`),
+* stability maps evaluated as :class:`~graspnb.grasp.GraspArray` batches
+  (:func:`fig1_tip_array`, :func:`stability_map`) and a vectorised search for
+  where a verdict changes (:func:`verdict_changes`, :func:`refine_changes`).
+
+Radii are in mm: 0 is a sharp point, ``inf`` a flat surface, negative concave;
+the curvature is :math:`1/\rho`. sympy is imported only inside the derivations,
+so the numeric functions (used by ``python -m graspnb analyze``) do not pay for it.
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass
+from functools import cache
+
+import numpy as np
+
+from .grasp import GraspArray
+from .stability import assess_many
+
+#: Length [mm] that scales the shape axis of the maps (:func:`shape_axis`); the
+#: distance of contacts 1 and 2 from O in Fig. 1.
+AXIS_LENGTH = 30.0
+
+#: Verdict signs: +1 stable, -1 unstable, 0 undecided (marginal or undetermined).
+_SIGN = {"stable": 1, "immobilised": 1, "unstable": -1, "marginal": 0, "undetermined": 0}
+
+
+# --- radii and curvatures ---------------------------------------------------------------
+
+
+def _radius_array(radius, name: str) -> np.ndarray:
+    values = np.asarray(radius)
+    if values.dtype == bool or not np.issubdtype(values.dtype, np.number):
+        raise ValueError(f"{name} must be real numbers [mm], got {radius!r}")
+    values = values.astype(float)
+    if np.any(np.isnan(values)) or np.any(values == -np.inf):
+        raise ValueError(f"{name} must be a radius [mm]: a number, 0 (sharp) or inf (flat); "
+                         f"negative is concave; got {radius!r}")
+    return values
+
+
+def curvature_from_radius(radius, name: str = "radius") -> np.ndarray:
+    """Signed curvature [1/mm] of a signed radius [mm]: 0 -> inf (sharp), inf -> 0 (flat).
+
+    Parameters
+    ----------
+    radius : array_like  [mm]
+        0 is a sharp point, ``inf`` flat, negative concave; not ``nan`` or ``-inf``.
+    """
+    rho = _radius_array(radius, name)
+    with np.errstate(divide="ignore"):
+        return np.where(rho == 0, np.inf, 1.0 / np.where(rho == 0, 1.0, rho))
+
+
+def radius_from_curvature(curvature) -> np.ndarray:
+    """Signed radius [mm] of a signed curvature [1/mm]; inverse of :func:`curvature_from_radius`."""
+    kappa = np.asarray(curvature, dtype=float)
+    return np.where(kappa == 0, np.inf, 1.0 / np.where(kappa == 0, 1.0, kappa))
+
+
+def shape_axis(radius, length: float = AXIS_LENGTH) -> np.ndarray:
+    r"""A bounded axis for signed radii: 0 sharp, 1 flat, (1, 2) concave.
+
+    .. math:: t = 1 - \tfrac{2}{\pi}\arctan(\ell / \rho)
+
+    that is :math:`\tfrac{2}{\pi}\arctan(\rho/\ell)` for :math:`\rho \ge 0`; a
+    radius equal to ``length`` sits at 0.5 and its concave twin at 1.5. Along
+    it the curvature falls monotonically from :math:`+\infty` through 0 to
+    :math:`-\infty`, so one axis runs from very sharp through flat to concave.
+
+    Parameters
+    ----------
+    radius : array_like  [mm]
+    length : float  [mm]
+        :math:`\ell > 0`.
+
+    Returns
+    -------
+    numpy.ndarray, same shape, values in [0, 2)
+    """
+    if not (isinstance(length, (int, float)) and math.isfinite(length) and length > 0):
+        raise ValueError(f"length must be a finite number > 0 [mm], got {length!r}")
+    kappa = curvature_from_radius(radius)
+    return 1.0 - (2.0 / np.pi) * np.arctan(length * kappa)
+
+
+def radius_from_axis(t, length: float = AXIS_LENGTH) -> np.ndarray:
+    """Signed radius [mm] at position ``t`` of :func:`shape_axis` (0 <= t < 2)."""
+    t = np.asarray(t, dtype=float)
+    if np.any(~np.isfinite(t)) or np.any(t < 0) or np.any(t >= 2):
+        raise ValueError(f"t must be in [0, 2), got {t!r}")
+    kappa = np.tan((1.0 - t) * np.pi / 2) / length
+    kappa = np.where(t == 0, np.inf, np.where(t == 1, 0.0, kappa))
+    return radius_from_curvature(kappa)
+
+
+def path_radii(t, length: float = AXIS_LENGTH) -> tuple[np.ndarray, np.ndarray]:
+    r"""Radii of contact 3 along the path from pointed (t = 0) to flat (t = 2).
+
+    For :math:`t \le 1` a tip of radius :math:`\rho_A = \ell\tan(\pi t/2)` presses
+    a flat face of the object (:math:`\rho_B = \infty`); for :math:`t \ge 1` a flat
+    finger (:math:`\rho_A = \infty`) presses a vertex rounded to
+    :math:`\rho_B = \ell\tan(\pi(2 - t)/2)`. Both halves meet at t = 1, a flat
+    finger on a flat face, which is outside the model.
+
+    Returns
+    -------
+    finger_radius, object_radius : numpy.ndarray  [mm]
+    """
+    t = np.asarray(t, dtype=float)
+    if np.any(~np.isfinite(t)) or np.any(t < 0) or np.any(t > 2):
+        raise ValueError(f"t must be in [0, 2], got {t!r}")
+    first = t <= 1
+    finger = np.where(first, radius_from_axis(np.where(first, t, 0.0), length), np.inf)
+    obj = np.where(first, np.inf, radius_from_axis(np.where(first, 0.0, 2.0 - t), length))
+    return finger, obj
+
+
+# --- the derivation -----------------------------------------------------------------------
+
+
+@cache
+def symbols():
+    """Symbols of this module: ``rho_A, rho_B, d, kappa_A, kappa_B`` (sympy, real)."""
+    import sympy as sp
+
+    rho_A, rho_B, d = sp.symbols("rho_A rho_B d", real=True)
+    kappa_A, kappa_B = sp.symbols("kappa_A kappa_B", real=True)
+    return rho_A, rho_B, d, kappa_A, kappa_B
+
+
+def rotational_stiffness_symbolic(finger_radius=None, object_radius=None, distance=None,
+                                  preload=None):
+    r"""Rotational stiffness of one contact about a point on its normal, from Eqs. 5 and 7.
+
+    The object turns by :math:`\Delta\theta` about the point P at distance d
+    along the contact normal (into the object, the direction the finger pushes).
+    In the contact's frame P sits at :math:`(0, d)`, so Eq. 7 with
+    :math:`\Phi_i = 0, d_{x_i} = 0, d_{y_i} = d` carries the rotation to the
+    contact, Eq. 5 (with :math:`K_A = 1/\rho_A`, :math:`K_B = 1/\rho_B`) gives the
+    wrench there, and the :math:`\theta\theta` entry of
+    :math:`\mathbf{T}^T\mathbf{K}_i\mathbf{T}` is the stiffness about P:
+
+    .. math::
+        k_\theta(d) = F_{n0}\,\frac{(\rho_A + d)(\rho_B - d)}{\rho_A + \rho_B}
+
+    The normal stiffness :math:`k_n` drops out: the rotation about a point on
+    the normal does not compress the contact.
+
+    Parameters
+    ----------
+    finger_radius, object_radius : sympy expression, optional  [mm]
+        Signed radii :math:`\rho_A, \rho_B` (default: the symbols).
+    distance : sympy expression, optional  [mm]
+        d (default: the symbol).
+    preload : sympy expression, optional  [N]
+        :math:`F_{n0}` (default: the symbol of :mod:`graspnb.contact`).
+
+    Returns
+    -------
+    sympy expression  [N mm / rad], factored
+    """
+    import sympy as sp
+
+    from .contact import F_n0, local_stiffness_symbolic
+    from .grasp import transformation_symbolic
+
+    rho_A, rho_B, d, _, _ = symbols()
+    K = local_stiffness_symbolic(1 / rho_A, 1 / rho_B)
+    T = transformation_symbolic(0, 0, d)
+    k_theta = sp.factor(sp.simplify((T.T * K * T)[2, 2]))
+    values = {rho_A: finger_radius, rho_B: object_radius, d: distance, F_n0: preload}
+    return k_theta.subs({s: v for s, v in values.items() if v is not None})
+
+
+def rotational_stiffness_limit(tip: str):
+    r"""The limit of :func:`rotational_stiffness_symbolic` for a pointed or a flat tip.
+
+    ``'p'``: :math:`\rho_B \to \infty` (a flat face), then :math:`\rho_A \to 0`
+    (a sharp tip). ``'f'``: :math:`\rho_A \to \infty` (a flat finger), then
+    :math:`\rho_B \to 0` (a vertex). The two limits are also taken in the other
+    order, and must agree.
+
+    Returns
+    -------
+    sympy expression in d and :math:`F_{n0}`  [N mm / rad]
+    """
+    import sympy as sp
+
+    if tip not in ("p", "f"):
+        raise ValueError(f"tip must be 'p' (pointed) or 'f' (flat), got {tip!r}")
+    rho_A, rho_B, _, _, _ = symbols()
+    k_theta = rotational_stiffness_symbolic()
+    steps = ((rho_B, sp.oo), (rho_A, 0)) if tip == "p" else ((rho_A, sp.oo), (rho_B, 0))
+    results = []
+    for order in (steps, steps[::-1]):
+        expr = k_theta
+        for sym, value in order:
+            expr = sp.limit(expr, sym, value)
+        results.append(sp.simplify(expr))
+    if sp.simplify(results[0] - results[1]) != 0:
+        raise ArithmeticError(f"the {tip!r} limits disagree: {results}")  # pragma: no cover
+    return results[0]
+
+
+@cache
+def fig1_determinant_symbolic(tips: str, rigid: bool = False):
+    r"""det of the Fig. 1 stiffness with a finite tip 3, as a polynomial in r.
+
+    Contacts 1 and 2 are pointed or flat (``tips``, e.g. ``'ff'`` for the paper's
+    Fig. 1), contact 3 has curvatures :math:`(\kappa_A, \kappa_B)`. With ``rigid``
+    every contact is a constraint and the one free motion is the rotation about
+    O (its reduced stiffness is :math:`K_{\theta\theta}`); otherwise the
+    stiffnesses are :math:`k_{n,1}, k_{n,2}, k_{n,3}` of :mod:`graspnb.paper`.
+
+    Returns
+    -------
+    coefficients : tuple of 3 sympy expressions
+        ``(a, b, c)`` with :math:`\det = (a r^2 + b r + c) / D`.
+    denominator : sympy expression
+        D, positive wherever :math:`\kappa_A + \kappa_B > 0`.
+    translational : sympy.Matrix, shape (2, 2) or None
+        The translational block of :math:`\mathbf{K}_{tot}` (finite stiffness
+        only; it does not depend on r): positive definiteness of
+        :math:`\mathbf{K}_{tot}` is that of this block and :math:`\det > 0`.
+    """
+    import sympy as sp
+
+    from . import paper
+    from .contact import F_n0, local_stiffness_symbolic, tip_stiffness_symbolic
+    from .grasp import grasp_stiffness_symbolic, transformation_symbolic
+    from .stability import reduced_stiffness_symbolic
+
+    _check_tips(tips)
+    _, _, _, kappa_A, kappa_B = symbols()
+    ks = (0, 0, 0) if rigid else (paper.k1, paper.k2, paper.k3)
+    T = [transformation_symbolic(*frame) for frame in paper.FIG1_FRAMES]
+    K_i = [tip_stiffness_symbolic(tip, k, F_n0) for tip, k in zip(tips, ks[:2], strict=True)]
+    K_i.append(local_stiffness_symbolic(kappa_A, kappa_B, ks[2], F_n0))
+    K = grasp_stiffness_symbolic(T, K_i)
+    translational = None
+    if rigid:
+        K = reduced_stiffness_symbolic(K, [Ti[1, :] for Ti in T])
+    else:
+        translational = K[:2, :2].applyfunc(sp.simplify)
+    numerator, denominator = sp.fraction(sp.factor(sp.together(K.det())))
+    poly = sp.Poly(sp.expand(numerator), paper.r)
+    if poly.degree() > 2:
+        raise ArithmeticError("det K must be at most quadratic in r")  # pragma: no cover
+    a, b, c = ([0] * (2 - poly.degree()) + poly.all_coeffs())
+    return (tuple(sp.factor(x) for x in (a, b, c)), sp.factor(denominator), translational)
+
+
+def fig1_threshold_radius_symbolic(tips: str, family: str, rigid: bool = False):
+    r"""Closed-form r*(ρ) of the Fig. 1 grasp when tip 3 has one finite radius.
+
+    Parameters
+    ----------
+    tips : str
+        Tips of contacts 1 and 2, ``'p'`` or ``'f'`` each.
+    family : {'face', 'vertex'}
+        ``'face'``: a tip of radius :math:`\rho_A \ge 0` on a flat face of the
+        object (0 is the paper's pointed tip). ``'vertex'``: a flat finger on a
+        vertex rounded to :math:`\rho_B \ge 0` (0 is the paper's flat tip).
+    rigid : bool
+
+    Returns
+    -------
+    (relation, r_star) : (str, sympy expression in rho_A or rho_B)
+        Stable for ``r <relation> r_star`` (and, with finite stiffness, the
+        translational block is positive definite for every radius).
+    """
+    import sympy as sp
+
+    from . import paper
+
+    if family not in ("face", "vertex"):
+        raise ValueError(f"family must be 'face' or 'vertex', got {family!r}")
+    rho_A, rho_B, _, kappa_A, kappa_B = symbols()
+    rho = sp.Symbol(str(rho_A if family == "face" else rho_B), positive=True)
+    (a, b, c), denominator, _ = fig1_determinant_symbolic(tips, rigid)
+    values = {kappa_A: 1 / rho, kappa_B: 0} if family == "face" else {kappa_A: 0, kappa_B: 1 / rho}
+    line = sp.together((b * paper.r + c).subs(values) / denominator.subs(values))
+    assert sp.simplify(a.subs(values)) == 0  # one radius finite: det is linear in r
+    numerator, positive = sp.fraction(sp.factor(line))
+    slope, offset = sp.Poly(sp.expand(numerator), paper.r).all_coeffs()
+    sign = sp.sign(sp.simplify(slope / positive))
+    if sign not in (1, -1):
+        raise ArithmeticError(f"cannot decide the sign of {slope}")  # pragma: no cover
+    r_star = sp.simplify(-offset / slope)
+    # Back to the real-valued symbol of the module, so that rho = 0 can be substituted.
+    r_star = r_star.subs(rho, rho_A if family == "face" else rho_B)
+    zero = sp.simplify(r_star.subs({rho_A: 0, rho_B: 0}))
+    return (">" if sign == 1 else "<"), zero + sp.simplify(r_star - zero)
+
+
+@cache
+def _determinant_coefficients(tips: str, rigid: bool):
+    """``lambdify`` of :func:`fig1_determinant_symbolic`: this module's one numeric form."""
+    import sympy as sp
+
+    from . import paper
+    from .contact import F_n0
+
+    (a, b, c), denominator, translational = fig1_determinant_symbolic(tips, rigid)
+    _, _, _, kappa_A, kappa_B = symbols()
+    args = (kappa_A, kappa_B, paper.k1, paper.k2, paper.k3, F_n0)
+    block = [0, 0, 0] if translational is None else [translational[0, 0], translational[0, 1],
+                                                      translational[1, 1]]
+    return sp.lambdify(args, [a, b, c, denominator, *block], modules="numpy")
+
+
+def fig1_roots(tips: str, finger_radius, object_radius, k=(30.0, 30.0, 30.0),
+               preload: float = 3.0, rigid: bool = False):
+    r"""Closed-form boundaries in r of the Fig. 1 grasp with both radii of tip 3 finite.
+
+    The roots of :math:`a r^2 + b r + c = 0` (:func:`fig1_determinant_symbolic`),
+    with the translational block's positive definiteness.
+
+    Parameters
+    ----------
+    tips : str
+        Contacts 1 and 2, e.g. ``'ff'``.
+    finger_radius, object_radius : array_like  [mm]
+        Finite and non-zero, broadcast together; :math:`1/\rho_A + 1/\rho_B > 0`.
+    k : 3 floats  [N/mm]
+        Ignored when ``rigid``.
+    preload : float  [N]
+
+    Returns
+    -------
+    roots : numpy.ndarray, shape S + (2,)  [mm]
+        Ascending; ``nan`` where there is no real root.
+    opens_up : numpy.ndarray of bool, shape S
+        ``a > 0``: stable outside the roots; otherwise between them.
+    translational_ok : numpy.ndarray of bool, shape S
+        The translational block is positive definite (always True when rigid).
+    """
+    _check_tips(tips)
+    rho_a = _radius_array(finger_radius, "finger_radius")
+    rho_b = _radius_array(object_radius, "object_radius")
+    rho_a, rho_b = np.broadcast_arrays(rho_a, rho_b)
+    if np.any(~np.isfinite(rho_a) | ~np.isfinite(rho_b) | (rho_a == 0) | (rho_b == 0)):
+        raise ValueError("finger_radius and object_radius must be finite and non-zero here "
+                         "(use fig1_threshold_radius_symbolic for a sharp or flat surface)")
+    ka, kb = 1.0 / rho_a, 1.0 / rho_b
+    if np.any(ka + kb <= 0):
+        raise ValueError("1/finger_radius + 1/object_radius must be > 0 (the contact must "
+                         "be able to roll)")
+    a, b, c, _, axx, axy, ayy = (np.broadcast_to(np.asarray(v, dtype=float), ka.shape)
+                                 for v in _determinant_coefficients(tips, rigid)(
+                                     ka, kb, *map(float, k), float(preload)))
+    disc = b * b - 4 * a * c
+    real = disc >= 0
+    root = np.sqrt(np.where(real, disc, 0.0))
+    quadratic = a != 0
+    safe_a = np.where(quadratic, a, 1.0)
+    # The root that avoids cancellation, then the other from the product c / a.
+    q = -0.5 * (b + np.where(b >= 0, root, -root))
+    first = np.where(quadratic, q / safe_a, -c / np.where(b != 0, b, np.nan))
+    second = np.where(quadratic, c / np.where(q != 0, q, np.nan), np.nan)
+    roots = np.sort(np.stack([first, second], axis=-1), axis=-1)
+    roots = np.where(real[..., None], roots, np.nan)
+    translational_ok = np.ones(ka.shape, dtype=bool) if rigid else (
+        (axx > 0) & (axx * ayy - axy * axy > 0))
+    return roots, a > 0, translational_ok
+
+
+def _check_tips(tips):
+    if not isinstance(tips, str) or len(tips) != 2 or set(tips) - {"p", "f"}:
+        raise ValueError(f"tips must be 2 letters, 'p' or 'f', for contacts 1 and 2 of "
+                         f"Fig. 1 (for example 'ff'), got {tips!r}")
+
+
+# --- batches of grasps --------------------------------------------------------------------
+
+
+def fig1_tip_array(tips: str, finger_radius, object_radius, r, k=(30.0, 30.0, 30.0),
+                   preload: float = 3.0) -> GraspArray:
+    """The Fig. 1 grasp with contact 3 of any radii, for many (radii, r) at once.
+
+    Parameters
+    ----------
+    tips : str
+        Contacts 1 and 2, ``'p'`` or ``'f'`` each (``'ff'`` is the paper's Fig. 1).
+    finger_radius, object_radius : array_like  [mm]
+        Radii of tip 3 and of the object under it (0 sharp, inf flat, < 0 concave).
+    r : array_like  [mm]
+        Distance of contact 3 from O. All three broadcast to one shape S.
+    k : 3 floats  [N/mm]
+        ``inf`` for a rigid contact.
+    preload : float  [N]
+
+    Returns
+    -------
+    GraspArray
+        ``prod(S)`` grasps, in C order of S.
+    """
+    from .paper import fig1_grasp
+
+    _check_tips(tips)
+    ka = curvature_from_radius(finger_radius, "finger_radius")
+    kb = curvature_from_radius(object_radius, "object_radius")
+    rr = np.asarray(r, dtype=float)
+    ka, kb, rr = (np.ravel(v) for v in np.broadcast_arrays(ka, kb, rr))
+    template = fig1_grasp(tips + "p", k, preload, 0.0).as_array()
+    m = ka.size
+
+    def stack(field):
+        return np.repeat(getattr(template, field), m, axis=0)
+
+    position = stack("position")
+    position[:, 2, 1] = rr
+    finger = stack("finger_curvature")
+    obj = stack("object_curvature")
+    finger[:, 2], obj[:, 2] = ka, kb
+    return GraspArray(position, stack("direction"), finger, obj, stack("stiffness"),
+                      stack("preload"))
+
+
+def valid_radii(finger_radius, object_radius) -> np.ndarray:
+    """Where a contact of these radii is inside the model: :math:`K_A + K_B > 0`, not both sharp."""
+    ka = curvature_from_radius(finger_radius, "finger_radius")
+    kb = curvature_from_radius(object_radius, "object_radius")
+    both = np.isinf(ka) & np.isinf(kb)
+    with np.errstate(invalid="ignore"):
+        total = np.where(np.isinf(ka) | np.isinf(kb), np.inf, ka + kb)
+    return ~both & (total > 0)
+
+
+@dataclass(frozen=True, eq=False)
+class StabilityMap:
+    """Verdicts on a grid (see :func:`stability_map`); every field has the grid's shape.
+
+    Attributes
+    ----------
+    valid : numpy.ndarray of bool
+        The contact geometry is inside the model (elsewhere the other fields are
+        False, "" or nan).
+    stable : numpy.ndarray of bool
+    sign : numpy.ndarray of int
+        +1 stable, -1 unstable, 0 marginal or undetermined (and outside the model).
+    status : numpy.ndarray of str
+    relative_margin : numpy.ndarray
+        Dimensionless (:class:`~graspnb.stability.StabilityArray`).
+    margin : numpy.ndarray  [N/mm]
+    """
+
+    valid: np.ndarray
+    stable: np.ndarray
+    sign: np.ndarray
+    status: np.ndarray
+    relative_margin: np.ndarray
+    margin: np.ndarray
+
+
+def verdict_signs(status) -> np.ndarray:
+    """+1 stable or immobilised, -1 unstable, 0 marginal or undetermined."""
+    status = np.asarray(status)
+    out = np.zeros(status.shape, dtype=int)
+    out[np.isin(status, ("stable", "immobilised"))] = 1
+    out[status == "unstable"] = -1
+    return out
+
+
+def stability_map(tips: str, finger_radius, object_radius, r, k=(30.0, 30.0, 30.0),
+                  preload: float = 3.0) -> StabilityMap:
+    """Verdicts of the Fig. 1 grasp on a grid of (radii of tip 3, r), in one batch.
+
+    The arguments are those of :func:`fig1_tip_array`; the grid is their
+    broadcast shape S. Points outside the model (a flat finger on a flat face,
+    a concave surface round a tighter one) are left out of the batch and
+    marked not ``valid``.
+
+    Returns
+    -------
+    StabilityMap
+    """
+    rho_a, rho_b, rr = np.broadcast_arrays(_radius_array(finger_radius, "finger_radius"),
+                                           _radius_array(object_radius, "object_radius"),
+                                           np.asarray(r, dtype=float))
+    valid = valid_radii(rho_a, rho_b)
+    shape = valid.shape
+    status = np.full(shape, "", dtype=object)
+    relative = np.full(shape, np.nan)
+    margin = np.full(shape, np.nan)
+    if valid.any():
+        verdict = assess_many(fig1_tip_array(tips, rho_a[valid], rho_b[valid], rr[valid], k,
+                                             preload))
+        status[valid] = verdict.status
+        relative[valid] = verdict.relative_margin
+        margin[valid] = verdict.margin
+    status = status.astype(str)
+    sign = verdict_signs(status)
+    return StabilityMap(valid, sign > 0, sign, status, relative, margin)
+
+
+# --- where a verdict changes ---------------------------------------------------------------
+
+
+def verdict_changes(grid, signs, max_changes: int | None = None):
+    """Intervals of a grid where the verdict changes sign, row by row.
+
+    Parameters
+    ----------
+    grid : array_like, shape (g,) or (m, g)
+        Increasing values of the parameter.
+    signs : array_like of int, shape (m, g)
+        +1, -1, 0 (undecided) per point; points outside the model must be
+        given as a value other than these (e.g. 2) and break an interval.
+    max_changes : int, optional
+        Columns of the result (default: the largest number found).
+
+    Returns
+    -------
+    low, high : numpy.ndarray, shape (m, c)
+        The last point of the old sign and the first of the new one, ``nan``
+        padded.
+    low_sign : numpy.ndarray of int, shape (m, c)
+        The sign at ``low`` (0 in padding).
+    """
+    signs = np.asarray(signs)
+    m, g = signs.shape
+    grid = np.broadcast_to(np.asarray(grid, dtype=float), (m, g))
+    rows = []
+    for i in range(m):  # changes per row are few; the verdicts came in one batch
+        known = np.flatnonzero(np.abs(signs[i]) == 1)
+        found = []
+        for a, b in zip(known[:-1], known[1:], strict=True):
+            between = signs[i, a + 1:b]
+            if signs[i, a] * signs[i, b] < 0 and np.all(between == 0):
+                found.append((grid[i, a], grid[i, b], signs[i, a]))
+        rows.append(found)
+    width = max([len(f) for f in rows] + [0]) if max_changes is None else max_changes
+    low = np.full((m, width), np.nan)
+    high = np.full((m, width), np.nan)
+    low_sign = np.zeros((m, width), dtype=int)
+    for i, found in enumerate(rows):
+        for j, (a, b, s) in enumerate(found[:width]):
+            low[i, j], high[i, j], low_sign[i, j] = a, b, s
+    return low, high, low_sign
+
+
+def refine_changes(evaluate, low, high, low_sign, xtol: float = 1e-12, points: int = 15,
+                   max_iterations: int = 60):
+    r"""Shrink many intervals around a change of verdict at once.
+
+    Each pass evaluates ``points`` interior points of every interval in one
+    call of ``evaluate`` (one batch of grasps) and keeps the part between the
+    last point of the old sign and the first of the new; points that rounding
+    leaves undecided stay inside. It stops when an interval is shorter than
+    ``xtol * max(1, |x|)`` or cannot shrink (a band of marginal verdicts).
+
+    Parameters
+    ----------
+    evaluate : callable
+        ``(index, x) -> signs``: ``index`` (shape (k,)) says which intervals are
+        still being refined, ``x`` (shape (k, points)) where to evaluate them;
+        it returns the verdict signs (+1, -1, 0) with the shape of ``x``.
+    low, high : array_like, shape (n,)
+        Intervals with ``sign(low) = low_sign = -sign(high)``.
+    low_sign : array_like of int, shape (n,)
+    xtol : float
+        Relative length at which to stop (> 0).
+    points : int
+        Interior points per interval and pass (>= 1).
+    max_iterations : int
+
+    Returns
+    -------
+    value : numpy.ndarray, shape (n,)
+        The middle of the final interval.
+    uncertainty : numpy.ndarray, shape (n,)
+        Its half-length.
+    """
+    a = np.array(low, dtype=float).ravel()
+    b = np.array(high, dtype=float).ravel()
+    s = np.asarray(low_sign, dtype=int).ravel()
+    if not (a.shape == b.shape == s.shape) or np.any(~(a < b)) or np.any(np.abs(s) != 1):
+        raise ValueError("low < high and low_sign = +1 or -1 are required for every interval")
+    if isinstance(points, bool) or not isinstance(points, int) or points < 1:
+        raise ValueError(f"points must be an int >= 1, got {points!r}")
+    if not (isinstance(xtol, float) and xtol > 0):
+        raise ValueError(f"xtol must be a float > 0, got {xtol!r}")
+    fraction = np.arange(1, points + 1) / (points + 1)
+    active = np.ones(a.shape, dtype=bool)
+    for _ in range(max_iterations):
+        active &= (b - a) > xtol * np.maximum(1.0, np.maximum(np.abs(a), np.abs(b)))
+        if not active.any():
+            break
+        idx = np.flatnonzero(active)
+        x = a[idx, None] + (b - a)[idx, None] * fraction
+        signs = np.asarray(evaluate(idx, x))
+        old = signs == s[idx, None]
+        new = signs == -s[idx, None]
+        has_new = new.any(axis=1)
+        first_new = np.where(has_new, np.argmax(new, axis=1), points - 1)
+        before = old & (np.arange(points) < np.where(has_new, first_new, points)[:, None])
+        has_old = before.any(axis=1)
+        last_old = points - 1 - np.argmax(before[:, ::-1], axis=1)
+        rows = np.arange(idx.size)
+        new_a = np.where(has_old, x[rows, last_old], a[idx])
+        new_b = np.where(has_new, x[rows, first_new], b[idx])
+        stuck = (new_a == a[idx]) & (new_b == b[idx])
+        a[idx], b[idx] = new_a, new_b
+        active[idx[stuck]] = False
+    return 0.5 * (a + b), 0.5 * (b - a)
+
+
+@dataclass(frozen=True, eq=False)
+class Boundaries:
+    """Where the verdict of the Fig. 1 grasp changes along r, for many radii of tip 3.
+
+    Attributes
+    ----------
+    r_star : numpy.ndarray, shape (m, c)  [mm]
+        Ascending per row, ``nan`` padded.
+    stable_above : numpy.ndarray of bool, shape (m, c)
+        The grasp is stable just above ``r_star``.
+    uncertainty : numpy.ndarray, shape (m, c)  [mm]
+        Half-length of the final interval of the search.
+    """
+
+    r_star: np.ndarray
+    stable_above: np.ndarray
+    uncertainty: np.ndarray
+
+
+def fig1_boundaries(tips: str, finger_radius, object_radius, k=(30.0, 30.0, 30.0),
+                    preload: float = 3.0, r_range=(-300.0, 300.0), samples: int = 601,
+                    xtol: float = 1e-13) -> Boundaries:
+    """Numeric search for every r* of the Fig. 1 grasp with tip 3 of the given radii.
+
+    No formula: the verdict of :func:`~graspnb.stability.assess_many` is sampled
+    over ``r_range`` for all radii in one batch, and every change is refined
+    with :func:`refine_changes`, one batch per pass.
+
+    Parameters
+    ----------
+    tips : str
+        Contacts 1 and 2.
+    finger_radius, object_radius : array_like, shape (m,)  [mm]
+        Inside the model (see :func:`valid_radii`).
+    k, preload
+        As in :func:`fig1_tip_array`.
+    r_range : (float, float)  [mm]
+    samples : int
+        Grid points in r for locating the changes; two changes closer than its
+        step can be missed.
+    xtol : float
+        Relative resolution of the refinement.
+
+    Returns
+    -------
+    Boundaries
+    """
+    rho_a, rho_b = (np.ravel(v) for v in np.broadcast_arrays(
+        _radius_array(finger_radius, "finger_radius"),
+        _radius_array(object_radius, "object_radius")))
+    if not np.all(valid_radii(rho_a, rho_b)):
+        raise ValueError("every (finger_radius, object_radius) must be inside the model")
+    lo, hi = (float(v) for v in r_range)
+    if not (math.isfinite(lo) and math.isfinite(hi) and lo < hi):
+        raise ValueError(f"r_range must be finite (low, high) with low < high, got {r_range!r}")
+    grid = np.linspace(lo, hi, samples)
+
+    def signs_at(rows, x):
+        shape = np.broadcast_shapes((rows.size, 1), x.shape)
+        verdict = assess_many(fig1_tip_array(tips, rho_a[rows, None], rho_b[rows, None], x, k,
+                                             preload))
+        return verdict_signs(verdict.status).reshape(shape)
+
+    everything = np.arange(rho_a.size)
+    low, high, low_sign = verdict_changes(grid, signs_at(everything, grid[None, :]))
+    found = np.isfinite(low)
+    rows = np.nonzero(found)[0]  # the radii of each interval, in the order of low[found]
+    value = np.full(low.shape, np.nan)
+    spread = np.full(low.shape, np.nan)
+    if rows.size:
+        value[found], spread[found] = refine_changes(
+            lambda index, x: signs_at(rows[index], x), low[found], high[found],
+            low_sign[found], xtol)
+    return Boundaries(value, low_sign < 0, spread)
