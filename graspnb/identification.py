@@ -64,27 +64,77 @@ def matrix_pencil_poles(record, order: int, pencil: int | None = None) -> np.nda
     return np.linalg.eigvals(np.linalg.pinv(V[:-1]) @ V[1:])
 
 
-def slow_mode_eigenvalue(poles, dt: float) -> float:
-    r"""Stiffness-to-inertia ratio :math:`\lambda` [1/time²] of the slowest mode.
+def slow_mode_poles(poles, reciprocal: bool = False,
+                    tolerance: float = 0.01) -> tuple[complex, complex]:
+    """The slow mode's pair of poles: the pole nearest :math:`z = 1` and its partner.
 
-    The slow mode is the pole nearest :math:`z = 1` with its partner: its
-    complex conjugate if it oscillates, else the next real pole nearest 1.
-    Returns :math:`\mathrm{Re}\,(1 - z_1)(1 - z_2) / \Delta t^2`: positive for a
-    stable mode, negative for a diverging one.
+    The partner is its complex conjugate if it oscillates, else the next real
+    pole nearest 1.
+
+    Parameters
+    ----------
+    poles : array_like, shape (n,), complex
+    reciprocal : bool
+        The record comes from a conservative system stepped by a symplectic
+        method, whose modes are pairs :math:`z_1 z_2 = 1` (conjugates on the
+        unit circle, or real :math:`z` and :math:`1/z`). Only such pairs count,
+        to within ``tolerance`` times :math:`|1 - z_1|`, and a real pole's
+        partner is the real pole nearest :math:`1/z_1`; that keeps decaying
+        transients (of a constraint solver, say) and fitting artefacts, which
+        can lie nearer 1, from being taken for the slow mode.
+    tolerance : float
+        See ``reciprocal``.
+
+    Returns
+    -------
+    (complex, complex)
+
+    Raises
+    ------
+    ValueError
+        If the nearest pole has no partner (with ``reciprocal``: if no pair is
+        reciprocal).
     """
     z = np.asarray(poles, dtype=complex)
     if z.ndim != 1 or z.size < 2:
         raise ValueError("poles must hold at least two poles")
+    tol = _validate.real(tolerance, "tolerance", minimum=0.0, strict=True)
+    is_real = np.abs(z.imag) <= 1e-9 * np.abs(z)
+    for i in np.argsort(np.abs(1.0 - z)):
+        z1 = z[i]
+        if not is_real[i]:
+            z2 = np.conj(z1)
+        else:
+            others = [j for j in np.flatnonzero(is_real) if j != i]
+            if not others:
+                if reciprocal:
+                    continue
+                raise ValueError("a real slow pole has no real partner among the poles")
+            target = 1.0 / z1.real if reciprocal and z1.real != 0.0 else 1.0
+            z2 = z[min(others, key=lambda j: abs(z[j] - target))]
+        if reciprocal and not abs(z1 * z2 - 1.0) <= tol * abs(1.0 - z1):
+            continue
+        return complex(z1), complex(z2)
+    raise ValueError("no pair of reciprocal poles (z, 1/z) among the poles")
+
+
+def slow_mode_eigenvalue(poles, dt: float, reciprocal: bool = False,
+                         tolerance: float = 0.01) -> float:
+    r"""Stiffness-to-inertia ratio :math:`\lambda` [1/time²] of the slowest mode.
+
+    Returns :math:`\mathrm{Re}\,(1 - z_1)(1 - z_2) / \Delta t^2` for the pair
+    of :func:`slow_mode_poles` (same ``reciprocal`` and ``tolerance``):
+    positive for a stable mode, negative for a diverging one. ``dt`` is the
+    sampling step [time].
+    """
     step = _validate.real(dt, "dt", minimum=0.0, strict=True)
-    order = np.argsort(np.abs(1.0 - z))
-    z1 = z[order[0]]
-    if abs(z1.imag) > 1e-9 * abs(z1):
-        z2 = np.conj(z1)
-    else:
-        real = [z[i] for i in order[1:] if abs(z[i].imag) <= 1e-9 * abs(z[i])]
-        if not real:
-            raise ValueError("a real slow pole has no real partner among the poles")
-        z2 = real[0]
+    z1, z2 = slow_mode_poles(poles, reciprocal, tolerance)
+    return pair_eigenvalue(z1, z2, step)
+
+
+def pair_eigenvalue(z1: complex, z2: complex, dt: float) -> float:
+    r""":math:`\lambda = \mathrm{Re}\,(1 - z_1)(1 - z_2) / \Delta t^2` [1/time²] of one pair."""
+    step = _validate.real(dt, "dt", minimum=0.0, strict=True)
     return float(np.real((1.0 - z1) * (1.0 - z2))) / step**2
 
 

@@ -9,7 +9,10 @@ Two models of the same grasp, in consistent units mm, ms, g, N
   finger. A finite-stiffness contact is a ``DampedSpring`` (no damping) on a
   small slider body, which sits in the finger (it does not rotate) or in the
   object (a ``GearJoint`` turns it with the object). Rest lengths give the
-  preload at equilibrium.
+  preload at equilibrium. pymunk's groove joint is exact only when the lever
+  arms of its two bodies lie along or across the groove (see
+  :func:`_partner_offset`); the model is built so that they do, or so that
+  the partner body cancels the error, for any centre of mass.
 * :class:`ForceModel` is one body whose contact forces are computed every
   step from the circle-overlap potential (:mod:`graspnb.potential`), the
   natural model for all-finite grasps and finite curvatures. Forces are
@@ -21,6 +24,11 @@ Two models of the same grasp, in consistent units mm, ms, g, N
 fits the recorded motion with a matrix pencil and iterates on r until the slow
 mode's eigenvalue is zero. Neither the estimator nor the models evaluate the
 analytic stiffness or the paper's formulas.
+
+Settings under which the simulation cannot give a trustworthy r* raise a
+:class:`SimulationError` (a ``ValueError``) that names the cause: a time step
+too large for the stiffness, a record too short to resolve the slow mode, no
+r* in the bracket, or no convergence.
 """
 
 from __future__ import annotations
@@ -35,14 +43,39 @@ import pymunk
 
 from . import _validate
 from .grasp import Contact, Grasp
-from .identification import growing_mode_eigenvalue, matrix_pencil_poles, slow_mode_eigenvalue
+from .identification import (
+    growing_mode_eigenvalue,
+    matrix_pencil_poles,
+    pair_eigenvalue,
+    slow_mode_poles,
+)
 from .potential import contact_generalized_force
 
 SPRING_PLACEMENTS = ("finger", "object")
 
 
-class NoDegreeOfFreedom(ValueError):
+class SimulationError(ValueError):
+    """The simulation cannot give a trustworthy answer with these settings; the message says why."""
+
+
+class NoDegreeOfFreedom(SimulationError):
     """Every contact is rigid: the grasp cannot move, so nothing can be simulated."""
+
+
+class StepTooLarge(SimulationError):
+    """The time step is too large for the stiffness: symplectic Euler would diverge."""
+
+
+class RecordTooShort(SimulationError):
+    """The record cannot resolve the slow mode: its eigenvalue is not above its own noise."""
+
+
+class ThresholdOutsideBracket(SimulationError):
+    """The slow mode's eigenvalue has the same sign at both ends of the bracket."""
+
+
+class NotConverged(SimulationError):
+    """The search for r* used up ``max_evaluations`` before it converged."""
 
 
 @dataclass(frozen=True)
@@ -60,13 +93,8 @@ class SimulationSettings:
     object_moment : float  [g mm²]
         About the centre of mass.
     centre_of_mass : (float, float)  [mm]
-        In the object frame, which coincides with O at rest. pymunk's groove
-        joints leak sliding into their normal direction when the centre of
-        mass is off the contact normals. The estimator copes with the damping
-        that this gives, but with the centre of mass 10 mm off O the
-        all-finite grasp with springs in the fingers flutters (a pole of
-        modulus 1.016 per 0.01 ms step), so the default is O, where the
-        normals of Fig. 1 meet.
+        In the object frame, which coincides with O at rest. Anywhere: the
+        models keep every groove joint exact (see :func:`_partner_offset`).
     slider_mass : float  [g]
     iterations : int
         pymunk solver iterations per step.
@@ -77,9 +105,16 @@ class SimulationSettings:
         Initial velocity ``(vx, vy, omega)`` per unit kick [1, 1, 1/mm]; generic
         by default so that every mode is excited.
     extra_poles : int
-        Poles fitted beyond two per DOF. pymunk's constraint solver corrects
-        constraint drift over a few steps; those transients are modes of the
-        record too, and a fit without room for them biases the slow mode.
+        Poles fitted beyond two per DOF, for what is left of the start-up
+        transient (see ``settle``) and for sliders' modes.
+    settle : float  [ms]
+        Start of the record that the fit leaves out. The kick does not satisfy
+        the constraints; pymunk's solver projects it over the first steps and
+        removes the drift this leaves at its ``error_bias`` rate, which pymunk
+        counts per unit of time: (1 - 0.1)^60 ≈ 0.0018 per ms. After 3 ms that
+        transient is below 1e-8 of its start; fitted with the rest, it biases
+        the slow mode's eigenvalue (by up to 1e-8 1/ms² with the centre of mass
+        off O, 1e-7 mm in r*).
     """
 
     time_step: float = 0.01
@@ -93,6 +128,7 @@ class SimulationSettings:
     growth_limit: float = 1e-3
     kick_direction: tuple = (0.6, 0.8, 1.0 / 30.0)
     extra_poles: int = 8
+    settle: float = 3.0
 
     def __post_init__(self):
         for name in ("time_step", "kick", "object_mass", "object_moment", "slider_mass",
@@ -103,6 +139,7 @@ class SimulationSettings:
         if direction.shape != (3,) or not np.all(np.isfinite(direction)) or not direction.any():
             raise ValueError("kick_direction must be 3 finite numbers, not all zero, got "
                              f"{self.kick_direction!r}")
+        _validate.real(self.settle, "settle", minimum=0.0)
         for name, low in (("steps", 200), ("iterations", 1), ("extra_poles", 0)):
             value = getattr(self, name)
             if isinstance(value, bool) or not isinstance(value, int) or value < low:
@@ -115,6 +152,7 @@ FAST_SETTINGS = SimulationSettings(steps=2500)
 ROTATION_SCALE = 30.0  # [mm] the rotation channel is theta times this, to match the others
 _GROOVE = 20.0  # [mm] half-length of every groove; motions stay far below it
 _SPRING_BASE = 10.0  # [mm] length of a spring at equilibrium
+_WELDED_MASS = 1e6  # a welded finger's mass over the object's: it barely moves between passes
 
 
 def _tangent(n):
@@ -143,6 +181,31 @@ def _t(v):
     return (float(v[0]), float(v[1]))
 
 
+@dataclass(frozen=True)
+class SlowMode:
+    r"""The slow mode's eigenvalue estimated from one pair of ± kicked records.
+
+    Attributes
+    ----------
+    eigenvalue : float  [1/ms²]
+        :math:`\lambda`, stiffness over inertia: positive if stable.
+    noise : float  [1/ms²]
+        How far the estimate moves when only one half of the fitted window is
+        used (the larger of the two): of the size of its error, not a strict
+        bound. 0 for a record that grew past ``growth_limit``, whose sign is
+        certain.
+    steps : int
+        Steps simulated for both records.
+    grew : bool
+        True if a record was cut short because a mode grew.
+    """
+
+    eigenvalue: float
+    noise: float
+    steps: int
+    grew: bool
+
+
 class _Model:
     """Shared recording and bookkeeping; subclasses build the pymunk space."""
 
@@ -153,6 +216,39 @@ class _Model:
         """A fresh pymunk space at rest plus a kick, and a function that reads the channels."""
         raise NotImplementedError
 
+    def fastest_rate(self) -> float:
+        r"""Upper bound [rad/ms] on the angular frequency of the springs' modes.
+
+        :math:`\omega_{max}^2 \le \sum_i k_i a_i`, the trace of the springs'
+        stiffness over the inertia, with :math:`a_i = 1/m + ((p_i - c) \times
+        n_i)^2 / J` the inverse effective mass of the object at contact i along
+        its normal (a slider in the finger moves with it and adds its mass).
+        Constraints only lower the frequencies; the preloads' small geometric
+        terms are left out (a record that diverges anyway is caught as well).
+        """
+        s = self.settings
+        rate = 0.0
+        for c in self.grasp.contacts:
+            if c.rigid:
+                continue
+            (rx, ry), (nx, ny) = c.position - np.asarray(s.centre_of_mass), c.direction
+            arm = float(rx * ny - ry * nx)  # moment arm of the normal about the centre of mass
+            a = 1.0 / s.object_mass + arm**2 / s.object_moment
+            if getattr(self, "spring_in", None) == "finger":
+                a = a / (1.0 + s.slider_mass * a)
+            rate += c.stiffness * a
+        return math.sqrt(rate)
+
+    def _check_time_step(self):
+        # Symplectic Euler is stable for omega * dt < 2 (pymunk's step is one).
+        omega, dt = self.fastest_rate(), self.settings.time_step
+        if omega * dt >= 2.0:
+            raise StepTooLarge(
+                f"time_step {dt:g} ms is too large for the stiffness: the springs' fastest mode "
+                f"(k/m of the springs, sliders and the object on the springs) has omega up to "
+                f"{omega:.4g} rad/ms, and the step is stable only for omega * time_step < 2; "
+                f"use time_step < {2.0 / omega:.3g} ms")
+
     def record(self, kick_sign: float = 1.0, steps: int | None = None) -> np.ndarray:
         """Run from rest plus a kick, and return the channels at every step.
 
@@ -160,11 +256,19 @@ class _Model:
         -------
         numpy.ndarray, shape (n_steps + 1, n_channels)
             Object displacement x, y [mm] and rotation times ``ROTATION_SCALE``
-            [mm], measured from the rest pose.
+            [mm], measured from the rest pose. Fewer rows than ``steps + 1`` if
+            the motion grew past ``growth_limit``.
+
+        Raises
+        ------
+        StepTooLarge
+            If the motion became infinite or NaN.
         """
         steps = self.settings.steps if steps is None else steps
         space, channels = self.build_space(kick_sign)
         step, dt, limit = space.step, self.settings.time_step, self.settings.growth_limit
+        # Look for growth every 0.5 ms (at most every 50 steps, which keeps the loop fast).
+        every = max(1, min(50, round(0.5 / dt)))
         rest = channels()
         rows = [rest]
         # Plain Python in the loop: it runs at pymunk's own pace (see benchmarks/).
@@ -172,10 +276,14 @@ class _Model:
             step(dt)
             row = channels()
             rows.append(row)
-            if i % 50 == 0 and i >= 100:
-                if max(abs(a - b) for a, b in zip(row, rest, strict=True)) > limit:
-                    break
-        return np.array(rows) - np.array(rest)
+            if i % every == 0:
+                if not max(abs(a - b) for a, b in zip(row, rest, strict=True)) <= limit:
+                    break  # also for NaN
+        record = np.array(rows) - np.array(rest)
+        if not np.all(np.isfinite(record)):
+            raise StepTooLarge(f"the simulated motion became infinite or NaN: time_step "
+                               f"{dt:g} ms is too large for the stiffness")
+        return record
 
     def poses(self, steps: int | None = None) -> tuple[np.ndarray, np.ndarray]:
         """Time [ms] and object pose ``(x [mm], y [mm], theta [rad])`` after a + kick."""
@@ -184,15 +292,79 @@ class _Model:
         return time_ms, np.c_[record[:, :2], record[:, 2] / ROTATION_SCALE]
 
     def slow_mode_eigenvalue(self) -> tuple[float, int]:
-        """:math:`\\lambda` [1/ms²] of the slowest mode from ± kicked records, and steps used."""
+        r""":math:`\lambda` [1/ms²] of the slowest mode from ± kicked records, and steps used."""
+        found = self.slow_mode_estimate()
+        return found.eigenvalue, found.steps
+
+    def slow_mode_estimate(self) -> SlowMode:
+        """The slow mode's eigenvalue, with its noise, from ± kicked records.
+
+        Raises
+        ------
+        RecordTooShort
+            If the records are too short for the fit after ``settle``.
+        StepTooLarge
+            If the motion diverges through a mode that flips sign every step.
+        """
+        s = self.settings
+        dt, order = s.time_step, 2 * self.dof + s.extra_poles
+        skip = round(s.settle / dt)
+        # The fitted window and its first half must each hold a pencil.
+        needed = skip + 2 * max(100, 3 * order)
+        if s.steps < needed:
+            raise RecordTooShort(
+                f"the record is too short: {s.steps} steps of {dt:g} ms span "
+                f"{s.steps * dt:g} ms, but the fit leaves out the first {s.settle:g} ms "
+                f"(settle) and needs {needed - skip} steps after it; use steps >= {needed} "
+                "(or a larger time_step, below the stiffness limit)")
         plus, minus = self.record(+1.0), self.record(-1.0)
         n = min(len(plus), len(minus))
         response = 0.5 * (plus[:n] - minus[:n])  # odd part: the linear response
-        poles = matrix_pencil_poles(response, 2 * self.dof + self.settings.extra_poles)
-        steps = len(plus) + len(minus) - 2
-        if n <= self.settings.steps:  # cut short: a mode diverged fast
-            return growing_mode_eigenvalue(poles, self.settings.time_step), steps
-        return slow_mode_eigenvalue(poles, self.settings.time_step), steps
+        used = len(plus) + len(minus) - 2
+        if n <= s.steps:  # cut short: a mode diverged fast, and dominates the record
+            a, b, c = response[-3:, np.argmax(np.abs(response[-1]))]
+            if a * b < 0.0 and b * c < 0.0 and abs(a) < abs(b) < abs(c):
+                raise StepTooLarge(
+                    "the motion diverges through a mode that flips sign every step: "
+                    f"time_step {dt:g} ms is too large for the stiffness")
+            try:  # fewer poles if the record is short: the growing mode dominates it
+                poles = matrix_pencil_poles(response, min(order, max(2, n // 3)))
+            except ValueError:
+                raise RecordTooShort(
+                    f"the motion grew past growth_limit {s.growth_limit:g} mm within {n - 1} "
+                    "steps, too few to fit; use a larger growth_limit or a smaller kick or "
+                    "time_step") from None
+            z = poles[np.argmax(np.abs(poles))]
+            if abs(z) > 1.0 and z.real < 0.0:
+                raise StepTooLarge(
+                    f"the motion diverges through a mode that flips sign every step (pole "
+                    f"{z:.3g}): time_step {dt:g} ms is too large for the stiffness")
+            try:
+                value = growing_mode_eigenvalue(poles, dt)
+            except ValueError as err:
+                raise RecordTooShort(
+                    f"{err}, although the motion grew past growth_limit {s.growth_limit:g} mm "
+                    f"after {n - 1} steps: the kick times the record's duration is too close "
+                    "to growth_limit; use a larger growth_limit or a smaller kick") from None
+            return SlowMode(value, 0.0, used, True)
+        window = response[skip:]
+        try:
+            # A conservative system stepped by symplectic Euler: modes are pairs z, 1/z.
+            z1, z2 = slow_mode_poles(matrix_pencil_poles(window, order), reciprocal=True)
+        except ValueError as err:
+            raise RecordTooShort(
+                f"{err}: the record does not show the slow mode of a conservative system; "
+                f"it is too short (or coarse) to resolve it; use more steps") from None
+        value = pair_eigenvalue(z1, z2, dt)
+        # The same pair fitted to each half of the window: how far it moves.
+        noise = 0.0
+        for half in (window[: len(window) // 2], window[len(window) // 2:]):
+            poles = matrix_pencil_poles(half, order)
+            i = np.argmin(np.abs(poles - z1))
+            w1, rest = poles[i], np.delete(poles, i)
+            w2 = rest[np.argmin(np.abs(rest - z2))]
+            noise = max(noise, abs(value - pair_eigenvalue(w1, w2, dt)))
+        return SlowMode(value, noise, used, False)
 
     def _object_body(self, space):
         s = self.settings
@@ -237,6 +409,7 @@ class ConstraintModel(_Model):
             raise NoDegreeOfFreedom(
                 f"no degree of freedom: {rigid} rigid contacts fix the object, so its "
                 "stability cannot be simulated (the paper's N/A, Table 2 row a)")
+        self._check_time_step()
 
     def build_space(self, kick_sign):
         s = self.settings
@@ -244,43 +417,48 @@ class ConstraintModel(_Model):
         space.iterations = s.iterations
         static = space.static_body
         body = self._object_body(space)
-        constraints = []
+        com = np.asarray(s.centre_of_mass, dtype=float)  # object frame = world frame at rest
+        parts = []
         for c, tip in zip(self.grasp.contacts, self.tips, strict=True):
             p, n = c.position, c.direction
             t = _tangent(n)
-            face = (_t(p - _GROOVE * t), _t(p + _GROOVE * t))
-            if c.rigid:
-                if tip == "p":  # the fixed tip slides along the object's face
-                    constraints.append(pymunk.GrooveJoint(body, static, *face, _t(p)))
-                else:  # the object's vertex slides along the fixed finger
-                    constraints.append(pymunk.GrooveJoint(static, body, *face, _t(p)))
+            if self.spring_in == "object" and not c.rigid:
+                parts += self._object_slider(body, static, c, tip, p, n, t, com)
                 continue
-            rest_length = _SPRING_BASE + c.preload / c.stiffness
-            along = (_t(p - _GROOVE * n), _t(p + _GROOVE * n))
-            local_face = (_t(-_GROOVE * t), _t(_GROOVE * t))
-            if self.spring_in == "finger":  # slides along the finger, does not rotate
-                slider = pymunk.Body(s.slider_mass, math.inf)
-                slider.position = _t(p)
-                constraints += [
-                    pymunk.GrooveJoint(static, slider, *along, (0, 0)),
-                    pymunk.DampedSpring(static, slider, _t(p - _SPRING_BASE * n), (0, 0),
-                                        rest_length, c.stiffness, 0.0),
-                    pymunk.GrooveJoint(body, slider, *face, (0, 0)) if tip == "p"
-                    else pymunk.GrooveJoint(slider, body, *local_face, _t(p)),
-                ]
-            else:  # slides along the object's normal and turns with the object
-                slider = pymunk.Body(s.slider_mass, s.slider_mass)
-                slider.position = _t(p)
-                constraints += [
-                    pymunk.GrooveJoint(body, slider, *along, (0, 0)),
-                    pymunk.GearJoint(body, slider, 0.0, 1.0),
-                    pymunk.DampedSpring(body, slider, _t(p + _SPRING_BASE * n), (0, 0),
-                                        rest_length, c.stiffness, 0.0),
-                    pymunk.GrooveJoint(slider, static, *local_face, _t(p)) if tip == "p"
-                    else pymunk.GrooveJoint(static, slider, *face, (0, 0)),
-                ]
-            space.add(slider)
-        space.add(*constraints)
+            # The contact groove joins the object to a partner that cannot
+            # turn: the ground, a finger slider, or (to fix the groove's
+            # effective mass, see _partner_offset) a finger welded to the ground.
+            offset = _partner_offset(p - com, n, t)
+            centre = p - offset  # the partner's centre of mass, world frame
+            if c.rigid and not offset.any():
+                partner = static
+                anchor = _t(p)
+            else:
+                mass = s.slider_mass if not c.rigid else _WELDED_MASS * s.object_mass
+                partner = pymunk.Body(mass, s.object_moment if offset.any() else math.inf)
+                partner.position = _t(centre)
+                anchor = _t(offset)
+                parts.append(partner)
+                if offset.any():  # it may not turn, whatever its moment of inertia
+                    parts.append(pymunk.GearJoint(static, partner, 0.0, 1.0))
+                if c.rigid:
+                    parts.append(pymunk.PivotJoint(static, partner, _t(centre), (0.0, 0.0)))
+                else:  # slides along the finger's axis on its spring
+                    parts += [
+                        pymunk.GrooveJoint(static, partner, _t(centre - _GROOVE * n),
+                                           _t(centre + _GROOVE * n), (0.0, 0.0)),
+                        pymunk.DampedSpring(static, partner, _t(centre - _SPRING_BASE * n),
+                                            (0.0, 0.0), _SPRING_BASE + c.preload / c.stiffness,
+                                            c.stiffness, 0.0),
+                    ]
+            if tip == "p":  # the finger's tip slides along the object's face
+                parts.append(pymunk.GrooveJoint(body, partner, _t(p - _GROOVE * t),
+                                                _t(p + _GROOVE * t), anchor))
+            else:  # the object's vertex slides along the finger's flat face
+                local = np.asarray(anchor)  # the vertex in the partner's frame
+                parts.append(pymunk.GrooveJoint(partner, body, _t(local - _GROOVE * t),
+                                                _t(local + _GROOVE * t), _t(p)))
+        space.add(*parts)
         self._kick(body, kick_sign)
 
         # The object's pose alone: every mode, the sliders' too, moves it, and
@@ -290,6 +468,67 @@ class ConstraintModel(_Model):
             return (x, y, ROTATION_SCALE * body.angle)
 
         return space, channels
+
+    def _object_slider(self, body, static, c, tip, p, n, t, com):
+        """A slider in the object: it slides along the object's normal and turns with it.
+
+        Its centre of mass lies on the normal line, at the foot of the
+        object's centre of mass. Then every lever arm of its grooves lies
+        along or across the groove, where pymunk's groove joint is exact
+        (see :func:`_partner_offset`): the object's (across, in the groove
+        along the normal) and the slider's own (along its axis).
+        """
+        s = self.settings
+        foot = p + float(np.dot(com - p, n)) * n
+        tip_point = p - foot  # the slider's contact point, in its own frame
+        reach = abs(float(np.dot(tip_point, n))) + _GROOVE
+        slider = pymunk.Body(s.slider_mass, s.slider_mass)
+        slider.position = _t(foot)
+        parts = [
+            slider,
+            pymunk.GrooveJoint(body, slider, _t(p - reach * n), _t(p + reach * n), (0.0, 0.0)),
+            pymunk.GearJoint(body, slider, 0.0, 1.0),
+            pymunk.DampedSpring(body, slider, _t(p + _SPRING_BASE * n), _t(tip_point),
+                                _SPRING_BASE + c.preload / c.stiffness, c.stiffness, 0.0),
+        ]
+        if tip == "p":  # the fixed tip slides along the slider's face
+            parts.append(pymunk.GrooveJoint(slider, static, _t(tip_point - _GROOVE * t),
+                                            _t(tip_point + _GROOVE * t), _t(p)))
+        else:  # the slider's vertex slides along the fixed flat finger
+            parts.append(pymunk.GrooveJoint(static, slider, _t(p - _GROOVE * t),
+                                            _t(p + _GROOVE * t), _t(tip_point)))
+        return parts
+
+
+def _partner_offset(lever, n, t, stretch: float = 3.0) -> np.ndarray:
+    r"""Where a contact groove's partner body has its centre of mass, relative to the contact.
+
+    pymunk's ``GrooveJoint`` computes the impulse that would stop all
+    relative motion of its two points (a pivot's) and keeps only its
+    component along the groove's normal ``n``. That is the constraint
+    impulse only if ``n`` is a principal direction of the joint's effective
+    mass :math:`\sum_b m_b^{-1} I + I_b^{-1} r_b^\perp r_b^{\perp T}`: if a
+    lever arm :math:`r_b` is neither along nor across the groove, sliding
+    leaks into the normal direction and the joint does work (the grasp
+    flutters or is damped, depending on where the centre of mass is). The
+    object's lever :math:`r = a n + b t` is fixed by its centre of mass; a
+    partner that cannot turn (welded or gear-locked) has a free moment of
+    inertia (set equal to the object's) and a free centre of mass, placed at
+    ``-offset`` from the contact with
+    :math:`\rho = -s a\, n + (b / s)\, t` (``s = stretch``), which cancels
+    the object's cross term, :math:`\rho_n \rho_t = -a b`. The short
+    :math:`\rho_t` keeps the partner's own share of the normal effective
+    mass, and so the solver passes it costs, small (:math:`1/s^2`).
+
+    Returns
+    -------
+    numpy.ndarray, shape (2,)  [mm]
+        Zero when the object's lever is already along or across the groove.
+    """
+    a, b = float(np.dot(lever, n)), float(np.dot(lever, t))
+    if abs(a * b) <= 1e-12 * float(np.dot(lever, lever)):
+        return np.zeros(2)
+    return -(a * stretch) * n + (b / stretch) * t
 
 
 class ForceModel(_Model):
@@ -311,6 +550,7 @@ class ForceModel(_Model):
         if not isinstance(settings, SimulationSettings):
             raise ValueError("settings must be a SimulationSettings")
         self.grasp, self.settings, self.dof = grasp, settings, 3
+        self._check_time_step()
 
     def build_space(self, kick_sign):
         space = pymunk.Space()
@@ -366,22 +606,52 @@ def fig1_model(shapes, k, preload, distance, spring_in="finger",
 
 @dataclass(frozen=True)
 class SimulatedThreshold:
-    """r* found from simulated motion: stable for ``r <relation> r_star``."""
+    r"""r* found from simulated motion: stable for ``r <relation> r_star``.
+
+    Attributes
+    ----------
+    r_star : float  [mm]
+    relation : {'>', '<'}
+    uncertainty : float  [mm]
+        How far r* may be off: the larger of the last secant step and the
+        eigenvalue's noise at the last r divided by the slope of
+        :math:`\lambda(r)`. Never above the ``max_uncertainty`` asked for.
+    steps : int
+        Steps simulated in all.
+    seconds : float
+        Wall time.
+    evaluations : list of (float, float, float)
+        ``(r [mm], lambda [1/ms²], noise [1/ms²])`` in the order evaluated.
+    """
 
     r_star: float
     relation: str
+    uncertainty: float
     steps: int
     seconds: float
-    evaluations: list = field(default_factory=list)  # (r, lambda) pairs, in order
+    evaluations: list = field(default_factory=list)
+
+
+def _bracket(bracket) -> tuple[float, float]:
+    if isinstance(bracket, (str, bytes)) or not hasattr(bracket, "__len__") or len(bracket) != 2:
+        raise ValueError(f"bracket must be two numbers (low, high) [mm], got {bracket!r}")
+    lo = _validate.real(bracket[0], "bracket[0]")
+    hi = _validate.real(bracket[1], "bracket[1]")
+    if not lo < hi:
+        raise ValueError(f"bracket must be (low, high) with low < high, got {tuple(bracket)}")
+    return lo, hi
 
 
 def simulated_threshold(make_model: Callable[[float], _Model], bracket=(-100.0, 100.0),
-                        xtol: float = 1e-8, max_evaluations: int = 30) -> SimulatedThreshold:
-    """Find where the slow mode's eigenvalue crosses zero as r varies.
+                        xtol: float = 1e-8, max_evaluations: int = 30,
+                        max_uncertainty: float = 1e-6) -> SimulatedThreshold:
+    r"""Find where the slow mode's eigenvalue crosses zero as r varies.
 
     Secant iteration kept inside a bracket that always holds the crossing;
-    secant steps, not one interpolation, because :math:`\\lambda(r)` is curved
-    (the sliders' inertia moves with r).
+    secant steps, not one interpolation, because :math:`\lambda(r)` is curved
+    (the sliders' inertia moves with r). It stops when a step is shorter than
+    ``xtol`` or when the eigenvalue is within twice its noise of zero, where
+    further steps would only follow the noise.
 
     Parameters
     ----------
@@ -390,44 +660,93 @@ def simulated_threshold(make_model: Callable[[float], _Model], bracket=(-100.0, 
     bracket : (float, float)  [mm]
         Must hold exactly one change of sign of the eigenvalue.
     xtol : float  [mm]
-        Stop when a secant step moves r* by less than this.
+        Stop when a secant step moves r* by less than this; > 0.
     max_evaluations : int
+        At most this many eigenvalues (two records each), the bracket's ends
+        included; at least 3.
+    max_uncertainty : float  [mm]
+        Refuse a result less certain than this (``inf`` accepts any).
+
+    Raises
+    ------
+    ThresholdOutsideBracket
+        If the eigenvalue has the same sign at both ends of ``bracket``.
+    RecordTooShort
+        If an eigenvalue at an end of the bracket is not above its own noise,
+        or if the noise leaves r* less certain than ``max_uncertainty``.
+    NotConverged
+        If ``max_evaluations`` run out first.
+    StepTooLarge
+        From the models, if the time step is too large for the stiffness.
     """
-    lo = _validate.real(bracket[0], "bracket[0]")
-    hi = _validate.real(bracket[1], "bracket[1]")
-    if not lo < hi:
-        raise ValueError(f"bracket must be (low, high) with low < high, got {bracket}")
+    if not callable(make_model):
+        raise ValueError(f"make_model must be a callable r -> model, got {make_model!r}")
+    lo, hi = _bracket(bracket)
+    xtol = _validate.real(xtol, "xtol", minimum=0.0, strict=True)
+    max_uncertainty = _validate.real(max_uncertainty, "max_uncertainty", minimum=0.0,
+                                     strict=True, allow_inf=True)
+    if (isinstance(max_evaluations, bool) or not isinstance(max_evaluations, int)
+            or max_evaluations < 3):
+        raise ValueError("max_evaluations must be an integer >= 3 (both ends of the bracket "
+                         f"and at least one step), got {max_evaluations!r}")
     start = time.perf_counter()
-    steps = 0
+    steps, settings = 0, None
     history = []
 
     def lam(r):
-        nonlocal steps
-        value, used = make_model(r).slow_mode_eigenvalue()
-        steps += used
-        history.append((r, value))
-        return value
+        nonlocal steps, settings
+        model = make_model(r)
+        settings = model.settings
+        found = model.slow_mode_estimate()
+        steps += found.steps
+        history.append((r, found.eigenvalue, found.noise))
+        return found.eigenvalue, found.noise
 
-    f_lo, f_hi = lam(lo), lam(hi)
+    (f_lo, n_lo), (f_hi, n_hi) = lam(lo), lam(hi)
+    for r, f, noise in ((lo, f_lo, n_lo), (hi, f_hi, n_hi)):
+        if not abs(f) > 3.0 * noise:
+            raise RecordTooShort(
+                f"at r = {r:g} mm (an end of the bracket) the slow mode's eigenvalue "
+                f"{f:.3g} 1/ms^2 is not above its own noise ({noise:.2g}): the record is too "
+                "short (or coarse) to resolve the slow mode; use more steps, or move the "
+                "bracket's end away from r*")
     if np.sign(f_lo) == np.sign(f_hi):
-        raise ValueError(f"the simulated eigenvalue has the same sign at both ends of bracket "
-                         f"{bracket} ({f_lo:.3g}, {f_hi:.3g}); give a bracket around r*")
+        raise ThresholdOutsideBracket(
+            f"the simulated eigenvalue has the same sign at both ends of bracket {(lo, hi)} "
+            f"({f_lo:.3g}, {f_hi:.3g} 1/ms^2): r* is outside it; give a bracket around r*")
+    relation = ">" if f_hi > 0 else "<"
     # Secant steps from the two latest points, kept inside the bracket (bisect otherwise).
-    (r_a, f_a), (r_b, f_b) = (lo, f_lo), (hi, f_hi)
+    (r_a, f_a), (r_b, f_b, n_b) = (lo, f_lo), (hi, f_hi, n_hi)
     r = 0.5 * (lo + hi)
-    while len(history) < max_evaluations:
+    while True:
         r_new = r_b - f_b * (r_b - r_a) / (f_b - f_a) if f_b != f_a else 0.5 * (lo + hi)
         if not lo < r_new < hi:
             r_new = 0.5 * (lo + hi)
-        converged = abs(r_new - r) < xtol
-        r = r_new
-        if converged:
+        moved = abs(r_new - r)
+        if len(history) > 2 and (moved < xtol or abs(f_b) <= 2.0 * n_b):
             break
-        f = lam(r)
+        if len(history) >= max_evaluations:
+            window = (settings.steps - round(settings.settle / settings.time_step)) * \
+                settings.time_step
+            raise NotConverged(
+                f"r* did not converge in {max_evaluations} evaluations (max_evaluations): the "
+                f"last step moved it by {moved:.3g} mm > xtol = {xtol:g} mm; last r* estimate "
+                f"{r_new:.10g} mm. Records too short to resolve the slow mode do this too "
+                f"(these fit {window:g} ms each, after settle)")
+        r = r_new
+        f, noise = lam(r)
         if np.sign(f) == np.sign(f_lo):
             lo, f_lo = r, f
         else:
             hi, f_hi = r, f
-        (r_a, f_a), (r_b, f_b) = (r_b, f_b), (r, f)
-    relation = ">" if history[1][1] > 0 else "<"
-    return SimulatedThreshold(float(r), relation, steps, time.perf_counter() - start, history)
+        (r_a, f_a), (r_b, f_b, n_b) = (r_b, f_b), (r, f, noise)
+    slope = abs((f_b - f_a) / (r_b - r_a))
+    uncertainty = max(moved, n_b / slope if slope > 0 else math.inf)
+    if not uncertainty <= max_uncertainty:
+        raise RecordTooShort(
+            f"r* = {r_new:.10g} mm is uncertain by {uncertainty:.2g} mm, more than "
+            f"max_uncertainty = {max_uncertainty:g} mm: the slow mode's eigenvalue is known "
+            f"only to +-{n_b:.2g} 1/ms^2 near r*; the record is too short (or coarse) to "
+            "resolve it; use more steps")
+    return SimulatedThreshold(float(r_new), relation, float(uncertainty), steps,
+                              time.perf_counter() - start, history)

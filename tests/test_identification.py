@@ -72,3 +72,34 @@ def test_growing_mode_from_a_short_record():
                                                                                        rel=1e-6)
     with pytest.raises(ValueError, match="no growing pole"):
         growing_mode_eigenvalue([0.5, 0.9], dt)
+
+
+def test_reciprocal_pairs_pass_over_a_decaying_transient():
+    """A solver's decaying transient can lie nearer z = 1 than a conservative slow mode.
+
+    Symplectic Euler on a conservative system gives pole pairs z1 z2 = 1; with
+    ``reciprocal`` only those count, so the transient is not taken for the slow mode.
+    """
+    from graspnb.identification import slow_mode_poles
+
+    dt, lam = 0.01, 0.05  # |1 - z| of the mode: sqrt(lam) dt = 2.2e-3
+    mode = symplectic_euler(np.eye(1), np.zeros((1, 1)), lam * np.eye(1), [0.0], [1e-6], dt,
+                            3000)
+    transient = 1e-6 * 0.999 ** np.arange(len(mode))  # |1 - z| = 1e-3
+    record = mode + transient[:, None]
+    poles = matrix_pencil_poles(record, 4)
+    assert slow_mode_eigenvalue(poles, dt) != pytest.approx(lam, rel=0.5)  # fooled
+    assert slow_mode_eigenvalue(poles, dt, reciprocal=True) == pytest.approx(lam, rel=1e-6)
+    z1, z2 = slow_mode_poles(poles, reciprocal=True)
+    assert abs(z1 * z2 - 1.0) < 1e-8
+
+
+def test_reciprocal_pairs_must_exist():
+    with pytest.raises(ValueError, match="reciprocal"):
+        slow_mode_eigenvalue([0.9, 0.8, 0.5 + 0.1j, 0.5 - 0.1j], 0.01, reciprocal=True)
+
+
+@pytest.mark.parametrize("tolerance", [0.0, -1.0, np.nan])
+def test_bad_tolerance(tolerance):
+    with pytest.raises(ValueError, match="tolerance"):
+        slow_mode_eigenvalue([0.9, 0.8], 0.01, reciprocal=True, tolerance=tolerance)

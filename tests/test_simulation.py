@@ -3,6 +3,11 @@
 The simulations use ``FAST_SETTINGS`` (shorter records) so that the suite
 stays quick; the 1e-6 mm tolerance is the issue's target, and the measured
 errors are two orders below it (benchmarks/dynamic_check.py).
+
+A frictionless grasp with conservative springs is a conservative system, so
+the simulated r* may not depend on inertia, centre of mass or step size: the
+sweep below checks it, and settings under which the simulation cannot answer
+must raise a SimulationError that names the cause, never return a number.
 """
 
 import dataclasses
@@ -13,13 +18,19 @@ import pytest
 import sympy as sp
 
 from graspnb import paper
+from graspnb.identification import matrix_pencil_poles
 from graspnb.paper import PAPER_TABLE_1, PAPER_TABLE_2, F_n0, k1, k2, k3
 from graspnb.simulation import (
     FAST_SETTINGS,
     ConstraintModel,
     ForceModel,
     NoDegreeOfFreedom,
+    NotConverged,
+    RecordTooShort,
+    SimulationError,
     SimulationSettings,
+    StepTooLarge,
+    ThresholdOutsideBracket,
     fig1_model,
     growth_ratio,
     simulated_threshold,
@@ -42,6 +53,7 @@ def test_table2_rows_by_simulation(row, spring_in):
         lambda d: fig1_model("ffp", k, 3.0, d, spring_in, FAST_SETTINGS), bracket=BRACKET)
     assert found.relation == row.threshold.relation
     assert abs(found.r_star - float(row.threshold.value)) <= TOLERANCE
+    assert 0.0 <= found.uncertainty <= TOLERANCE
 
 
 def test_table2_row_a_is_not_applicable():
@@ -74,11 +86,13 @@ def test_force_model_cross_check(shapes):
     assert abs(found.r_star - printed_finite(row)) <= TOLERANCE
 
 
+@pytest.mark.parametrize("centre", [(0.0, 0.0), (10.0, -6.0)])
 @pytest.mark.parametrize("spring_in", ["finger", "object"])
 @pytest.mark.parametrize("k", [(math.inf, math.inf, 30.0), (30.0, math.inf, 30.0),
                                (30.0, 30.0, 30.0)])
-def test_equilibrium_holds_without_kick(k, spring_in):
-    record = fig1_model("ffp", k, 3.0, 65.0, spring_in).record(kick_sign=0.0)
+def test_equilibrium_holds_without_kick(k, spring_in, centre):
+    settings = dataclasses.replace(SimulationSettings(), centre_of_mass=centre)
+    record = fig1_model("ffp", k, 3.0, 65.0, spring_in, settings).record(kick_sign=0.0)
     assert len(record) == SimulationSettings().steps + 1
     assert np.max(np.abs(record)) < 1e-9
 
@@ -99,10 +113,14 @@ def test_plain_growth_check_either_side_of_threshold():
     assert below > 10.0 and above < 1.0
 
 
+def ffp(settings=FAST_SETTINGS, k=(30.0,) * 3, spring_in="finger"):
+    """r -> the constraint model of case ffp (Table 2 row e by default)."""
+    return lambda d: fig1_model("ffp", k, 3.0, d, spring_in, settings)
+
+
 def test_bracket_must_change_sign():
-    with pytest.raises(ValueError, match="same sign"):
-        simulated_threshold(lambda d: fig1_model("ffp", (30.0,) * 3, 3.0, d, "finger",
-                                                 FAST_SETTINGS), bracket=(70.0, 90.0))
+    with pytest.raises(ThresholdOutsideBracket, match="same sign"):
+        simulated_threshold(ffp(), bracket=(70.0, 90.0))
 
 
 @pytest.mark.parametrize("make, match", [
@@ -137,3 +155,200 @@ def test_fig6_two_finger_squeeze(tip, stable):
     assert (lam > 0) == stable
     # The model's rotational stiffness is +-2 F a; lambda = K_theta_theta / I.
     assert lam == pytest.approx((1 if stable else -1) * 2 * 3.0 * 20.0 / 100.0, rel=1e-6)
+
+
+# --- Item 4 of issue 6: the check holds beyond its defaults ---------------------------------
+#
+# The model's r* (the paper's printed values) is 60 mm (rows b, c), 60 + 1/60 (d) and
+# 60 + 1/15 (e). For each setting the simulated eigenvalue must change sign within
+# TOLERANCE of it: negative on the unstable side, positive on the stable side. That is
+# |r*_simulated - r*_model| <= TOLERANCE without a search, at two evaluations a case.
+
+OFF_CENTRE = (10.0, 0.0)  # [mm] the centre of mass 10 mm off O, where the normals meet
+SWEEP = {  # settings -> the cases each is run on (every case and every setting at least once)
+    "centre (10, 0)": (dict(centre_of_mass=OFF_CENTRE), ["d-finger", "e-finger", "c-object"]),
+    "centre (-6, 8)": (dict(centre_of_mass=(-6.0, 8.0)), ["b-finger", "d-object", "force"]),
+    "moment 10": (dict(object_moment=10.0, centre_of_mass=(3.0, -2.0)),
+                  ["e-object", "c-finger"]),
+    "moment 1000": (dict(object_moment=1000.0, centre_of_mass=(0.0, 10.0)),
+                    ["d-finger", "b-object"]),
+    "object mass 0.2": (dict(object_mass=0.2, centre_of_mass=(5.0, 5.0)),
+                        ["e-finger", "force"]),
+    "object mass 5": (dict(object_mass=5.0, centre_of_mass=(-7.0, 0.0)),
+                      ["e-object", "b-finger"]),
+    "slider mass 0.02": (dict(slider_mass=0.02, centre_of_mass=(-5.0, -5.0)),
+                         ["d-finger", "e-object"]),
+    "slider mass 1": (dict(slider_mass=1.0, centre_of_mass=(8.0, 3.0)),
+                      ["e-finger", "d-object"]),
+    "step 0.005 ms": (dict(time_step=0.005, steps=5000, centre_of_mass=OFF_CENTRE),
+                      ["e-finger", "c-object"]),
+    "step 0.02 ms": (dict(time_step=0.02, steps=1250, centre_of_mass=(0.0, -10.0)),
+                     ["d-object", "force"]),
+}
+ROW_K = {row.row: numeric_k(row.k) for row in ROWS}
+ROW_R = {row.row: float(row.threshold.value) for row in ROWS}
+
+
+def sweep_model(case, settings):
+    """'d-finger' -> r -> the constraint model of Table 2 row d; 'force' -> ffp by ForceModel."""
+    if case == "force":
+        return ROW_R["e"], lambda d: ForceModel(paper.fig1_grasp("ffp", distance=d), settings)
+    row, spring_in = case.split("-")
+    return ROW_R[row], ffp(settings, ROW_K[row], spring_in)
+
+
+@pytest.mark.parametrize("name, case", [(name, case) for name, (_, cases) in SWEEP.items()
+                                        for case in cases])
+def test_threshold_does_not_depend_on_inertia_or_step(name, case):
+    """Inertia changes how fast the modes move, never where the slow one turns unstable."""
+    settings = dataclasses.replace(FAST_SETTINGS, **SWEEP[name][0])
+    r_star, make = sweep_model(case, settings)
+    below, _ = make(r_star - TOLERANCE).slow_mode_eigenvalue()
+    above, _ = make(r_star + TOLERANCE).slow_mode_eigenvalue()
+    assert below < 0.0 < above  # ffp is stable above r* in every row
+
+
+@pytest.mark.parametrize("row", ["d", "e"])
+def test_search_with_the_centre_of_mass_off_o(row):
+    """The issue's failing case: springs in the fingers, centre of mass 10 mm off O."""
+    settings = dataclasses.replace(FAST_SETTINGS, centre_of_mass=OFF_CENTRE)
+    found = simulated_threshold(ffp(settings, ROW_K[row]), bracket=BRACKET)
+    assert abs(found.r_star - ROW_R[row]) <= TOLERANCE
+
+
+@pytest.mark.parametrize("spring_in", ["finger", "object"])
+def test_off_centre_grasp_is_conservative(spring_in):
+    """A stable grasp neither grows nor decays: its oscillating poles lie on |z| = 1.
+
+    pymunk's groove joint does work when a lever arm is oblique to the groove; before the
+    models compensated for it this grasp grew by a factor 1.019 per step.
+    """
+    settings = dataclasses.replace(SimulationSettings(), centre_of_mass=OFF_CENTRE)
+    model = fig1_model("ffp", (30.0,) * 3, 3.0, 70.0, spring_in, settings)
+    plus, minus = model.record(+1.0), model.record(-1.0)
+    assert len(plus) == len(minus) == settings.steps + 1  # did not grow past the limit
+    skip = round(settings.settle / settings.time_step)
+    poles = matrix_pencil_poles(0.5 * (plus - minus)[skip:], 2 * model.dof)
+    assert np.all(np.abs(np.abs(poles) - 1.0) < 1e-7)
+
+
+def test_groove_partner_cancels_the_leak():
+    """The mechanism: one sliding contact, lever arm oblique to the groove.
+
+    pymunk's GrooveJoint solves for the impulse that would stop all relative motion and
+    keeps its normal part; that stops the normal motion only if the normal is a principal
+    direction of the joint's effective mass. Sliding then leaks into the normal direction.
+    """
+    import pymunk
+
+    from graspnb.simulation import _partner_offset
+
+    def slide(partner_offset):
+        space = pymunk.Space()
+        space.iterations = 200
+        body = pymunk.Body(1.0, 100.0)
+        body.center_of_gravity = (10.0, 5.0)  # lever arm (-10, -5): oblique
+        body.position = (0.0, 0.0)
+        n, t = np.array([0.0, 1.0]), np.array([1.0, 0.0])
+        if partner_offset is None:  # the ground holds the groove
+            space.add(body, pymunk.GrooveJoint(space.static_body, body, (-20, 0), (20, 0),
+                                               (0, 0)))
+        else:  # a welded finger with the compensating centre of mass and moment
+            rho = partner_offset(np.array([-10.0, -5.0]), n, t)
+            finger = pymunk.Body(1e6, 100.0)
+            finger.position = tuple(-rho)
+            space.add(body, finger,
+                      pymunk.PivotJoint(space.static_body, finger, tuple(-rho), (0, 0)),
+                      pymunk.GearJoint(space.static_body, finger, 0.0, 1.0),
+                      pymunk.GrooveJoint(finger, body, tuple(rho - 20 * t),
+                                         tuple(rho + 20 * t), (0, 0)))
+        body.velocity = (1e-6, 0.0)  # slides along the groove, nothing along its normal
+        space.step(0.01)
+        return body.velocity_at_local_point((0, 0)).y / 1e-6  # normal over sliding, after
+
+    assert abs(slide(None)) > 0.1  # pymunk alone: 44 % of the sliding leaks
+    assert abs(slide(_partner_offset)) < 1e-6  # what is left is second order in the motion
+
+
+# --- Item 5 of issue 6: odd settings give a right answer or a clear error --------------------
+
+def test_errors_are_value_errors():
+    """The CLI reports ValueError as a usage error; every simulation error is one."""
+    for error in (NoDegreeOfFreedom, StepTooLarge, RecordTooShort, ThresholdOutsideBracket,
+                  NotConverged):
+        assert issubclass(error, SimulationError) and issubclass(error, ValueError)
+
+
+@pytest.mark.parametrize("max_evaluations", [2, 1, 0, -5, 3.0, True, "10"])
+def test_max_evaluations_is_checked(max_evaluations):
+    with pytest.raises(ValueError, match="max_evaluations"):
+        simulated_threshold(ffp(), bracket=BRACKET, max_evaluations=max_evaluations)
+
+
+@pytest.mark.parametrize("xtol", [math.nan, 0.0, -1e-8, math.inf, "1e-8"])
+def test_xtol_is_checked(xtol):
+    with pytest.raises(ValueError, match="xtol"):
+        simulated_threshold(ffp(), bracket=BRACKET, xtol=xtol)
+
+
+@pytest.mark.parametrize("bracket", [5.0, (60.0,), (0.0, 50.0, 100.0), "ab", (100.0, -100.0),
+                                     (math.nan, 100.0), (-math.inf, 100.0), None])
+def test_bracket_is_checked(bracket):
+    with pytest.raises(ValueError, match="bracket"):
+        simulated_threshold(ffp(), bracket=bracket)
+
+
+def test_too_few_evaluations_to_converge():
+    with pytest.raises(NotConverged, match="did not converge in 3 evaluations"):
+        simulated_threshold(ffp(), bracket=BRACKET, max_evaluations=3)
+
+
+def test_record_too_short_for_the_step():
+    """0.4 ms of record (4000 steps of 1e-4 ms) cannot show a mode that takes tens of ms."""
+    settings = dataclasses.replace(SimulationSettings(), time_step=1e-4)
+    with pytest.raises(RecordTooShort, match="too short"):
+        simulated_threshold(ffp(settings), bracket=BRACKET)
+
+
+def test_record_too_short_for_a_heavy_object():
+    """A 1e9 g object barely moves in 25 ms: its eigenvalue is below the fit's noise."""
+    settings = dataclasses.replace(FAST_SETTINGS, object_mass=1e9)
+    with pytest.raises(RecordTooShort, match="too short"):
+        simulated_threshold(ffp(settings), bracket=BRACKET)
+
+
+def test_uncertainty_is_reported_and_bounded():
+    found = simulated_threshold(ffp(), bracket=BRACKET, max_uncertainty=math.inf)
+    assert 0.0 < found.uncertainty <= TOLERANCE
+    with pytest.raises(RecordTooShort, match="uncertain"):
+        simulated_threshold(ffp(), bracket=BRACKET, max_uncertainty=found.uncertainty / 1e3)
+
+
+@pytest.mark.parametrize("make", [
+    lambda: fig1_model("ffp", (30.0,) * 3, 3.0, 60.0,
+                       settings=dataclasses.replace(SimulationSettings(), time_step=0.3)),
+    lambda: fig1_model("ffp", (1e6,) * 3, 3.0, 60.0),
+    lambda: ForceModel(paper.fig1_grasp("ffp", distance=60.0),
+                       dataclasses.replace(SimulationSettings(), time_step=0.3)),
+])
+def test_step_too_large_for_the_stiffness(make):
+    with pytest.raises(StepTooLarge, match="too large for the stiffness"):
+        make()
+
+
+def test_diverging_record_is_reported_as_step_too_large(monkeypatch):
+    """If the a priori bound let a step through, the diverging motion names the cause."""
+    monkeypatch.setattr(ConstraintModel, "fastest_rate", lambda self: 0.0)
+    settings = dataclasses.replace(SimulationSettings(), time_step=1.0)
+    model = fig1_model("ffp", (30.0,) * 3, 3.0, 70.0, settings=settings)
+    with pytest.raises(StepTooLarge, match="too large for the stiffness"):
+        model.slow_mode_estimate()
+
+
+def test_step_limit_is_the_stiffness_limit():
+    """Just below the bound the step works and gives the right r*."""
+    model = fig1_model("ffp", (30.0,) * 3, 3.0, 60.0)
+    limit = 2.0 / model.fastest_rate()
+    settings = dataclasses.replace(FAST_SETTINGS, time_step=0.9 * limit, steps=600)
+    found = simulated_threshold(ffp(settings), bracket=BRACKET)
+    assert abs(found.r_star - ROW_R["e"]) <= TOLERANCE
