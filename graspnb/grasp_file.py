@@ -434,8 +434,9 @@ def format_report(report: dict, grasp_file: GraspFile | None = None) -> str:
                 s["agrees"]]
             lines.append(f"simulation (pymunk force model): slow-mode eigenvalue "
                          f"{s['eigenvalue']:.6g} 1/ms^2 ({'stable' if s['stable'] else 'unstable'}"
-                         f"), {agree} the static verdict; {s['steps']} steps, "
-                         f"{s['seconds']:.2f} s")
+                         f"), {agree} the static verdict; mass x eigenvalue = "
+                         f"{s['mass'] * s['eigenvalue']:.6g} N/mm against the margin "
+                         f"{_g(report['margin'])}; {s['steps']} steps, {s['seconds']:.2f} s")
     return "\n".join(lines)
 
 
@@ -619,11 +620,16 @@ def simulate(grasp_file: GraspFile, stable: bool | None = None) -> dict:
     stable : bool, optional
         The static verdict to compare with (None: no comparison).
 
+    With the object's mass matrix :math:`m\\,\\mathrm{diag}(1, 1, L^2)` about the
+    centroid (L: the contacts' RMS distance from it), :math:`m\\lambda` of the
+    slowest mode is the smallest eigenvalue of the stiffness per mm of RMS
+    contact motion: the simulation measures the static ``margin`` [N/mm] itself.
+
     Returns
     -------
     dict
-        ``eigenvalue`` (None when the model cannot run, then ``reason`` says
-        why), ``stable``, ``agrees``, ``steps``, ``seconds``.
+        ``eigenvalue`` [1/ms²] (None when the model cannot run, then ``reason``
+        says why), ``stable``, ``agrees``, ``mass`` [g], ``steps``, ``seconds``.
     """
     from .simulation import ForceModel, SimulationSettings
 
@@ -646,7 +652,7 @@ def simulate(grasp_file: GraspFile, stable: bool | None = None) -> dict:
         return {"eigenvalue": None, "reason": f"the simulation failed: {err}"}
     agrees = None if stable is None else (lam > 0) == stable
     return {"eigenvalue": float(lam), "stable": bool(lam > 0), "agrees": agrees,
-            "steps": int(steps), "seconds": time.perf_counter() - start,
+            "mass": mass, "steps": int(steps), "seconds": time.perf_counter() - start,
             "unit": "1/ms^2"}
 
 

@@ -559,10 +559,11 @@ def refine_changes(evaluate, low, high, low_sign, xtol: float = 1e-12, points: i
     r"""Shrink many intervals around a change of verdict at once.
 
     Each pass evaluates ``points`` interior points of every interval in one
-    call of ``evaluate`` (one batch of grasps) and keeps the part between the
-    last point of the old sign and the first of the new; points that rounding
-    leaves undecided stay inside. It stops when an interval is shorter than
-    ``xtol * max(1, |x|)`` or cannot shrink (a band of marginal verdicts).
+    call of ``evaluate`` (one batch of grasps). The edge where the old sign
+    ends is found first; if rounding leaves a band of undecided verdicts
+    (marginal) beyond it, the edge where the new sign starts is found too, and
+    the band is the uncertainty. It stops when an interval is shorter than
+    ``xtol * max(1, |x|)``.
 
     Parameters
     ----------
@@ -582,9 +583,9 @@ def refine_changes(evaluate, low, high, low_sign, xtol: float = 1e-12, points: i
     Returns
     -------
     value : numpy.ndarray, shape (n,)
-        The middle of the final interval.
+        The middle between the last point of the old sign and the first of the new.
     uncertainty : numpy.ndarray, shape (n,)
-        Its half-length.
+        Half the distance between them.
     """
     a = np.array(low, dtype=float).ravel()
     b = np.array(high, dtype=float).ravel()
@@ -595,6 +596,23 @@ def refine_changes(evaluate, low, high, low_sign, xtol: float = 1e-12, points: i
         raise ValueError(f"points must be an int >= 1, got {points!r}")
     if not (isinstance(xtol, float) and xtol > 0):
         raise ValueError(f"xtol must be a float > 0, got {xtol!r}")
+    everyone = np.arange(a.size)
+    # The edge where the old sign ends ...
+    a1, b1, sign_b1 = _bisect(evaluate, everyone, a, b, -s, lambda g, si: g == si, s, xtol,
+                              points, max_iterations)
+    # ... and, past a band of undecided verdicts, where the new sign starts.
+    band = sign_b1 != -s
+    b2 = b1.copy()
+    if band.any():
+        idx = np.flatnonzero(band)
+        _, b2[idx], _ = _bisect(evaluate, idx, b1[idx], b[idx], sign_b1[idx],
+                                lambda g, si: g != -si, s[idx], xtol, points, max_iterations)
+    return 0.5 * (a1 + b2), 0.5 * (b2 - a1)
+
+
+def _bisect(evaluate, index, a, b, sign_b, is_old, s, xtol, points, max_iterations):
+    """Shrink [a, b] to the edge where ``is_old(sign, s)`` stops holding; vectorised."""
+    a, b, sign_b = a.copy(), b.copy(), np.array(sign_b, dtype=int)
     fraction = np.arange(1, points + 1) / (points + 1)
     active = np.ones(a.shape, dtype=bool)
     for _ in range(max_iterations):
@@ -603,21 +621,20 @@ def refine_changes(evaluate, low, high, low_sign, xtol: float = 1e-12, points: i
             break
         idx = np.flatnonzero(active)
         x = a[idx, None] + (b - a)[idx, None] * fraction
-        signs = np.asarray(evaluate(idx, x))
-        old = signs == s[idx, None]
-        new = signs == -s[idx, None]
-        has_new = new.any(axis=1)
-        first_new = np.where(has_new, np.argmax(new, axis=1), points - 1)
-        before = old & (np.arange(points) < np.where(has_new, first_new, points)[:, None])
-        has_old = before.any(axis=1)
-        last_old = points - 1 - np.argmax(before[:, ::-1], axis=1)
+        signs = np.asarray(evaluate(index[idx], x))
+        old = is_old(signs, s[idx, None])
+        # The first point that is not old; the old ones before it.
+        has_new = (~old).any(axis=1)
+        first_new = np.argmax(~old, axis=1)
+        last_old = np.where(has_new, first_new - 1, points - 1)
         rows = np.arange(idx.size)
-        new_a = np.where(has_old, x[rows, last_old], a[idx])
+        new_a = np.where(last_old >= 0, x[rows, np.maximum(last_old, 0)], a[idx])
         new_b = np.where(has_new, x[rows, first_new], b[idx])
+        sign_b[idx] = np.where(has_new, signs[rows, first_new], sign_b[idx])
         stuck = (new_a == a[idx]) & (new_b == b[idx])
         a[idx], b[idx] = new_a, new_b
         active[idx[stuck]] = False
-    return 0.5 * (a + b), 0.5 * (b - a)
+    return a, b, sign_b
 
 
 @dataclass(frozen=True, eq=False)
