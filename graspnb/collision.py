@@ -1,0 +1,540 @@
+r"""The collision check: pymunk's own contacts, unilateral and nonlinear.
+
+The models of :mod:`graspnb.simulation` keep every contact closed: a joint or
+a potential stands for it. :class:`CollisionModel` shares none of that. The
+object is one pymunk body made of convex ``Poly`` shapes; each finger is a
+shape of its own, and pymunk's collision detection finds where they touch
+and along which normal, every step, from the shapes alone:
+
+* a **pointed** tip (:math:`K_A = \infty`) is the sharp corner of a small
+  triangular finger polygon, or a ``Circle`` of radius ``tip_radius`` if that
+  is not 0 (a round tip, whose radius moves r*);
+* a **round** tip (finite :math:`K_A > 0`) is a ``Circle`` of radius
+  :math:`1/K_A`;
+* a **flat** finger (:math:`K_A = 0`) is a ``Segment``;
+* the object has a flat face where :math:`K_B = 0`, a sharp corner where
+  :math:`K_B = \infty`, and a corner rounded through the ``Poly`` radius
+  :math:`1/K_B` in between.
+
+A contact with finite stiffness is a finger on a slider, sprung along its
+axis (the spring in the finger, the paper's Fig. 5, right); a rigid contact
+is a fixed finger, a shape on the static body, so that k is exactly infinite
+and the time step is not limited by a stiff spring. Friction is 0. A contact
+pushes and never pulls, and opens when the shapes part.
+
+Units are mm, ms, g and N, as in :mod:`graspnb.simulation`; pymunk counts its
+bias constants per simulated *second*, which here is the ms (see
+:class:`CollisionSettings`). The run starts in exact equilibrium: each finger
+pressed into the object by a tiny overlap (contacts form only where shapes
+overlap) with its spring already at the preload. The overlap sits in the flat
+surface of a contact where there is one, so that the sharp point that decides
+the geometry is exactly where the grasp has it.
+
+r* comes from motion alone with :func:`graspnb.simulation.simulated_threshold`,
+the same search as for the other models; nothing here evaluates a stiffness
+matrix or a printed formula.
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass
+
+import numpy as np
+import pymunk
+
+from . import _validate
+from .grasp import Contact, Grasp
+from .simulation import (
+    ROTATION_SCALE,
+    NoDegreeOfFreedom,
+    SimulationSettings,
+    _check_grasp,
+    _Model,
+    _t,
+)
+
+#: pymunk's default collision bias, (1 - 0.1)^60: 0.18 % of an overlap beyond
+#: the slop is left after one (simulated) time unit, here 1 ms.
+PYMUNK_COLLISION_BIAS = (1.0 - 0.1) ** 60
+
+_GROOVE = 20.0  # [mm] half-length of a finger's slider groove
+_SPRING_BASE = 10.0  # [mm] length of a finger spring at equilibrium
+_FINGERS = pymunk.ShapeFilter(group=1)  # fingers never collide with one another
+_SETTINGS = SimulationSettings()  # the default, shared with the other models
+
+
+@dataclass(frozen=True)
+class CollisionSettings:
+    """Geometry and pymunk collision settings of a :class:`CollisionModel`.
+
+    Attributes
+    ----------
+    overlap : float  [mm]
+        How far each finger is pressed into the object at the start. pymunk
+        makes a contact only where shapes overlap; the overlap shifts the
+        contact geometry by about this much where neither surface is flat.
+    collision_slop : float  [mm]
+        Overlap that pymunk leaves alone. Above ``overlap``, no position
+        correction acts at rest: each contact is then purely pymunk's
+        velocity constraint, and the start is exact (with a slop below the
+        overlap pymunk pushes the shapes apart, and the rest pose drifts by
+        about the overlap, 1e-7 mm).
+    collision_bias : float
+        Fraction of an overlap beyond the slop that pymunk leaves after one
+        simulated time unit, which is 1 ms here (pymunk's docs say "second":
+        it counts in whatever unit the step is given in). Only active after
+        impacts in the large motions; the default is pymunk's.
+    iterations : int or None
+        pymunk solver iterations per step; None takes ``SimulationSettings``.
+    face_half_width : float  [mm]
+        Half-width of the object's face at a pointed or round tip.
+    vertex_half_angle : float  [rad]
+        Half the interior angle of the object's corner at a flat finger.
+    piece_depth : float  [mm]
+        Depth of the convex piece that carries each contact's face or corner.
+    finger_length : float  [mm]
+        Length of a pointed finger's triangle; half-length of a flat finger.
+    finger_half_angle : float  [rad]
+        Half the apex angle of a pointed finger's triangle.
+    clearance : float  [mm]
+        Every other part of the object stays at least this far from the
+        fingers at rest.
+    bar_half_width : float  [mm]
+        Half-width of the bars that join the pieces of a non-convex object.
+    """
+
+    overlap: float = 1e-7
+    collision_slop: float = 1e-6
+    collision_bias: float = PYMUNK_COLLISION_BIAS
+    iterations: int | None = None
+    face_half_width: float = 10.0
+    vertex_half_angle: float = math.pi / 4
+    piece_depth: float = 5.0
+    finger_length: float = 3.0
+    finger_half_angle: float = math.pi / 6
+    clearance: float = 0.5
+    bar_half_width: float = 1.0
+
+    def __post_init__(self):
+        for name in ("overlap", "collision_slop", "face_half_width", "piece_depth",
+                     "finger_length", "clearance", "bar_half_width"):
+            _validate.real(getattr(self, name), name, minimum=0.0, strict=True)
+        bias = _validate.real(self.collision_bias, "collision_bias", minimum=0.0, strict=True)
+        if not bias < 1.0:
+            raise ValueError(f"collision_bias must be in (0, 1), got {bias}")
+        for name in ("vertex_half_angle", "finger_half_angle"):
+            angle = _validate.real(getattr(self, name), name, minimum=0.0, strict=True)
+            if not angle < math.pi / 2:
+                raise ValueError(f"{name} must be in (0, pi/2) rad, got {angle}")
+        if self.iterations is not None and (isinstance(self.iterations, bool) or not isinstance(
+                self.iterations, int) or self.iterations < 1):
+            raise ValueError(f"iterations must be None or an integer >= 1, got "
+                             f"{self.iterations!r}")
+
+
+def _tangent(n):
+    return np.array([n[1], -n[0]])
+
+
+@dataclass(frozen=True)
+class ObjectPart:
+    """One convex shape of the object, in the object frame (O at rest).
+
+    Attributes
+    ----------
+    vertices : numpy.ndarray, shape (k, 2)  [mm]
+        Corners of the core polygon (pymunk takes their convex hull).
+    radius : float  [mm]
+        pymunk's ``Poly`` radius: the shape is the core inflated by this.
+    """
+
+    vertices: np.ndarray
+    radius: float = 0.0
+
+    def __post_init__(self):
+        try:
+            vertices = np.array(self.vertices, dtype=float)
+        except (TypeError, ValueError):
+            raise ValueError("vertices must be an array of shape (k, 2) [mm], got "
+                             f"{self.vertices!r}") from None
+        if vertices.ndim != 2 or vertices.shape[1] != 2 or len(vertices) == 0 or not np.all(
+                np.isfinite(vertices)):
+            raise ValueError(f"vertices must be finite, of shape (k, 2) with k >= 1 [mm], got "
+                             f"shape {vertices.shape}")
+        object.__setattr__(self, "vertices", vertices)
+        object.__setattr__(self, "radius", _validate.real(self.radius, "radius", minimum=0.0))
+
+
+@dataclass(frozen=True)
+class _Piece:
+    """The part that carries one contact's face or corner, and its points on the contact line."""
+
+    part: ObjectPart
+    touching: np.ndarray  # shape (m, 2): face ends, or the corner (the centre if rounded)
+
+
+@dataclass(frozen=True)
+class _Finger:
+    """A finger shape in the world frame at rest, and the point its slider sits at."""
+
+    kind: str  # "triangle", "circle" or "segment"
+    points: np.ndarray  # triangle corners (3, 2), circle centre (1, 2) or segment ends (2, 2)
+    radius: float  # [mm] of the circle (0 otherwise)
+    reference: np.ndarray  # [mm] the slider's position: the finger frame's origin
+
+
+def _contact_kinds(contact: Contact, i: int) -> tuple[str, str]:
+    ka, kb = contact.finger_curvature, contact.object_curvature
+    if ka < 0 or kb < 0:
+        raise ValueError(f"grasp.contacts[{i}]: CollisionModel takes convex surfaces only "
+                         f"(pymunk shapes are convex), got K_A = {ka}, K_B = {kb} 1/mm")
+    finger = "flat" if ka == 0 else ("pointed" if math.isinf(ka) else "round")
+    obj = "face" if kb == 0 else ("corner" if math.isinf(kb) else "rounded")
+    return finger, obj
+
+
+def _finger(contact: Contact, i: int, tip_radius: float, cs: CollisionSettings) -> _Finger:
+    finger, obj = _contact_kinds(contact, i)
+    p, n = contact.position, contact.direction
+    t = _tangent(n)
+    # The overlap goes into the flat surface (see the module docstring).
+    reference = p + cs.overlap * n if obj != "face" else p.copy()
+    length = cs.finger_length
+    if finger == "flat":
+        return _Finger("segment", np.array([reference - length * t, reference + length * t]),
+                       0.0, reference)
+    radius = tip_radius if finger == "pointed" else 1.0 / contact.finger_curvature
+    if radius == 0.0:
+        half = length * math.tan(cs.finger_half_angle)
+        base = reference - length * n
+        return _Finger("triangle", np.array([reference, base + half * t, base - half * t]),
+                       0.0, reference)
+    return _Finger("circle", (reference - radius * n)[None, :], radius, reference)
+
+
+def _piece(contact: Contact, i: int, cs: CollisionSettings) -> _Piece:
+    """The convex piece that carries contact i's face or corner (object frame)."""
+    _, obj = _contact_kinds(contact, i)
+    p, n = contact.position, contact.direction
+    t = _tangent(n)
+    h = cs.piece_depth
+    if obj == "face":
+        face = p - cs.overlap * n  # pressed out by the overlap, towards the finger
+        w = cs.face_half_width
+        ends = np.array([face - w * t, face + w * t])
+        return _Piece(ObjectPart(np.vstack([ends, ends[::-1] + h * n])), ends)
+    beta = cs.vertex_half_angle
+    leg = h / math.cos(beta)
+    radius = 0.0 if obj == "corner" else 1.0 / contact.object_curvature
+    apex = p + radius * n  # the centre of a rounded corner
+    vertices = np.array([apex, apex + leg * (math.cos(beta) * n + math.sin(beta) * t),
+                         apex + leg * (math.cos(beta) * n - math.sin(beta) * t)])
+    return _Piece(ObjectPart(vertices, radius), apex[None, :])
+
+
+def _segment_distance(a0, a1, b0, b1):
+    """Distance [mm] between segments a0a1 and b0b1 (either may be a point), broadcast."""
+    a0, a1, b0, b1 = np.broadcast_arrays(*(np.asarray(v, dtype=float) for v in (a0, a1, b0, b1)))
+    d1, d2, r = a1 - a0, b1 - b0, a0 - b0
+    a = np.sum(d1 * d1, axis=-1)
+    e = np.sum(d2 * d2, axis=-1)
+    b = np.sum(d1 * d2, axis=-1)
+    c = np.sum(d1 * r, axis=-1)
+    f = np.sum(d2 * r, axis=-1)
+    safe_a, safe_e = np.where(a > 0, a, 1.0), np.where(e > 0, e, 1.0)
+    denom = a * e - b * b
+    # Closest points of the two lines, clamped to the segments (Ericson, Real-Time
+    # Collision Detection, 5.1.9), with the point cases a = 0 or e = 0.
+    s = np.where(denom > 1e-14 * a * e, np.clip((b * f - c * e) / np.where(denom > 0, denom, 1.0),
+                                                0.0, 1.0), 0.0)
+    s = np.where(e > 0, s, np.clip(-c / safe_a, 0.0, 1.0))
+    u = np.where(e > 0, (b * s + f) / safe_e, 0.0)
+    clamped = np.clip(u, 0.0, 1.0)
+    s = np.where((u != clamped) & (e > 0), np.clip((b * clamped - c) / safe_a, 0.0, 1.0), s)
+    s = np.where(a > 0, s, 0.0)
+    clamped = np.where(a > 0, clamped, np.clip(f / safe_e, 0.0, 1.0))
+    gap = (a0 + s[..., None] * d1) - (b0 + clamped[..., None] * d2)
+    return np.sqrt(np.sum(gap * gap, axis=-1))
+
+
+def _edges(vertices: np.ndarray):
+    """Edges of a polygon (a point is one degenerate edge, a segment one edge)."""
+    if len(vertices) <= 2:
+        return vertices[:1], vertices[-1:]
+    return vertices, np.roll(vertices, -1, axis=0)
+
+
+def _cross(u, v):
+    """z-component of the cross product of planar vectors, broadcast."""
+    return u[..., 0] * v[..., 1] - u[..., 1] * v[..., 0]
+
+
+def _inside(points, vertices) -> np.ndarray:
+    """Which points (shape (..., 2)) lie in a convex polygon (never in a point or segment)."""
+    points = np.asarray(points, dtype=float)
+    if len(vertices) < 3:
+        return np.zeros(points.shape[:-1], dtype=bool)
+    a, b = _edges(vertices)
+    turns = _cross(b - a, points[..., None, :] - a)
+    return np.all(turns >= 0, axis=-1) | np.all(turns <= 0, axis=-1)
+
+
+def _distance(vertices_a, radius_a, vertices_b, radius_b) -> float:
+    """Distance [mm] between two convex shapes given as cores and radii (0 if they overlap)."""
+    a0, a1 = _edges(vertices_a)
+    b0, b1 = _edges(vertices_b)
+    d = float(np.min(_segment_distance(a0[:, None], a1[:, None], b0[None], b1[None])))
+    if _inside(vertices_a[0], vertices_b) or _inside(vertices_b[0], vertices_a):
+        d = 0.0
+    return max(0.0, d - radius_a - radius_b)
+
+
+def _hull_parts(grasp: Grasp, pieces, cs: CollisionSettings):
+    """One convex Poly through every contact's face or corner, if it touches nothing else.
+
+    A convex object touches finger i only at contact i exactly when every
+    other corner lies on the object's side of contact i's tangent line; here
+    by at least the clearance. Rounded corners stay separate parts (their
+    radius is not the hull's), and the hull takes their cores. Returns None
+    if no such hull exists.
+    """
+    for i, c in enumerate(grasp.contacts):
+        for j, piece in enumerate(pieces):
+            points = piece.part.vertices
+            if j == i:  # its own points on the contact line are the contact
+                keep = [not any(np.allclose(q, tp) for tp in piece.touching) for q in points]
+                points = points[np.array(keep)]
+            height = (points - c.position) @ c.direction - piece.part.radius * (j != i)
+            if height.size and np.min(height) < cs.clearance:
+                return None
+    parts = [ObjectPart(np.vstack([piece.part.vertices for piece in pieces]))]
+    return parts + [piece.part for piece in pieces if piece.part.radius > 0]
+
+
+def _hub_parts(grasp: Grasp, pieces, fingers, cs: CollisionSettings):
+    """Pieces joined by straight bars to one hub: a non-convex object of convex parts.
+
+    The hub is the point nearest the pieces' middle from which every bar
+    keeps the clearance from every finger.
+    """
+    c, bw = cs.clearance, cs.bar_half_width
+    for i, piece in enumerate(pieces):
+        for j, f in enumerate(fingers):
+            if j != i and _distance(piece.part.vertices, piece.part.radius, f.points,
+                                    f.radius) < c:
+                raise ValueError(
+                    f"the object's piece at contact {i} comes within {c:g} mm (clearance) of "
+                    f"finger {j}: the contacts are too close for these piece sizes; make "
+                    "face_half_width or piece_depth smaller")
+    anchors = np.array([cn.position + cs.piece_depth * cn.direction
+                        for cn in grasp.contacts])
+    centre = anchors.mean(axis=0)
+    reach = float(np.max(np.linalg.norm(anchors - centre, axis=1))) + 40.0
+    axis = np.linspace(-reach, reach, 61)
+    grid = (centre + np.stack(np.meshgrid(axis, axis), axis=-1)).reshape(-1, 2)
+    grid = grid[np.argsort(np.linalg.norm(grid - centre, axis=1), kind="stable")]
+    ok = np.ones(len(grid), dtype=bool)
+    for f in fingers:
+        f0, f1 = _edges(f.points)
+        for a in anchors:  # each bar: a segment from its anchor to the hub, bw wide
+            d = _segment_distance(a, grid[:, None], f0[None], f1[None]).min(axis=1)
+            ok &= d >= f.radius + bw + c
+        d = _segment_distance(grid[:, None], grid[:, None], f0[None], f1[None]).min(axis=1)
+        ok &= d >= f.radius + math.sqrt(2.0) * bw + c  # the hub, a square
+        ok &= ~_inside(grid, f.points)
+    if not ok.any():
+        raise ValueError("could not build an object that touches each finger only at its "
+                         "contact (no hub for straight bars keeps the clearance); pass "
+                         "object_parts")
+    hub = grid[np.argmax(ok)]
+    parts = [piece.part for piece in pieces]
+    for a in anchors:
+        along = hub - a
+        side = bw * np.array([-along[1], along[0]]) / max(float(np.hypot(*along)), 1e-300)
+        parts.append(ObjectPart(np.array([a + side, hub + side, hub - side, a - side])))
+    parts.append(ObjectPart(hub + bw * np.array([[1.0, 1.0], [-1.0, 1.0], [-1.0, -1.0],
+                                                 [1.0, -1.0]])))
+    return parts
+
+
+def _shape_for(part: ObjectPart, body, extra: float = 0.0):
+    shape = pymunk.Poly(body, [_t(v) for v in part.vertices], radius=part.radius + extra)
+    shape.friction = 0.0
+    return shape
+
+
+class CollisionModel(_Model):
+    """A grasp in pymunk with pymunk's own collision contacts (see the module docstring).
+
+    Parameters
+    ----------
+    grasp : Grasp
+        In equilibrium; convex surfaces (:math:`K_A, K_B \\ge 0`).
+    settings : SimulationSettings
+        Time step, record length, kick, masses, as for the other models.
+    collision : CollisionSettings
+    tip_radius : float  [mm]
+        Radius of every pointed tip (:math:`K_A = \\infty`): 0 is a sharp
+        corner, more is a circle, which the grasp's model calls a round tip
+        of curvature ``1 / tip_radius``.
+    object_parts : sequence of ObjectPart, optional
+        The object's convex shapes in the object frame. By default one convex
+        hull through every contact when that touches no finger elsewhere, else
+        a piece per contact joined by bars to a hub (a non-convex object of
+        several convex shapes on one body).
+
+    Raises
+    ------
+    NoDegreeOfFreedom
+        If every contact is rigid.
+    ValueError
+        If an object shape touches a finger anywhere but at its contact, or a
+        finger misses its contact, or the geometry cannot be built.
+    """
+
+    spring_in = "finger"
+
+    def __init__(self, grasp: Grasp, settings: SimulationSettings = _SETTINGS,
+                 collision: CollisionSettings = CollisionSettings(), tip_radius: float = 0.0,
+                 object_parts=None):
+        _check_grasp(grasp)
+        if not isinstance(settings, SimulationSettings):
+            raise ValueError("settings must be a SimulationSettings")
+        if not isinstance(collision, CollisionSettings):
+            raise ValueError("collision must be a CollisionSettings")
+        self.tip_radius = _validate.real(tip_radius, "tip_radius", minimum=0.0)
+        self.grasp, self.settings, self.collision = grasp, settings, collision
+        rigid = sum(c.rigid for c in grasp.contacts)
+        self.dof = 3 - rigid
+        if self.dof <= 0:
+            raise NoDegreeOfFreedom(
+                f"no degree of freedom: {rigid} rigid contacts fix the object, so its "
+                "stability cannot be simulated (the paper's N/A, Table 2 row a)")
+        self._fingers = [_finger(c, i, self.tip_radius, collision)
+                         for i, c in enumerate(grasp.contacts)]
+        if object_parts is None:
+            pieces = [_piece(c, i, collision) for i, c in enumerate(grasp.contacts)]
+            parts = _hull_parts(grasp, pieces, collision)
+            self.object_kind = "convex" if parts is not None else "non-convex"
+            if parts is None:
+                parts = _hub_parts(grasp, pieces, self._fingers, collision)
+        else:
+            if isinstance(object_parts, (str, bytes)) or not hasattr(object_parts, "__iter__"):
+                raise ValueError("object_parts must be a sequence of ObjectPart, got "
+                                 f"{object_parts!r}")
+            parts = list(object_parts)
+            if not parts or not all(isinstance(p, ObjectPart) for p in parts):
+                raise ValueError("object_parts must be a non-empty sequence of ObjectPart")
+            self.object_kind = "given"
+        self.object_parts = tuple(parts)
+        self._check_time_step()
+        self._check_contacts()
+
+    # --- building ---------------------------------------------------------
+
+    def _scene(self):
+        """A fresh space at rest: (space, object body, finger shapes, sliders)."""
+        s, cs = self.settings, self.collision
+        space = pymunk.Space()
+        space.iterations = cs.iterations or s.iterations
+        space.collision_slop = cs.collision_slop
+        space.collision_bias = cs.collision_bias
+        body = self._object_body(space)
+        space.add(*(_shape_for(part, body) for part in self.object_parts))
+        static = space.static_body
+        shapes, sliders = [], []
+        for c, f in zip(self.grasp.contacts, self._fingers, strict=True):
+            n = c.direction
+            if c.rigid:  # a fixed finger: an exactly rigid, one-sided contact
+                holder, offset = static, np.zeros(2)
+            else:  # a finger on a slider, sprung along its axis, already at the preload
+                holder = pymunk.Body(s.slider_mass, math.inf)
+                holder.position = _t(f.reference)
+                offset = f.reference
+                q = f.reference
+                space.add(holder,
+                          pymunk.GrooveJoint(static, holder, _t(q - _GROOVE * n),
+                                             _t(q + _GROOVE * n), (0.0, 0.0)),
+                          pymunk.DampedSpring(static, holder, _t(q - _SPRING_BASE * n), (0.0, 0.0),
+                                              _SPRING_BASE + c.preload / c.stiffness,
+                                              c.stiffness, 0.0))
+            shape = self._finger_shape(f, holder, offset)
+            space.add(shape)
+            shapes.append(shape)
+            sliders.append(None if c.rigid else holder)
+        return space, body, shapes, sliders
+
+    @staticmethod
+    def _finger_shape(f: _Finger, holder, offset, extra: float = 0.0):
+        local = f.points - offset
+        if f.kind == "segment":
+            shape = pymunk.Segment(holder, _t(local[0]), _t(local[1]), extra)
+        elif f.kind == "circle":
+            shape = pymunk.Circle(holder, f.radius + extra, _t(local[0]))
+        else:
+            shape = pymunk.Poly(holder, [_t(v) for v in local], radius=extra)
+        shape.friction = 0.0
+        shape.filter = _FINGERS
+        return shape
+
+    def _check_contacts(self):
+        """Each finger touches the object only at its contact, along its normal.
+
+        Checked with pymunk's own collision queries on the built scene.
+        """
+        space, body, shapes, _ = self._scene()
+        for shape in space.shapes:
+            shape.cache_bb()  # places the shapes where their bodies are
+        tol = 10.0 * self.collision.overlap + 1e-9
+        for i, (c, finger) in enumerate(zip(self.grasp.contacts, shapes, strict=True)):
+            touched = False
+            # space.shape_query, not Shape.shapes_collide, which fails on shapes
+            # that do not touch (pymunk 7.4).
+            for hit in space.shape_query(finger):
+                if hit.shape.body is not body:
+                    continue
+                found = hit.contact_point_set
+                for point in found.points:
+                    at = np.array([point.point_a.x, point.point_a.y])
+                    normal = np.array([found.normal.x, found.normal.y])
+                    if (np.linalg.norm(at - c.position) > tol or float(normal @ c.direction) <= 0
+                            or abs(float(_cross(normal, c.direction))) > 1e-9):
+                        raise ValueError(
+                            f"finger {i} touches the object at {at.round(6).tolist()} mm with "
+                            f"normal {normal.round(6).tolist()}, not only at its contact "
+                            f"{c.position.round(6).tolist()} along "
+                            f"{c.direction.round(6).tolist()}")
+                    touched = True
+            if not touched:
+                raise ValueError(f"finger {i} does not touch the object at its contact "
+                                 f"{c.position.round(6).tolist()} mm")
+
+    def build_space(self, kick_sign):
+        s = self.settings
+        space, body, _, _ = self._scene()
+        # The kick is a force over the first step, which pymunk applies after
+        # moving the bodies and before solving the contacts: the contacts see
+        # it at once, and the first step moves nothing they have not seen (a
+        # velocity set before the step would move the object into or away
+        # from the fingers for one step, a constant offset in the record).
+        vx, vy, omega = (kick_sign * s.kick * float(c) for c in s.kick_direction)
+        body.force = (s.object_mass * vx / s.time_step, s.object_mass * vy / s.time_step)
+        body.torque = s.object_moment * omega / s.time_step
+
+        def channels():
+            x, y = body.position
+            return (x, y, ROTATION_SCALE * body.angle)
+
+        return space, channels
+
+
+def fig1_collision_model(shapes, k=(30.0, 30.0, 30.0), preload=3.0, distance=60.0,
+                         tip_radius: float = 0.0,
+                         settings: SimulationSettings = _SETTINGS,
+                         collision: CollisionSettings = CollisionSettings()) -> CollisionModel:
+    """The collision model of the Fig. 1 grasp (see :func:`graspnb.paper.fig1_grasp`)."""
+    from .paper import fig1_grasp
+
+    return CollisionModel(fig1_grasp(shapes, k, preload, distance), settings, collision,
+                          tip_radius)
