@@ -75,6 +75,13 @@ def _preload(text: str) -> float:
     return value
 
 
+def _radius(text: str) -> float:
+    value = _number(text, "tip radius")
+    if not (math.isfinite(value) and value >= 0):
+        raise argparse.ArgumentTypeError(f"tip radius must be finite and >= 0 [mm], got {text!r}")
+    return value
+
+
 def _shapes(text: str) -> str:
     if len(text) != 3 or set(text) - {"p", "f"}:
         raise argparse.ArgumentTypeError("SHAPES must be 3 letters, each p (pointed) or f "
@@ -100,14 +107,18 @@ def build_parser() -> argparse.ArgumentParser:
     threshold = sub.add_parser("threshold", help="critical distance r* of one case")
     threshold.add_argument("shapes", type=_shapes, metavar="SHAPES",
                            help="tips of fingers 1-3, such as ffp")
-    threshold.add_argument("--method", choices=["model", "simulation"], default="model",
-                           help="how r* is found: the Howard-Kumar model (default) or the "
-                                "pymunk simulation")
+    threshold.add_argument("--method", choices=["model", "simulation", "collision"],
+                           default="model",
+                           help="how r* is found: the Howard-Kumar model (default), the "
+                                "pymunk simulation, or pymunk's own collision contacts")
     threshold.add_argument("--spring-in", choices=["finger", "object"], default="finger",
                            help="with --method simulation: where the springs sit (Fig. 5)")
+    threshold.add_argument("--tip-radius", type=_radius, default=None, metavar="R",
+                           help="with --method collision: radius of the pointed tips [mm] "
+                                "(default 0, a sharp corner)")
     threshold.add_argument("--bracket", nargs=2, type=_length, default=[-100.0, 100.0],
                            metavar=("LO", "HI"),
-                           help="with --method simulation: range of r [mm] searched "
+                           help="with --method simulation or collision: range of r [mm] searched "
                                 "(default -100 100)")
     _common(threshold)
     _analyze_parser(sub)
@@ -168,6 +179,14 @@ def _table1(args) -> int:
 
 def _threshold(args) -> int:
     extra = {}
+    if args.tip_radius is not None and args.method != "collision":
+        print("python -m graspnb threshold: error: --tip-radius applies to --method collision "
+              "only", file=sys.stderr)
+        return 2
+    if args.method == "collision" and args.spring_in != "finger":
+        print("python -m graspnb threshold: error: the collision model has its springs in the "
+              "fingers (--spring-in finger)", file=sys.stderr)
+        return 2
     if args.method == "model":
         from .tables import derive_threshold
 
@@ -176,24 +195,33 @@ def _threshold(args) -> int:
     else:
         from .simulation import NoDegreeOfFreedom, fig1_model, simulated_threshold
 
+        def make(d):
+            if args.method == "collision":
+                from .collision import fig1_collision_model
+
+                return fig1_collision_model(args.shapes, args.k, args.preload, d, tip_radius)
+            return fig1_model(args.shapes, args.k, args.preload, d, args.spring_in)
+
+        tip_radius = 0.0 if args.tip_radius is None else args.tip_radius
         try:
-            fig1_model(args.shapes, args.k, args.preload, 0.0, args.spring_in)
+            make(0.0)
         except NoDegreeOfFreedom as err:
             print(f"python -m graspnb threshold: N/A: {err}", file=sys.stderr)
             return 1
-        found = simulated_threshold(
-            lambda d: fig1_model(args.shapes, args.k, args.preload, d, args.spring_in),
-            tuple(args.bracket))
+        found = simulated_threshold(make, tuple(args.bracket))
         relation, r_star = found.relation, found.r_star
         extra = {"spring_in": args.spring_in, "steps": found.steps, "seconds": found.seconds}
+        if args.method == "collision":
+            extra["tip_radius"] = tip_radius
     if args.json:
         print(_dumps({"shapes": args.shapes, "k": list(args.k), "preload": args.preload,
                           "method": args.method, "relation": relation, "r_star": r_star,
                           **extra}))
     else:
         how = args.method if not extra else (
-            f"simulation, springs in the {args.spring_in}, {extra['steps']} steps, "
-            f"{extra['seconds']:.2f} s")
+            f"{args.method}, springs in the {args.spring_in}, "
+            + (f"pointed tips of radius {extra['tip_radius']:g} mm, " if "tip_radius" in extra
+               else "") + f"{extra['steps']} steps, {extra['seconds']:.2f} s")
         print(f"{args.shapes}: stable for r {relation} {r_star:.12g} mm "
               f"(k = {_k_text(args.k)} N/mm, F_n0 = {args.preload:g} N, {how})")
     return 0
