@@ -137,6 +137,17 @@ def _tangent(n):
     return np.array([n[1], -n[0]])
 
 
+def _velocity(velocity) -> np.ndarray:
+    v = np.asarray(velocity, dtype=object)
+    if v.shape != (3,) or any(isinstance(x, (bool, str, bytes)) for x in v):
+        raise ValueError("velocity must be 3 numbers (vx [mm/ms], vy [mm/ms], omega [rad/ms]), "
+                         f"got {velocity!r}")
+    v = np.asarray(velocity, dtype=float)
+    if not np.all(np.isfinite(v)):
+        raise ValueError(f"velocity must be finite, got {velocity!r}")
+    return v
+
+
 @dataclass(frozen=True)
 class ObjectPart:
     """One convex shape of the object, in the object frame (O at rest).
@@ -211,6 +222,20 @@ def _finger(contact: Contact, i: int, tip_radius: float, cs: CollisionSettings) 
         return _Finger("triangle", np.array([reference, base + half * t, base - half * t]),
                        0.0, reference)
     return _Finger("circle", (reference - radius * n)[None, :], radius, reference)
+
+
+def _probe(contact: Contact, finger: _Finger):
+    """How to measure the gap at a contact: a point and a radius on one side.
+
+    A flat finger measures the distance to the object's corner (or the
+    centre of its rounding, less the radius); any other finger measures from
+    its tip (or its circle's centre, less the radius) to the object.
+    """
+    if finger.kind == "segment":
+        kb = contact.object_curvature
+        radius = 0.0 if math.isinf(kb) else 1.0 / kb
+        return "object", contact.position + radius * contact.direction, radius
+    return "finger", finger.points[0] - finger.reference, finger.radius
 
 
 def _piece(contact: Contact, i: int, cs: CollisionSettings) -> _Piece:
@@ -413,6 +438,7 @@ class CollisionModel(_Model):
                 "stability cannot be simulated (the paper's N/A, Table 2 row a)")
         self._fingers = [_finger(c, i, self.tip_radius, collision)
                          for i, c in enumerate(grasp.contacts)]
+        self._probes = [_probe(c, f) for c, f in zip(grasp.contacts, self._fingers, strict=True)]
         if object_parts is None:
             pieces = [_piece(c, i, collision) for i, c in enumerate(grasp.contacts)]
             parts = _hull_parts(grasp, pieces, collision)
@@ -510,6 +536,120 @@ class CollisionModel(_Model):
                 raise ValueError(f"finger {i} does not touch the object at its contact "
                                  f"{c.position.round(6).tolist()} mm")
 
+    def _start(self, body, velocity):
+        # A velocity given as a force over the first step (see build_space).
+        s = self.settings
+        vx, vy, omega = (float(v) for v in velocity)
+        body.force = (s.object_mass * vx / s.time_step, s.object_mass * vy / s.time_step)
+        body.torque = s.object_moment * omega / s.time_step
+
+    def run(self, velocity, duration: float, every: int = 1, damping: float = 1.0
+            ) -> CollisionRun:
+        """Simulate from rest after a kick of any size, with contact forces and gaps.
+
+        Parameters
+        ----------
+        velocity : (float, float, float)
+            Initial ``(vx [mm/ms], vy [mm/ms], omega [rad/ms])`` of the object's
+            centre of mass, imposed over the first step (the contacts take
+            their share of it, as in an impact).
+        duration : float  [ms]
+        every : int
+            Record every this many steps.
+        damping : float
+            pymunk's space damping: the fraction of every velocity left after
+            1 ms (1 is none, the conservative grasp).
+
+        Returns
+        -------
+        CollisionRun
+        """
+        v = _velocity(velocity)
+        duration = _validate.real(duration, "duration", minimum=0.0, strict=True)
+        if isinstance(every, bool) or not isinstance(every, int) or every < 1:
+            raise ValueError(f"every must be an integer >= 1, got {every!r}")
+        damping = _validate.real(damping, "damping", minimum=0.0, strict=True)
+        if damping > 1.0:
+            raise ValueError(f"damping must be in (0, 1] (1 is none), got {damping}")
+        dt = self.settings.time_step
+        space, body, shapes, _ = self._scene()
+        space.damping = damping
+        self._start(body, v)
+        index = {shape: i for i, shape in enumerate(shapes)}
+        normal = [c.direction for c in self.grasp.contacts]
+        # A flat finger's face point in its holder's frame (the slider's or the world's).
+        reference = [np.zeros(2) if not c.rigid else f.reference
+                     for c, f in zip(self.grasp.contacts, self._fingers, strict=True)]
+        object_shapes = [sh for sh in space.shapes if sh.body is body]
+        m = len(shapes)
+        times, poses, forces, gaps = [], [], [], []
+        impulse = [0.0] * m
+
+        def collect(arbiter):
+            a, b = arbiter.shapes
+            i = index.get(a, index.get(b))
+            if i is not None:
+                impulse[i] += abs(arbiter.total_impulse)
+
+        def gap(i):
+            side, point, radius = self._probes[i]
+            if side == "object":  # a flat finger: the corner's height above its face
+                corner = np.array(body.local_to_world(_t(point)))
+                face = np.array(shapes[i].body.local_to_world(_t(reference[i])))
+                return float((corner - face) @ normal[i]) - radius
+            probe = shapes[i].body.local_to_world(_t(point))
+            return min(sh.point_query(probe).distance for sh in object_shapes) - radius
+
+        steps = max(1, round(duration / dt))
+        for step in range(steps + 1):
+            if step:
+                space.step(dt)
+            if step % every:
+                continue
+            impulse[:] = [0.0] * m
+            if step:
+                body.each_arbiter(collect)
+            x, y = body.position
+            times.append(step * dt)
+            poses.append((x, y, body.angle))
+            forces.append([j / dt for j in impulse])
+            gaps.append([gap(i) for i in range(m)])
+        return CollisionRun(np.array(times), np.array(poses), np.array(forces), np.array(gaps))
+
+    def held(self, velocity, duration: float = 100.0, translation: float = 1.0,
+             rotation: float = 0.5) -> bool:
+        """Does the grasp come back from a kick: does the object stay near its rest pose?
+
+        The grasp is conservative, so a kick it recovers from leaves the
+        object moving about its rest pose for ever; one it does not recover
+        from throws the object out, or turns it over.
+
+        Parameters
+        ----------
+        velocity : (float, float, float)
+            As in :meth:`run`.
+        duration : float  [ms]
+        translation : float  [mm]
+            Largest excursion of O along x or y that still counts as held.
+        rotation : float  [rad]
+            Largest rotation that still counts as held.
+        """
+        v = _velocity(velocity)
+        duration = _validate.real(duration, "duration", minimum=0.0, strict=True)
+        translation = _validate.real(translation, "translation", minimum=0.0, strict=True)
+        rotation = _validate.real(rotation, "rotation", minimum=0.0, strict=True)
+        dt = self.settings.time_step
+        space, body, _, _ = self._scene()
+        self._start(body, v)
+        step = space.step
+        for _ in range(max(1, round(duration / dt))):
+            step(dt)
+            x, y = body.position
+            if not (abs(x) <= translation and abs(y) <= translation
+                    and abs(body.angle) <= rotation):
+                return False
+        return True
+
     def build_space(self, kick_sign):
         s = self.settings
         space, body, _, _ = self._scene()
@@ -518,15 +658,37 @@ class CollisionModel(_Model):
         # it at once, and the first step moves nothing they have not seen (a
         # velocity set before the step would move the object into or away
         # from the fingers for one step, a constant offset in the record).
-        vx, vy, omega = (kick_sign * s.kick * float(c) for c in s.kick_direction)
-        body.force = (s.object_mass * vx / s.time_step, s.object_mass * vy / s.time_step)
-        body.torque = s.object_moment * omega / s.time_step
+        self._start(body, [kick_sign * s.kick * float(c) for c in s.kick_direction])
 
         def channels():
             x, y = body.position
             return (x, y, ROTATION_SCALE * body.angle)
 
         return space, channels
+
+
+@dataclass(frozen=True)
+class CollisionRun:
+    """A motion simulated with the engine's own contacts (:meth:`CollisionModel.run`).
+
+    Attributes
+    ----------
+    time : numpy.ndarray, shape (n,)  [ms]
+    pose : numpy.ndarray, shape (n, 3)
+        ``(x [mm], y [mm], theta [rad])`` of the object frame's origin O,
+        from rest.
+    force : numpy.ndarray, shape (n, m)  [N]
+        Normal force of each contact, from pymunk's contact impulses over the
+        step; 0 while a contact is open.
+    gap : numpy.ndarray, shape (n, m)  [mm]
+        Distance between each finger and the object, measured from the sharp
+        (or more curved) side; about minus the overlap while in contact.
+    """
+
+    time: np.ndarray
+    pose: np.ndarray
+    force: np.ndarray
+    gap: np.ndarray
 
 
 def fig1_collision_model(shapes, k=(30.0, 30.0, 30.0), preload=3.0, distance=60.0,
@@ -538,3 +700,84 @@ def fig1_collision_model(shapes, k=(30.0, 30.0, 30.0), preload=3.0, distance=60.
 
     return CollisionModel(fig1_grasp(shapes, k, preload, distance), settings, collision,
                           tip_radius)
+
+
+@dataclass(frozen=True)
+class Basin:
+    """The largest kick a grasp comes back from, between two simulated kicks.
+
+    Attributes
+    ----------
+    held : float
+        Largest kick size simulated from which the grasp came back (0 if it
+        did not come back from the smallest one tried).
+    lost : float
+        Smallest kick size simulated from which it did not.
+    direction : tuple of 3 floats
+        The kick is ``size * direction`` as ``(vx [mm/ms], vy [mm/ms], omega
+        [rad/ms])``; sizes are in the unit of the direction's largest entry.
+    runs : int
+        Simulations used.
+    """
+
+    held: float
+    lost: float
+    direction: tuple
+    runs: int
+
+    @property
+    def size(self) -> float:
+        """The geometric middle of ``held`` and ``lost`` (0 if nothing was held)."""
+        return math.sqrt(self.held * self.lost)
+
+
+def basin_of_attraction(model: CollisionModel, direction=(0.0, 0.0, 1.0), low: float = 1e-6,
+                        high: float = 1.0, rtol: float = 0.02, duration: float = 100.0,
+                        translation: float = 1.0, rotation: float = 0.5) -> Basin:
+    """Bisect the kick size between one the grasp comes back from and one it does not.
+
+    Parameters
+    ----------
+    model : CollisionModel
+    direction : (float, float, float)
+        Kick direction ``(vx, vy, omega)``; the default is a pure spin.
+    low, high : float
+        Kick sizes to start from, ``0 < low < high``; the grasp must not come
+        back from ``high``.
+    rtol : float
+        Stop when ``lost / held`` is below ``1 + rtol`` (geometric bisection).
+    duration, translation, rotation
+        What counts as coming back (see :meth:`CollisionModel.held`).
+
+    Returns
+    -------
+    Basin
+        ``held = 0`` if the grasp does not come back even from ``low``.
+    """
+    if not isinstance(model, CollisionModel):
+        raise ValueError(f"model must be a CollisionModel, got {type(model).__name__}")
+    d = _velocity(direction)
+    if not d.any():
+        raise ValueError("direction must not be zero")
+    low = _validate.real(low, "low", minimum=0.0, strict=True)
+    high = _validate.real(high, "high", minimum=low, strict=True)
+    rtol = _validate.real(rtol, "rtol", minimum=0.0, strict=True)
+    runs = 0
+
+    def held(size):
+        nonlocal runs
+        runs += 1
+        return model.held(size * d, duration, translation, rotation)
+
+    if not held(low):
+        return Basin(0.0, low, tuple(d), runs)
+    if held(high):
+        raise ValueError(f"the grasp comes back even from the kick high = {high:g}; give a "
+                         "larger high")
+    while high / low > 1.0 + rtol:
+        middle = math.sqrt(low * high)
+        if held(middle):
+            low = middle
+        else:
+            high = middle
+    return Basin(low, high, tuple(d), runs)
