@@ -1,0 +1,537 @@
+r"""Contacts that stick: a finger on springs whose tip rolls on the object without slipping.
+
+The paper's Discussion reports that with the contact model of Cutkosky and Wright
+(1986), which adds tangential and rotational finger stiffness, "the opposite result
+is found: grasping with flat finger tips is more likely to be stable". This module
+derives that kind of contact from an energy, in the paper's local frame (Fig. 2),
+and shows which limit gives back Eq. 5.
+
+The model, and what it assumes:
+
+* The finger is a rigid body whose surface at the contact is a circle of curvature
+  :math:`K_A`; the object's surface there is a circle of curvature :math:`K_B`
+  (signed, ``oo`` for a point, :math:`K_A + K_B > 0`), as in Eq. 5. Both bodies are
+  rigid: no local deformation, no penetration.
+* The finger is held by three springs at its contact point :math:`O_i`, along the
+  local axes: :math:`k_t` along :math:`x_i` (tangential), :math:`k_n` along
+  :math:`y_i` (normal, preloaded by :math:`F_{n0}`) and :math:`k_r` about the point
+  (rotational; ``oo``: a tip that does not turn). The preload is normal: at rest the
+  tangential force and the moment are zero.
+* The contact sticks: the object rolls on the finger without slipping, so the arc
+  lengths travelled on both surfaces are equal (:math:`u_A + u_B = 0` in the
+  surface parameters of Eq. 3). That needs :math:`|F_t| \le \mu F_n`; at rest
+  :math:`F_t = 0`, so it holds for small enough motions for any :math:`\mu > 0`,
+  and the linear stiffness here is valid while it holds.
+* Motions are small: the energy is expanded to second order, and the finger's
+  rolling coordinate takes its equilibrium value (the finger has no mass).
+
+The energy of the finger's springs is
+
+.. math:: V = -F_{n0}\,a_y + \tfrac12\left(k_t a_x^2 + k_n a_y^2 + k_r a_\theta^2\right),
+
+with :math:`(a_x, a_y, a_\theta)` the finger's motion that keeps the contact rolling
+while the object moves by :math:`(\Delta x_i, \Delta y_i, \Delta\theta_i)`. The local
+stiffness :math:`\mathbf{K}_i` is the paper's: the change of the wrench on the object
+at the fixed point :math:`O_i`, :math:`\Delta F = -\mathbf{K}_i\,\Delta q` (Eq. 4),
+which is the Hessian of V minus :math:`F_{n0}` in entry (theta, x), because the
+moment is taken about the fixed :math:`O_i` rather than the moving material point.
+
+The result (:func:`sticking_stiffness_symbolic`) is
+
+.. math::
+    \mathbf{K}_i = \begin{bmatrix} k_t & 0 & 0 \\ 0 & k_n & 0 \\
+    -F_{n0} & 0 & \dfrac{F_{n0}\,k_r}{F_{n0} + (K_A + K_B)\,k_r} \end{bmatrix},
+
+and its numeric form, split into the springs and the preload-driven part, is
+:func:`sticking_stiffness_parts`. Units: mm, N, rad.
+"""
+
+from __future__ import annotations
+
+import dataclasses
+from functools import cache
+
+import numpy as np
+import sympy as sp
+
+from .contact import K_A, K_B, F_n0, dtheta_i, du_A, du_B, dx_i, dy_i, k_n
+from .grasp import GraspArray
+from .stability import StabilityArray, assess_many
+
+#: Tangential and rotational stiffness of the finger at the contact [N/mm, N mm/rad].
+k_t, k_r = sp.symbols("k_t k_r", positive=True)
+#: The finger's motion: translation of its point O_i along x_i, y_i and its rotation.
+a_x, a_y, a_theta = sp.symbols("a_x a_y a_theta", real=True)
+
+FRICTIONS = ("none", "stick")
+
+
+def _rot(angle):
+    return sp.Matrix([[sp.cos(angle), -sp.sin(angle)], [sp.sin(angle), sp.cos(angle)]])
+
+
+def contact_pose_symbolic(arc_finger=du_A, arc_object=du_B, finger_curvature=K_A,
+                          object_curvature=K_B):
+    r"""Pose of the object relative to the finger when they touch at arcs :math:`u_A, u_B`.
+
+    In the local frame of Fig. 2: the finger's circle (centre :math:`(0, -1/K_A)`)
+    is fixed, the object's circle (centre :math:`(0, 1/K_B)` at rest) touches it
+    at the point at arc :math:`u_A` along the finger and arc :math:`u_B` along the
+    object (whose surface tangent is :math:`-x_i`, as in Eq. 3), with opposed
+    normals. A pure slip moves :math:`u_A` and :math:`u_B` alike, a pure roll
+    oppositely.
+
+    Returns
+    -------
+    sympy.Matrix, shape (3, 1)
+        :math:`(t_x, t_y, \varphi)`: a material point X of the object sits at
+        :math:`R(\varphi)X + t` [mm, mm, rad].
+    """
+    ka, kb = finger_curvature, object_curvature
+    u, v = arc_finger, arc_object
+    finger_point = sp.Matrix([sp.sin(ka * u) / ka, (sp.cos(ka * u) - 1) / ka])
+    object_point = sp.Matrix([-sp.sin(kb * v) / kb, (1 - sp.cos(kb * v)) / kb])
+    # Opposed normals: R(phi) (-sin(kb v), -cos(kb v)) = -(sin(ka u), cos(ka u)).
+    phi = kb * v - ka * u
+    t = finger_point - _rot(phi) * object_point
+    return sp.Matrix([t[0], t[1], phi])
+
+
+def finger_energy(tangential=k_t, normal=k_n, rotational=k_r, preload=F_n0):
+    r""":math:`V = -F_{n0} a_y + (k_t a_x^2 + k_n a_y^2 + k_r a_\theta^2)/2` [N mm].
+
+    The finger pushes the object along :math:`+y_i` with :math:`F_{n0} - k_n a_y`
+    (Eq. 1 with :math:`\Delta w = -a_y`).
+    """
+    return (-preload * a_y
+            + (tangential * a_x**2 + normal * a_y**2 + rotational * a_theta**2) / 2)
+
+
+def finger_motion_symbolic(arc_finger=du_A, arc_object=du_B, finger_curvature=K_A,
+                           object_curvature=K_B):
+    r"""The finger's motion :math:`(a_x, a_y, a_\theta)` that keeps the contact at arcs u_A, u_B.
+
+    The object's pose :math:`(\Delta x_i, \Delta y_i, \Delta\theta_i)` (a point X at
+    :math:`R(\Delta\theta_i)X + \Delta d`) is the finger's pose composed with
+    :func:`contact_pose_symbolic`; this solves that for the finger.
+    """
+    t_x, t_y, phi = contact_pose_symbolic(arc_finger, arc_object, finger_curvature,
+                                          object_curvature)
+    turn = dtheta_i - phi
+    shift = sp.Matrix([dx_i, dy_i]) - _rot(turn) * sp.Matrix([t_x, t_y])
+    return sp.Matrix([shift[0], shift[1], turn])
+
+
+def _derivatives(expr, variables):
+    """Gradient and Hessian of ``expr`` at zero in ``variables`` (a second-order Taylor)."""
+    at_rest = dict.fromkeys(variables, 0)
+    gradient = sp.Matrix([sp.diff(expr, v) for v in variables])
+    hessian = sp.hessian(expr, variables)
+    return gradient.subs(at_rest).applyfunc(sp.simplify), hessian.subs(at_rest)
+
+
+def _wrench_stiffness(hessian, preload):
+    """Eq. 4's K from the Hessian of V in (dx_i, dy_i, dtheta_i): moments about fixed O_i.
+
+    The generalized force of dtheta_i is the moment about the moving material point;
+    about the fixed O_i it is larger by d x F, whose derivative at rest is F_n0 in
+    entry (theta, x).
+    """
+    K = sp.Matrix(hessian)
+    K[2, 0] -= preload
+    return K
+
+
+_Q = (dx_i, dy_i, dtheta_i)
+
+
+@cache
+def _sticking_generic():
+    ka, kb = sp.symbols("k_a k_b", positive=True)  # generic convex case, limits below
+    motion = finger_motion_symbolic(du_A, -du_A, ka, kb)  # rolling: u_B = -u_A
+    V = finger_energy().subs({a_x: motion[0], a_y: motion[1], a_theta: motion[2]})
+    gradient, H = _derivatives(V, [*_Q, du_A])
+    # The rolling arc takes its equilibrium value (gradient zero there): condense it out.
+    A, b, c = H[:3, :3], H[:3, 3], H[3, 3]
+    K = _wrench_stiffness(A - b * b.T / c, F_n0)
+    back = {ka: K_A, kb: K_B}
+    return (K.applyfunc(sp.simplify).subs(back), list(gradient.subs(back)),
+            sp.simplify(c).subs(back))
+
+
+def _limits(K, finger_curvature, object_curvature, rotational):
+    ka, kb = sp.sympify(finger_curvature), sp.sympify(object_curvature)
+    if ka is sp.oo and kb is sp.oo:
+        raise ValueError("finger_curvature and object_curvature cannot both be infinite "
+                         "(a point on a point has no contact normal)")
+    for sym, value in ((K_A, ka), (K_B, kb), (k_r, sp.sympify(rotational))):
+        if value is sp.oo:
+            K = K.applyfunc(lambda e, s=sym: sp.limit(e, s, sp.oo))
+    finite = {s: v for s, v in ((K_A, ka), (K_B, kb), (k_r, sp.sympify(rotational)))
+              if v is not sp.oo}
+    return K.subs(finite)
+
+
+def sticking_stiffness_symbolic(finger_curvature=K_A, object_curvature=K_B, normal=k_n,
+                                tangential=k_t, rotational=k_r, preload=F_n0):
+    r"""Local stiffness :math:`\mathbf{K}_i` of a contact that sticks and rolls (see the module).
+
+    Derived, not typed in: :func:`finger_motion_symbolic` with :math:`u_B = -u_A`
+    (rolling) puts the finger's springs' energy :func:`finger_energy` in terms of
+    the object's motion and the rolling arc; to second order, the arc is condensed
+    out (the finger has no mass), and the moment is moved to the fixed point
+    :math:`O_i`. ``sympy.oo`` for a curvature or for ``rotational`` is an exact limit.
+
+    Parameters
+    ----------
+    finger_curvature, object_curvature : sympy expression or ``sympy.oo``  [1/mm]
+    normal, tangential : sympy expression  [N/mm]
+    rotational : sympy expression or ``sympy.oo``  [N mm/rad]
+    preload : sympy expression  [N]
+
+    Returns
+    -------
+    sympy.Matrix, shape (3, 3)  [N/mm, N, N mm], order (x_i, y_i, theta_i)
+    """
+    K, _, _ = _sticking_generic()
+    K = _limits(K, finger_curvature, object_curvature, rotational)
+    K = K.subs({k_n: normal, k_t: tangential, F_n0: preload})
+    return K.applyfunc(sp.simplify)
+
+
+def rolling_is_in_equilibrium():
+    """The energy's gradient at rest: (0, -F_n0, 0) for the object, 0 for the rolling arc.
+
+    Zero along the arc says the rest pose is an equilibrium of the massless finger,
+    so condensing the arc out is legitimate; -F_n0 along y is the preload.
+    """
+    _, gradient, _ = _sticking_generic()
+    return gradient
+
+
+def rolling_stiffness_symbolic():
+    r"""Second derivative of V along the rolling arc: :math:`k_r (K_A+K_B)^2 + F_{n0}(K_A+K_B)`.
+
+    Positive: rolling the object on the finger by an arc lifts the finger against
+    its preload, and turns it against :math:`k_r`.
+    """
+    _, _, c = _sticking_generic()
+    return sp.factor(c)
+
+
+@cache
+def sliding_stiffness_symbolic():
+    r"""The same energy with the slip left free and the finger held in x and theta: Eq. 5.
+
+    With :math:`a_x = a_\theta = 0` (:math:`k_t, k_r \to \infty`) and both arcs
+    :math:`u_A, u_B` free (a frictionless contact, :math:`\mu \to 0`), the two
+    arcs follow from the object's motion (implicit functions, to first order, which
+    is all the Hessian needs because V does not change with the arcs at rest), and
+    only the normal spring stores energy. The result is the paper's Eq. 5: the
+    Howard-Kumar contact is the frictionless, tangentially rigid limit of this model.
+    """
+    ka, kb = sp.symbols("k_a k_b", positive=True)
+    u = [du_A, du_B]
+    motion = finger_motion_symbolic(du_A, du_B, ka, kb)
+    V = finger_energy().subs({a_x: 0, a_theta: 0, a_y: motion[1]})
+    variables = [*_Q, *u]
+    gradient, H = _derivatives(V, variables)
+    if any(sp.simplify(g) != 0 for g in gradient[3:]):  # pragma: no cover - a derivation bug
+        raise RuntimeError("V must be stationary in the arcs at rest")
+    # a_x = a_theta = 0 fixes the arcs: du = U dq with U = -C_u^-1 C_q.
+    C = sp.Matrix([[sp.diff(c, v) for v in variables] for c in (motion[0], motion[2])]).subs(
+        dict.fromkeys(variables, 0))
+    U = -C[:, 3:].inv() * C[:, :3]
+    E_qq, E_qu, E_uu = H[:3, :3], H[:3, 3:], H[3:, 3:]
+    K = _wrench_stiffness(E_qq + E_qu * U + U.T * E_qu.T + U.T * E_uu * U, F_n0)
+    return K.applyfunc(sp.simplify).subs({ka: K_A, kb: K_B})
+
+
+# --- numeric form --------------------------------------------------------------------
+
+def _float_array(value, name):
+    array = np.asarray(value)
+    if array.dtype == bool or not np.issubdtype(array.dtype, np.number) or np.iscomplexobj(
+            array):
+        raise ValueError(f"{name} must be real numbers, got dtype {array.dtype}")
+    array = array.astype(float)
+    if np.isnan(array).any():
+        raise ValueError(f"{name} must not be nan")
+    return array
+
+
+def _check_parts(finger_curvature, object_curvature, normal, tangential, rotational, preload):
+    ka, kb, kn, kt, kr, f = np.broadcast_arrays(*(
+        _float_array(v, name) for v, name in (
+            (finger_curvature, "finger_curvature"), (object_curvature, "object_curvature"),
+            (normal, "normal"), (tangential, "tangential"), (rotational, "rotational"),
+            (preload, "preload"))))
+    if np.any(ka == -np.inf) or np.any(kb == -np.inf):
+        raise ValueError("curvatures must be in (-inf, inf] [1/mm]")
+    if np.any(np.isinf(ka) & np.isinf(kb)):
+        raise ValueError("finger_curvature and object_curvature cannot both be inf "
+                         "(a point on a point has no contact normal)")
+    total = np.where(np.isinf(ka) | np.isinf(kb), np.inf, ka + kb)
+    if not np.all(total > 0):
+        raise ValueError("finger_curvature + object_curvature must be > 0 so that the "
+                         "contact can roll")
+    for array, name in ((kn, "normal"), (kt, "tangential"), (kr, "rotational")):
+        if not np.all(array >= 0):
+            raise ValueError(f"{name} stiffness must be >= 0 or inf")
+    if not np.all(np.isfinite(f) & (f >= 0)):
+        raise ValueError("preload must be finite and >= 0 [N]")
+    return total, kn, kt, kr, f
+
+
+def sticking_stiffness_parts(finger_curvature, object_curvature, normal, tangential,
+                             rotational, preload) -> tuple[np.ndarray, np.ndarray]:
+    r"""Numeric :math:`\mathbf{K}_i` of a sticking contact, as springs plus a preload part.
+
+    .. math::
+        \mathbf{K}_i = \operatorname{diag}(k_t, k_n, 0) + \begin{bmatrix}
+        0 & 0 & 0 \\ 0 & 0 & 0 \\ -F_{n0} & 0 & g \end{bmatrix},\qquad
+        g = \frac{F_{n0}}{K_A + K_B + F_{n0}/k_r}
+
+    The closed form of :func:`sticking_stiffness_symbolic` (a test checks the two
+    agree); no sympy here. The springs' rotational entry is zero: rolling is free,
+    so :math:`k_r` acts only through the preload, in series with the rolling
+    stiffness :math:`F_{n0}/(K_A+K_B)`. ``g`` is also the rotational entry of
+    Eq. 5 for a flat finger on an object of curvature
+    :math:`K_A + K_B + F_{n0}/k_r`, which :func:`equivalent_frictionless` uses.
+
+    Parameters
+    ----------
+    finger_curvature, object_curvature : array_like  [1/mm]
+        Signed, ``inf`` for a point (not both), :math:`K_A + K_B > 0`.
+    normal, tangential : array_like  [N/mm]
+        :math:`k_n, k_t \ge 0`; ``inf`` is rigid (it stays on the diagonal).
+    rotational : array_like  [N mm/rad]
+        :math:`k_r \ge 0`, ``inf`` for a tip that does not turn.
+    preload : array_like  [N]
+        :math:`F_{n0} \ge 0`. All six broadcast to one shape S.
+
+    Returns
+    -------
+    springs, geometric : numpy.ndarray, shape S + (3, 3)  [N/mm, N, N mm]
+    """
+    total, kn, kt, kr, f = _check_parts(finger_curvature, object_curvature, normal,
+                                        tangential, rotational, preload)
+    g = _rolling_entry(total, kr, f)
+    springs = np.zeros(f.shape + (3, 3))
+    springs[..., 0, 0], springs[..., 1, 1] = kt, kn
+    geometric = np.zeros(f.shape + (3, 3))
+    geometric[..., 2, 0], geometric[..., 2, 2] = -f, g
+    return springs, geometric
+
+
+def _effective_curvature(total, rotational, preload):
+    """K_A + K_B + F_n0 / k_r [1/mm]: inf when either is infinite (k_r = 0 with F_n0 > 0)."""
+    soft = np.divide(preload, rotational, out=np.where(preload > 0, np.inf, 0.0),
+                     where=rotational > 0)
+    return total + soft
+
+
+def _rolling_entry(total, rotational, preload):
+    curvature = _effective_curvature(total, rotational, preload)
+    return np.divide(preload, curvature, out=np.zeros_like(preload),
+                     where=np.isfinite(curvature))
+
+
+def sticking_stiffness_array(finger_curvature, object_curvature, normal, tangential,
+                             rotational, preload) -> np.ndarray:
+    """``springs + geometric`` of :func:`sticking_stiffness_parts`, shape S + (3, 3)."""
+    springs, geometric = sticking_stiffness_parts(finger_curvature, object_curvature, normal,
+                                                  tangential, rotational, preload)
+    return springs + geometric
+
+
+def equivalent_frictionless(grasps: GraspArray, tangential, rotational=np.inf) -> GraspArray:
+    r"""A frictionless grasp with the same :math:`\mathbf{K}_{tot}` as ``grasps`` sticking.
+
+    Each sticking contact becomes three frictionless ones at the same point:
+
+    * the contact itself with a flat finger (:math:`K_A' = 0`) on an object of
+      curvature :math:`K_B' = K_A + K_B + F_{n0}/k_r`, whose Eq. 5 is
+      :math:`\operatorname{diag}(0, k_n, 0)` plus the preload part of
+      :func:`sticking_stiffness_parts`, exactly;
+    * two opposed contacts along the tangent :math:`\pm x_i`, each with stiffness
+      :math:`k_t/2` and the same preload :math:`\delta`: together they are the
+      tangential spring, their preload terms cancel, and their forces balance.
+
+    So the frictionless machinery (:func:`graspnb.assess_many`, with its frame-free
+    test and rigid springs as constraints) decides the sticking grasp. (It is a
+    stand-in until the stability pipeline takes tangential springs directly.)
+
+    Parameters
+    ----------
+    grasps : GraspArray
+        m grasps of n contacts, in equilibrium.
+    tangential : array_like, broadcast to (m, n)  [N/mm]
+        :math:`k_t \ge 0`, ``inf`` for a contact that cannot move sideways.
+    rotational : array_like, broadcast to (m, n)  [N mm/rad]
+        :math:`k_r \ge 0`; ``inf`` (default) for tips that do not turn.
+
+    Returns
+    -------
+    GraspArray
+        m grasps of 3n contacts: the n contacts, then n pairs along the tangents.
+    """
+    if not isinstance(grasps, GraspArray):
+        raise ValueError(f"grasps must be a graspnb.GraspArray, got {type(grasps).__name__}")
+    shape = grasps.preload.shape
+    kt = np.broadcast_to(_float_array(tangential, "tangential"), shape)
+    kr = np.broadcast_to(_float_array(rotational, "rotational"), shape)
+    if not (np.all(kt >= 0) and np.all(kr >= 0)):
+        raise ValueError("tangential and rotational stiffness must be >= 0 or inf")
+    total = np.where(np.isinf(grasps.finger_curvature) | np.isinf(grasps.object_curvature),
+                     np.inf, grasps.finger_curvature + grasps.object_curvature)
+    curvature = _effective_curvature(total, kr, grasps.preload)
+    n = grasps.direction
+    tangent = np.stack([n[..., 1], -n[..., 0]], axis=-1)  # the local x_i axis (Eq. 7)
+    # The pair's preload: any positive value gives the same stiffness; the grasp's mean
+    # keeps the rounding bounds of the test on the scale of the real terms.
+    mean = np.mean(grasps.preload, axis=1, keepdims=True)
+    delta = np.broadcast_to(np.where(mean > 0, mean, 1.0), shape)
+
+    def cat(*parts):
+        return np.concatenate(parts, axis=1)
+
+    return GraspArray(cat(grasps.position, grasps.position, grasps.position),
+                      cat(n, tangent, -tangent),
+                      cat(np.zeros(shape), np.zeros(shape), np.zeros(shape)),
+                      cat(curvature, np.full(shape, np.inf), np.full(shape, np.inf)),
+                      cat(grasps.stiffness, kt / 2, kt / 2),
+                      cat(grasps.preload, delta, delta),
+                      equilibrium_tolerance=grasps.equilibrium_tolerance)
+
+
+def assess_sticking(grasps: GraspArray, tangential, rotational=np.inf) -> StabilityArray:
+    """Verdicts on grasps whose contacts all stick (see :func:`equivalent_frictionless`).
+
+    Returns
+    -------
+    StabilityArray
+        As :func:`graspnb.assess_many`; ``unloaded`` refers to the n real contacts.
+    """
+    verdict = assess_many(equivalent_frictionless(grasps, tangential, rotational))
+    return dataclasses.replace(verdict, unloaded=verdict.unloaded[:, :grasps.n_contacts])
+
+
+# --- the box anchor: two round finger tips squeezing a box (Kao and Cutkosky 1989) ---
+
+R_tip, w_box = sp.symbols("R w", positive=True)
+
+
+def box_grasp(tip_radius: float, half_width: float = 20.0, normal: float = 30.0,
+              preload: float = 3.0):
+    """Two round finger tips of radius R squeezing a box of half-width w on its flat faces.
+
+    The tips touch the faces at ``(-w, 0)`` and ``(w, 0)`` and push along ``+x`` and
+    ``-x`` (the box's centre is O). ``tip_radius = 0`` is a pointed tip.
+
+    Parameters
+    ----------
+    tip_radius : float  [mm]
+        R >= 0.
+    half_width : float  [mm]
+        w > 0.
+    normal : float  [N/mm]
+        :math:`k_n > 0`, or ``inf``.
+    preload : float  [N]
+        :math:`F_{n0} > 0`.
+
+    Returns
+    -------
+    graspnb.Grasp
+    """
+    from . import _validate
+    from .grasp import Contact, Grasp
+
+    R = _validate.real(tip_radius, "tip_radius", minimum=0.0)
+    w = _validate.real(half_width, "half_width", minimum=0.0, strict=True)
+    k = _validate.real(normal, "normal", allow_inf=True, minimum=0.0, strict=True)
+    f = _validate.real(preload, "preload", minimum=0.0, strict=True)
+    curvature = np.inf if R == 0 else 1.0 / R
+    return Grasp([Contact((-w, 0.0), (1.0, 0.0), curvature, 0.0, k, f),
+                  Contact((w, 0.0), (-1.0, 0.0), curvature, 0.0, k, f)])
+
+
+def box_stiffness_symbolic(friction: str = "stick", rotational=sp.oo):
+    r""":math:`\mathbf{K}_{tot}` (Eq. 6) of :func:`box_grasp` with round tips, radius ``R``.
+
+    The two frames are :math:`(\Phi, d_x, d_y) = (\pm\pi/2, 0, w)`; ``friction`` is
+    ``'stick'`` (this module's contact, :math:`k_t` and ``rotational``) or ``'none'``
+    (Eq. 5).
+    """
+    from .contact import local_stiffness_symbolic
+    from .grasp import grasp_stiffness_symbolic, transformation_symbolic
+
+    if friction not in FRICTIONS:
+        raise ValueError(f"friction must be 'none' or 'stick', got {friction!r}")
+    T = [transformation_symbolic(a, 0, w_box) for a in (sp.pi / 2, -sp.pi / 2)]
+    if friction == "stick":
+        K_i = sticking_stiffness_symbolic(1 / R_tip, 0, k_n, k_t, rotational, F_n0)
+    else:
+        K_i = local_stiffness_symbolic(1 / R_tip, 0, k_n, F_n0)
+    return grasp_stiffness_symbolic(T, [K_i, K_i])
+
+
+def box_threshold_symbolic(rotational=sp.oo):
+    r"""Tip radius above which the sticking box grasp is restoring: :math:`R > R^*`.
+
+    :math:`\mathbf{K}_{tot}` of :func:`box_stiffness_symbolic` decouples into the
+    squeeze (x) and the sideways motion and rotation (y, theta); the latter block's
+    determinant is linear in the rotational entry, which grows with R. Solved for R.
+
+    Returns
+    -------
+    sympy expression  [mm]
+        :math:`R^*` in :math:`w, k_t, F_{n0}` (and :math:`k_r` if finite).
+    """
+    K = box_stiffness_symbolic("stick", rotational)
+    if K[0, 1] != 0 or K[0, 2] != 0:  # pragma: no cover - a derivation bug
+        raise RuntimeError("the squeeze should decouple")
+    block = K[1:, 1:]
+    solutions = sp.solve(sp.Eq(sp.simplify(block.det()), 0), R_tip)
+    if len(solutions) != 1:  # pragma: no cover
+        raise RuntimeError(f"expected one threshold, got {solutions}")
+    return sp.simplify(solutions[0])
+
+
+def scaled_preloads(grasp, scale: float):
+    """The same grasp with every preload multiplied by ``scale`` (> 0): still in equilibrium."""
+    from . import _validate
+    from .grasp import Contact, Grasp
+
+    s = _validate.real(scale, "scale", minimum=0.0, strict=True)
+    return Grasp([Contact(c.position, c.direction, c.finger_curvature, c.object_curvature,
+                          c.stiffness, s * c.preload) for c in grasp.contacts],
+                 grasp.equilibrium_tolerance)
+
+
+def critical_preload_scale(grasp, tangential, rotational=np.inf, bracket=(0.01, 100.0)):
+    """Factor on all preloads at which a sticking grasp changes stability.
+
+    With the springs fixed, :math:`\\mathbf{K}_{tot}` is the springs' part plus the
+    preloads' part, which grows with the preloads; this finds the factor where the
+    verdict of :func:`assess_sticking` changes (by
+    :func:`graspnb.critical_distance`, the factor standing in for r).
+
+    Returns
+    -------
+    graspnb.Threshold
+        Stable for ``scale <relation> r_star``.
+    """
+    from .grasp import Grasp
+    from .stability import critical_distance
+
+    if not isinstance(grasp, Grasp):
+        raise ValueError(f"grasp must be a graspnb.Grasp, got {type(grasp).__name__}")
+    kt = np.broadcast_to(np.asarray(tangential, dtype=float), (len(grasp),))
+    kr = np.broadcast_to(np.asarray(rotational, dtype=float), (len(grasp),))
+
+    def equivalent(scale):
+        scaled = scaled_preloads(grasp, scale).as_array()
+        return equivalent_frictionless(scaled, kt[None], kr[None]).grasp(0)
+
+    return critical_distance(equivalent, bracket)
