@@ -1,4 +1,4 @@
-"""Command line: ``python -m graspnb table1 | threshold SHAPES | analyze GRASP.toml``.
+"""Command line: ``python -m graspnb table1 | threshold SHAPES | analyze GRASP.toml | survey``.
 
 Usage errors exit with status 2 and one line on stderr.
 """
@@ -122,6 +122,7 @@ def build_parser() -> argparse.ArgumentParser:
                                 "(default -100 100)")
     _common(threshold)
     _analyze_parser(sub)
+    _survey_parser(sub)
     return parser
 
 
@@ -150,6 +151,66 @@ def _analyze_parser(sub):
     analyze.add_argument("--equilibrium-tolerance", type=_tolerance, metavar="TOL",
                          help="relative tolerance on the net preload wrench (default: the "
                               "file's, else 1e-6)")
+
+
+def _positive_int(name: str, minimum: int):
+    def parse(text: str) -> int:
+        try:
+            value = int(text)
+        except ValueError:
+            raise argparse.ArgumentTypeError(f"{name} must be an integer >= {minimum}, "
+                                             f"got {text!r}") from None
+        if value < minimum:
+            raise argparse.ArgumentTypeError(f"{name} must be an integer >= {minimum}, "
+                                             f"got {text!r}")
+        return value
+
+    return parse
+
+
+def _survey_parser(sub):
+    import os
+
+    from .survey import DISTRIBUTIONS, FRICTIONS, STIFFNESSES, TIPS
+
+    survey = sub.add_parser("survey", help="fraction of random grasps that are stable")
+    survey.add_argument("--tips", choices=TIPS, default="mixed",
+                        help="pointed tips on faces, flat fingers on vertices, or both "
+                             "(default mixed)")
+    survey.add_argument("--contacts", type=_positive_int("contacts", 3), default=3,
+                        metavar="N", help="contacts per grasp, >= 3 (default 3)")
+    survey.add_argument("--friction", choices=FRICTIONS, default="none",
+                        help="frictionless contacts, or contacts that stick and roll "
+                             "(default none)")
+    survey.add_argument("--samples", type=_positive_int("samples", 1), default=200_000,
+                        metavar="N", help="grasps sampled (default 200000)")
+    survey.add_argument("--seed", type=_positive_int("seed", 0), default=0, metavar="S",
+                        help="random seed; the same seed gives the same numbers (default 0)")
+    survey.add_argument("--stiffness", choices=STIFFNESSES, default="finite",
+                        help="finite or rigid contacts (default finite)")
+    survey.add_argument("--distribution", choices=DISTRIBUTIONS, default="uniform",
+                        help="how grasps are drawn (see graspnb.survey; default uniform)")
+    survey.add_argument("--workers", type=_positive_int("workers", 1),
+                        default=min(2, os.cpu_count() or 1), metavar="W",
+                        help="processes sharing the work; the numbers do not depend on it "
+                             "(default: 2 where there are two cores)")
+    survey.add_argument("--json", action="store_true", help="print JSON")
+
+
+def _survey(args) -> int:
+    from .survey import survey
+
+    result = survey(args.tips, args.contacts, args.friction, args.samples, args.seed,
+                    args.stiffness, args.distribution, args.workers)
+    if args.json:
+        print(_dumps(result.as_dict()))
+        return 0
+    low, high = result.ci95
+    print(f"{result.tips} tips, {result.contacts} contacts, friction {result.friction}, "
+          f"{result.stiffness} stiffness, {result.distribution} distribution: "
+          f"{result.stable} of {result.samples} stable, fraction {result.fraction:.4f} "
+          f"(95% Wilson interval {low:.4f} to {high:.4f}); {result.seconds:.2f} s")
+    return 0
 
 
 def _k_text(k):
@@ -254,7 +315,7 @@ def main(argv=None) -> int:
     args = build_parser().parse_args(argv)
     try:
         return {"table1": _table1, "threshold": _threshold,
-                "analyze": _analyze}[args.command](args)
+                "analyze": _analyze, "survey": _survey}[args.command](args)
     except ValueError as err:  # validation of the model's input
         print(f"python -m graspnb: error: {err}", file=sys.stderr)
         return 2
