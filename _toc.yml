@@ -12,6 +12,7 @@ parts:
       - file: book/03_grasp_stiffness
       - file: book/04_stability
       - file: book/05_dynamic_check
+      - file: book/06_tip_radius
       - file: book/conclusions
   - caption: Reference
     chapters:

@@ -1001,13 +1001,7 @@ def plot_stability_map(x, y, stable, valid=None, ax=None, legend: bool = True):
                               colors=[OUTSIDE_COLOUR], hatches=[OUTSIDE_HATCH])
         outside.set_hatchcolor("#7f7f7f")
     if legend:
-        handles = [Polygon(np.zeros((3, 2)), facecolor=STABLE_COLOUR, label="stable"),
-                   Polygon(np.zeros((3, 2)), facecolor="white", edgecolor=UNSTABLE_COLOUR,
-                           hatch=UNSTABLE_HATCH, label="unstable")]
-        if not valid.all():
-            handles.append(Polygon(np.zeros((3, 2)), facecolor=OUTSIDE_COLOUR,
-                                   edgecolor="#7f7f7f", hatch=OUTSIDE_HATCH,
-                                   label="outside the model"))
+        handles = stability_map_handles(outside=not valid.all())
         ax.legend(handles=handles, loc="lower center", bbox_to_anchor=(0.5, 1.0),
                   ncol=len(handles), frameon=False, borderaxespad=0.2, handlelength=1.4,
                   columnspacing=1.0)
@@ -1115,3 +1109,14 @@ def plot_grasp_mode(grasp: Grasp, stability, ax=None, mode_scale: float | None =
     ax.update_datalim([c.position - 1.6 * finger_length * c.direction for c in grasp.contacts])
     ax.autoscale_view()
     return ax
+
+
+def stability_map_handles(outside: bool = True) -> list:
+    """Legend entries of :func:`plot_stability_map` (for a legend shared by several panels)."""
+    handles = [Polygon(np.zeros((3, 2)), facecolor=STABLE_COLOUR, label="stable"),
+               Polygon(np.zeros((3, 2)), facecolor="white", edgecolor=UNSTABLE_COLOUR,
+                       hatch=UNSTABLE_HATCH, label="unstable")]
+    if outside:
+        handles.append(Polygon(np.zeros((3, 2)), facecolor=OUTSIDE_COLOUR, edgecolor="#7f7f7f",
+                               hatch=OUTSIDE_HATCH, label="outside the model"))
+    return handles

@@ -241,7 +241,7 @@ def fig1_determinant_symbolic(tips: str, rigid: bool = False):
 
     from . import paper
     from .contact import F_n0, local_stiffness_symbolic, tip_stiffness_symbolic
-    from .grasp import grasp_stiffness_symbolic, transformation_symbolic
+    from .grasp import transformation_symbolic
     from .stability import reduced_stiffness_symbolic
 
     _check_tips(tips)
@@ -250,18 +250,26 @@ def fig1_determinant_symbolic(tips: str, rigid: bool = False):
     T = [transformation_symbolic(*frame) for frame in paper.FIG1_FRAMES]
     K_i = [tip_stiffness_symbolic(tip, k, F_n0) for tip, k in zip(tips, ks[:2], strict=True)]
     K_i.append(local_stiffness_symbolic(kappa_A, kappa_B, ks[2], F_n0))
-    K = grasp_stiffness_symbolic(T, K_i)
+    # Eq. 6, summed as graspnb.grasp.grasp_stiffness_symbolic sums it but without simplifying
+    # every entry (seconds here); the determinant below is cancelled once instead.
+    K = sp.zeros(3, 3)
+    for T_i, K_ii in zip(T, K_i, strict=True):
+        K += T_i.T * K_ii * T_i
     translational = None
     if rigid:
         K = reduced_stiffness_symbolic(K, [Ti[1, :] for Ti in T])
     else:
-        translational = K[:2, :2].applyfunc(sp.simplify)
-    numerator, denominator = sp.fraction(sp.factor(sp.together(K.det())))
+        translational = K[:2, :2].applyfunc(sp.cancel)
+    # Berkowitz and one cancel: ten times faster than the default det's simplification.
+    numerator, denominator = sp.fraction(sp.cancel(sp.together(K.det(method="berkowitz"))))
     poly = sp.Poly(sp.expand(numerator), paper.r)
     if poly.degree() > 2:
         raise ArithmeticError("det K must be at most quadratic in r")  # pragma: no cover
     a, b, c = ([0] * (2 - poly.degree()) + poly.all_coeffs())
-    return (tuple(sp.factor(x) for x in (a, b, c)), sp.factor(denominator), translational)
+    denominator = sp.factor(denominator)
+    if denominator.could_extract_minus_sign():  # keep D positive where K_A + K_B > 0
+        denominator, a, b, c = -denominator, -a, -b, -c
+    return (tuple(sp.factor(x) for x in (a, b, c)), denominator, translational)
 
 
 def fig1_threshold_radius_symbolic(tips: str, family: str, rigid: bool = False):
@@ -379,6 +387,44 @@ def fig1_roots(tips: str, finger_radius, object_radius, k=(30.0, 30.0, 30.0),
     return roots, a > 0, translational_ok
 
 
+def fig1_determinant(tips: str, finger_radius, object_radius, r, k=(30.0, 30.0, 30.0),
+                     preload: float = 3.0, rigid: bool = False):
+    r"""The closed form of :func:`fig1_determinant_symbolic` at given radii and r.
+
+    Parameters
+    ----------
+    tips : str
+        Contacts 1 and 2.
+    finger_radius, object_radius : array_like  [mm]
+        Of contact 3, finite and non-zero; broadcast with ``r``.
+    r : array_like  [mm]
+    k : 3 floats  [N/mm]
+        Ignored when ``rigid``.
+    preload : float  [N]
+
+    Returns
+    -------
+    numerator : numpy.ndarray
+        :math:`a r^2 + b r + c`, which has the sign of :math:`\det\mathbf{K}_{tot}`.
+    stable : numpy.ndarray of bool
+        Positive definite: ``numerator > 0`` and the translational block positive definite.
+    """
+    _check_tips(tips)
+    rho_a, rho_b, rr = np.broadcast_arrays(_radius_array(finger_radius, "finger_radius"),
+                                           _radius_array(object_radius, "object_radius"),
+                                           np.asarray(r, dtype=float))
+    if np.any(~np.isfinite(rho_a) | ~np.isfinite(rho_b) | (rho_a == 0) | (rho_b == 0)):
+        raise ValueError("finger_radius and object_radius must be finite and non-zero here")
+    ka, kb = 1.0 / rho_a, 1.0 / rho_b
+    with np.errstate(divide="ignore", invalid="ignore"):  # K_A + K_B = 0: outside the model
+        a, b, c, _, axx, axy, ayy = (np.broadcast_to(np.asarray(v, dtype=float), ka.shape)
+                                     for v in _determinant_coefficients(tips, rigid)(
+                                         ka, kb, *map(float, k), float(preload)))
+    numerator = (a * rr + b) * rr + c
+    block = np.ones(ka.shape, dtype=bool) if rigid else (axx > 0) & (axx * ayy - axy**2 > 0)
+    return numerator, (numerator > 0) & block & (ka + kb > 0)
+
+
 def _check_tips(tips):
     if not isinstance(tips, str) or len(tips) != 2 or set(tips) - {"p", "f"}:
         raise ValueError(f"tips must be 2 letters, 'p' or 'f', for contacts 1 and 2 of "
@@ -439,6 +485,31 @@ def valid_radii(finger_radius, object_radius) -> np.ndarray:
     with np.errstate(invalid="ignore"):
         total = np.where(np.isinf(ka) | np.isinf(kb), np.inf, ka + kb)
     return ~both & (total > 0)
+
+
+def near_boundary(field) -> np.ndarray:
+    """Cells of a 2-D map next to a change of ``field`` along either axis (the boundary band).
+
+    Parameters
+    ----------
+    field : array_like, shape (ny, nx)
+        Any values (verdicts, signs).
+
+    Returns
+    -------
+    numpy.ndarray of bool, shape (ny, nx)
+    """
+    field = np.asarray(field)
+    if field.ndim != 2:
+        raise ValueError(f"field must be 2-D, got shape {field.shape}")
+    band = np.zeros(field.shape, dtype=bool)
+    rows = field[1:] != field[:-1]
+    cols = field[:, 1:] != field[:, :-1]
+    band[1:] |= rows
+    band[:-1] |= rows
+    band[:, 1:] |= cols
+    band[:, :-1] |= cols
+    return band
 
 
 @dataclass(frozen=True, eq=False)

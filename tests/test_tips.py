@@ -94,6 +94,15 @@ def test_closed_form_threshold_matches_the_numeric_search(tips_12, family, rigid
     assert np.all(found.stable_above[:, 0] == (relation == ">"))
 
 
+@pytest.mark.parametrize("tips_12", ["ff", "pp", "pf", "fp"])
+@pytest.mark.parametrize("rigid", [True, False], ids=["rigid", "finite"])
+def test_determinant_denominator_is_a_positive_multiple_of_the_curvature_sum(tips_12, rigid):
+    """So that the numerator a r^2 + b r + c has the sign of det K wherever K_A + K_B > 0."""
+    _, denominator, _ = tips.fig1_determinant_symbolic(tips_12, rigid)
+    ratio = sp.simplify(denominator / (KAPPA_A + KAPPA_B))
+    assert ratio.is_number and ratio > 0
+
+
 def test_the_radius_shifts_the_threshold_one_to_one():
     """A tip of radius rho on a face acts as a pointed tip rho further out (and a vertex under
     a flat finger, rounded to rho, as a sharp one rho further in)."""
