@@ -358,9 +358,8 @@ def equivalent_frictionless(grasps: GraspArray, tangential, rotational=np.inf) -
       :math:`k_t/2` and the same preload :math:`\delta`: together they are the
       tangential spring, their preload terms cancel, and their forces balance.
 
-    So the frictionless machinery (:func:`graspnb.assess_many`, with its frame-free
-    test and rigid springs as constraints) decides the sticking grasp. (It is a
-    stand-in until the stability pipeline takes tangential springs directly.)
+    A second route to the verdicts of :class:`StickingGraspArray`, through
+    frictionless contacts only (the tests compare the two).
 
     Parameters
     ----------
@@ -405,16 +404,107 @@ def equivalent_frictionless(grasps: GraspArray, tangential, rotational=np.inf) -
                       equilibrium_tolerance=grasps.equilibrium_tolerance)
 
 
+@dataclasses.dataclass(frozen=True, eq=False)
+class StickingGraspArray(GraspArray):
+    """Grasps whose contacts stick: a :class:`~graspnb.GraspArray` with finger springs.
+
+    The stability analysis takes each contact's springs along its local axes and
+    its preload-driven part from :meth:`contact_terms`; here they are those of
+    :func:`sticking_stiffness_parts`, so :func:`graspnb.assess_many` decides the
+    sticking grasps directly (rigid springs become constraints).
+
+    Parameters
+    ----------
+    position, direction, finger_curvature, object_curvature, stiffness, preload
+        As :class:`~graspnb.GraspArray`.
+    tangential_stiffness : array_like, broadcast to (m, n)  [N/mm]
+        :math:`k_t \\ge 0`, ``inf`` for a contact that cannot move sideways.
+    rotational_stiffness : array_like, broadcast to (m, n)  [N mm/rad]
+        :math:`k_r \\ge 0`, ``inf`` (default) for tips that do not turn.
+    sticking : array_like of bool, broadcast to (m, n)
+        Contacts that stick (default all); the others are frictionless (Eq. 5).
+    """
+
+    tangential_stiffness: np.ndarray = 0.0
+    rotational_stiffness: np.ndarray = np.inf
+    sticking: np.ndarray = True
+
+    def __post_init__(self):
+        super().__post_init__()
+        shape = self.preload.shape
+        for name in ("tangential_stiffness", "rotational_stiffness"):
+            array = np.broadcast_to(_float_array(getattr(self, name), name), shape).copy()
+            if not np.all(array >= 0):
+                raise ValueError(f"{name} must be >= 0 or inf, got {array[~(array >= 0)][0]}")
+            array.setflags(write=False)
+            object.__setattr__(self, name, array)
+        mask = np.asarray(self.sticking)
+        if mask.dtype != bool:
+            raise ValueError(f"sticking must be booleans, got dtype {mask.dtype}")
+        mask = np.broadcast_to(mask, shape).copy()
+        mask.setflags(write=False)
+        object.__setattr__(self, "sticking", mask)
+
+    @classmethod
+    def from_grasps(cls, grasps, tangential_stiffness=0.0, rotational_stiffness=np.inf,
+                    sticking=True) -> StickingGraspArray:
+        """Frictionless grasps (a GraspArray, or graspnb.Grasp objects) made to stick."""
+        base = grasps if isinstance(grasps, GraspArray) else GraspArray.from_grasps(grasps)
+        return cls(base.position, base.direction, base.finger_curvature,
+                   base.object_curvature, base.stiffness, base.preload,
+                   base.equilibrium_tolerance, tangential_stiffness, rotational_stiffness,
+                   sticking)
+
+    def contact_terms(self, active=None) -> tuple[np.ndarray, np.ndarray]:
+        """Springs ``(k_t, k_n, 0)`` and the preload part of each sticking contact.
+
+        Contacts that do not stick keep Eq. 5's (see :meth:`GraspArray.contact_terms`).
+        """
+        G, springs = super().contact_terms(active)
+        active = np.ones(self.preload.shape, dtype=bool) if active is None else np.asarray(
+            active)
+        on = self.sticking & active
+        _, geometric = sticking_stiffness_parts(
+            self.finger_curvature, self.object_curvature, 0.0, 0.0, self.rotational_stiffness,
+            np.where(on, self.preload, 0.0))
+        G = np.where(on[..., None, None], geometric, G)
+        springs = springs.copy()
+        springs[..., 0] = np.where(on, self.tangential_stiffness, springs[..., 0])
+        return G, springs
+
+    def local_stiffnesses(self, rigid_as_zero: bool = False) -> np.ndarray:
+        """:math:`\\mathbf{K}_i` of every contact (sticking or Eq. 5), shape (m, n, 3, 3)."""
+        G, springs = self.contact_terms()
+        if rigid_as_zero:
+            springs = np.where(np.isinf(springs), 0.0, springs)
+        K = G.copy()
+        for axis in range(3):
+            K[..., axis, axis] += springs[..., axis]
+        return K
+
+    def grasp(self, index: int):
+        raise ValueError("a StickingGraspArray has no frictionless graspnb.Grasp form; use "
+                         "its arrays, or equivalent_frictionless(...).grasp(index)")
+
+
 def assess_sticking(grasps: GraspArray, tangential, rotational=np.inf) -> StabilityArray:
-    """Verdicts on grasps whose contacts all stick (see :func:`equivalent_frictionless`).
+    """Verdicts on grasps whose contacts all stick (:class:`StickingGraspArray`).
+
+    Parameters
+    ----------
+    grasps : GraspArray
+        m grasps of n contacts, in equilibrium (the preloads are normal).
+    tangential : array_like, broadcast to (m, n)  [N/mm]
+    rotational : array_like, broadcast to (m, n)  [N mm/rad]
 
     Returns
     -------
     StabilityArray
-        As :func:`graspnb.assess_many`; ``unloaded`` refers to the n real contacts.
+        As :func:`graspnb.assess_many`.
     """
-    verdict = assess_many(equivalent_frictionless(grasps, tangential, rotational))
-    return dataclasses.replace(verdict, unloaded=verdict.unloaded[:, :grasps.n_contacts])
+    if not isinstance(grasps, GraspArray):
+        raise ValueError(f"grasps must be a graspnb.GraspArray, got {type(grasps).__name__}")
+    return assess_many(StickingGraspArray.from_grasps(grasps, tangential, rotational))
 
 
 # --- the box anchor: two round finger tips squeezing a box (Kao and Cutkosky 1989) ---

@@ -7,7 +7,7 @@ import numpy as np
 import pytest
 import sympy as sp
 
-from graspnb import Contact, Grasp, friction, paper, survey
+from graspnb import Contact, Grasp, assess_many, friction, paper, survey
 from graspnb.contact import K_A, K_B, TIP_CURVATURES, F_n0, k_n
 from graspnb.friction import k_r, k_t
 from graspnb.grasp import grasp_stiffness_symbolic, transformation_symbolic
@@ -142,6 +142,29 @@ def test_equivalent_frictionless_grasp_has_the_sticking_stiffness():
         direct = np.einsum("mnji,mnjk,mnkl->mil", T, K_i, T)
         np.testing.assert_allclose(eq.stiffness_matrices(), direct, rtol=0,
                                    atol=1e-13 * np.abs(direct).max())
+
+
+@pytest.mark.parametrize("stiffness", survey.STIFFNESSES)
+@pytest.mark.parametrize("n", (3, 4, 5))
+def test_two_routes_to_the_sticking_verdict_agree(n, stiffness):
+    """Springs along the contact axes (StickingGraspArray) and the frictionless equivalent."""
+    s = survey.sample_grasps("mixed", n, 400, seed=n, stiffness=stiffness, distribution="central")
+    direct = friction.assess_sticking(s.grasps, s.tangential_stiffness)
+    via = assess_many(friction.equivalent_frictionless(s.grasps, s.tangential_stiffness))
+    np.testing.assert_array_equal(direct.status, via.status)
+    np.testing.assert_array_equal(direct.dof, via.dof)
+
+
+def test_sticking_array_keeps_frictionless_contacts_where_asked():
+    s = survey.sample_grasps("mixed", 4, 50, seed=2)
+    frictionless = friction.StickingGraspArray.from_grasps(s.grasps, 5.0, sticking=False)
+    np.testing.assert_array_equal(frictionless.local_stiffnesses(), s.grasps.local_stiffnesses())
+    np.testing.assert_array_equal(assess_many(frictionless).status,
+                                  assess_many(s.grasps).status)
+    with pytest.raises(ValueError, match="tangential_stiffness"):
+        friction.StickingGraspArray.from_grasps(s.grasps, -1.0)
+    with pytest.raises(ValueError, match="sticking"):
+        friction.StickingGraspArray.from_grasps(s.grasps, 1.0, sticking=1.0)
 
 
 def test_equivalent_frictionless_rejects_bad_input():
