@@ -133,6 +133,18 @@ class CollisionSettings:
                              f"{self.iterations!r}")
 
 
+#: Settings for kicks of any size (:meth:`CollisionModel.run`, :func:`basin_of_attraction`).
+#: pymunk's contacts are velocity constraints: each step zeroes the normal
+#: velocity at the contact, and the position update then misses the curvature
+#: of the path, so a contact that turns loses overlap at about half its normal
+#: acceleration times the step per unit time (1e-5 mm/ms for a corner 20 mm
+#: from the centre turning at 0.01 rad/ms). Once the overlap is gone the
+#: contact opens for a step and closes with a small impact. 1e-3 mm of
+#: overlap outlasts every motion of the book; basins change by less than
+#: 0.5 % between 1e-4 and 1e-2 mm (by 4 % at 1e-7 mm, where contacts chatter).
+LARGE_MOTION = CollisionSettings(overlap=1e-3, collision_slop=2e-3)
+
+
 def _tangent(n):
     return np.array([n[1], -n[0]])
 
@@ -186,13 +198,26 @@ class _Piece:
 
 
 @dataclass(frozen=True)
-class _Finger:
-    """A finger shape in the world frame at rest, and the point its slider sits at."""
+class FingerShape:
+    """One finger's collision shape in the world frame at rest.
 
-    kind: str  # "triangle", "circle" or "segment"
-    points: np.ndarray  # triangle corners (3, 2), circle centre (1, 2) or segment ends (2, 2)
-    radius: float  # [mm] of the circle (0 otherwise)
-    reference: np.ndarray  # [mm] the slider's position: the finger frame's origin
+    Attributes
+    ----------
+    kind : {'triangle', 'circle', 'segment'}
+        A pointed tip (the triangle's first corner is the tip), a round tip,
+        or a flat finger.
+    points : numpy.ndarray, shape (3, 2), (1, 2) or (2, 2)  [mm]
+        The triangle's corners, the circle's centre, or the segment's ends.
+    radius : float  [mm]
+        The circle's radius (0 otherwise).
+    reference : numpy.ndarray, shape (2,)  [mm]
+        Where the finger's slider sits: the origin of the finger's frame.
+    """
+
+    kind: str
+    points: np.ndarray
+    radius: float
+    reference: np.ndarray
 
 
 def _contact_kinds(contact: Contact, i: int) -> tuple[str, str]:
@@ -205,7 +230,7 @@ def _contact_kinds(contact: Contact, i: int) -> tuple[str, str]:
     return finger, obj
 
 
-def _finger(contact: Contact, i: int, tip_radius: float, cs: CollisionSettings) -> _Finger:
+def _finger(contact: Contact, i: int, tip_radius: float, cs: CollisionSettings) -> FingerShape:
     finger, obj = _contact_kinds(contact, i)
     p, n = contact.position, contact.direction
     t = _tangent(n)
@@ -213,18 +238,18 @@ def _finger(contact: Contact, i: int, tip_radius: float, cs: CollisionSettings) 
     reference = p + cs.overlap * n if obj != "face" else p.copy()
     length = cs.finger_length
     if finger == "flat":
-        return _Finger("segment", np.array([reference - length * t, reference + length * t]),
+        return FingerShape("segment", np.array([reference - length * t, reference + length * t]),
                        0.0, reference)
     radius = tip_radius if finger == "pointed" else 1.0 / contact.finger_curvature
     if radius == 0.0:
         half = length * math.tan(cs.finger_half_angle)
         base = reference - length * n
-        return _Finger("triangle", np.array([reference, base + half * t, base - half * t]),
+        return FingerShape("triangle", np.array([reference, base + half * t, base - half * t]),
                        0.0, reference)
-    return _Finger("circle", (reference - radius * n)[None, :], radius, reference)
+    return FingerShape("circle", (reference - radius * n)[None, :], radius, reference)
 
 
-def _probe(contact: Contact, finger: _Finger):
+def _probe(contact: Contact, finger: FingerShape):
     """How to measure the gap at a contact: a point and a radius on one side.
 
     A flat finger measures the distance to the object's corner (or the
@@ -436,8 +461,8 @@ class CollisionModel(_Model):
             raise NoDegreeOfFreedom(
                 f"no degree of freedom: {rigid} rigid contacts fix the object, so its "
                 "stability cannot be simulated (the paper's N/A, Table 2 row a)")
-        self._fingers = [_finger(c, i, self.tip_radius, collision)
-                         for i, c in enumerate(grasp.contacts)]
+        self._fingers = tuple(_finger(c, i, self.tip_radius, collision)
+                              for i, c in enumerate(grasp.contacts))
         self._probes = [_probe(c, f) for c, f in zip(grasp.contacts, self._fingers, strict=True)]
         if object_parts is None:
             pieces = [_piece(c, i, collision) for i, c in enumerate(grasp.contacts)]
@@ -454,6 +479,7 @@ class CollisionModel(_Model):
                 raise ValueError("object_parts must be a non-empty sequence of ObjectPart")
             self.object_kind = "given"
         self.object_parts = tuple(parts)
+        self.fingers = self._fingers  # public, for drawing
         self._check_time_step()
         self._check_contacts()
 
@@ -492,7 +518,7 @@ class CollisionModel(_Model):
         return space, body, shapes, sliders
 
     @staticmethod
-    def _finger_shape(f: _Finger, holder, offset, extra: float = 0.0):
+    def _finger_shape(f: FingerShape, holder, offset, extra: float = 0.0):
         local = f.points - offset
         if f.kind == "segment":
             shape = pymunk.Segment(holder, _t(local[0]), _t(local[1]), extra)
