@@ -507,6 +507,42 @@ def assess_sticking(grasps: GraspArray, tangential, rotational=np.inf) -> Stabil
     return assess_many(StickingGraspArray.from_grasps(grasps, tangential, rotational))
 
 
+def assess_sticking_grasp(grasp, tangential, rotational=np.inf, sticking=True):
+    """Whether one grasp is stable with (some of) its contacts sticking, and why.
+
+    As :func:`graspnb.assess_stability`, through :class:`StickingGraspArray`.
+
+    Parameters
+    ----------
+    grasp : graspnb.Grasp
+        In equilibrium.
+    tangential, rotational : float or sequence of float, one per contact
+        :math:`k_t` [N/mm] and :math:`k_r` [N mm/rad] of the sticking contacts.
+    sticking : bool or sequence of bool, one per contact
+        Which contacts stick; the others are frictionless.
+
+    Returns
+    -------
+    graspnb.Stability
+    """
+    from .grasp import Grasp
+    from .stability import Stability, _reason
+
+    if not isinstance(grasp, Grasp):
+        raise ValueError(f"grasp must be a graspnb.Grasp, got {type(grasp).__name__}")
+    array = StickingGraspArray.from_grasps(grasp.as_array(), tangential, rotational,
+                                           np.asarray(sticking, dtype=bool))
+    v = assess_many(array)
+    dof, status = int(v.dof[0]), str(v.status[0])
+    unloaded = tuple(int(i) for i in np.flatnonzero(v.unloaded[0]))
+    modes, eigenvalues = v.modes[0][:, :dof], v.eigenvalues[0][:dof]
+    rigid = int(np.sum(np.isinf(array.contact_terms()[1][0]).any(axis=-1)))
+    reason = _reason(status, dof, float(v.relative_margin[0]), float(v.tolerance[0]),
+                     float(v.margin[0]), modes[:, 0] if dof else None, unloaded, rigid)
+    return Stability(bool(v.stable[0]), status, reason, eigenvalues, modes, dof,
+                     float(v.relative_margin[0]), float(v.tolerance[0]), unloaded)
+
+
 # --- the box anchor: two round finger tips squeezing a box (Kao and Cutkosky 1989) ---
 
 R_tip, w_box = sp.symbols("R w", positive=True)
