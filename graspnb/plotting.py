@@ -1120,3 +1120,56 @@ def stability_map_handles(outside: bool = True) -> list:
         handles.append(Polygon(np.zeros((3, 2)), facecolor=OUTSIDE_COLOUR, edgecolor="#7f7f7f",
                                hatch=OUTSIDE_HATCH, label="outside the model"))
     return handles
+
+
+def _inflated(vertices: np.ndarray, radius: float, n: int = 24) -> np.ndarray:
+    """Outline of a convex polygon (or point, or segment) inflated by ``radius``."""
+    if radius <= 0:
+        return _convex_hull(vertices) if len(vertices) >= 3 else vertices
+    angles = np.linspace(0.0, 2 * np.pi, n, endpoint=False)
+    ring = radius * np.c_[np.cos(angles), np.sin(angles)]
+    return _convex_hull((vertices[:, None, :] + ring[None]).reshape(-1, 2))
+
+
+def plot_collision_scene(model, ax=None, pose=(0.0, 0.0, 0.0), show_contacts: bool = True):
+    """Draw a :class:`graspnb.collision.CollisionModel`: the object's shapes and the fingers'.
+
+    The object is drawn as pymunk sees it, one convex part at a time (a part's
+    radius rounds it), at ``pose``; the fingers at rest.
+
+    Parameters
+    ----------
+    model : graspnb.collision.CollisionModel
+    ax : matplotlib Axes, optional
+    pose : (float, float, float)
+        ``(x [mm], y [mm], theta [rad])`` of the object's frame.
+    show_contacts : bool
+        Mark the contact points of the grasp.
+
+    Returns
+    -------
+    matplotlib Axes
+    """
+    ax = _axes(ax)
+    for part in model.object_parts:
+        outline = _moved(_inflated(part.vertices, part.radius), pose)
+        ax.add_patch(Polygon(outline, closed=True, fc=OBJECT_COLOUR, ec="black", lw=0.7,
+                             zorder=2))
+    for finger in model.fingers:
+        if finger.kind == "segment":
+            ax.plot(*finger.points.T, color="black", lw=2.5, solid_capstyle="butt", zorder=3)
+        elif finger.kind == "circle":
+            ax.add_patch(Circle(finger.points[0], finger.radius, fc=FINGER_COLOUR, ec="black",
+                                lw=0.7, zorder=3))
+        else:
+            ax.add_patch(Polygon(finger.points, closed=True, fc=FINGER_COLOUR, ec="black",
+                                 lw=0.7, zorder=3))
+    if show_contacts:
+        points = np.array([c.position for c in model.grasp.contacts])
+        ax.plot(*points.T, ls="none", marker="o", ms=3.5, color=FORCE_COLOUR, zorder=4,
+                label="contact points")
+    ax.set_aspect("equal")
+    ax.autoscale_view()
+    ax.set_xlabel("x [mm]")
+    ax.set_ylabel("y [mm]")
+    return ax
