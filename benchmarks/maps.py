@@ -8,7 +8,7 @@ Run from the repository root with the project's venv:
 The map is the Fig. 1 grasp (contacts 1 and 2 flat, k = 30 N/mm, F_n0 = 3 N) on a grid of
 ``size`` x ``size`` points over the geometry of tip 3 (tip radius on a face, then vertex radius
 under a flat finger) and r, as in chapter 6. The batch builds one GraspArray and calls
-assess_many once. The loop builds each Grasp and calls assess_stability on it; by default it
+assess_many once. The loop calls assess_stability on each Grasp (built beforehand); by default it
 runs on an evenly strided subset of the grid and its time is scaled to the whole grid
 (``--full-loop`` runs all of it). Both run side by side in one process; medians are quoted,
 since the machine is shared. ``--analyze`` also times ``python -m graspnb analyze`` on a
@@ -47,9 +47,10 @@ def loop(size, count):
     """assess_stability grasp by grasp on ``count`` evenly strided grid points."""
     finger, obj, r = (np.ravel(v) for v in np.broadcast_arrays(*grid(size)))
     picks = np.linspace(0, finger.size - 1, min(count, finger.size)).round().astype(int)
-    grasps = tips.fig1_tip_array("ff", finger[picks], obj[picks], r[picks])
+    array = tips.fig1_tip_array("ff", finger[picks], obj[picks], r[picks])
+    grasps = [array.grasp(i) for i in range(len(array))]  # built before the clock starts
     start = time.perf_counter()
-    status = [assess_stability(grasps.grasp(i)).status for i in range(len(grasps))]
+    status = [assess_stability(g).status for g in grasps]
     return time.perf_counter() - start, picks, status
 
 

@@ -374,8 +374,17 @@ def _g(value, digits=6):
     return f"{value + 0.0:.{digits}g}"
 
 
+def _clean(values, scale):
+    """Rounding noise (below 1e-12 of ``scale``) shown as 0 in the text report."""
+    return [0.0 if isinstance(v, float) and math.isfinite(v) and abs(v) < 1e-12 * scale else v
+            for v in values]
+
+
 def format_report(report: dict, grasp_file: GraspFile | None = None) -> str:
-    """The readable report of :func:`analyze` (the command's output without ``--json``)."""
+    """The readable report of :func:`analyze` (the command's output without ``--json``).
+
+    Numbers below 1e-12 of their row's largest are printed as 0 (the JSON keeps them).
+    """
     lines = [f"{report['file']}" + (f" ({report['name']})" if report.get("name") else "")
              + f": {report['contacts']} contacts"]
     verdict = report["status"].upper()
@@ -384,7 +393,8 @@ def format_report(report: dict, grasp_file: GraspFile | None = None) -> str:
     lines.append(f"degrees of freedom: {report['dof']}; margin {_g(report['margin'])} N/mm "
                  f"per mm of RMS contact motion (relative {_g(report['relative_margin'], 3)})")
     if report["least_stable_motion"] is not None:
-        dx, dy, dt = report["least_stable_motion"]
+        mode = report["least_stable_motion"]
+        dx, dy, dt = _clean(mode, max(abs(v) for v in mode))
         lines.append(f"least stable motion about O: dx = {_g(dx)} mm, dy = {_g(dy)} mm, "
                      f"dtheta = {_g(dt)} rad (1 mm RMS at the contacts)")
     fx, fy, m = report["net_wrench"]
@@ -394,8 +404,10 @@ def format_report(report: dict, grasp_file: GraspFile | None = None) -> str:
     note = " (rigid contacts " + ", ".join(map(str, report["rigid_contacts"])) + \
         " are constraints, their k left out)" if report["rigid_contacts"] else ""
     lines.append(f"stiffness matrix about O, order x, y, theta [N/mm, N, N mm]{note}:")
-    for row in report["stiffness_matrix"]:
-        lines.append("  " + "  ".join(f"{v + 0.0:>12.6g}" for v in row))
+    matrix = report["stiffness_matrix"]
+    scale = max(abs(v) for row in matrix for v in row)
+    for row in matrix:
+        lines.append("  " + "  ".join(f"{v + 0.0:>12.6g}" for v in _clean(row, scale)))
     lines.append("per contact: rotational stiffness about O [N mm/rad] = preload term + spring "
                  "term; share of the least stable motion [N/mm]")
     header = (f"  {'#':>2}  {'finger_r':>9}  {'object_r':>9}  {'k [N/mm]':>9}  {'F0 [N]':>7}  "
@@ -411,9 +423,11 @@ def format_report(report: dict, grasp_file: GraspFile | None = None) -> str:
                         f"{_g(c.stiffness, 5):>9}  {_g(c.preload, 4):>7}")
         else:
             geometry = " " * 42
-        lines.append(f"  {i:>2}  {geometry}  {_g(row['rotational_stiffness'], 5):>10}  "
-                     f"{_g(row['rotational_stiffness_preload'], 5):>10}  "
-                     f"{_g(row['rotational_stiffness_spring'], 5):>10}  "
+        total, preload_part, spring_part = _clean(
+            [row["rotational_stiffness"], row["rotational_stiffness_preload"],
+             row["rotational_stiffness_spring"]], scale)
+        lines.append(f"  {i:>2}  {geometry}  {_g(total, 5):>10}  {_g(preload_part, 5):>10}  "
+                     f"{_g(spring_part, 5):>10}  "
                      f"{_g(row['least_stable_motion_share'], 5):>10}")
     shares = [r["least_stable_motion_share"] for r in report["contributions"]]
     if report["least_stable_motion"] is not None and min(shares) < 0:
@@ -422,9 +436,8 @@ def format_report(report: dict, grasp_file: GraspFile | None = None) -> str:
                      f"(share {_g(min(shares), 4)} N/mm)")
     if "critical" in report:
         c = report["critical"]
-        lines.append(f"critical: {c['parameter']} = {c['value']:.10g} {c['unit']} "
-                     f"(+- {c['uncertainty']:.1e}); stable when {c['parameter']} "
-                     f"{c['stable_when']} {c['value']:.10g}")
+        lines.append(f"critical: stable for {c['parameter']} {c['stable_when']} "
+                     f"{c['value']:.10g} {c['unit']} (+- {c['uncertainty']:.1e})")
     if "simulation" in report:
         s = report["simulation"]
         if s.get("eigenvalue") is None:

@@ -70,7 +70,8 @@ def test_issue_example_critical_tip_radius():
     assert found["value"] == pytest.approx(60 + 4 * 0.1 / 6 - 50, abs=FILE_DIGITS)
     assert found["stable_when"] == ">" and found["unit"] == "mm"
     text = run("analyze", str(path), "--critical", "contact.3.finger_radius").stdout
-    assert "critical: contact.3.finger_radius = 10.0666" in text and "UNSTABLE" in text
+    assert "critical: stable for contact.3.finger_radius > 10.0666" in text
+    assert "UNSTABLE" in text
 
 
 def hessian_verdict(grasp):
