@@ -211,7 +211,7 @@ def test_markdown_outputs_are_rendered(html_dir):
 PAGES = ["index", "01_introduction", "02_contact_model", "03_grasp_stiffness", "04_stability",
          "05_dynamic_check", "conclusions", "api", "bibliography"]
 # Chapters not yet converted to plotting.png (issue 9): their figures carry no font record.
-NOT_YET_CONVERTED = {"04_stability", "05_dynamic_check"}
+NOT_YET_CONVERTED = {"05_dynamic_check"}
 
 
 def _page(html_dir, name):

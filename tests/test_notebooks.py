@@ -62,8 +62,8 @@ def test_chapter_is_in_the_toc(path):
     assert f"book/{path.stem}" in TOC
 
 
-# Chapters 04 and 05 are being converted to the rules below (issue 9).
-NOT_YET_CONVERTED = {"04_stability", "05_dynamic_check"}
+# Chapter 05 is being converted to the rules below (issue 9).
+NOT_YET_CONVERTED = {"05_dynamic_check"}
 
 
 def _converted(path):
