@@ -13,6 +13,7 @@ parts:
       - file: book/04_stability
       - file: book/05_dynamic_check
       - file: book/06_tip_radius
+      - file: book/07_general_claims
       - file: book/conclusions
   - caption: Reference
     chapters:

@@ -1173,3 +1173,138 @@ def plot_collision_scene(model, ax=None, pose=(0.0, 0.0, 0.0), show_contacts: bo
     ax.set_xlabel("x [mm]")
     ax.set_ylabel("y [mm]")
     return ax
+
+
+# --- the survey of random grasps and contacts that stick (chapter 7) ----------------------
+
+#: Series of the survey figures, one per kind of tip.
+SURVEY_TIPS = ("pointed", "flat", "mixed")
+
+
+def plot_fractions(x, fractions, ci95, ax=None, label=None, xlabel="", series: int = 0,
+                   offset: float = 0.0):
+    """Fractions with their 95% intervals as error bars, against ``x``.
+
+    Parameters
+    ----------
+    x : array_like, shape (k,)
+    fractions : array_like, shape (k,)
+    ci95 : array_like, shape (k, 2)
+        ``(low, high)`` of each fraction.
+    series : int
+        Style (:func:`series_style`).
+    offset : float
+        Added to ``x`` so that series at the same ``x`` do not hide each other.
+    """
+    ax = _axes(ax)
+    x = np.asarray(x, dtype=float) + offset
+    p = np.asarray(fractions, dtype=float)
+    ci = np.asarray(ci95, dtype=float).reshape(-1, 2)
+    spread = np.vstack([p - ci[:, 0], ci[:, 1] - p])
+    look = series_style(series)
+    ax.errorbar(x, p, yerr=np.maximum(spread, 0.0), color=look["color"], ls=look["ls"],
+                marker=look["marker"], ms=5, mfc="white", capsize=3, label=label)
+    ax.set_ylim(-0.04, 1.04)
+    ax.set_xlabel(xlabel)
+    ax.set_ylabel("fraction stable")
+    return ax
+
+
+def plot_survey(results, ax=None, legend: bool = True):
+    """Fraction of stable grasps against the number of contacts, one series per tip kind.
+
+    Parameters
+    ----------
+    results : iterable of graspnb.survey.SurveyResult
+        Of one friction, stiffness and distribution.
+    """
+    ax = _axes(ax)
+    results = list(results)
+    for i, tips in enumerate(SURVEY_TIPS):
+        mine = sorted((r for r in results if r.tips == tips), key=lambda r: r.contacts)
+        if not mine:
+            continue
+        plot_fractions([r.contacts for r in mine], [r.fraction for r in mine],
+                       [r.ci95 for r in mine], ax=ax, label=tips, series=i,
+                       xlabel="contacts", offset=0.08 * (i - 1))
+    ax.set_xticks(sorted({r.contacts for r in results}))
+    if legend:
+        ax.legend(loc="best")
+    return ax
+
+
+def plot_sampled_grasp(vertices, position, direction, pointed, ax=None, meet=None,
+                       finger: float = 8.0):
+    """One sampled grasp: its polygon, tips (triangles on faces, bars at vertices),
+    force arrows and dashed lines of action, and the meeting point if given.
+
+    Parameters
+    ----------
+    vertices : array_like, shape (V, 2)  [mm]
+    position, direction : array_like, shape (n, 2)
+    pointed : array_like of bool, shape (n,)
+    meet : array_like, shape (2,), optional  [mm]
+    finger : float  [mm]
+        Drawn size of a finger.
+    """
+    ax = _axes(ax)
+    vertices = np.asarray(vertices, dtype=float)
+    ax.add_patch(Polygon(vertices, closed=True, fc=OBJECT_COLOUR, ec="black", lw=0.8,
+                         zorder=1))
+    span = np.ptp(vertices, axis=0).max()
+    for p, n, tip in zip(np.asarray(position, float), np.asarray(direction, float),
+                         np.asarray(pointed, bool), strict=True):
+        t = _tangent(n)
+        if tip:
+            shape = np.array([p, p - finger * n + 0.35 * finger * t,
+                              p - finger * n - 0.35 * finger * t])
+        else:
+            back = p - 0.25 * finger * n
+            shape = np.array([p + 0.6 * finger * t, p - 0.6 * finger * t,
+                              back - 0.6 * finger * t, back + 0.6 * finger * t])
+        ax.add_patch(Polygon(shape, closed=True, fc=FINGER_COLOUR, ec="black", lw=0.6,
+                             zorder=3))
+        ax.plot(*np.array([p - 2 * span * n, p + 2 * span * n]).T, color=FORCE_COLOUR,
+                ls="--", lw=0.7, zorder=2)
+        ax.add_patch(FancyArrowPatch(p, p + 0.9 * finger * n, arrowstyle="-|>",
+                                     mutation_scale=8, color=FORCE_COLOUR, lw=1.0, zorder=4))
+    if meet is not None and np.all(np.isfinite(meet)):
+        ax.plot(*meet, marker="o", ms=5, mfc="white", mec="black", zorder=5)
+    ax.set_aspect("equal")
+    pad = 0.45 * span
+    low, high = vertices.min(axis=0) - pad, vertices.max(axis=0) + pad
+    ax.set_xlim(low[0], high[0])
+    ax.set_ylim(low[1], high[1])
+    ax.set_xticks([])
+    ax.set_yticks([])
+    return ax
+
+
+def plot_box_threshold(tangential, radius, ax=None, simulated=None, half_width=None):
+    """The box pinch's threshold tip radius against the tangential stiffness.
+
+    Parameters
+    ----------
+    tangential, radius : array_like  [N/mm], [mm]
+        The model's :math:`R^*(k_t)`; stable above the line.
+    simulated : sequence of (k_t, R*), optional
+        Thresholds found from simulated motion, drawn as markers.
+    half_width : float, optional  [mm]
+        Drawn as the line R = w (the rule without tangential stiffness).
+    """
+    ax = _axes(ax)
+    k, R = np.asarray(tangential, float), np.asarray(radius, float)
+    ax.plot(k, R, color=STABLE_COLOUR, label="model: $R^* = w - k_t w^2 / F_{n0}$")
+    ax.fill_between(k, 0.0, np.maximum(R, 0.0), facecolor="none", hatch=UNSTABLE_HATCH,
+                    edgecolor=UNSTABLE_COLOUR, lw=0, label="not restoring")
+    if half_width is not None:
+        ax.axhline(half_width, color="black", ls=":", lw=1, label="$R = w$")
+    if simulated:
+        points = np.asarray(simulated, float)
+        ax.plot(points[:, 0], points[:, 1], ls="none", marker="o", ms=6, mfc="white",
+                mec=OKABE_ITO["black"], label="pymunk")
+    ax.set_ylim(bottom=0.0)
+    ax.set_xlabel("tangential stiffness $k_t$ [N/mm]")
+    ax.set_ylabel("threshold tip radius $R^*$ [mm]")
+    ax.legend(loc="center right")
+    return ax
