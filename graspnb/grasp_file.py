@@ -17,6 +17,14 @@ Every field is required and no other is accepted, so that a typo is an error
 and not a default. ``normal`` is normalised (it need not be a unit vector).
 A curvature is 1/radius.
 
+Three optional fields make a contact stick and roll without slipping
+(:mod:`graspnb.friction`): ``friction = "stick"``, ``tangential_stiffness`` [N/mm]
+(required with it; ``inf`` is rigid) and ``rotational_stiffness`` [N mm/rad]
+(default ``inf``: a tip that does not turn). Without them a contact is frictionless::
+
+    friction = "stick"
+    tangential_stiffness = 5.0
+
 Numbers typed by hand carry 6 or 7 digits (0.866025 for :math:`\sqrt{3}/2`), so a
 file's preloads balance only to about :math:`10^{-7}` of the total preload. The
 :class:`~graspnb.grasp.Grasp` default (:math:`10^{-9}`) would refuse such a file;
@@ -59,6 +67,13 @@ FIELDS = {
     "object_radius": "a number [mm]: 0 a vertex, inf a flat face, < 0 concave",
     "stiffness": "a number >= 0 [N/mm] or inf (rigid)",
     "preload": "a finite number >= 0 [N]",
+}
+#: Optional fields of a ``[[contact]]`` table: a contact that sticks (:mod:`graspnb.friction`).
+FRICTION_FIELDS = {
+    "friction": '"none" (the default) or "stick"',
+    "tangential_stiffness": 'a number >= 0 [N/mm] or inf (rigid), with friction = "stick"',
+    "rotational_stiffness": 'a number >= 0 [N mm/rad] or inf (the default: the tip does not '
+                            'turn), with friction = "stick"',
 }
 #: Keys allowed at the top level of a grasp file.
 TOP_LEVEL = ("contact", "name", "equilibrium_tolerance")
@@ -110,6 +125,10 @@ class GraspFile:
         As written (0 sharp, inf flat, negative concave).
     equilibrium_tolerance : float
         Relative (see :meth:`graspnb.grasp.GraspArray.equilibrium_residual`).
+    sticking : tuple of bool
+        Contacts with ``friction = "stick"`` (empty: none).
+    tangential_stiffness, rotational_stiffness : tuple of float  [N/mm], [N mm/rad]
+        Their finger springs (0 and inf for frictionless contacts).
     """
 
     path: str
@@ -118,6 +137,32 @@ class GraspFile:
     finger_radius: tuple
     object_radius: tuple
     equilibrium_tolerance: float
+    sticking: tuple = ()
+    tangential_stiffness: tuple = ()
+    rotational_stiffness: tuple = ()
+
+    @property
+    def sticks(self) -> bool:
+        """Whether any contact sticks."""
+        return any(self.sticking)
+
+    def with_friction(self, grasps: GraspArray) -> GraspArray:
+        """``grasps`` (variants of this file's grasp) with this file's sticking contacts."""
+        if not self.sticks:
+            return grasps
+        from .friction import StickingGraspArray
+
+        return StickingGraspArray.from_grasps(grasps, self.tangential_stiffness,
+                                              self.rotational_stiffness, self.sticking)
+
+    def verdict(self):
+        """:func:`graspnb.assess_stability`, or its sticking form if a contact sticks."""
+        if not self.sticks:
+            return assess_stability(self.grasp)
+        from .friction import assess_sticking_grasp
+
+        return assess_sticking_grasp(self.grasp, self.tangential_stiffness,
+                                     self.rotational_stiffness, self.sticking)
 
 
 def _kind(value) -> str:
@@ -166,11 +211,12 @@ def _contact(table, path, number):
     if not isinstance(table, dict):
         raise GraspFileError(path, f"must be a table of fields, got {_kind(table)}", number)
     for key in table:
-        if key not in FIELDS:
-            close = difflib.get_close_matches(key, FIELDS, n=1)
+        if key not in FIELDS and key not in FRICTION_FIELDS:
+            close = difflib.get_close_matches(key, [*FIELDS, *FRICTION_FIELDS], n=1)
             hint = f" (did you mean {close[0]!r}?)" if close else ""
             raise GraspFileError(path, f"unknown field{hint}; a contact has exactly the fields "
-                                 f"{', '.join(FIELDS)}", number, key)
+                                 f"{', '.join(FIELDS)} (and optionally "
+                                 f"{', '.join(FRICTION_FIELDS)})", number, key)
     for key in FIELDS:
         if key not in table:
             raise GraspFileError(path, f"missing: {key} = {FIELDS[key]}", number, key)
@@ -198,7 +244,34 @@ def _contact(table, path, number):
             "contact cannot roll (a flat finger on a flat face, or a concave surface round a "
             "tighter one), which is outside the model", number, "finger_radius and object_radius")
     contact = Contact(point, normal, _curvature(rho_a), _curvature(rho_b), stiffness, preload)
-    return contact, rho_a, rho_b
+    return contact, rho_a, rho_b, _friction(table, path, number)
+
+
+def _friction(table, path, number):
+    """``(sticks, k_t, k_r)`` of a contact: frictionless unless ``friction = "stick"``."""
+    kind = table.get("friction", "none")
+    if kind not in ("none", "stick"):
+        raise GraspFileError(path, f"must be {FRICTION_FIELDS['friction']}, got {_kind(kind)} "
+                             f"{kind!r}", number, "friction")
+    if kind == "none":
+        for key in ("tangential_stiffness", "rotational_stiffness"):
+            if key in table:
+                raise GraspFileError(path, 'only with friction = "stick": a frictionless '
+                                     "contact has no finger stiffness but the normal one",
+                                     number, key)
+        return False, 0.0, math.inf
+    if "tangential_stiffness" not in table:
+        raise GraspFileError(path, "missing: tangential_stiffness = "
+                             f"{FRICTION_FIELDS['tangential_stiffness']}", number,
+                             "tangential_stiffness")
+    values = []
+    for key in ("tangential_stiffness", "rotational_stiffness"):
+        value = _number(table.get(key, math.inf), path, number, key, FRICTION_FIELDS[key])
+        if math.isnan(value) or not value >= 0:
+            raise GraspFileError(path, f"must be {FRICTION_FIELDS[key]}, got {value}", number,
+                                 key)
+        values.append(value)
+    return True, values[0], values[1]
 
 
 def _syntax_error(path, err, text):
@@ -253,7 +326,7 @@ def parse_grasp(text: str, path="<string>", equilibrium_tolerance=None) -> Grasp
         raise GraspFileError(path, "must be an array of tables: write [[contact]] (two "
                              "brackets) above each contact", field="contact")
     parsed = [_contact(table, path, i) for i, table in enumerate(tables, start=1)]
-    grasp = Grasp([c for c, _, _ in parsed], tolerance)
+    grasp = Grasp([c for c, _, _, _ in parsed], tolerance)
     if not grasp.in_equilibrium():
         wrench = ", ".join(f"{v:.6g}" for v in grasp.net_wrench() + 0.0)
         raise GraspFileError(
@@ -262,8 +335,12 @@ def parse_grasp(text: str, path="<string>", equilibrium_tolerance=None) -> Grasp
             f"equilibrium_tolerance {tolerance:g}; check the preloads, points and normals (or "
             "raise equilibrium_tolerance at the top of the file)",
             "1" if len(parsed) == 1 else f"1-{len(parsed)}", "preload")
-    return GraspFile(str(path), name, grasp, tuple(r for _, r, _ in parsed),
-                     tuple(r for _, _, r in parsed), tolerance)
+    friction = [f for _, _, _, f in parsed]
+    sticking = tuple(f[0] for f in friction) if any(f[0] for f in friction) else ()
+    return GraspFile(str(path), name, grasp, tuple(r for _, r, _, _ in parsed),
+                     tuple(r for _, _, r, _ in parsed), tolerance, sticking,
+                     tuple(f[1] for f in friction) if sticking else (),
+                     tuple(f[2] for f in friction) if sticking else ())
 
 
 def read_grasp_file(path, equilibrium_tolerance=None) -> GraspFile:
@@ -286,24 +363,31 @@ def read_grasp_file(path, equilibrium_tolerance=None) -> GraspFile:
 # --- the report ---------------------------------------------------------------------------
 
 
-def _contributions(grasp: Grasp, verdict):
-    """Each contact's rotational stiffness about O and its share of the least stable mode."""
-    array = grasp.as_array()
+def _contributions(grasp: Grasp, verdict, array=None):
+    """Each contact's rotational stiffness about O and its share of the least stable mode.
+
+    ``array``: the grasp as a GraspArray of one with its springs (default: frictionless).
+    """
+    array = grasp.as_array() if array is None else array
     T = array.transformations()[0]  # about O: (dx, dy, dtheta)
     G, springs = array.contact_terms()
-    G, k = G[0], springs[0][:, 1]
+    G, k = G[0], springs[0]  # springs along each contact's x, y, theta
     mode = verdict.modes[:, 0] if verdict.dof else None
     rows, shares = [], []
     for Ti, Gi, ki in zip(T, G, k, strict=True):
         preload_part = float((Ti.T @ Gi @ Ti)[2, 2])
-        arm = float(Ti[1, 2])  # normal displacement of the contact per unit rotation about O
-        spring_part = 0.0 if arm == 0 else (math.inf if math.isinf(ki) else float(ki * arm**2))
-        rows.append({"rigid": bool(math.isinf(ki)),
+        spring_part = 0.0
+        for axis in range(3):  # displacement along each spring per unit rotation about O
+            arm = float(Ti[axis, 2])
+            if arm != 0 and ki[axis] != 0:
+                spring_part += math.inf if math.isinf(ki[axis]) else float(ki[axis] * arm**2)
+        rows.append({"rigid": bool(math.isinf(ki[1])),
                      "rotational_stiffness": preload_part + spring_part,
                      "rotational_stiffness_preload": preload_part,
                      "rotational_stiffness_spring": spring_part})
         if mode is not None:  # a rigid contact does not move along its normal in the mode
-            spring = 0.0 if math.isinf(ki) else float(ki * (Ti[1] @ mode) ** 2)
+            spring = sum(0.0 if math.isinf(ka) else float(ka * (Ti[a] @ mode) ** 2)
+                         for a, ka in enumerate(ki))
             shares.append((float(mode @ Ti.T @ Gi @ Ti @ mode), spring))
     if mode is not None:
         # Unloaded contacts can separate; when the verdict left them out, so do their shares.
@@ -332,11 +416,13 @@ def analyze(grasp_file: GraspFile) -> dict:
     :math:`F_{n0}(\\rho_A + d)(\\rho_B - d)/(\\rho_A + \\rho_B)`; ``_spring``:
     :math:`k_n d_x^2`, ``inf`` for a rigid contact whose normal misses O) and
     its share of the least stable motion's stiffness [N/mm] (the shares sum to
-    ``margin``; a negative share is a contact that destabilises it). Contacts
-    are numbered from 1.
+    ``margin``; a negative share is a contact that destabilises it), and
+    ``sticking_contacts`` (those with ``friction = "stick"``, whose tangential
+    spring is in the spring term). Contacts are numbered from 1.
     """
     grasp = grasp_file.grasp
-    verdict = assess_stability(grasp)
+    verdict = grasp_file.verdict()
+    array = grasp_file.with_friction(grasp.as_array())
     mode = verdict.modes[:, 0].tolist() if verdict.dof else None
     return {
         "file": grasp_file.path,
@@ -352,12 +438,13 @@ def analyze(grasp_file: GraspFile) -> dict:
         "equilibrium_residual": grasp.equilibrium_residual(),
         "equilibrium_tolerance": grasp_file.equilibrium_tolerance,
         "net_wrench": (grasp.net_wrench() + 0.0).tolist(),
-        "stiffness_matrix": (grasp.stiffness_matrix(rigid_as_zero=True) + 0.0).tolist(),
+        "stiffness_matrix": (array.stiffness_matrices(rigid_as_zero=True)[0] + 0.0).tolist(),
         "rigid_contacts": [i + 1 for i, c in enumerate(grasp.contacts) if c.rigid],
         "unloaded_contacts": [i + 1 for i in verdict.unloaded],
         "eigenvalues": verdict.eigenvalues.tolist(),
         "least_stable_motion": mode,
-        "contributions": _contributions(grasp, verdict),
+        "contributions": _contributions(grasp, verdict, array),
+        "sticking_contacts": [i + 1 for i, stick in enumerate(grasp_file.sticking) if stick],
         "units": {"length": "mm", "force": "N", "angle": "rad",
                   "stiffness_matrix": "N/mm, N, N mm (x, y, theta about O)",
                   "margin": "N/mm per mm of RMS contact motion",
@@ -392,6 +479,9 @@ def format_report(report: dict, grasp_file: GraspFile | None = None) -> str:
                  f"{report['reason']}")
     lines.append(f"degrees of freedom: {report['dof']}; margin {_g(report['margin'])} N/mm "
                  f"per mm of RMS contact motion (relative {_g(report['relative_margin'], 3)})")
+    if report.get("sticking_contacts"):
+        lines.append("sticking contacts (rolling without slip, graspnb.friction): "
+                     + ", ".join(map(str, report["sticking_contacts"])))
     if report["least_stable_motion"] is not None:
         mode = report["least_stable_motion"]
         dx, dy, dt = _clean(mode, max(abs(v) for v in mode))
@@ -544,7 +634,7 @@ class _Variants:
                     "contacts stay as they are and do not balance the change, so the grasp "
                     "has no equilibrium to be stable about; change the preloads together in "
                     "the file instead", j + 1, "preload")
-            out[valid] = verdict_signs(assess_many(batch).status)
+            out[valid] = verdict_signs(assess_many(self.file.with_friction(batch)).status)
         return out.reshape(x.shape)
 
 
@@ -645,22 +735,31 @@ def simulate(grasp_file: GraspFile, stable: bool | None = None) -> dict:
         says why), ``stable``, ``agrees``, ``mass`` [g], ``steps``, ``seconds``.
     """
     from .simulation import ForceModel, SimulationSettings
+    from .sticking_simulation import StickingForceModel
 
     grasp = grasp_file.grasp
+    if grasp_file.sticks and not (all(grasp_file.sticking) and all(
+            math.isinf(v) for v in grasp_file.rotational_stiffness) and all(
+            math.isfinite(v) for v in grasp_file.tangential_stiffness)):
+        return {"eigenvalue": None, "reason": "the sticking force model takes every contact "
+                "sticking, with tips that do not turn (rotational_stiffness = inf) and a "
+                "finite tangential_stiffness"}
     rigid = [i + 1 for i, c in enumerate(grasp.contacts) if c.rigid]
     if rigid:
         return {"eigenvalue": None, "reason": f"contacts {rigid} are rigid; the force model "
                 "needs a finite stiffness at every contact"}
     centroid, length = grasp.as_array().reference()
     base = SimulationSettings()
-    total = sum(c.stiffness for c in grasp.contacts)
+    total = sum(c.stiffness for c in grasp.contacts) + sum(grasp_file.tangential_stiffness)
     # omega_max^2 <= sum(k) / m: keep omega_max * dt near 0.1 for the symplectic step.
     mass = max(base.object_mass, total * (base.time_step / 0.1) ** 2)
     settings = SimulationSettings(object_mass=mass, object_moment=mass * float(length[0]) ** 2,
                                   centre_of_mass=tuple(float(v) for v in centroid[0]))
     start = time.perf_counter()
     try:
-        lam, steps = ForceModel(grasp, settings).slow_mode_eigenvalue()
+        model = (StickingForceModel(grasp, grasp_file.tangential_stiffness, settings)
+                 if grasp_file.sticks else ForceModel(grasp, settings))
+        lam, steps = model.slow_mode_eigenvalue()
     except ValueError as err:
         return {"eigenvalue": None, "reason": f"the simulation failed: {err}"}
     agrees = None if stable is None else (lam > 0) == stable
@@ -676,7 +775,7 @@ def plot(grasp_file: GraspFile, path) -> None:
     matplotlib.use("Agg")  # a command-line process draws to a file, never to a window
     from . import plotting
 
-    verdict = assess_stability(grasp_file.grasp)
+    verdict = grasp_file.verdict()
     with plotting.style():
         fig, ax = plotting.figure(height=4.6)
         plotting.plot_grasp_mode(grasp_file.grasp, verdict, ax=ax)

@@ -265,3 +265,66 @@ def test_survey_module_imports_no_sympy():
                                                       if isinstance(n, ast.ImportFrom)]
     assert not any("sympy" in name or name == "friction" for name in names)
     assert math.isfinite(survey.OBJECT_SIZE)
+
+
+# --- the command line -----------------------------------------------------------------
+
+def run_cli(*args):
+    import subprocess
+    import sys
+
+    return subprocess.run([sys.executable, "-m", "graspnb", *args], capture_output=True,
+                          text=True, timeout=300)
+
+
+def test_survey_command_json():
+    import json
+
+    out = run_cli("survey", "--tips", "flat", "--contacts", "4", "--samples", "3000", "--seed",
+                  "5", "--json")
+    assert out.returncode == 0, out.stderr
+    data = json.loads(out.stdout)
+    assert {"tips", "contacts", "friction", "samples", "stable", "fraction", "ci95",
+            "seconds"} <= set(data)
+    assert (data["tips"], data["contacts"], data["friction"], data["samples"]) == (
+        "flat", 4, "none", 3000)
+    again = survey.survey("flat", 4, "none", 3000, seed=5)
+    assert data["stable"] == again.stable and data["ci95"] == list(again.ci95)
+    assert data["fraction"] == again.fraction and data["seconds"] > 0
+
+
+def test_survey_command_text_and_friction():
+    out = run_cli("survey", "--friction", "stick", "--samples", "500", "--workers", "1")
+    assert out.returncode == 0, out.stderr
+    assert "mixed tips, 3 contacts, friction stick" in out.stdout and "Wilson" in out.stdout
+
+
+@pytest.mark.parametrize("args, word", [
+    (["--tips", "round"], "tips"), (["--contacts", "2"], "contacts"),
+    (["--samples", "0"], "samples"), (["--seed", "x"], "seed"),
+    (["--friction", "slip"], "friction"), (["--workers", "0"], "workers")])
+def test_survey_command_rejects_bad_arguments(args, word):
+    out = run_cli("survey", *args)
+    assert out.returncode == 2 and word in out.stderr and len(out.stderr.splitlines()) == 1
+
+
+def test_analyze_command_with_sticking_contacts(tmp_path):
+    import json
+
+    text = (tmp_path / "pinch.toml")
+    body = "\n".join(f"""
+[[contact]]
+point = [{x}, 0.0]
+normal = [{-x / 20.0}, 0.0]
+finger_radius = 0.0
+object_radius = inf
+stiffness = 30.0
+preload = 3.0
+friction = "stick"
+tangential_stiffness = 0.16
+""" for x in (-20.0, 20.0))
+    text.write_text(body)
+    out = run_cli("analyze", str(text), "--json")
+    assert out.returncode == 0, out.stderr
+    report = json.loads(out.stdout)
+    assert report["stable"] is True and report["sticking_contacts"] == [1, 2]
