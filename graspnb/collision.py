@@ -32,7 +32,18 @@ the geometry is exactly where the grasp has it.
 
 r* comes from motion alone with :func:`graspnb.simulation.simulated_threshold`,
 the same search as for the other models; nothing here evaluates a stiffness
-matrix or a printed formula.
+matrix or a printed formula. Beyond the linear model, :meth:`CollisionModel.run`
+follows a kick of any size with the engine's own contact forces and gaps,
+:meth:`CollisionModel.held` says whether the grasp comes back from it, and
+:func:`basin_of_attraction` bisects for the largest kick it comes back from
+(with :data:`LARGE_MOTION`, whose larger overlap outlasts a long swing).
+
+The object's shape must be valid for every r a search tries: one convex hull
+through every contact where that touches no finger elsewhere, else a convex
+piece at each contact joined by straight bars to a hub (a non-convex object of
+several convex shapes on one body). Each build is checked with pymunk's own
+collision query: every finger touches the object only at its contact, along
+its normal.
 """
 
 from __future__ import annotations
@@ -408,8 +419,8 @@ def _hub_parts(grasp: Grasp, pieces, fingers, cs: CollisionSettings):
     return parts
 
 
-def _shape_for(part: ObjectPart, body, extra: float = 0.0):
-    shape = pymunk.Poly(body, [_t(v) for v in part.vertices], radius=part.radius + extra)
+def _shape_for(part: ObjectPart, body):
+    shape = pymunk.Poly(body, [_t(v) for v in part.vertices], radius=part.radius)
     shape.friction = 0.0
     return shape
 
@@ -434,16 +445,29 @@ class CollisionModel(_Model):
         a piece per contact joined by bars to a hub (a non-convex object of
         several convex shapes on one body).
 
+    Attributes
+    ----------
+    dof : int
+        Degrees of freedom, ``3 -`` the number of rigid contacts (each slider
+        adds one and its contact takes one).
+    object_parts : tuple of ObjectPart
+        The object's shapes, as built and checked.
+    object_kind : {'convex', 'non-convex', 'given'}
+    fingers : tuple of FingerShape
+        The fingers' shapes at rest, one per contact.
+
     Raises
     ------
     NoDegreeOfFreedom
         If every contact is rigid.
+    StepTooLarge
+        If the time step is too large for the finger springs.
     ValueError
         If an object shape touches a finger anywhere but at its contact, or a
         finger misses its contact, or the geometry cannot be built.
     """
 
-    spring_in = "finger"
+    spring_in = "finger"  # where the springs sit (Fig. 5, right); the only placement here
 
     def __init__(self, grasp: Grasp, settings: SimulationSettings = _SETTINGS,
                  collision: CollisionSettings = CollisionSettings(), tip_radius: float = 0.0,
@@ -518,14 +542,14 @@ class CollisionModel(_Model):
         return space, body, shapes, sliders
 
     @staticmethod
-    def _finger_shape(f: FingerShape, holder, offset, extra: float = 0.0):
+    def _finger_shape(f: FingerShape, holder, offset):
         local = f.points - offset
         if f.kind == "segment":
-            shape = pymunk.Segment(holder, _t(local[0]), _t(local[1]), extra)
+            shape = pymunk.Segment(holder, _t(local[0]), _t(local[1]), 0.0)
         elif f.kind == "circle":
-            shape = pymunk.Circle(holder, f.radius + extra, _t(local[0]))
+            shape = pymunk.Circle(holder, f.radius, _t(local[0]))
         else:
-            shape = pymunk.Poly(holder, [_t(v) for v in local], radius=extra)
+            shape = pymunk.Poly(holder, [_t(v) for v in local], radius=0.0)
         shape.friction = 0.0
         shape.filter = _FINGERS
         return shape
