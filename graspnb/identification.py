@@ -19,6 +19,46 @@ import numpy as np
 from . import _validate
 
 
+def _checked_record(record, order) -> np.ndarray:
+    y = np.asarray(record, dtype=float)
+    if y.ndim == 1:
+        y = y[:, None]
+    if y.ndim != 2 or not np.all(np.isfinite(y)):
+        raise ValueError("record must be a finite array of shape (n_samples,) or "
+                         "(n_samples, n_channels)")
+    if isinstance(order, bool) or not isinstance(order, int) or order < 1:
+        raise ValueError(f"order must be a positive integer, got {order!r}")
+    if not np.any(y):
+        raise ValueError("record is identically zero: nothing to identify")
+    return y
+
+
+def _check_pencil(L, order, n):
+    if not (order <= L <= n - order):
+        raise ValueError(f"pencil must satisfy order <= pencil <= n_samples - order "
+                         f"({order} <= {L} <= {n - order}); record more samples")
+
+
+def _hankel_rows(y, L):
+    """The Hankel windows of every channel, shape (n_channels, n - L, L + 1), scaled to max 1."""
+    return np.lib.stride_tricks.sliding_window_view(y.T / np.max(np.abs(y)), L + 1, axis=1)
+
+
+def _gram(windows):
+    Y = windows.reshape(-1, windows.shape[-1])  # channels stacked: a copy, for BLAS
+    return Y.T @ Y
+
+
+def _poles_from_gram(gram, order):
+    # The dominant right singular vectors of the stacked Hankel matrix Y, from
+    # its small Gram matrix: a tall SVD would cost ten times more, and
+    # squaring the condition number is harmless for the few strong modes of a
+    # noise-free record.
+    _, vectors = np.linalg.eigh(gram)
+    V = vectors[:, -order:]  # shape (L + 1, order)
+    return np.linalg.eigvals(np.linalg.pinv(V[:-1]) @ V[1:])
+
+
 def matrix_pencil_poles(record, order: int, pencil: int | None = None) -> np.ndarray:
     """Discrete poles of a sampled free response.
 
@@ -36,32 +76,42 @@ def matrix_pencil_poles(record, order: int, pencil: int | None = None) -> np.nda
     -------
     numpy.ndarray, shape (order,), complex
     """
-    y = np.asarray(record, dtype=float)
-    if y.ndim == 1:
-        y = y[:, None]
-    if y.ndim != 2 or not np.all(np.isfinite(y)):
-        raise ValueError("record must be a finite array of shape (n_samples,) or "
-                         "(n_samples, n_channels)")
+    y = _checked_record(record, order)
     n = y.shape[0]
-    if isinstance(order, bool) or not isinstance(order, int) or order < 1:
-        raise ValueError(f"order must be a positive integer, got {order!r}")
     L = min(n // 3, 200) if pencil is None else pencil
-    if not (order <= L <= n - order):
-        raise ValueError(f"pencil must satisfy order <= pencil <= n_samples - order "
-                         f"({order} <= {L} <= {n - order}); record more samples")
+    _check_pencil(L, order, n)
     # One Hankel block per channel, stacked: all channels share the poles.
-    blocks = [np.lib.stride_tricks.sliding_window_view(y[:, c], L + 1) for c in range(y.shape[1])]
-    Y = np.vstack(blocks)
-    scale = np.max(np.abs(Y))
-    if scale == 0:
-        raise ValueError("record is identically zero: nothing to identify")
-    # The dominant right singular vectors of Y, from its small Gram matrix:
-    # a tall SVD would cost ten times more, and squaring the condition number
-    # is harmless for the few strong modes of a noise-free record.
-    Y = Y / scale
-    _, vectors = np.linalg.eigh(Y.T @ Y)
-    V = vectors[:, -order:]  # shape (L + 1, order)
-    return np.linalg.eigvals(np.linalg.pinv(V[:-1]) @ V[1:])
+    return _poles_from_gram(_gram(_hankel_rows(y, L)), order)
+
+
+def matrix_pencil_poles_and_halves(record, order: int, pencil: int | None = None):
+    """Poles of a record and, separately, of its first and second halves, in one pass.
+
+    The same as :func:`matrix_pencil_poles` on the record and on each half
+    (with one pencil parameter for all three), at about the cost of the first:
+    the halves' Hankel rows are the record's, less the few that straddle the
+    middle. How far the poles move between the three fits tells how well the
+    record determines them.
+
+    Parameters
+    ----------
+    record : array_like, shape (n_samples,) or (n_samples, n_channels)
+    order : int
+    pencil : int, optional
+        Default ``min(n_samples // 6, 200)``, the default of a half.
+
+    Returns
+    -------
+    tuple of three numpy.ndarray, shape (order,), complex
+        Poles of the whole record, of its first half and of its second half.
+    """
+    y = _checked_record(record, order)
+    h = y.shape[0] // 2
+    L = min(h // 3, 200) if pencil is None else pencil
+    _check_pencil(L, order, h)
+    rows = _hankel_rows(y, L)
+    first, middle, second = _gram(rows[:, :h - L]), _gram(rows[:, h - L:h]), _gram(rows[:, h:])
+    return tuple(_poles_from_gram(g, order) for g in (first + middle + second, first, second))
 
 
 def slow_mode_poles(poles, reciprocal: bool = False,

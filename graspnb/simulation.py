@@ -9,10 +9,14 @@ Two models of the same grasp, in consistent units mm, ms, g, N
   finger. A finite-stiffness contact is a ``DampedSpring`` (no damping) on a
   small slider body, which sits in the finger (it does not rotate) or in the
   object (a ``GearJoint`` turns it with the object). Rest lengths give the
-  preload at equilibrium. pymunk's groove joint is exact only when the lever
-  arms of its two bodies lie along or across the groove (see
-  :func:`_partner_offset`); the model is built so that they do, or so that
-  the partner body cancels the error, for any centre of mass.
+  preload at equilibrium. pymunk's groove joint is exact only where the
+  lever arms of its two bodies lie along or across the groove (see
+  :func:`_partner_offset`); off that, it does work, and the grasp's
+  stability would depend on its inertia. So a slider in the object has its
+  centre of mass on its contact normal, and a groove on the object is held,
+  when the object's lever arm is oblique, by a partner that cannot turn (a
+  finger slider locked by a ``GearJoint``, or a finger welded to the ground)
+  whose centre of mass and moment of inertia cancel the error.
 * :class:`ForceModel` is one body whose contact forces are computed every
   step from the circle-overlap potential (:mod:`graspnb.potential`), the
   natural model for all-finite grasps and finite curvatures. Forces are
@@ -46,6 +50,7 @@ from .grasp import Contact, Grasp
 from .identification import (
     growing_mode_eigenvalue,
     matrix_pencil_poles,
+    matrix_pencil_poles_and_halves,
     pair_eigenvalue,
     slow_mode_poles,
 )
@@ -88,7 +93,10 @@ class SimulationSettings:
     steps : int
         Length of one record (fewer if the response grows past ``growth_limit``).
     kick : float  [mm/ms]
-        Size of the initial velocity perturbation.
+        Size of the initial velocity perturbation. The fit sees the odd part
+        of the response, so the kick's nonlinearity biases r* by terms in
+        kick² (2e-9 mm at 1e-6 for an object with a tenth of the default
+        moment of inertia).
     object_mass : float  [g]
     object_moment : float  [g mm²]
         About the centre of mass.
@@ -109,12 +117,12 @@ class SimulationSettings:
         transient (see ``settle``) and for sliders' modes.
     settle : float  [ms]
         Start of the record that the fit leaves out. The kick does not satisfy
-        the constraints; pymunk's solver projects it over the first steps and
-        removes the drift this leaves at its ``error_bias`` rate, which pymunk
-        counts per unit of time: (1 - 0.1)^60 ≈ 0.0018 per ms. After 3 ms that
-        transient is below 1e-8 of its start; fitted with the rest, it biases
-        the slow mode's eigenvalue (by up to 1e-8 1/ms² with the centre of mass
-        off O, 1e-7 mm in r*).
+        the constraints; pymunk's solver projects it over the first steps
+        (warm-started impulses carry part of it into the next) and removes the
+        drift this leaves at its ``error_bias`` rate, which pymunk counts per
+        unit of time: (1 - 0.1)^60 ≈ 0.0018 per ms. After 3 ms that transient
+        is below 1e-8 of its start. Fitted with the rest, it biases the slow
+        mode's eigenvalue, by up to 1e-7 mm in r* with the centre of mass off O.
     """
 
     time_step: float = 0.01
@@ -152,7 +160,7 @@ FAST_SETTINGS = SimulationSettings(steps=2500)
 ROTATION_SCALE = 30.0  # [mm] the rotation channel is theta times this, to match the others
 _GROOVE = 20.0  # [mm] half-length of every groove; motions stay far below it
 _SPRING_BASE = 10.0  # [mm] length of a spring at equilibrium
-_WELDED_MASS = 1e6  # a welded finger's mass over the object's: it barely moves between passes
+_WELDED_MASS = 1e6  # a welded finger's mass over the object's: the solver barely moves it
 
 
 def _tangent(n):
@@ -347,10 +355,10 @@ class _Model:
                     f"after {n - 1} steps: the kick times the record's duration is too close "
                     "to growth_limit; use a larger growth_limit or a smaller kick") from None
             return SlowMode(value, 0.0, used, True)
-        window = response[skip:]
+        whole, *halves = matrix_pencil_poles_and_halves(response[skip:], order)
         try:
             # A conservative system stepped by symplectic Euler: modes are pairs z, 1/z.
-            z1, z2 = slow_mode_poles(matrix_pencil_poles(window, order), reciprocal=True)
+            z1, z2 = slow_mode_poles(whole, reciprocal=True)
         except ValueError as err:
             raise RecordTooShort(
                 f"{err}: the record does not show the slow mode of a conservative system; "
@@ -358,8 +366,7 @@ class _Model:
         value = pair_eigenvalue(z1, z2, dt)
         # The same pair fitted to each half of the window: how far it moves.
         noise = 0.0
-        for half in (window[: len(window) // 2], window[len(window) // 2:]):
-            poles = matrix_pencil_poles(half, order)
+        for poles in halves:
             i = np.argmin(np.abs(poles - z1))
             w1, rest = poles[i], np.delete(poles, i)
             w2 = rest[np.argmin(np.abs(rest - z2))]
@@ -403,7 +410,9 @@ class ConstraintModel(_Model):
         self.tips = [_tip(c) for c in grasp.contacts]
         self.grasp, self.spring_in, self.settings = grasp, spring_in, settings
         rigid = sum(c.rigid for c in grasp.contacts)
-        # Each rigid contact removes one DOF; a sprung slider adds and removes as many.
+        # With exact constraints each rigid contact removes one DOF (to first order
+        # three meeting normals leave one; see the book's dof-counting section), and a
+        # sprung slider adds and removes as many.
         self.dof = 3 - rigid
         if self.dof <= 0:
             raise NoDegreeOfFreedom(
@@ -476,7 +485,8 @@ class ConstraintModel(_Model):
         object's centre of mass. Then every lever arm of its grooves lies
         along or across the groove, where pymunk's groove joint is exact
         (see :func:`_partner_offset`): the object's (across, in the groove
-        along the normal) and the slider's own (along its axis).
+        along the normal) and the slider's own (along its axis). Its moment
+        of inertia, ``slider_mass`` times 1 mm², adds to the object's.
         """
         s = self.settings
         foot = p + float(np.dot(com - p, n)) * n

@@ -103,3 +103,19 @@ def test_reciprocal_pairs_must_exist():
 def test_bad_tolerance(tolerance):
     with pytest.raises(ValueError, match="tolerance"):
         slow_mode_eigenvalue([0.9, 0.8], 0.01, reciprocal=True, tolerance=tolerance)
+
+
+def test_halves_in_one_pass_match_separate_fits():
+    """The noise estimate's three fits share one pass over the record, with no other change."""
+    from graspnb.identification import matrix_pencil_poles_and_halves
+
+    dt = 0.01
+    M = np.diag([1.0, 3.0])
+    K = np.array([[26.0, -3.0], [-3.0, 0.5]])
+    record = symplectic_euler(M, np.zeros((2, 2)), K, [0, 0], [1e-8, -2e-8], dt, 3001)
+    half = len(record) // 2
+    together = matrix_pencil_poles_and_halves(record, 4)
+    apart = [matrix_pencil_poles(part, 4, pencil=200)
+             for part in (record, record[:half], record[half:])]
+    for got, expected in zip(together, apart, strict=True):
+        np.testing.assert_allclose(np.sort_complex(got), np.sort_complex(expected), atol=1e-12)
