@@ -261,3 +261,29 @@ def test_object_that_touches_a_finger_elsewhere_is_refused():
     stray = ObjectPart(p1 + 2.0 * along + 0.2 * np.array([[1, 1], [-1, 1], [-1, -1], [1, -1.0]]))
     with pytest.raises(ValueError, match="finger 0 touches the object"):
         CollisionModel(grasp, object_parts=[body, stray])
+
+
+def test_layer_rule():
+    """The dynamic check uses the grasp's data, never the analysis it checks (lazy paper only)."""
+    import ast
+    from pathlib import Path
+
+    import graspnb.collision
+
+    tree = ast.parse(Path(graspnb.collision.__file__).read_text())
+    imported = {node.module for node in tree.body if isinstance(node, ast.ImportFrom)}
+    imported |= {alias.name for node in tree.body if isinstance(node, ast.Import)
+                 for alias in node.names}
+    assert imported & {"stability", "tables", "paper", "tips"} == set()
+    assert {"grasp", "simulation"} <= imported
+
+
+def test_scene_drawing_has_every_shape():
+    import matplotlib.pyplot as plt
+
+    from graspnb import plotting
+
+    model = fig1_collision_model("ppp", distance=-80.0, tip_radius=1.0)
+    ax = plotting.plot_collision_scene(model)
+    assert len(ax.patches) == len(model.object_parts) + len(model.fingers)
+    plt.close(ax.figure)
