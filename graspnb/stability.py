@@ -220,7 +220,11 @@ def _definiteness(grasps: GraspArray, active):
         diagonal = np.diagonal(A, axis1=1, axis2=2) + eps**2
         row = np.max(A, axis=2)
         scale = np.where(diagonal > 0, diagonal, row)
-        scale = np.where(scale > 0, scale, np.max(scale, axis=1, keepdims=True))
+        # A motion that nothing resists (free to slide along frictionless fingers) has
+        # only rounding in its row; scaling that up to 1 would swamp every other motion,
+        # so no scale goes below the working precision of the largest.
+        floor = _EPS * np.max(scale, axis=1, keepdims=True)
+        scale = np.maximum(scale, floor)
         d = 1.0 / np.sqrt(np.where(scale > 0, scale, 1.0))
         dd = d[:, :, None] * d[:, None, :]
         hat, x = np.linalg.eigh(dd * K)

@@ -90,9 +90,7 @@ def hessian_verdict(grasp):
     ("concave_tip.toml", "stable"),
     ("fig1_ffp_r50.toml", "unstable"),
     ("fig6_pinch_pointed.toml", "marginal"),
-    pytest.param("fig6_pinch_flat.toml", "unstable", marks=pytest.mark.xfail(
-        strict=True, reason="assess_many calls eigenvalues (-0.3, 0, 60) N/mm marginal: a "
-                            "zero beside a negative one hides the negative (reported)")),
+    ("fig6_pinch_flat.toml", "unstable"),
 ])
 def test_other_examples_agree_with_the_contact_potential(name, expected):
     """The verdict against the Hessian of V (a second route, no Eq. 5 or 7)."""

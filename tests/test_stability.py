@@ -176,6 +176,14 @@ def test_unloaded_contact_is_never_silently_stable():
     assert not two.stable and two.status == "undetermined" and two.unloaded == (2, 3)
 
 
+def test_a_free_motion_does_not_hide_an_unstable_one():
+    """Found: the flat pinch, eigenvalues (-0.3, 0, 60) N/mm, was called marginal: the
+    motion nothing resists (sliding along the fingers) was scaled up to swamp the rest."""
+    verdict = assess_stability(paper.fig6_grasp("f"))
+    assert verdict.status == "unstable"
+    np.testing.assert_allclose(verdict.eigenvalues, [-0.3, 0.0, 60.0], atol=1e-12)
+
+
 def test_unloaded_contact_that_is_not_needed():
     contacts = list(paper.fig1_grasp("ffp", distance=80.0).contacts)
     contacts.append(Contact((0.0, -30.0), (0.0, 1.0), 0.0, INF, 30.0, 0.0))
