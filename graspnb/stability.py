@@ -374,7 +374,7 @@ class Stability:
         :func:`assess_many`); ``tolerance`` is its rounding bound.
     tolerance : float
     unloaded : tuple of int
-        Contacts (counted from 0) with zero preload.
+        Indices (from 0) of the contacts with zero preload; ``reason`` counts them from 1.
     """
 
     stable: bool
@@ -395,7 +395,8 @@ class Stability:
 
 def _reason(status, dof, low, tol, margin, mode, unloaded, n_rigid):
     mode = np.round(mode, 6).tolist() if mode is not None else None
-    free = (f"unloaded contacts {list(unloaded)} (zero preload, free to separate) left out; "
+    names = ", ".join(str(i + 1) for i in unloaded)  # people count contacts from 1
+    free = (f"unloaded contact(s) {names} (zero preload, free to separate) left out; "
             if unloaded else "")
     if status == "immobilised":
         return (f"immobilised: the {n_rigid} rigid contacts leave no motion to first order "
@@ -409,8 +410,8 @@ def _reason(status, dof, low, tol, margin, mode, unloaded, n_rigid):
     if status == "marginal":
         return (f"{free}marginal: K is singular to rounding (relative margin {low:.3g}, "
                 f"within {tol:.1e}) along the motion {mode}")
-    return (f"undetermined: positive definite only while the unloaded contacts "
-            f"{list(unloaded)} stay pressed, and they can separate (zero preload); the "
+    return (f"undetermined: positive definite only while the unloaded contacts (counted from 1) "
+            f"{names} stay pressed, and they can separate (zero preload); the "
             "linear model cannot decide")
 
 
