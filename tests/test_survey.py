@@ -328,3 +328,44 @@ tangential_stiffness = 0.16
     assert out.returncode == 0, out.stderr
     report = json.loads(out.stdout)
     assert report["stable"] is True and report["sticking_contacts"] == [1, 2]
+
+
+# --- the chapter's figures ------------------------------------------------------------
+
+def test_plot_survey_draws_one_series_per_tip_kind_with_intervals():
+    import matplotlib
+
+    matplotlib.use("Agg")
+    import matplotlib.pyplot as plt
+
+    from graspnb import plotting
+
+    results = [survey.survey(tips, n, samples=300, seed=1) for tips in survey.TIPS
+               for n in (3, 4)]
+    ax = plotting.plot_survey(results)
+    assert len(ax.containers) == 3  # one errorbar per kind of tip
+    labels = [t.get_text() for t in ax.get_legend().get_texts()]
+    assert labels == list(survey.TIPS)
+    line = ax.containers[0].lines[0]
+    np.testing.assert_allclose(line.get_ydata(), [r.fraction for r in results[:2]])
+    plt.close(ax.figure)
+
+
+def test_plot_sampled_grasp_and_box_threshold():
+    import matplotlib
+
+    matplotlib.use("Agg")
+    import matplotlib.pyplot as plt
+
+    from graspnb import plotting
+
+    s = survey.sample_grasps("mixed", 3, 1, seed=0)
+    V = s.polygons.vertices[0, : s.polygons.count[0]]
+    ax = plotting.plot_sampled_grasp(V, s.grasps.position[0], s.grasps.direction[0],
+                                     s.pointed[0], meet=survey.meeting_points(s.grasps)[0])
+    assert len(ax.patches) >= 1 + 3 + 3  # polygon, fingers, force arrows
+    plt.close(ax.figure)
+    ax = plotting.plot_box_threshold([0.0, 0.1], [20.0, 6.67], simulated=[(0.1, 6.67)],
+                                     half_width=20.0)
+    assert ax.get_ylim()[0] == 0.0 and len(ax.get_legend().get_texts()) == 4
+    plt.close(ax.figure)
