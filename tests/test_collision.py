@@ -59,6 +59,23 @@ def test_threshold_matches_the_model(shapes, k):
     assert abs(found.r_star - model.r_star) <= TOLERANCE
 
 
+@pytest.mark.parametrize("k, change", [
+    ((INF, INF, 30.0), {"centre_of_mass": (5.0, -3.0)}),
+    ((30.0, 30.0, 30.0), {"object_mass": 5.0, "centre_of_mass": (-10.0, 8.0),
+                          "slider_mass": 0.02}),
+], ids=["row-b-off-centre", "row-e-heavy-off-centre"])
+def test_threshold_does_not_depend_on_the_inertia(k, change):
+    """A frictionless grasp on springs is conservative: its r* cannot depend on the masses.
+
+    Each contact is pymunk's one-dimensional velocity constraint, solved
+    exactly, so no joint leaks work when the centre of mass is off O.
+    """
+    settings = dataclasses.replace(FAST_SETTINGS, **change)
+    found = simulated_threshold(
+        lambda d: fig1_collision_model("ffp", k, 3.0, d, settings=settings), (40.0, 80.0))
+    assert abs(found.r_star - derive_threshold("ffp", k, 3.0).r_star) <= TOLERANCE
+
+
 def test_round_tip_moves_r_star_as_the_model_says():
     """A 0.5 mm round tip 3: the engine's r* is the model's for K_A = 1/0.5, not 60 + 4 eps."""
     radius = 0.5
