@@ -1132,14 +1132,14 @@ def _inflated(vertices: np.ndarray, radius: float, n: int = 24) -> np.ndarray:
 
 
 def plot_collision_scene(model, ax=None, pose=(0.0, 0.0, 0.0), show_contacts: bool = True):
-    """Draw a :class:`graspnb.collision.CollisionModel`: the object's shapes and the fingers'.
+    """Draw a collision model (``graspnb.collision.CollisionModel``): its object and fingers.
 
     The object is drawn as pymunk sees it, one convex part at a time (a part's
     radius rounds it), at ``pose``; the fingers at rest.
 
     Parameters
     ----------
-    model : graspnb.collision.CollisionModel
+    model : ``graspnb.collision.CollisionModel``
     ax : matplotlib Axes, optional
     pose : (float, float, float)
         ``(x [mm], y [mm], theta [rad])`` of the object's frame.
