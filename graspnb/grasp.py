@@ -415,7 +415,7 @@ class GraspArray:
                     f"{self.equilibrium_tolerance:g}), so K_tot is not a stiffness about an "
                     "equilibrium")
         T = self.transformations(about)
-        return np.einsum("mnji,mnjk,mnkl->mil", T, self.local_stiffnesses(rigid_as_zero=True), T)
+        return (np.swapaxes(T, -1, -2) @ self.local_stiffnesses(rigid_as_zero=True) @ T).sum(axis=1)
 
 
 class Grasp:

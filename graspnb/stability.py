@@ -100,6 +100,11 @@ def _frobenius(M):
     return np.sqrt(np.sum(M**2, axis=(-2, -1)))
 
 
+def _congruence_sum(T, K):
+    r"""Eq. 6: :math:`\sum_i \mathbf{T}_i^T \mathbf{K}_i \mathbf{T}_i` over axis 1 (contacts)."""
+    return (np.swapaxes(T, -1, -2) @ K @ T).sum(axis=1)
+
+
 def _jacobi_eigh(K, sweeps: int = 8):
     """Eigenvalues (ascending) and eigenvectors of symmetric matrices, shape (m, f, f).
 
@@ -161,11 +166,11 @@ def _definiteness(grasps: GraspArray, active):
     # preload-driven geometric part G_i (for Eq. 5, the normal spring k_n e_y e_y^T
     # and the rest).
     G_local, springs = grasps.contact_terms(active)
-    G = np.einsum("mnji,mnjk,mnkl->mil", T, G_local, T)
+    G = _congruence_sum(T, G_local)
     # Magnitudes of the terms summed; |cos|, |sin| <= 1 keeps the bound the same in any frame.
     T_bar = np.abs(T)
     T_bar[..., :2, :2] = 1.0
-    A_G = np.einsum("mnji,mnjk,mnkl->mil", T_bar, np.abs(G_local), T_bar)
+    A_G = _congruence_sum(T_bar, np.abs(G_local))
     # One row per spring: the displacement along its axis per unit motion.
     b = T.reshape(m, 3 * n, 3)
     k = springs.reshape(m, 3 * n)
@@ -185,11 +190,15 @@ def _definiteness(grasps: GraspArray, active):
     C = np.where(rigid[..., None], b, 0.0)
     if C.shape[1] < 3:
         C = np.concatenate([C, np.zeros((m, 3 - C.shape[1], 3))], axis=1)
-    _, sv, Vt = np.linalg.svd(C)
-    top = sv[:, 0]
-    rank_tol = max(100 * _EPS, 10.0 * np.sqrt(C.shape[1]) * grasps.equilibrium_tolerance)
-    dof = np.where(top > 0, 3 - np.sum(sv > rank_tol * top[:, None], axis=1), 3)
-    V = np.swapaxes(Vt, 1, 2)[:, :, ::-1]
+    dof = np.full(m, 3)
+    V = np.broadcast_to(np.eye(3), (m, 3, 3)).copy()
+    constrained = np.flatnonzero(rigid.any(axis=1))  # most grasps of a survey have none
+    if constrained.size:
+        _, sv, Vt = np.linalg.svd(C[constrained])
+        top = sv[:, 0]
+        rank_tol = max(100 * _EPS, 10.0 * np.sqrt(C.shape[1]) * grasps.equilibrium_tolerance)
+        dof[constrained] = 3 - np.sum(sv > rank_tol * top[:, None], axis=1)
+        V[constrained] = np.swapaxes(Vt, 1, 2)[:, :, ::-1]
 
     status = np.full(m, "immobilised", dtype=object)
     margin = np.full(m, np.inf)
@@ -203,10 +212,18 @@ def _definiteness(grasps: GraspArray, active):
             continue
         Y = V[g][:, :, :f]
         # A basis adapted to the springs: the right singular vectors of the weighted
-        # normal rows. Their products with the rows are formed before squaring, so a
-        # soft motion among very stiff springs keeps its digits (error k u^2, not k u).
-        _, _, Ws = np.linalg.svd(root_k[g][..., None] * (b[g] @ Y))
-        W = Y @ np.swapaxes(Ws, 1, 2)
+        # rows B. Their products with the rows are formed before squaring, so a soft
+        # motion among very stiff springs keeps its digits (error k u^2, not k u).
+        # The eigenvectors of B^T B are as accurate (to u) wherever each squared
+        # singular value is either negligible or well above u times the largest; only
+        # grasps with a spring scale in between pay for the SVD.
+        B = root_k[g][..., None] * (b[g] @ Y)
+        gram, Ws = np.linalg.eigh(np.swapaxes(B, 1, 2) @ B)
+        ratio = gram / np.maximum(gram[:, -1:], np.finfo(float).tiny)
+        between = np.any((ratio > 1e-15) & (ratio < 1e-6), axis=1)
+        if between.any():
+            Ws[between] = np.swapaxes(np.linalg.svd(B[between])[2], 1, 2)
+        W = Y @ Ws
         S = root_k[g][..., None] * (b[g] @ W)
         Gw = np.swapaxes(W, 1, 2) @ G[g] @ W
         K = np.swapaxes(S, 1, 2) @ S + 0.5 * (Gw + np.swapaxes(Gw, 1, 2))
