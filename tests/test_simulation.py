@@ -17,7 +17,7 @@ import numpy as np
 import pytest
 import sympy as sp
 
-from graspnb import paper
+from graspnb import Contact, Grasp, paper
 from graspnb.identification import matrix_pencil_poles
 from graspnb.paper import PAPER_TABLE_1, PAPER_TABLE_2, F_n0, k1, k2, k3
 from graspnb.simulation import (
@@ -352,3 +352,25 @@ def test_step_limit_is_the_stiffness_limit():
     settings = dataclasses.replace(FAST_SETTINGS, time_step=0.9 * limit, steps=600)
     found = simulated_threshold(ffp(settings), bracket=BRACKET)
     assert abs(found.r_star - ROW_R["e"]) <= TOLERANCE
+
+
+def pinwheel(tips, k):
+    """Four contacts in equilibrium whose normals do not meet: every lever arm is oblique."""
+    spots = [((-20.0, 5.0), (1.0, 0.0)), ((20.0, -5.0), (-1.0, 0.0)),
+             ((5.0, -20.0), (0.0, 1.0)), ((-5.0, 20.0), (0.0, -1.0))]
+    return Grasp([Contact(p, n, *((math.inf, 0.0) if tip == "p" else (0.0, math.inf)), kk, 3.0)
+                  for (p, n), tip, kk in zip(spots, tips, k, strict=True)])
+
+
+@pytest.mark.parametrize("centre", [(0.0, 0.0), (4.0, -3.0)])
+@pytest.mark.parametrize("spring_in", ["finger", "object"])
+@pytest.mark.parametrize("tips", ["pppp", "pfpf"])
+def test_grasp_without_a_meeting_point_is_conservative(tips, spring_in, centre):
+    """Beyond Fig. 1: no centre of mass puts every lever arm along a normal."""
+    settings = dataclasses.replace(SimulationSettings(), centre_of_mass=centre)
+    model = ConstraintModel(pinwheel(tips, (math.inf, 30.0, 30.0, 30.0)), spring_in, settings)
+    plus, minus = model.record(+1.0), model.record(-1.0)
+    assert len(plus) == len(minus) == settings.steps + 1
+    skip = round(settings.settle / settings.time_step)
+    poles = matrix_pencil_poles(0.5 * (plus - minus)[skip:], 2 * model.dof)
+    assert np.all(np.abs(np.abs(poles) - 1.0) < 1e-7)
