@@ -38,6 +38,7 @@ r* in the bracket, or no convergence.
 from __future__ import annotations
 
 import math
+import numbers
 import time
 from collections.abc import Callable
 from dataclasses import dataclass, field
@@ -695,8 +696,8 @@ def simulated_threshold(make_model: Callable[[float], _Model], bracket=(-100.0, 
     xtol = _validate.real(xtol, "xtol", minimum=0.0, strict=True)
     max_uncertainty = _validate.real(max_uncertainty, "max_uncertainty", minimum=0.0,
                                      strict=True, allow_inf=True)
-    if (isinstance(max_evaluations, bool) or not isinstance(max_evaluations, int)
-            or max_evaluations < 3):
+    if (isinstance(max_evaluations, (bool, np.bool_))
+            or not isinstance(max_evaluations, numbers.Integral) or max_evaluations < 3):
         raise ValueError("max_evaluations must be an integer >= 3 (both ends of the bracket "
                          f"and at least one step), got {max_evaluations!r}")
     start = time.perf_counter()
