@@ -1,9 +1,9 @@
-"""Let ``graspnb.assess_stability`` find ``graspnb.stability.assess_stability``.
+"""Let ``graspnb.assess_stability`` find ``graspnb.model.stability.assess_stability``.
 
 The API page documents each object once, in the module that defines it. The
 chapters and docstrings also name objects as the package exports them
 (``graspnb.Grasp``) or as a module imports them (``GraspArray`` in
-``graspnb.stability``). A reference that Sphinx cannot resolve is looked up
+``graspnb.model.stability``). A reference that Sphinx cannot resolve is looked up
 by importing the name it gives and, when that is a graspnb object, resolved
 to where the object is defined.
 """

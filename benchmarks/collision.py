@@ -28,11 +28,13 @@ from pathlib import Path
 
 import numpy as np
 
-from graspnb import Grasp, paper
-from graspnb.collision import CollisionModel, CollisionSettings, fig1_collision_model
-from graspnb.simulation import SimulationError, SimulationSettings, simulated_threshold
-from graspnb.stability import critical_distance
-from graspnb.tables import derive_threshold
+from graspnb import Grasp
+from graspnb.dynamics.collision import CollisionModel, CollisionSettings
+from graspnb.dynamics.simulation import SimulationError, SimulationSettings, simulated_threshold
+from graspnb.model.stability import critical_distance
+from graspnb.studies import paper
+from graspnb.studies.paper import fig1_collision_model
+from graspnb.studies.tables import derive_threshold
 
 ROOT = Path(__file__).resolve().parents[1]
 BRACKET = (-100.0, 100.0)

@@ -42,8 +42,9 @@ TESTS = ("tests/test_simulation.py", "tests/test_identification.py")
 
 def thresholds():
     """(name, shapes, k, make_model) for Table 2 rows b-e and the Table 1 cases."""
-    from graspnb import paper
-    from graspnb.simulation import ForceModel, fig1_model
+    from graspnb.dynamics.simulation import ForceModel
+    from graspnb.studies import paper
+    from graspnb.studies.paper import fig1_model
 
     rows = []
     for row in paper.PAPER_TABLE_2[1:]:
@@ -62,8 +63,9 @@ def thresholds():
 
 def sweep():
     """(name, shapes, k, make_model): Table 2 rows b-e and the force model, settings varied."""
-    from graspnb import paper
-    from graspnb.simulation import ForceModel, SimulationSettings, fig1_model
+    from graspnb.dynamics.simulation import ForceModel, SimulationSettings
+    from graspnb.studies import paper
+    from graspnb.studies.paper import fig1_model
 
     changes = {
         "centre (10, 0)": dict(centre_of_mass=(10.0, 0.0)),
@@ -93,8 +95,8 @@ def sweep():
 
 def run_thresholds(cases, repeat=1):
     """Simulated r* of each case: name -> (r*, error [mm], uncertainty [mm], seconds list)."""
-    from graspnb.simulation import simulated_threshold
-    from graspnb.tables import derive_threshold
+    from graspnb.dynamics.simulation import simulated_threshold
+    from graspnb.studies.tables import derive_threshold
 
     out = {}
     for name, shapes, k, make in cases:
@@ -235,7 +237,7 @@ def main():
         compare(args.baseline, args.repeat, args.chapter, args.tests)
         return
 
-    from graspnb.simulation import fig1_model
+    from graspnb.studies.paper import fig1_model
 
     print(f"{'threshold':44s} {'r* simulated':>16s} {'error [mm]':>10s} {'uncert. [mm]':>12s}"
           f" {'median [s]':>10s}")

@@ -26,7 +26,8 @@ from pathlib import Path
 
 import numpy as np
 
-from graspnb import assess_stability, tips
+from graspnb import assess_stability
+from graspnb.studies import tips
 
 ROOT = Path(__file__).resolve().parents[1]
 

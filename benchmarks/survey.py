@@ -53,7 +53,8 @@ def main():
     parser.add_argument("--tips", default="mixed")
     args = parser.parse_args()
 
-    from graspnb import assess_many, assess_stability, survey
+    from graspnb import assess_many, assess_stability
+    from graspnb.studies import survey
 
     load = os.getloadavg()[0]
     print(f"load average (1 min) at start: {load:.2f} on {os.cpu_count()} cores")

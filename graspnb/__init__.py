@@ -2,12 +2,12 @@
 
 Start with :class:`Contact` and :class:`Grasp` for your own grasp, and
 :func:`assess_stability`; for many grasps at once, :class:`GraspArray` and
-:func:`assess_many`. :mod:`graspnb.paper` holds the paper's example.
+:func:`assess_many`. :mod:`graspnb.studies.paper` holds the paper's example.
 """
 
-from .contact import local_stiffness, local_stiffness_symbolic
-from .grasp import Contact, Grasp, GraspArray
-from .stability import (
+from .model.contact import local_stiffness, local_stiffness_symbolic
+from .model.grasp import Contact, Grasp, GraspArray
+from .model.stability import (
     ReducedStiffness,
     Stability,
     StabilityArray,

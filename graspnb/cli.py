@@ -82,6 +82,13 @@ def _radius(text: str) -> float:
     return value
 
 
+def _time_step(text: str) -> float:
+    value = _number(text, "time step")
+    if not (math.isfinite(value) and value > 0):
+        raise argparse.ArgumentTypeError(f"time step must be finite and > 0 [ms], got {text!r}")
+    return value
+
+
 def _shapes(text: str) -> str:
     if len(text) != 3 or set(text) - {"p", "f"}:
         raise argparse.ArgumentTypeError("SHAPES must be 3 letters, each p (pointed) or f "
@@ -116,6 +123,9 @@ def build_parser() -> argparse.ArgumentParser:
     threshold.add_argument("--tip-radius", type=_radius, default=None, metavar="R",
                            help="with --method collision: radius of the pointed tips [mm] "
                                 "(default 0, a sharp corner)")
+    threshold.add_argument("--time-step", type=_time_step, default=None, metavar="DT",
+                           help="with --method simulation or collision: time step [ms] "
+                                "(default 0.01; the record stays 40 ms long)")
     threshold.add_argument("--bracket", nargs=2, type=_length, default=[-100.0, 100.0],
                            metavar=("LO", "HI"),
                            help="with --method simulation or collision: range of r [mm] searched "
@@ -171,7 +181,7 @@ def _positive_int(name: str, minimum: int):
 def _survey_parser(sub):
     import os
 
-    from .survey import DISTRIBUTIONS, FRICTIONS, STIFFNESSES, TIPS
+    from .studies.survey import DISTRIBUTIONS, FRICTIONS, STIFFNESSES, TIPS
 
     survey = sub.add_parser("survey", help="fraction of random grasps that are stable")
     survey.add_argument("--tips", choices=TIPS, default="mixed",
@@ -189,7 +199,7 @@ def _survey_parser(sub):
     survey.add_argument("--stiffness", choices=STIFFNESSES, default="finite",
                         help="finite or rigid contacts (default finite)")
     survey.add_argument("--distribution", choices=DISTRIBUTIONS, default="uniform",
-                        help="how grasps are drawn (see graspnb.survey; default uniform)")
+                        help="how grasps are drawn (see graspnb.studies.survey; default uniform)")
     survey.add_argument("--workers", type=_positive_int("workers", 1),
                         default=min(2, os.cpu_count() or 1), metavar="W",
                         help="processes sharing the work; the numbers do not depend on it "
@@ -198,7 +208,7 @@ def _survey_parser(sub):
 
 
 def _survey(args) -> int:
-    from .survey import survey
+    from .studies.survey import survey
 
     result = survey(args.tips, args.contacts, args.friction, args.samples, args.seed,
                     args.stiffness, args.distribution, args.workers)
@@ -218,7 +228,7 @@ def _k_text(k):
 
 
 def _table1(args) -> int:
-    from .tables import derive_table1
+    from .studies.tables import derive_table1
 
     rows = derive_table1(args.k, args.preload)
     if args.json:
@@ -249,29 +259,42 @@ def _threshold(args) -> int:
               "fingers (--spring-in finger)", file=sys.stderr)
         return 2
     if args.method == "model":
-        from .tables import derive_threshold
+        from .studies.tables import derive_threshold
 
         result = derive_threshold(args.shapes, args.k, args.preload)
         relation, r_star = result.relation, result.r_star
     else:
-        from .simulation import NoDegreeOfFreedom, fig1_model, simulated_threshold
+        from .dynamics.simulation import (
+            NoDegreeOfFreedom,
+            SimulationSettings,
+            StepTooLarge,
+            simulated_threshold,
+        )
+        from .studies.paper import fig1_collision_model, fig1_model
+
+        settings = SimulationSettings()
+        if args.time_step is not None:  # the same 40 ms record, in more or fewer steps
+            steps = max(200, round(settings.steps * settings.time_step / args.time_step))
+            settings = SimulationSettings(time_step=args.time_step, steps=steps)
 
         def make(d):
             if args.method == "collision":
-                from .collision import fig1_collision_model
-
-                return fig1_collision_model(args.shapes, args.k, args.preload, d, tip_radius)
-            return fig1_model(args.shapes, args.k, args.preload, d, args.spring_in)
+                return fig1_collision_model(args.shapes, args.k, args.preload, d, tip_radius,
+                                            settings=settings)
+            return fig1_model(args.shapes, args.k, args.preload, d, args.spring_in, settings)
 
         tip_radius = 0.0 if args.tip_radius is None else args.tip_radius
         try:
             make(0.0)
+            found = simulated_threshold(make, tuple(args.bracket))
         except NoDegreeOfFreedom as err:
             print(f"python -m graspnb threshold: N/A: {err}", file=sys.stderr)
             return 1
-        found = simulated_threshold(make, tuple(args.bracket))
+        except StepTooLarge as err:
+            raise ValueError(f"{err} (give it with --time-step)") from None
         relation, r_star = found.relation, found.r_star
-        extra = {"spring_in": args.spring_in, "steps": found.steps, "seconds": found.seconds}
+        extra = {"spring_in": args.spring_in, "uncertainty": found.uncertainty,
+                 "steps": found.steps, "seconds": found.seconds}
         if args.method == "collision":
             extra["tip_radius"] = tip_radius
     if args.json:
@@ -283,7 +306,8 @@ def _threshold(args) -> int:
             f"{args.method}, springs in the {args.spring_in}, "
             + (f"pointed tips of radius {extra['tip_radius']:g} mm, " if "tip_radius" in extra
                else "") + f"{extra['steps']} steps, {extra['seconds']:.2f} s")
-        print(f"{args.shapes}: stable for r {relation} {r_star:.12g} mm "
+        spread = f" ± {extra['uncertainty']:.1g}" if "uncertainty" in extra else ""
+        print(f"{args.shapes}: stable for r {relation} {r_star:.12g}{spread} mm "
               f"(k = {_k_text(args.k)} N/mm, F_n0 = {args.preload:g} N, {how})")
     return 0
 

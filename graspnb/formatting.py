@@ -122,7 +122,8 @@ def table(header, rows, caption: str, name: str | None = None, align=None) -> st
 def _symbol_names() -> dict:
     import sympy as sp
 
-    from . import contact, grasp, paper
+    from .model import contact, grasp
+    from .studies import paper
 
     names = {contact.dw: r"\Delta w", contact.du_A: r"\Delta u_A", contact.du_B: r"\Delta u_B",
              contact.dx_i: r"\Delta x_i", contact.dy_i: r"\Delta y_i",

@@ -18,7 +18,7 @@ and not a default. ``normal`` is normalised (it need not be a unit vector).
 A curvature is 1/radius.
 
 Three optional fields make a contact stick and roll without slipping
-(:mod:`graspnb.friction`): ``friction = "stick"``, ``tangential_stiffness`` [N/mm]
+(:mod:`graspnb.model.friction`): ``friction = "stick"``, ``tangential_stiffness`` [N/mm]
 (required with it; ``inf`` is rigid) and ``rotational_stiffness`` [N mm/rad]
 (default ``inf``: a tip that does not turn). Without them a contact is frictionless::
 
@@ -27,7 +27,7 @@ Three optional fields make a contact stick and roll without slipping
 
 Numbers typed by hand carry 6 or 7 digits (0.866025 for :math:`\sqrt{3}/2`), so a
 file's preloads balance only to about :math:`10^{-7}` of the total preload. The
-:class:`~graspnb.grasp.Grasp` default (:math:`10^{-9}`) would refuse such a file;
+:class:`~graspnb.model.grasp.Grasp` default (:math:`10^{-9}`) would refuse such a file;
 files use :data:`DEFAULT_EQUILIBRIUM_TOLERANCE` (relative, :math:`10^{-6}`) instead,
 which a file can change with a top-level ``equilibrium_tolerance`` and the
 command line with ``--equilibrium-tolerance``.
@@ -52,9 +52,9 @@ from pathlib import Path
 
 import numpy as np
 
-from .grasp import Contact, Grasp, GraspArray
-from .stability import assess_many, assess_stability
-from .tips import refine_changes, valid_radii, verdict_changes, verdict_signs
+from .model.grasp import Contact, Grasp, GraspArray
+from .model.stability import assess_many, assess_stability
+from .studies.tips import refine_changes, valid_radii, verdict_changes, verdict_signs
 
 #: Relative equilibrium tolerance of grasp files (see the module docstring).
 DEFAULT_EQUILIBRIUM_TOLERANCE = 1e-6
@@ -68,7 +68,8 @@ FIELDS = {
     "stiffness": "a number >= 0 [N/mm] or inf (rigid)",
     "preload": "a finite number >= 0 [N]",
 }
-#: Optional fields of a ``[[contact]]`` table: a contact that sticks (:mod:`graspnb.friction`).
+#: Optional fields of a ``[[contact]]`` table: a contact that sticks
+#: (:mod:`graspnb.model.friction`).
 FRICTION_FIELDS = {
     "friction": '"none" (the default) or "stick"',
     "tangential_stiffness": 'a number >= 0 [N/mm] or inf (rigid), with friction = "stick"',
@@ -124,7 +125,7 @@ class GraspFile:
     finger_radius, object_radius : tuple of float  [mm]
         As written (0 sharp, inf flat, negative concave).
     equilibrium_tolerance : float
-        Relative (see :meth:`graspnb.grasp.GraspArray.equilibrium_residual`).
+        Relative (see :meth:`graspnb.model.grasp.GraspArray.equilibrium_residual`).
     sticking : tuple of bool
         Contacts with ``friction = "stick"`` (empty: none).
     tangential_stiffness, rotational_stiffness : tuple of float  [N/mm], [N mm/rad]
@@ -150,7 +151,7 @@ class GraspFile:
         """``grasps`` (variants of this file's grasp) with this file's sticking contacts."""
         if not self.sticks:
             return grasps
-        from .friction import StickingGraspArray
+        from .model.friction import StickingGraspArray
 
         return StickingGraspArray.from_grasps(grasps, self.tangential_stiffness,
                                               self.rotational_stiffness, self.sticking)
@@ -159,7 +160,7 @@ class GraspFile:
         """:func:`graspnb.assess_stability`, or its sticking form if a contact sticks."""
         if not self.sticks:
             return assess_stability(self.grasp)
-        from .friction import assess_sticking_grasp
+        from .model.friction import assess_sticking_grasp
 
         return assess_sticking_grasp(self.grasp, self.tangential_stiffness,
                                      self.rotational_stiffness, self.sticking)
@@ -480,7 +481,7 @@ def format_report(report: dict, grasp_file: GraspFile | None = None) -> str:
     lines.append(f"degrees of freedom: {report['dof']}; margin {_g(report['margin'])} N/mm "
                  f"per mm of RMS contact motion (relative {_g(report['relative_margin'], 3)})")
     if report.get("sticking_contacts"):
-        lines.append("sticking contacts (rolling without slip, graspnb.friction): "
+        lines.append("sticking contacts (rolling without slip, graspnb.model.friction): "
                      + ", ".join(map(str, report["sticking_contacts"])))
     if report["least_stable_motion"] is not None:
         mode = report["least_stable_motion"]
@@ -644,7 +645,7 @@ def critical(grasp_file: GraspFile, parameter: str, bracket=None, samples: int =
 
     The verdict is sampled over ``bracket`` in one batch (even steps, and even
     ratios for radii and stiffness), and the one change found is refined by
-    :func:`graspnb.tips.refine_changes`.
+    :func:`graspnb.studies.tips.refine_changes`.
 
     Parameters
     ----------
@@ -708,7 +709,9 @@ def critical(grasp_file: GraspFile, parameter: str, bracket=None, samples: int =
 
 
 def simulate(grasp_file: GraspFile, stable: bool | None = None) -> dict:
-    """Confirm the verdict with the pymunk force model (:class:`graspnb.simulation.ForceModel`).
+    """Confirm the verdict with the pymunk force model.
+
+    The model is :class:`graspnb.dynamics.simulation.ForceModel`.
 
     The object is kicked from rest and the slow mode's eigenvalue
     :math:`\\lambda` [1/ms²] of the recorded motion is estimated: positive is
@@ -734,8 +737,8 @@ def simulate(grasp_file: GraspFile, stable: bool | None = None) -> dict:
         ``eigenvalue`` [1/ms²] (None when the model cannot run, then ``reason``
         says why), ``stable``, ``agrees``, ``mass`` [g], ``steps``, ``seconds``.
     """
-    from .simulation import ForceModel, SimulationSettings
-    from .sticking_simulation import StickingForceModel
+    from .dynamics.simulation import ForceModel, SimulationSettings
+    from .dynamics.sticking import StickingForceModel
 
     grasp = grasp_file.grasp
     if grasp_file.sticks and not (all(grasp_file.sticking) and all(

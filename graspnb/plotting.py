@@ -35,7 +35,7 @@ import numpy as np
 from matplotlib.patches import Circle, FancyArrowPatch, Polygon
 from matplotlib.text import Text
 
-from .grasp import Contact, Grasp
+from .model.grasp import Contact, Grasp
 
 #: Okabe and Ito's colour-blind-safe palette.
 OKABE_ITO = {"black": "#000000", "orange": "#e69f00", "sky blue": "#56b4e9",
@@ -832,7 +832,7 @@ def stability_explorer(make_grasp, r_values, tip_radii=(0.0,), mode_scale: float
     -------
     FramePlayer
     """
-    from .stability import assess_stability
+    from .model.stability import assess_stability
 
     r_values = np.asarray(r_values, dtype=float)
     radii = np.asarray(tip_radii, dtype=float)
@@ -1132,14 +1132,16 @@ def _inflated(vertices: np.ndarray, radius: float, n: int = 24) -> np.ndarray:
 
 
 def plot_collision_scene(model, ax=None, pose=(0.0, 0.0, 0.0), show_contacts: bool = True):
-    """Draw a collision model (``graspnb.collision.CollisionModel``): its object and fingers.
+    """Draw a collision model: its object and fingers.
+
+    The model is a ``graspnb.dynamics.collision.CollisionModel``.
 
     The object is drawn as pymunk sees it, one convex part at a time (a part's
     radius rounds it), at ``pose``; the fingers at rest.
 
     Parameters
     ----------
-    model : ``graspnb.collision.CollisionModel``
+    model : ``graspnb.dynamics.collision.CollisionModel``
     ax : matplotlib Axes, optional
     pose : (float, float, float)
         ``(x [mm], y [mm], theta [rad])`` of the object's frame.
@@ -1215,7 +1217,7 @@ def plot_survey(results, ax=None, legend: bool = True):
 
     Parameters
     ----------
-    results : iterable of graspnb.survey.SurveyResult
+    results : iterable of graspnb.studies.survey.SurveyResult
         Of one friction, stiffness and distribution.
     """
     ax = _axes(ax)

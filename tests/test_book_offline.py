@@ -293,8 +293,8 @@ def test_bibliography_and_citations(html_dir):
 def test_api_page_documents_the_package_and_chapters_link_to_it(html_dir):
     pages = _all_pages(html_dir)
     api = pages["api"]
-    for obj in ("graspnb.grasp.Contact", "graspnb.grasp.Grasp",
-                "graspnb.stability.assess_stability", "graspnb.contact.local_stiffness",
+    for obj in ("graspnb.model.grasp.Contact", "graspnb.model.grasp.Grasp",
+                "graspnb.model.stability.assess_stability", "graspnb.model.contact.local_stiffness",
                 "graspnb.plotting.stability_explorer",
                 "graspnb.formatting.table"):
         assert f'id="{obj}"' in api, obj

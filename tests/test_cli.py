@@ -6,7 +6,7 @@ import sys
 
 import pytest
 
-from graspnb.paper import CASES
+from graspnb.studies.paper import CASES
 
 
 def run(*args):
@@ -72,7 +72,7 @@ def test_threshold_simulation_json():
     assert out.returncode == 0, out.stderr
     data = json.loads(out.stdout)
     assert set(data) == {"shapes", "k", "preload", "method", "relation", "r_star", "spring_in",
-                         "steps", "seconds"}
+                         "uncertainty", "steps", "seconds"}
     assert data["method"] == "simulation" and data["relation"] == ">"
     assert abs(data["r_star"] - 60.0) < 1e-6  # Table 2 row b
     assert data["steps"] > 0 and data["seconds"] > 0
@@ -120,3 +120,24 @@ def test_negative_exponent_bracket_is_parsed():
 
     args = build_parser().parse_args(["threshold", "ffp", "--bracket", "-1e3", "100"])
     assert args.bracket == [-1000.0, 100.0]
+
+
+def test_simulation_reports_its_uncertainty():
+    out = run("threshold", "ffp", "--method", "simulation", "--k", "inf", "inf", "30", "--json")
+    data = json.loads(out.stdout)
+    assert 0 < data["uncertainty"] < 1e-6
+    assert abs(data["r_star"] - 60.0) < 1e-6
+
+
+def test_stiff_springs_need_a_smaller_time_step():
+    """The step is checked against the fastest mode before anything runs, and the message
+    says which option sets it."""
+    out = run("threshold", "ffp", "--method", "simulation", "--k", "1e6", "1e6", "1e6",
+              "--bracket", "50", "70")
+    assert out.returncode == 2 and "--time-step" in out.stderr and "Traceback" not in out.stderr
+    assert len(out.stderr.strip().splitlines()) == 1
+
+
+def test_time_step_option_is_checked():
+    out = run("threshold", "ffp", "--method", "simulation", "--time-step", "0")
+    assert out.returncode == 2 and "time step" in out.stderr

@@ -2,12 +2,12 @@
 
 import numpy as np
 
-from graspnb import _numeric_forms, codegen
-from graspnb.contact import K_A, K_B, F_n0, k_n, local_stiffness_symbolic
+from graspnb.model import _numeric_forms, codegen
+from graspnb.model.contact import K_A, K_B, F_n0, k_n, local_stiffness_symbolic
 
 
 def test_numeric_forms_are_up_to_date():
-    """If this fails, run `python -m graspnb.codegen` and commit graspnb/_numeric_forms.py."""
+    """If this fails, run `python -m graspnb.model.codegen` and commit the file it writes."""
     assert codegen.TARGET.read_text() == codegen.generate()
 
 

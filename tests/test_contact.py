@@ -6,8 +6,9 @@ import numpy as np
 import pytest
 import sympy as sp
 
-from graspnb import contact, paper
-from graspnb.contact import K_A, K_B, F_n0, dtheta_i, du_A, dw, dx_i, dy_i, k_n
+from graspnb.model import contact
+from graspnb.model.contact import K_A, K_B, F_n0, dtheta_i, du_A, dw, dx_i, dy_i, k_n
+from graspnb.studies import paper
 
 PAPER_EQ2, PAPER_EQ3, PAPER_EQ5 = paper.PAPER_EQ2, paper.PAPER_EQ3, paper.PAPER_EQ5
 PRINTED_TIPS = paper.PRINTED_TIP_STIFFNESS

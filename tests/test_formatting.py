@@ -4,7 +4,9 @@ import math
 
 import pytest
 
-from graspnb import contact, formatting, paper
+from graspnb import formatting
+from graspnb.model import contact
+from graspnb.studies import paper
 
 
 def test_table_right_aligns_numeric_columns_and_carries_a_caption():

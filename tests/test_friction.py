@@ -7,12 +7,14 @@ import numpy as np
 import pytest
 import sympy as sp
 
-from graspnb import Contact, Grasp, assess_many, friction, paper, survey
-from graspnb.contact import K_A, K_B, TIP_CURVATURES, F_n0, k_n
-from graspnb.friction import k_r, k_t
-from graspnb.grasp import grasp_stiffness_symbolic, transformation_symbolic
-from graspnb.simulation import simulated_threshold
-from graspnb.sticking_simulation import StickingForceModel, sticking_contact_force
+from graspnb import Contact, Grasp, assess_many
+from graspnb.dynamics.simulation import simulated_threshold
+from graspnb.dynamics.sticking import StickingForceModel, sticking_contact_force
+from graspnb.model import friction
+from graspnb.model.contact import K_A, K_B, TIP_CURVATURES, F_n0, k_n
+from graspnb.model.friction import k_r, k_t
+from graspnb.model.grasp import grasp_stiffness_symbolic, transformation_symbolic
+from graspnb.studies import paper, survey
 
 #: The sticking contact's local stiffness, typed in by hand (module docstring).
 PRINTED_STICKING = sp.Matrix([[k_t, 0, 0], [0, k_n, 0],
@@ -238,7 +240,7 @@ def test_table1_sticking_with_rigid_normals_is_stable_for_all_r_above_a_tangenti
     k_t > F_n0 (240 + sqrt(86400)) / 14400 (its discriminant in r is negative)."""
     K = _fig1_sticking("ffp", (0, 0, 0), k_t, F_n0)
     rows = [transformation_symbolic(*f)[1, :] for f in paper.FIG1_FRAMES]
-    from graspnb.stability import reduced_stiffness_symbolic
+    from graspnb.model.stability import reduced_stiffness_symbolic
 
     Kr = reduced_stiffness_symbolic(K, rows)
     assert sp.expand(Kr[0, 0] - (k_t * (1800 + paper.r**2) - F_n0 * (60 + paper.r))) == 0

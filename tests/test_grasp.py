@@ -7,10 +7,11 @@ import pytest
 import sympy as sp
 from conftest import random_equilibrium_grasp
 
-from graspnb import Contact, Grasp, assess_stability, paper
-from graspnb.grasp import transformation_symbolic
-from graspnb.paper import F_n0, k1, k2, k3, r
-from graspnb.potential import grasp_potential
+from graspnb import Contact, Grasp, assess_stability
+from graspnb.model.grasp import transformation_symbolic
+from graspnb.model.potential import grasp_potential
+from graspnb.studies import paper
+from graspnb.studies.paper import F_n0, k1, k2, k3, r
 
 
 def test_eq7_transformation():
@@ -177,7 +178,7 @@ def test_fig1_bad_input(kwargs, name):
 @pytest.mark.parametrize("seed", range(5))
 def test_contact_force_is_minus_gradient_of_potential(seed):
     """The force a simulation applies is -dV/dq, at a pose away from rest."""
-    from graspnb.potential import contact_generalized_force
+    from graspnb.model.potential import contact_generalized_force
 
     rng = np.random.default_rng(300 + seed)
     grasp = random_equilibrium_grasp(rng, n_contacts=4, curved=seed % 2 == 0)

@@ -1,8 +1,9 @@
 """Grasp files and ``python -m graspnb analyze``, run as a user runs them.
 
 The examples are checked against results that do not come from the file reader: the paper's
-Table 1 for the eight limit cases, and the Hessian of the contact potential (graspnb.potential,
-which uses neither Eq. 5 nor Eq. 7) for the others. Every error class of a bad file is a test.
+Table 1 for the eight limit cases, and the Hessian of the contact potential
+(graspnb.model.potential, which uses neither Eq. 5 nor Eq. 7) for the others. Every error class
+of a bad file is a test.
 """
 
 import json
@@ -14,9 +15,10 @@ import numpy as np
 import pytest
 import sympy as sp
 
-from graspnb import cli, grasp_file, paper, tips
-from graspnb.contact import F_n0
-from graspnb.potential import grasp_potential
+from graspnb import cli, grasp_file
+from graspnb.model.contact import F_n0
+from graspnb.model.potential import grasp_potential
+from graspnb.studies import paper, tips
 
 EXAMPLES = Path(__file__).resolve().parents[1] / "examples"
 TABLE1_FILES = sorted(EXAMPLES.glob("table1_case*.toml"))
@@ -364,12 +366,13 @@ def test_critical_object_radius_of_a_groove(tmp_path):
     assert found["value"] == pytest.approx(-250.0, abs=0.01) and found["stable_when"] == ">"
 
 
-@pytest.mark.parametrize("module", ["tips", "grasp_file"])
+@pytest.mark.parametrize("module", ["graspnb.studies.tips", "graspnb.grasp_file"])
 def test_no_sympy_at_module_level(module):
     """The analyze path imports tips and grasp_file; they import sympy only inside functions."""
     import ast
+    import importlib
 
-    source = (Path(grasp_file.__file__).parent / f"{module}.py").read_text()
+    source = Path(importlib.import_module(module).__file__).read_text()
     names = set()
     for node in ast.parse(source).body:
         if isinstance(node, ast.Import):

@@ -3,7 +3,7 @@
 import numpy as np
 import pytest
 
-from graspnb.identification import matrix_pencil_poles, slow_mode_eigenvalue
+from graspnb.dynamics.identification import matrix_pencil_poles, slow_mode_eigenvalue
 
 
 def symplectic_euler(M, C, K, x0, v0, dt, steps):
@@ -66,7 +66,7 @@ def test_growing_mode_from_a_short_record():
     dt, lam = 0.01, -2.0
     record = symplectic_euler(np.eye(1), np.zeros((1, 1)), lam * np.eye(1), [0.0], [1e-8], dt,
                               300)
-    from graspnb.identification import growing_mode_eigenvalue
+    from graspnb.dynamics.identification import growing_mode_eigenvalue
 
     assert growing_mode_eigenvalue(matrix_pencil_poles(record, 2), dt) == pytest.approx(lam,
                                                                                        rel=1e-6)
@@ -80,7 +80,7 @@ def test_reciprocal_pairs_pass_over_a_decaying_transient():
     Symplectic Euler on a conservative system gives pole pairs z1 z2 = 1; with
     ``reciprocal`` only those count, so the transient is not taken for the slow mode.
     """
-    from graspnb.identification import slow_mode_poles
+    from graspnb.dynamics.identification import slow_mode_poles
 
     dt, lam = 0.01, 0.05  # |1 - z| of the mode: sqrt(lam) dt = 2.2e-3
     mode = symplectic_euler(np.eye(1), np.zeros((1, 1)), lam * np.eye(1), [0.0], [1e-6], dt,
@@ -107,7 +107,7 @@ def test_bad_tolerance(tolerance):
 
 def test_halves_in_one_pass_match_separate_fits():
     """The noise estimate's three fits share one pass over the record, with no other change."""
-    from graspnb.identification import matrix_pencil_poles_and_halves
+    from graspnb.dynamics.identification import matrix_pencil_poles_and_halves
 
     dt = 0.01
     M = np.diag([1.0, 3.0])

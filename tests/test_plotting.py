@@ -8,7 +8,8 @@ import numpy as np
 import pytest
 from matplotlib.patches import Polygon
 
-from graspnb import paper, plotting
+from graspnb import plotting
+from graspnb.studies import paper
 
 
 @pytest.fixture(autouse=True)

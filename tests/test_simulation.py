@@ -17,10 +17,9 @@ import numpy as np
 import pytest
 import sympy as sp
 
-from graspnb import Contact, Grasp, paper
-from graspnb.identification import matrix_pencil_poles
-from graspnb.paper import PAPER_TABLE_1, PAPER_TABLE_2, F_n0, k1, k2, k3
-from graspnb.simulation import (
+from graspnb import Contact, Grasp
+from graspnb.dynamics.identification import matrix_pencil_poles
+from graspnb.dynamics.simulation import (
     FAST_SETTINGS,
     ConstraintModel,
     ForceModel,
@@ -31,10 +30,11 @@ from graspnb.simulation import (
     SimulationSettings,
     StepTooLarge,
     ThresholdOutsideBracket,
-    fig1_model,
     growth_ratio,
     simulated_threshold,
 )
+from graspnb.studies import paper
+from graspnb.studies.paper import PAPER_TABLE_1, PAPER_TABLE_2, F_n0, fig1_model, k1, k2, k3
 
 TOLERANCE = 1e-6  # [mm], the issue's target
 BRACKET = (-100.0, 100.0)  # [mm] one search range for every case, chosen without the model
@@ -241,7 +241,7 @@ def test_groove_partner_cancels_the_leak():
     """
     import pymunk
 
-    from graspnb.simulation import _partner_offset
+    from graspnb.dynamics.simulation import _partner_offset
 
     def slide(partner_offset):
         space = pymunk.Space()

@@ -12,9 +12,10 @@ import numpy as np
 import pytest
 from conftest import random_equilibrium_grasp
 
-from graspnb import Contact, Grasp, assess_stability, critical_distance, paper
-from graspnb.grasp import GraspArray
-from graspnb.stability import STATUSES, assess_many
+from graspnb import Contact, Grasp, assess_stability, critical_distance
+from graspnb.model.grasp import GraspArray
+from graspnb.model.stability import STATUSES, assess_many
+from graspnb.studies import paper
 
 INF = math.inf
 

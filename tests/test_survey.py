@@ -5,8 +5,9 @@ import math
 import numpy as np
 import pytest
 
-from graspnb import assess_many, assess_stability, survey
-from graspnb.potential import grasp_potential
+from graspnb import assess_many, assess_stability
+from graspnb.model.potential import grasp_potential
+from graspnb.studies import survey
 
 CASES = [(tips, n) for n in (3, 4, 5) for tips in survey.TIPS]
 
@@ -154,7 +155,7 @@ def test_batch_verdicts_match_one_grasp_at_a_time(tips, n, stiffness):
 
 
 def _potential_hessian(grasp, h=1e-4):
-    """Central differences of the contact potential (graspnb.potential) at rest."""
+    """Central differences of the contact potential (graspnb.model.potential) at rest."""
     def V(q):
         return grasp_potential(grasp.contacts, q)
 

@@ -5,9 +5,10 @@ import math
 import pytest
 import sympy as sp
 
-from graspnb import assess_stability, critical_distance, paper
-from graspnb.paper import PAPER_TABLE_1, PAPER_TABLE_2, F_n0, k1, k2, k3
-from graspnb.tables import derive_table1, derive_threshold
+from graspnb import assess_stability, critical_distance
+from graspnb.studies import paper
+from graspnb.studies.paper import PAPER_TABLE_1, PAPER_TABLE_2, F_n0, k1, k2, k3
+from graspnb.studies.tables import derive_table1, derive_threshold
 
 ROWS = {f"{row.case}-{row.shapes}": row for row in PAPER_TABLE_1}
 RIGID = (sp.oo, sp.oo, sp.oo)

@@ -1,4 +1,4 @@
-"""Finite tip radii (graspnb.tips): the derivation, its limits, closed forms and batch maps.
+"""Finite tip radii (graspnb.studies.tips): the derivation, its limits, closed forms and batch maps.
 
 The rotational stiffness of one contact is derived from Eqs. 5 and 7 and checked against the
 form typed in by hand, against the Hessian of the contact potential (a second route that uses
@@ -12,9 +12,10 @@ import numpy as np
 import pytest
 import sympy as sp
 
-from graspnb import Contact, Grasp, assess_stability, paper, tips
-from graspnb.contact import F_n0
-from graspnb.potential import contact_overlap
+from graspnb import Contact, Grasp, assess_stability
+from graspnb.model.contact import F_n0
+from graspnb.model.potential import contact_overlap
+from graspnb.studies import paper, tips
 
 INF = math.inf
 RHO_A, RHO_B, D, KAPPA_A, KAPPA_B = tips.symbols()
@@ -32,7 +33,7 @@ def test_rotational_stiffness_is_the_hessian_of_the_contact_potential(finger, ob
     """A second route: d^2 V / d theta^2 for a rotation about the point at d on the normal.
 
     The contact sits at O with its normal along +y, so the point is (0, d); V is built from the
-    two circles' overlap alone (graspnb.potential), not from Eq. 5 or Eq. 7.
+    two circles' overlap alone (graspnb.model.potential), not from Eq. 5 or Eq. 7.
     """
     k_n, preload = 25, sp.Rational(7, 2)
     contact = Contact((0.0, 0.0), (0.0, 1.0), 1.0 / finger, 1.0 / obj, float(k_n),

@@ -1,8 +1,8 @@
 # ruff: noqa: E501
-"""Numeric forms of the derived Eqs. 5 and 7, written by ``python -m graspnb.codegen``.
+"""Numeric forms of the derived Eqs. 5 and 7, written by ``python -m graspnb.model.codegen``.
 
 Do not edit: regenerate. ``tests/test_codegen.py`` checks that this file is what
-the sympy derivations in graspnb.contact and graspnb.grasp print today. Each
+the sympy derivations in graspnb.model.contact and graspnb.model.grasp print today. Each
 function returns the entries of its matrix row by row; constants broadcast.
 """
 

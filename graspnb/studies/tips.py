@@ -10,7 +10,7 @@ module covers everything in between, for any signed radii (negative is concave):
 * closed forms of the critical distance r* of the Fig. 1 grasp with a finite tip 3
   (:func:`fig1_determinant_symbolic`, :func:`fig1_threshold_radius_symbolic`,
   :func:`fig1_roots`),
-* stability maps evaluated as :class:`~graspnb.grasp.GraspArray` batches
+* stability maps evaluated as :class:`~graspnb.model.grasp.GraspArray` batches
   (:func:`fig1_tip_array`, :func:`stability_map`) and a vectorised search for
   where a verdict changes (:func:`verdict_changes`, :func:`refine_changes`).
 
@@ -27,8 +27,8 @@ from functools import cache
 
 import numpy as np
 
-from .grasp import GraspArray
-from .stability import assess_many
+from ..model.grasp import GraspArray
+from ..model.stability import assess_many
 
 #: Length [mm] that scales the shape axis of the maps (:func:`shape_axis`); the
 #: distance of contacts 1 and 2 from O in Fig. 1.
@@ -167,7 +167,7 @@ def rotational_stiffness_symbolic(finger_radius=None, object_radius=None, distan
     distance : sympy expression, optional  [mm]
         d (default: the symbol).
     preload : sympy expression, optional  [N]
-        :math:`F_{n0}` (default: the symbol of :mod:`graspnb.contact`).
+        :math:`F_{n0}` (default: the symbol of :mod:`graspnb.model.contact`).
 
     Returns
     -------
@@ -175,8 +175,8 @@ def rotational_stiffness_symbolic(finger_radius=None, object_radius=None, distan
     """
     import sympy as sp
 
-    from .contact import F_n0, local_stiffness_symbolic
-    from .grasp import transformation_symbolic
+    from ..model.contact import F_n0, local_stiffness_symbolic
+    from ..model.grasp import transformation_symbolic
 
     rho_A, rho_B, d, _, _ = symbols()
     K = local_stiffness_symbolic(1 / rho_A, 1 / rho_B)
@@ -224,7 +224,7 @@ def fig1_determinant_symbolic(tips: str, rigid: bool = False):
     Fig. 1), contact 3 has curvatures :math:`(\kappa_A, \kappa_B)`. With ``rigid``
     every contact is a constraint and the one free motion is the rotation about
     O (its reduced stiffness is :math:`K_{\theta\theta}`); otherwise the
-    stiffnesses are :math:`k_{n,1}, k_{n,2}, k_{n,3}` of :mod:`graspnb.paper`.
+    stiffnesses are :math:`k_{n,1}, k_{n,2}, k_{n,3}` of :mod:`graspnb.studies.paper`.
 
     Returns
     -------
@@ -239,10 +239,10 @@ def fig1_determinant_symbolic(tips: str, rigid: bool = False):
     """
     import sympy as sp
 
+    from ..model.contact import F_n0, local_stiffness_symbolic, tip_stiffness_symbolic
+    from ..model.grasp import transformation_symbolic
+    from ..model.stability import reduced_stiffness_symbolic
     from . import paper
-    from .contact import F_n0, local_stiffness_symbolic, tip_stiffness_symbolic
-    from .grasp import transformation_symbolic
-    from .stability import reduced_stiffness_symbolic
 
     _check_tips(tips)
     _, _, _, kappa_A, kappa_B = symbols()
@@ -250,7 +250,7 @@ def fig1_determinant_symbolic(tips: str, rigid: bool = False):
     T = [transformation_symbolic(*frame) for frame in paper.FIG1_FRAMES]
     K_i = [tip_stiffness_symbolic(tip, k, F_n0) for tip, k in zip(tips, ks[:2], strict=True)]
     K_i.append(local_stiffness_symbolic(kappa_A, kappa_B, ks[2], F_n0))
-    # Eq. 6, summed as graspnb.grasp.grasp_stiffness_symbolic sums it but without simplifying
+    # Eq. 6, summed as graspnb.model.grasp.grasp_stiffness_symbolic sums it but without simplifying
     # every entry (seconds here); the determinant below is cancelled once instead.
     K = sp.zeros(3, 3)
     for T_i, K_ii in zip(T, K_i, strict=True):
@@ -320,8 +320,8 @@ def _determinant_coefficients(tips: str, rigid: bool):
     """``lambdify`` of :func:`fig1_determinant_symbolic`: this module's one numeric form."""
     import sympy as sp
 
+    from ..model.contact import F_n0
     from . import paper
-    from .contact import F_n0
 
     (a, b, c), denominator, translational = fig1_determinant_symbolic(tips, rigid)
     _, _, _, kappa_A, kappa_B = symbols()
@@ -526,7 +526,7 @@ class StabilityMap:
         +1 stable, -1 unstable, 0 marginal or undetermined (and outside the model).
     status : numpy.ndarray of str
     relative_margin : numpy.ndarray
-        Dimensionless (:class:`~graspnb.stability.StabilityArray`).
+        Dimensionless (:class:`~graspnb.model.stability.StabilityArray`).
     margin : numpy.ndarray  [N/mm]
     """
 
@@ -732,7 +732,7 @@ def fig1_boundaries(tips: str, finger_radius, object_radius, k=(30.0, 30.0, 30.0
                     xtol: float = 1e-13) -> Boundaries:
     """Numeric search for every r* of the Fig. 1 grasp with tip 3 of the given radii.
 
-    No formula: the verdict of :func:`~graspnb.stability.assess_many` is sampled
+    No formula: the verdict of :func:`~graspnb.model.stability.assess_many` is sampled
     over ``r_range`` for all radii in one batch, and every change is refined
     with :func:`refine_changes`, one batch per pass.
 

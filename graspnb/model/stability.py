@@ -17,7 +17,7 @@ from dataclasses import dataclass
 import numpy as np
 import sympy as sp
 
-from . import _validate
+from .. import _validate
 from .grasp import Grasp, GraspArray
 
 _EPS = np.finfo(float).eps

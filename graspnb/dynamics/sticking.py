@@ -8,10 +8,10 @@ without slipping, so at every step the finger's position follows from the object
 pose: the two circles touch, and the arcs travelled on both are equal. The spring
 force then acts on the object at the current contact point. Everything is computed
 in world coordinates in plain floats; the model evaluates neither the local
-stiffness of :mod:`graspnb.friction` nor any stability verdict, so the thresholds
+stiffness of :mod:`graspnb.model.friction` nor any stability verdict, so the thresholds
 it finds check them.
 
-The recording, the fit of the slow mode and :func:`graspnb.simulation.simulated_threshold`
+The recording, the fit of the slow mode and :func:`graspnb.dynamics.simulation.simulated_threshold`
 are those of the frictionless dynamic check. Units: mm, ms, g, N.
 """
 
@@ -22,8 +22,8 @@ import math
 import numpy as np
 import pymunk
 
-from . import _validate
-from .grasp import Grasp
+from .. import _validate
+from ..model.grasp import Grasp
 from .simulation import ROTATION_SCALE, ForceModel, SimulationSettings
 
 

@@ -570,7 +570,7 @@ def box_grasp(tip_radius: float, half_width: float = 20.0, normal: float = 30.0,
     -------
     graspnb.Grasp
     """
-    from . import _validate
+    from .. import _validate
     from .grasp import Contact, Grasp
 
     R = _validate.real(tip_radius, "tip_radius", minimum=0.0)
@@ -626,7 +626,7 @@ def box_threshold_symbolic(rotational=sp.oo):
 
 def scaled_preloads(grasp, scale: float):
     """The same grasp with every preload multiplied by ``scale`` (> 0): still in equilibrium."""
-    from . import _validate
+    from .. import _validate
     from .grasp import Contact, Grasp
 
     s = _validate.real(scale, "scale", minimum=0.0, strict=True)

@@ -5,7 +5,7 @@ likely to be stable than grasps with flat finger tips". This module turns the
 claim into a statistic: it samples planar frictionless grasps that could occur,
 many at once as a :class:`~graspnb.GraspArray`, and counts the stable ones with
 :func:`~graspnb.assess_many` (or, for contacts that stick, with the model of
-:mod:`graspnb.friction`), with a 95% Wilson interval.
+:mod:`graspnb.model.friction`), with a 95% Wilson interval.
 
 Two distributions (both documented in full in :func:`sample_grasps`) show how
 much the answer depends on the choice:
@@ -31,8 +31,8 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from .grasp import GraspArray
-from .stability import assess_many
+from ..model.grasp import GraspArray
+from ..model.stability import assess_many
 
 TIPS = ("pointed", "flat", "mixed")
 FRICTIONS = ("none", "stick")
@@ -636,7 +636,7 @@ class SurveyResult:
     seconds : float
         Wall time of sampling and classifying [s].
     statuses : dict
-        Count of every verdict status (see :data:`graspnb.stability.STATUSES`).
+        Count of every verdict status (see :data:`graspnb.model.stability.STATUSES`).
     acceptance : float
         Share of the drawn candidates that were in equilibrium with usable preloads.
     """
@@ -672,7 +672,7 @@ def classify(sampled: SampledGrasps, friction: str = "none"):
     _choice(friction, "friction", FRICTIONS)
     if friction == "none":
         return assess_many(sampled.grasps)
-    from .friction import assess_sticking  # sympy-free numeric path, imported on demand
+    from ..model.friction import assess_sticking  # sympy-free numeric path, imported on demand
 
     return assess_sticking(sampled.grasps, sampled.tangential_stiffness, np.inf)
 
@@ -696,7 +696,7 @@ def survey(tips: str = "mixed", contacts: int = 3, friction: str = "none",
     contacts : int
         At least 3.
     friction : {'none', 'stick'}
-        ``'stick'``: every contact sticks and rolls (:mod:`graspnb.friction`), with the
+        ``'stick'``: every contact sticks and rolls (:mod:`graspnb.model.friction`), with the
         sampled tangential stiffness and tips that do not turn.
     samples : int
     seed : int

@@ -1,10 +1,10 @@
-"""Write the numeric forms of the derived equations: ``python -m graspnb.codegen``.
+"""Write the numeric forms of the derived equations: ``python -m graspnb.model.codegen``.
 
 The numbers that every verdict rests on come from the sympy derivations of
-:mod:`graspnb.contact` (Eq. 5) and :mod:`graspnb.grasp` (Eq. 7). Deriving them
+:mod:`graspnb.model.contact` (Eq. 5) and :mod:`graspnb.model.grasp` (Eq. 7). Deriving them
 costs about half a second of sympy at every start, which a command line or a
 survey should not pay, so this module prints them once as plain numpy code into
-``graspnb/_numeric_forms.py``. That file is the one place where the model
+``graspnb/model/_numeric_forms.py``. That file is the one place where the model
 becomes numeric; ``tests/test_codegen.py`` regenerates it and fails if the
 committed file differs from the derivation.
 """
@@ -19,10 +19,10 @@ from sympy.printing.numpy import NumPyPrinter
 TARGET = Path(__file__).with_name("_numeric_forms.py")
 
 HEADER = '''# ruff: noqa: E501
-"""Numeric forms of the derived Eqs. 5 and 7, written by ``python -m graspnb.codegen``.
+"""Numeric forms of the derived Eqs. 5 and 7, written by ``python -m graspnb.model.codegen``.
 
 Do not edit: regenerate. ``tests/test_codegen.py`` checks that this file is what
-the sympy derivations in graspnb.contact and graspnb.grasp print today. Each
+the sympy derivations in graspnb.model.contact and graspnb.model.grasp print today. Each
 function returns the entries of its matrix row by row; constants broadcast.
 """
 

@@ -1,6 +1,6 @@
 """Tables 1 and 2 of the paper, derived (not copied) from the model.
 
-The printed tables are data in :mod:`graspnb.paper`; these functions derive
+The printed tables are data in :mod:`graspnb.studies.paper`; these functions derive
 the same entries from Eqs. 5–7 so that tests, chapters and the command line
 can compare the two.
 """
@@ -12,7 +12,7 @@ from dataclasses import dataclass
 
 import sympy as sp
 
-from . import _validate
+from .. import _validate
 from .paper import CASES, check_shapes, check_stiffnesses, fig1_threshold_symbolic
 
 

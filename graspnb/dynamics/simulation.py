@@ -18,7 +18,7 @@ Two models of the same grasp, in consistent units mm, ms, g, N
   finger slider locked by a ``GearJoint``, or a finger welded to the ground)
   whose centre of mass and moment of inertia cancel the error.
 * :class:`ForceModel` is one body whose contact forces are computed every
-  step from the circle-overlap potential (:mod:`graspnb.potential`), the
+  step from the circle-overlap potential (:mod:`graspnb.model.potential`), the
   natural model for all-finite grasps and finite curvatures. Forces are
   evaluated in the body's velocity update, after pymunk has moved it, so the
   step is symplectic Euler (forces from the pose before ``step()`` would give
@@ -46,8 +46,9 @@ from dataclasses import dataclass, field
 import numpy as np
 import pymunk
 
-from . import _validate
-from .grasp import Contact, Grasp
+from .. import _validate
+from ..model.grasp import Contact, Grasp
+from ..model.potential import contact_generalized_force
 from .identification import (
     growing_mode_eigenvalue,
     matrix_pencil_poles,
@@ -55,7 +56,6 @@ from .identification import (
     pair_eigenvalue,
     slow_mode_poles,
 )
-from .potential import contact_generalized_force
 
 SPRING_PLACEMENTS = ("finger", "object")
 
@@ -605,14 +605,6 @@ def growth_ratio(model: _Model, steps: int) -> float:
     if len(rotation) < steps + 1:
         return math.inf  # grew past the growth limit
     return float(rotation[-steps // 10:].max() / rotation[: steps // 2].max())
-
-
-def fig1_model(shapes, k, preload, distance, spring_in="finger",
-               settings: SimulationSettings = SimulationSettings()) -> ConstraintModel:
-    """The constraint model of the Fig. 1 grasp (see :func:`graspnb.paper.fig1_grasp`)."""
-    from .paper import fig1_grasp
-
-    return ConstraintModel(fig1_grasp(shapes, k, preload, distance), spring_in, settings)
 
 
 @dataclass(frozen=True)

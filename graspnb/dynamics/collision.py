@@ -1,6 +1,6 @@
 r"""The collision check: pymunk's own contacts, unilateral and nonlinear.
 
-The models of :mod:`graspnb.simulation` keep every contact closed: a joint or
+The models of :mod:`graspnb.dynamics.simulation` keep every contact closed: a joint or
 a potential stands for it. :class:`CollisionModel` shares none of that. The
 object is one pymunk body made of convex ``Poly`` shapes; each finger is a
 shape of its own, and pymunk's collision detection finds where they touch
@@ -22,7 +22,7 @@ is a fixed finger, a shape on the static body, so that k is exactly infinite
 and the time step is not limited by a stiff spring. Friction is 0. A contact
 pushes and never pulls, and opens when the shapes part.
 
-Units are mm, ms, g and N, as in :mod:`graspnb.simulation`; pymunk counts its
+Units are mm, ms, g and N, as in :mod:`graspnb.dynamics.simulation`; pymunk counts its
 bias constants per simulated *second*, which here is the ms (see
 :class:`CollisionSettings`). The run starts in exact equilibrium: each finger
 pressed into the object by a tiny overlap (contacts form only where shapes
@@ -30,7 +30,7 @@ overlap) with its spring already at the preload. The overlap sits in the flat
 surface of a contact where there is one, so that the sharp point that decides
 the geometry is exactly where the grasp has it.
 
-r* comes from motion alone with :func:`graspnb.simulation.simulated_threshold`,
+r* comes from motion alone with :func:`graspnb.dynamics.simulation.simulated_threshold`,
 the same search as for the other models; nothing here evaluates a stiffness
 matrix or a printed formula. Beyond the linear model, :meth:`CollisionModel.run`
 follows a kick of any size with the engine's own contact forces and gaps,
@@ -54,8 +54,8 @@ from dataclasses import dataclass
 import numpy as np
 import pymunk
 
-from . import _validate
-from .grasp import Contact, Grasp
+from .. import _validate
+from ..model.grasp import Contact, Grasp
 from .simulation import (
     ROTATION_SCALE,
     NoDegreeOfFreedom,
@@ -739,17 +739,6 @@ class CollisionRun:
     pose: np.ndarray
     force: np.ndarray
     gap: np.ndarray
-
-
-def fig1_collision_model(shapes, k=(30.0, 30.0, 30.0), preload=3.0, distance=60.0,
-                         tip_radius: float = 0.0,
-                         settings: SimulationSettings = _SETTINGS,
-                         collision: CollisionSettings = CollisionSettings()) -> CollisionModel:
-    """The collision model of the Fig. 1 grasp (see :func:`graspnb.paper.fig1_grasp`)."""
-    from .paper import fig1_grasp
-
-    return CollisionModel(fig1_grasp(shapes, k, preload, distance), settings, collision,
-                          tip_radius)
 
 
 @dataclass(frozen=True)

@@ -19,7 +19,8 @@ from functools import cache
 import numpy as np
 import sympy as sp
 
-from . import _numeric_forms, _validate
+from .. import _validate
+from . import _numeric_forms
 from .contact import _entrywise, check_curvatures, local_stiffness, local_stiffness_array
 
 phi, d_x, d_y = sp.symbols("Phi_i d_x_i d_y_i", real=True)

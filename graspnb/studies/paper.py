@@ -24,8 +24,8 @@ from functools import cache
 
 import sympy as sp
 
-from . import _validate
-from .contact import (
+from .. import _validate
+from ..model.contact import (
     K_A,
     K_B,
     TIP_CURVATURES,
@@ -38,7 +38,7 @@ from .contact import (
     k_n,
     tip_stiffness_symbolic,
 )
-from .grasp import (
+from ..model.grasp import (
     Contact,
     Grasp,
     d_x,
@@ -47,7 +47,7 @@ from .grasp import (
     phi,
     transformation_symbolic,
 )
-from .stability import reduced_stiffness_symbolic, threshold_symbolic
+from ..model.stability import reduced_stiffness_symbolic, threshold_symbolic
 
 r = sp.Symbol("r", real=True)
 k1, k2, k3 = sp.symbols("k_n1 k_n2 k_n3", positive=True)
@@ -114,7 +114,7 @@ def fig1_threshold_symbolic(shapes, k=(k1, k2, k3), preload=F_n0):
     """Exact critical distance of one case: ``(relation, r_star)``, stable for r relation r*.
 
     A stiffness given as ``sympy.oo`` makes that contact a rigid constraint
-    (the reduced stiffness of :mod:`graspnb.stability`). All three rigid is
+    (the reduced stiffness of :mod:`graspnb.model.stability`). All three rigid is
     the ``k -> oo`` column of Table 1.
     """
     k = tuple(sp.sympify(v) for v in k)
@@ -163,6 +163,38 @@ def fig6_grasp(tip: str, half_width: float = 20.0, k: float = PAPER_STIFFNESS,
     ka, kb = map(float, TIP_CURVATURES[tip])
     return Grasp([Contact((-a, 0.0), (1.0, 0.0), ka, kb, k, preload),
                   Contact((a, 0.0), (-1.0, 0.0), ka, kb, k, preload)])
+
+
+def fig1_model(shapes, k=(PAPER_STIFFNESS,) * 3, preload=PAPER_PRELOAD, distance=60.0,
+               spring_in="finger", settings=None):
+    """The constraint model of the Fig. 1 grasp.
+
+    A :class:`graspnb.dynamics.simulation.ConstraintModel`.
+
+    Parameters as :func:`fig1_grasp`; ``spring_in`` is ``'finger'`` or ``'object'``
+    (the paper's Fig. 5), ``settings`` a :class:`~graspnb.dynamics.simulation.SimulationSettings`
+    (its defaults when None).
+    """
+    from ..dynamics.simulation import ConstraintModel
+
+    extra = {} if settings is None else {"settings": settings}
+    return ConstraintModel(fig1_grasp(shapes, k, preload, distance), spring_in, **extra)
+
+
+def fig1_collision_model(shapes, k=(PAPER_STIFFNESS,) * 3, preload=PAPER_PRELOAD,
+                         distance=60.0, tip_radius: float = 0.0, settings=None, collision=None):
+    """The collision model of the Fig. 1 grasp.
+
+    A :class:`graspnb.dynamics.collision.CollisionModel`.
+
+    ``tip_radius`` [mm] makes each pointed tip a circle of that radius (0: a sharp
+    corner); ``settings`` and ``collision`` default to the model's own.
+    """
+    from ..dynamics.collision import CollisionModel
+
+    extra = {k: v for k, v in (("settings", settings), ("collision", collision)) if v is not None}
+    return CollisionModel(fig1_grasp(shapes, k, preload, distance), tip_radius=tip_radius,
+                          **extra)
 
 
 def recover_fig1_frames():

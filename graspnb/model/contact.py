@@ -19,7 +19,8 @@ from functools import cache
 import numpy as np
 import sympy as sp
 
-from . import _numeric_forms, _validate
+from .. import _validate
+from . import _numeric_forms
 
 # Symbols of the contact model, shared by the derivations and the tests.
 K_A, K_B = sp.symbols("K_A K_B", real=True)
@@ -217,7 +218,7 @@ def _entrywise(entries, shape=(3, 3)):
 
 @cache
 def _numeric_local_stiffness(case: str):
-    """Eq. 5 as numbers, from :mod:`graspnb._numeric_forms` (printed from the derivation).
+    """Eq. 5 as numbers, from :mod:`graspnb.model._numeric_forms` (printed from the derivation).
 
     Finite curvatures are passed as ``K = s * (a, b)`` with ``s = max(|K_A|, |K_B|)``:
     Eq. 5 is homogeneous in the curvatures (its entries have degrees 1, 0 and -1),
