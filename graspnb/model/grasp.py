@@ -275,7 +275,7 @@ class GraspArray:
         return np.isinf(self.stiffness)
 
     def grasp(self, index: int) -> Grasp:
-        """Grasp ``index`` as a :class:`Grasp`."""
+        """Grasp ``index`` as a :class:`~graspnb.model.grasp.Grasp`."""
         i = int(index)
         return Grasp([Contact(self.position[i, j], self.direction[i, j],
                               self.finger_curvature[i, j], self.object_curvature[i, j],
