@@ -374,3 +374,71 @@ def test_grasp_without_a_meeting_point_is_conservative(tips, spring_in, centre):
     skip = round(settings.settle / settings.time_step)
     poles = matrix_pencil_poles(0.5 * (plus - minus)[skip:], 2 * model.dof)
     assert np.all(np.abs(np.abs(poles) - 1.0) < 1e-7)
+
+
+# --- The fingers' offsets (chapter 5's animation) --------------------------------------------
+
+def contact_offsets(grasp, tips, pose):
+    """Where each finger must be for its contact to stay closed, from the object's pose alone.
+
+    A flat finger keeps the object's vertex on its face, a pointed tip stays on the object's
+    face; each finger moves along its own axis ``n``. Exact for any pose, shape (n, contacts).
+    """
+    theta, shift = pose[:, 2], pose[:, :2]
+    c, s = np.cos(theta), np.sin(theta)
+    columns = []
+    for contact, tip in zip(grasp.contacts, tips, strict=True):
+        p, n = contact.position, contact.direction
+        moved = shift + np.c_[c * p[0] - s * p[1], s * p[0] + c * p[1]] - p
+        if tip == "f":
+            columns.append(moved @ n)
+        else:  # (p + offset n - object's face point) . (turned n) = 0
+            turned = np.c_[c * n[0] - s * n[1], s * n[0] + c * n[1]]
+            columns.append(np.einsum("ij,ij->i", moved, turned) / (turned @ n))
+    return np.array(columns).T
+
+
+@pytest.mark.parametrize("centre", [(0.0, 0.0), (10.0, -6.0)])
+@pytest.mark.parametrize("k", [(30.0, 30.0, 30.0), (math.inf, 30.0, 30.0)])
+def test_finger_offsets_keep_the_contacts_closed(k, centre):
+    """The recorded sliders are where the contacts' kinematics puts the fingers."""
+    settings = dataclasses.replace(SimulationSettings(), centre_of_mass=centre)
+    model = fig1_model("ffp", k, 3.0, 70.0, settings=settings)
+    t, pose, offsets = model.poses(fingers=True)
+    assert offsets.shape == (len(t), 3) and np.all(offsets[0] == 0.0)
+    expected = contact_offsets(model.grasp, model.tips, pose)
+    settled = t >= settings.settle  # the solver projects the kick onto the joints first
+    sprung = [not math.isinf(v) for v in k]
+    assert np.all(offsets[:, [not s for s in sprung]] == 0.0)  # a rigid contact's finger
+    moved = np.max(np.abs(offsets[:, sprung]), axis=0)
+    assert np.all(moved > 1e-9), moved  # the kick is 1e-6 mm/ms
+    # To 1e-4 of their motion (measured: 3e-5 at worst, the solver's residual; wrong
+    # offsets, such as the slider's along another axis, are off by about their size).
+    np.testing.assert_allclose(offsets[settled], expected[settled], rtol=0,
+                               atol=1e-4 * moved.min())
+
+
+def test_recording_the_fingers_does_not_change_the_motion():
+    model = fig1_model("ffp", (30.0,) * 3, 3.0, 50.0, settings=FAST_SETTINGS)
+    t, pose = model.poses()
+    t_f, pose_f, offsets = model.poses(fingers=True)
+    assert np.array_equal(t, t_f) and np.array_equal(pose, pose_f) and len(offsets) == len(t)
+
+
+@pytest.mark.parametrize("make", [
+    lambda: fig1_model("ffp", (30.0,) * 3, 3.0, 70.0, "object", FAST_SETTINGS),
+    lambda: ForceModel(paper.fig1_grasp("ffp", distance=70.0), FAST_SETTINGS),
+], ids=["spring-in-the-object", "force-model"])
+def test_fixed_fingers_have_zero_offsets(make):
+    t, pose, offsets = make().poses(fingers=True)
+    assert offsets.shape == (len(t), 3) and np.all(offsets == 0.0) and np.abs(pose).max() > 0
+
+
+def test_finger_offsets_are_refused_where_the_model_has_none():
+    from graspnb.dynamics.sticking import StickingForceModel
+
+    model = StickingForceModel(paper.fig6_grasp("p"), 1.0, FAST_SETTINGS)
+    with pytest.raises(ValueError, match="StickingForceModel does not record"):
+        model.poses(200, fingers=True)
+    with pytest.raises(ValueError, match="fingers must be True or False"):
+        fig1_model("ffp").poses(200, fingers="yes")

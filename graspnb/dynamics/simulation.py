@@ -220,6 +220,9 @@ class _Model:
 
     dof: int
     settings: SimulationSettings
+    #: Set by ``build_space`` where the model knows where its fingers are: a function
+    #: that returns each finger's position along its axis [mm] (see :meth:`poses`).
+    _finger_reader = None
 
     def build_space(self, kick_sign: float):
         """A fresh pymunk space at rest plus a kick, and a function that reads the channels."""
@@ -258,8 +261,20 @@ class _Model:
                 f"{omega:.4g} rad/ms, and the step is stable only for omega * time_step < 2; "
                 f"use time_step < {2.0 / omega:.3g} ms")
 
-    def record(self, kick_sign: float = 1.0, steps: int | None = None) -> np.ndarray:
+    def record(self, kick_sign: float = 1.0, steps: int | None = None,
+               fingers: list | None = None) -> np.ndarray:
         """Run from rest plus a kick, and return the channels at every step.
+
+        Parameters
+        ----------
+        kick_sign : float
+            Sign (and scale) of the kick.
+        steps : int, optional
+            Default ``settings.steps``.
+        fingers : list, optional
+            If given, each finger's offset along the direction it pushes is
+            appended to it at every step (see :meth:`poses`); the default
+            loop reads the object alone.
 
         Returns
         -------
@@ -274,7 +289,17 @@ class _Model:
             If the motion became infinite or NaN.
         """
         steps = self.settings.steps if steps is None else steps
+        self._finger_reader = None  # set by build_space where the model can read its fingers
         space, channels = self.build_space(kick_sign)
+        if fingers is not None:
+            read_fingers = self._finger_reader
+            if read_fingers is None:
+                raise ValueError(f"{type(self).__name__} does not record its fingers' offsets")
+            read_object = channels
+
+            def channels():  # the object's channels, and the fingers' on the side
+                fingers.append(read_fingers())
+                return read_object()
         step, dt, limit = space.step, self.settings.time_step, self.settings.growth_limit
         # Look for growth every 0.5 ms (at most every 50 steps, which keeps the loop fast).
         every = max(1, min(50, round(0.5 / dt)))
@@ -294,11 +319,43 @@ class _Model:
                                f"{dt:g} ms is too large for the stiffness")
         return record
 
-    def poses(self, steps: int | None = None) -> tuple[np.ndarray, np.ndarray]:
-        """Time [ms] and object pose ``(x [mm], y [mm], theta [rad])`` after a + kick."""
-        record = self.record(+1.0, steps)
+    def poses(self, steps: int | None = None, fingers: bool = False):
+        """Time [ms] and object pose after a + kick; with ``fingers``, the fingers' offsets too.
+
+        Parameters
+        ----------
+        steps : int, optional
+            Default ``settings.steps``.
+        fingers : bool
+            Also return each finger's motion along the direction it pushes
+            (positive: towards the object), for drawing the grasp as it moves
+            (:func:`graspnb.plotting.grasp_animation`). A sprung slider in the
+            finger moves; a rigid contact's finger, a finger whose spring sits
+            in the object and the fingers of a :class:`ForceModel` stay put.
+
+        Returns
+        -------
+        time_ms : numpy.ndarray, shape (n,)  [ms]
+        pose : numpy.ndarray, shape (n, 3)
+            ``(x [mm], y [mm], theta [rad])`` about the rest pose.
+        offsets : numpy.ndarray, shape (n, n_contacts)  [mm]
+            Only with ``fingers``; measured from the rest pose.
+
+        Raises
+        ------
+        ValueError
+            With ``fingers`` for a model that does not say where its fingers are.
+        """
+        if not isinstance(fingers, bool):
+            raise ValueError(f"fingers must be True or False, got {fingers!r}")
+        offsets = [] if fingers else None
+        record = self.record(+1.0, steps, offsets)
         time_ms = np.arange(len(record)) * self.settings.time_step
-        return time_ms, np.c_[record[:, :2], record[:, 2] / ROTATION_SCALE]
+        pose = np.c_[record[:, :2], record[:, 2] / ROTATION_SCALE]
+        if not fingers:
+            return time_ms, pose
+        offsets = np.array(offsets[: len(record)])
+        return time_ms, pose, offsets - offsets[0]
 
     def slow_mode_eigenvalue(self) -> tuple[float, int]:
         r""":math:`\lambda` [1/ms²] of the slowest mode from ± kicked records, and steps used."""
@@ -428,12 +485,13 @@ class ConstraintModel(_Model):
         static = space.static_body
         body = self._object_body(space)
         com = np.asarray(s.centre_of_mass, dtype=float)  # object frame = world frame at rest
-        parts = []
+        parts, fingers = [], []  # fingers: (the body that carries the finger or None, n)
         for c, tip in zip(self.grasp.contacts, self.tips, strict=True):
             p, n = c.position, c.direction
             t = _tangent(n)
             if self.spring_in == "object" and not c.rigid:
                 parts += self._object_slider(body, static, c, tip, p, n, t, com)
+                fingers.append((None, n))
                 continue
             # The contact groove joins the object to a partner that cannot
             # turn: the ground, a finger slider, or (to fix the groove's
@@ -443,12 +501,14 @@ class ConstraintModel(_Model):
             if c.rigid and not offset.any():
                 partner = static
                 anchor = _t(p)
+                fingers.append((None, n))
             else:
                 mass = s.slider_mass if not c.rigid else _WELDED_MASS * s.object_mass
                 partner = pymunk.Body(mass, s.object_moment if offset.any() else math.inf)
                 partner.position = _t(centre)
                 anchor = _t(offset)
                 parts.append(partner)
+                fingers.append((None if c.rigid else partner, n))
                 if offset.any():  # it may not turn, whatever its moment of inertia
                     parts.append(pymunk.GearJoint(static, partner, 0.0, 1.0))
                 if c.rigid:
@@ -477,6 +537,13 @@ class ConstraintModel(_Model):
             x, y = body.position
             return (x, y, ROTATION_SCALE * body.angle)
 
+        def finger_offsets():
+            # A finger's position along its axis; 0 where it is fixed (or its spring
+            # sits in the object).
+            return tuple(0.0 if f is None else (f.position[0] * n[0] + f.position[1] * n[1])
+                         for f, n in fingers)
+
+        self._finger_reader = finger_offsets
         return space, channels
 
     def _object_slider(self, body, static, c, tip, p, n, t, com):
@@ -588,6 +655,8 @@ class ForceModel(_Model):
             x, y = body.position
             return (x, y, ROTATION_SCALE * body.angle)
 
+        resting = (0.0,) * len(contacts)
+        self._finger_reader = lambda: resting  # the potential's fingers are fixed in space
         return space, channels
 
 
