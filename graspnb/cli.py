@@ -289,6 +289,10 @@ def _threshold(args) -> int:
             found = simulated_threshold(make, tuple(args.bracket))
         except NoDegreeOfFreedom as err:
             print(f"python -m graspnb threshold: N/A: {err}", file=sys.stderr)
+            if args.json:  # a script still gets one object, with the answer N/A
+                print(_dumps({"shapes": args.shapes, "k": list(args.k), "preload": args.preload,
+                              "method": args.method, "relation": None, "r_star": None,
+                              "reason": f"N/A: {err}"}))
             return 1
         except StepTooLarge as err:
             raise ValueError(f"{err} (give it with --time-step)") from None
@@ -325,6 +329,8 @@ def _analyze(args) -> int:
             report["critical"] = grasp_file.critical(loaded, args.critical, args.bracket)
         except grasp_file.CriticalNotFound as err:
             print(f"python -m graspnb analyze: {err}", file=sys.stderr)
+            if args.json:  # the verdict still reaches a script, with no critical value
+                print(_dumps(report | {"critical": None, "critical_reason": str(err)}))
             return 1
     if args.simulate:
         report["simulation"] = grasp_file.simulate(loaded, report["stable"])

@@ -12,7 +12,9 @@ import math
 import numbers
 import re
 
-_FENCE = "````"
+# A colon fence: a backtick fence ends its info string at the first backtick, so a caption
+# with a role or inline code would break it.
+_FENCE = "::::"
 
 
 def number(value, digits: int = 4, exact: bool = False) -> str:

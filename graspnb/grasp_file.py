@@ -375,11 +375,14 @@ def _contributions(grasp: Grasp, verdict, array=None):
     G, k = G[0], springs[0]  # springs along each contact's x, y, theta
     mode = verdict.modes[:, 0] if verdict.dof else None
     rows, shares = [], []
+    size = float(np.max(np.abs(array.position[0]))) or 1.0
     for Ti, Gi, ki in zip(T, G, k, strict=True):
         preload_part = float((Ti.T @ Gi @ Ti)[2, 2])
         spring_part = 0.0
         for axis in range(3):  # displacement along each spring per unit rotation about O
             arm = float(Ti[axis, 2])
+            if axis < 2 and abs(arm) <= max(1e-12, 10 * array.equilibrium_tolerance) * size:
+                arm = 0.0  # the line passes through O to the file's precision (as the verdict)
             if arm != 0 and ki[axis] != 0:
                 spring_part += math.inf if math.isinf(ki[axis]) else float(ki[axis] * arm**2)
         rows.append({"rigid": bool(math.isinf(ki[1])),
@@ -517,8 +520,11 @@ def format_report(report: dict, grasp_file: GraspFile | None = None) -> str:
         total, preload_part, spring_part = _clean(
             [row["rotational_stiffness"], row["rotational_stiffness_preload"],
              row["rotational_stiffness_spring"]], scale)
-        lines.append(f"  {i:>2}  {geometry}  {_g(total, 5):>10}  {_g(preload_part, 5):>10}  "
-                     f"{_g(spring_part, 5):>10}  "
+        # A rigid contact whose line misses O forbids the rotation: a constraint, not a number.
+        spring_text = "constraint" if math.isinf(spring_part) else _g(spring_part, 5)
+        total_text = "constraint" if math.isinf(total) else _g(total, 5)
+        lines.append(f"  {i:>2}  {geometry}  {total_text:>10}  {_g(preload_part, 5):>10}  "
+                     f"{spring_text:>10}  "
                      f"{_g(row['least_stable_motion_share'], 5):>10}")
     shares = [r["least_stable_motion_share"] for r in report["contributions"]]
     if report["least_stable_motion"] is not None and min(shares) < 0:

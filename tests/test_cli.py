@@ -141,3 +141,10 @@ def test_stiff_springs_need_a_smaller_time_step():
 def test_time_step_option_is_checked():
     out = run("threshold", "ffp", "--method", "simulation", "--time-step", "0")
     assert out.returncode == 2 and "time step" in out.stderr
+
+
+def test_not_applicable_still_prints_json():
+    out = run("threshold", "ffp", "--method", "simulation", "--k", "inf", "inf", "inf", "--json")
+    assert out.returncode == 1 and "N/A" in out.stderr
+    data = json.loads(out.stdout)
+    assert data["r_star"] is None and data["reason"].startswith("N/A")

@@ -13,8 +13,8 @@ def test_table_right_aligns_numeric_columns_and_carries_a_caption():
     text = formatting.table(["case", "$r^*$ [mm]"], [["ffp", 60.0666666667], ["ppf", -1e-6]],
                             caption="Thresholds.", name="tab-x")
     lines = text.splitlines()
-    assert lines[0] == "````{table} Thresholds." and lines[1] == ":name: tab-x"
-    assert lines[-1] == "````"
+    assert lines[0] == "::::{table} Thresholds." and lines[1] == ":name: tab-x"
+    assert lines[-1] == "::::"
     assert lines[4] == "|:---|---:|"  # text left, numbers right
     assert lines[5] == "| ffp | 60.07 |"  # four significant figures by default
     assert lines[6] == "| ppf | $-1 \\times 10^{-6}$ |"
@@ -55,3 +55,10 @@ def test_equation_is_labelled_display_math():
         formatting.equation("a", "bad label")
     with pytest.raises(ValueError, match="body"):
         formatting.equation("$$a$$")
+
+
+def test_table_caption_may_hold_roles_and_code():
+    """Found: a caption with {eq}`...` or `code` broke a backtick fence (shown as raw text)."""
+    text = formatting.table(["a"], [[1]], "Verdicts of `assess_many`, Eq. {eq}`paper-eq-8`.")
+    first = text.splitlines()[0]
+    assert first.startswith("::::{table} ") and "`assess_many`" in first

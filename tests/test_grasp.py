@@ -57,7 +57,7 @@ def test_fig1_geometry_recovered_from_eq8():
 
 
 def test_fig1_frames_follow_from_positions():
-    """GEOMETRY.md: (Phi, d) = (pi/3, 0, 30), (-pi/3, 0, 30), (pi, 0, r)."""
+    """Fig. 1 as recovered in chapter 1: (Phi, d) = (pi/3, 0, 30), (-pi/3, 0, 30), (pi, 0, r)."""
     frames = [c.frame() for c in paper.fig1_grasp("ffp", distance=60.0).contacts]
     np.testing.assert_allclose(frames, [(math.pi / 3, 0, 30), (-math.pi / 3, 0, 30),
                                         (math.pi, 0, 60)], atol=1e-12)
@@ -92,7 +92,7 @@ def test_asymmetry_is_the_net_wrench():
 
 @pytest.mark.parametrize("seed", range(10))
 def test_stiffness_is_hessian_of_contact_potential(seed):
-    """GEOMETRY.md: at equilibrium K_tot = Hessian of V = sum F w + k w^2 / 2."""
+    """At equilibrium K_tot = Hessian of V = sum F w + k w^2 / 2 (the contact potential)."""
     rng = np.random.default_rng(100 + seed)
     grasp = random_equilibrium_grasp(rng, n_contacts=3 + seed % 3)
     q = sp.symbols("x y theta", real=True)
@@ -161,6 +161,9 @@ def test_grasp_bad_input():
         Grasp([])
     with pytest.raises(ValueError, match=r"contacts\[0\]"):
         Grasp([(0, 0)])
+    one = Contact((0, 1), (0, -1), math.inf, 0.0, 30.0, 3.0)
+    with pytest.raises(ValueError, match="sequence of graspnb.Contact"):
+        Grasp(one)
 
 
 @pytest.mark.parametrize("kwargs, name", [

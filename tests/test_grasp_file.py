@@ -43,7 +43,7 @@ def test_every_example_is_covered():
     names = {p.name for p in EXAMPLES.glob("*.toml")}
     assert len(TABLE1_FILES) == 8
     assert {"fig6_pinch_pointed.toml", "fig6_pinch_flat.toml", "four_fingers.toml",
-            "concave_tip.toml", "fig1_ffp_r50.toml"} <= names
+            "concave_tip.toml", "fig1_ffp_r50.toml", "fig1_ffp_rigid_r70.toml"} <= names
 
 
 @pytest.mark.parametrize("path", TABLE1_FILES, ids=lambda p: p.stem)
@@ -304,6 +304,10 @@ def test_no_change_in_the_bracket_is_status_1(tmp_path, capsys):
     status = cli.main(["analyze", str(path), "--critical", "contact.3.offset", "--bracket",
                        "-5", "5"])
     assert status == 1 and "does not change" in capsys.readouterr().err
+    status = cli.main(["analyze", str(path), "--critical", "contact.3.offset", "--bracket",
+                       "-5", "5", "--json"])
+    report = json.loads(capsys.readouterr().out)  # the verdict still reaches a script
+    assert status == 1 and report["critical"] is None and "stable" in report
 
 
 def test_two_changes_in_the_bracket_are_refused(tmp_path):
@@ -380,3 +384,15 @@ def test_no_sympy_at_module_level(module):
         elif isinstance(node, ast.ImportFrom):
             names.add((node.module or "").split(".")[0])
     assert "sympy" not in names and "paper" not in names
+
+
+def test_rigid_contacts_through_o_add_no_spring_term():
+    """Found: every rigid contact printed k_theta = inf, though the lines meet at O (to the
+    file's precision), where a rotation does not load them."""
+    out = run("analyze", str(EXAMPLES / "fig1_ffp_rigid_r70.toml"), "--json")
+    report = json.loads(out.stdout)
+    assert report["dof"] == 1 and report["stable"]
+    springs = [row["rotational_stiffness_spring"] for row in report["contributions"]]
+    assert springs == [0.0, 0.0, 0.0]
+    text = run("analyze", str(EXAMPLES / "fig1_ffp_rigid_r70.toml")).stdout
+    assert "constraint " not in text.split("per contact")[1]

@@ -78,3 +78,16 @@ def test_the_checker_sees_a_violation():
     assert found == {"graspnb.model.stability"}
     assert not allowed("graspnb.dynamics", "graspnb.model.stability")
     assert imports("from .. import plotting\n", "graspnb.studies") == {"graspnb.plotting"}
+
+
+def test_nothing_that_ships_points_outside_the_repository():
+    """A user who clones the repository has no ../shared/ and no GEOMETRY.md."""
+    root = PACKAGE.parent
+    shipped = [p for p in root.rglob("*") if p.is_file() and p.suffix in {
+        ".py", ".ipynb", ".md", ".toml", ".yml", ".cff", ".bib", ".txt", ".cfg", ".css"}
+        and not {".git", ".venv", "_build"} & set(p.parts) and ".egg-info" not in str(p)]
+    offenders = [str(p.relative_to(root)) for p in shipped
+                 if p != Path(__file__) and ("GEOMETRY.md" in p.read_text()
+                                             or "../shared" in p.read_text())]
+    # The checks that look for these words are allowed to name them.
+    assert sorted(offenders) == ["tests/test_book_offline.py", "tests/test_notebooks.py"]

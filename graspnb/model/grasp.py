@@ -430,6 +430,9 @@ class Grasp:
     """
 
     def __init__(self, contacts, equilibrium_tolerance: float = 1e-9):
+        if isinstance(contacts, Contact) or not hasattr(contacts, "__iter__"):
+            raise ValueError("contacts must be a sequence of graspnb.Contact (a list, even for "
+                             f"one), got {type(contacts).__name__}")
         contacts = list(contacts)
         if not contacts:
             raise ValueError("contacts must hold at least one Contact")

@@ -266,10 +266,16 @@ def _definiteness(grasps: GraspArray, active):
         values[g, :f] = w
         margin[g] = w[:, 0]
         modes_c = W @ vectors
+        # An eigenvector's sign is arbitrary: turn each mode so that it rotates positively
+        # (or, for a translation, moves along its largest component), and drop -0.
+        largest = np.take_along_axis(modes_c, np.argmax(np.abs(modes_c[:, :2]), axis=1)[:, None],
+                                     axis=1)[:, 0]
+        lead = np.where(np.abs(modes_c[:, 2]) > 1e-9, modes_c[:, 2], largest)
+        modes_c = modes_c * np.where(lead < 0, -1.0, 1.0)[:, None, :] + 0.0
         # Back to motions about O: dtheta = (L dtheta) / L; O moves by dtheta x (O - c).
         theta = modes_c[:, 2] / length[g][:, None]
         modes[g, :, :f] = np.stack([modes_c[:, 0] + theta * centroid[g, 1:2],
-                                    modes_c[:, 1] - theta * centroid[g, 0:1], theta], axis=1)
+                                    modes_c[:, 1] - theta * centroid[g, 0:1], theta], axis=1) + 0.0
         status[g] = np.select([low[g] > tolerance[g], low[g] < -tolerance[g]],
                               ["stable", "unstable"], "marginal")
     return status.astype(str), dof, margin, low, tolerance, values, modes
@@ -411,7 +417,7 @@ class Stability:
 
 
 def _reason(status, dof, low, tol, margin, mode, unloaded, n_rigid):
-    mode = np.round(mode, 6).tolist() if mode is not None else None
+    mode = (np.round(mode, 6) + 0.0).tolist() if mode is not None else None  # no -0.0
     names = ", ".join(str(i + 1) for i in unloaded)  # people count contacts from 1
     free = (f"unloaded contact(s) {names} (zero preload, free to separate) left out; "
             if unloaded else "")
