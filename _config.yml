@@ -51,6 +51,7 @@ sphinx:
     offline_mathjax: _ext
     paper_equations: _ext
     api_aliases: _ext
+    figure_alt: _ext
   config:
     nb_execution_raise_on_error: true
     nb_execution_show_tb: true

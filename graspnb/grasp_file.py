@@ -167,7 +167,7 @@ class GraspFile:
 
 
 def _kind(value) -> str:
-    return {bool: "true/false", str: "a string", list: "an array", dict: "a table"}.get(
+    return {bool: "a boolean", str: "a string", list: "an array", dict: "a table"}.get(
         type(value), type(value).__name__)
 
 
@@ -484,8 +484,9 @@ def format_report(report: dict, grasp_file: GraspFile | None = None) -> str:
     lines.append(f"degrees of freedom: {report['dof']}; margin {_g(report['margin'])} N/mm "
                  f"per mm of RMS contact motion (relative {_g(report['relative_margin'], 3)})")
     if report.get("sticking_contacts"):
-        lines.append("sticking contacts (rolling without slip, graspnb.model.friction): "
-                     + ", ".join(map(str, report["sticking_contacts"])))
+        lines.append("sticking contacts, by number (rolling without slip, "
+                     "graspnb.model.friction): "
+                     + ", ".join(f"#{i}" for i in report["sticking_contacts"]))
     if report["least_stable_motion"] is not None:
         mode = report["least_stable_motion"]
         dx, dy, dt = _clean(mode, max(abs(v) for v in mode))
@@ -697,8 +698,12 @@ def critical(grasp_file: GraspFile, parameter: str, bracket=None, samples: int =
     changes = int(np.isfinite(low).sum())
     unit = _UNITS[field]
     if changes == 0:
+        signs = variants.signs(grid)
+        same = "stable" if signs[0] > 0 else ("unstable" if signs[0] < 0 else "marginal")
         raise CriticalNotFound(f"{grasp_file.path}: --critical {parameter}: the verdict does not "
-                               f"change for {lo:g} to {hi:g} {unit}; widen --bracket")
+                               f"change for {lo:g} to {hi:g} {unit} (it is {same} throughout); "
+                               "a wider --bracket may find a change, or this parameter may not "
+                               "decide the verdict at all")
     if changes > 1:
         places = ", ".join(f"{0.5 * (a + b):.4g}" for a, b in zip(low[0], high[0], strict=True))
         raise CriticalNotFound(f"{grasp_file.path}: --critical {parameter}: the verdict changes "

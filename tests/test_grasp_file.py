@@ -225,7 +225,7 @@ BAD_FILES = {
     "string instead of a number": (fig1_text(stiffness2='"stiff"'), 2, "stiffness",
                                    "a string"),
     "inf in quotes": (fig1_text(stiffness2='"inf"'), 2, "stiffness", "without quotes"),
-    "boolean": (fig1_text(preload3="true"), 3, "preload", "true/false"),
+    "boolean": (fig1_text(preload3="true"), 3, "preload", "a boolean"),
     "nan in a point": (fig1_text(point2="[nan, 1.0]"), 2, "point", "finite"),
     "inf in a point": (fig1_text(point1="[inf, 1.0]"), 1, "point", "finite"),
     "negative stiffness": (fig1_text(stiffness3="-30.0"), 3, "stiffness", ">= 0"),
