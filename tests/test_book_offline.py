@@ -203,15 +203,30 @@ def test_markdown_outputs_are_rendered(html_dir):
                     for p in pages}
     raw = [name for name, text in outside_code.items() if "|---|" in text]
     assert raw == []
+    # A directive that MyST did not parse shows up as its own fence in the text.
+    fences = [name for name, text in outside_code.items()
+              if re.search(r"\{(table|figure|glue:figure|math|eq|numref)\}",
+                           re.sub(r"<code\b.*?</code>", "", text, flags=re.S))]
+    assert fences == []
     assert "<table" in (html_dir / "book" / "04_stability.html").read_text()
+
+
+@pytest.mark.parametrize("notebook", NOTEBOOKS, ids=lambda p: p.stem)
+def test_figures_have_their_caption_as_alt_text(html_dir, notebook):
+    """A screen reader reads a figure's caption, not its image's file name (_ext/figure_alt)."""
+    page = (html_dir / "book" / f"{notebook.stem}.html").read_text()
+    figures = re.findall(r'<figure[^>]*>(.*?)</figure>', page, flags=re.S)
+    assert figures, notebook.stem
+    for figure in figures:
+        for alt in re.findall(r'<img[^>]*\balt="([^"]*)"', figure):
+            assert len(alt) > 20 and not alt.endswith((".png", ".gif", ".svg")), alt[:80]
+        assert "<img" not in figure or 'alt="' in figure
 
 
 # --- Freshness, numbering, references -------------------------------------------------
 
-PAGES = ["index", "01_introduction", "02_contact_model", "03_grasp_stiffness", "04_stability",
-         "05_dynamic_check", "conclusions", "api", "bibliography"]
-# Chapters not yet converted to plotting.png (issue 9): their figures carry no font record.
-NOT_YET_CONVERTED = {"05_dynamic_check"}
+CHAPTERS = [p.stem for p in NOTEBOOKS]
+PAGES = ["index", *CHAPTERS, "conclusions", "api", "bibliography"]
 
 
 def _page(html_dir, name):
@@ -224,7 +239,7 @@ def _page(html_dir, name):
 def test_every_chapter_was_built_after_the_package_and_its_notebook(html_dir, notebook):
     """A stale page (built before the last change of graspnb/ or of its notebook) fails."""
     page = _page(html_dir, notebook.stem)
-    sources = [notebook, *sorted((ROOT / "graspnb").glob("*.py"))]
+    sources = [notebook, *sorted((ROOT / "graspnb").rglob("*.py"))]
     newer = [str(p.relative_to(ROOT)) for p in sources if p.stat().st_mtime > page.stat().st_mtime]
     assert newer == [], f"{page.name} is older than {newer}: rebuild the book (make book)"
 
@@ -264,7 +279,7 @@ def test_equation_references_resolve_to_the_paper_numbers(html_dir):
 
 def test_figures_and_tables_are_numbered_by_chapter_and_referenced(html_dir):
     pages = _all_pages(html_dir)
-    for name in ("01_introduction", "02_contact_model", "03_grasp_stiffness"):
+    for name in CHAPTERS:
         chapter = int(name[:2])
         numbers = re.findall(r'<span class="caption-number">(Figure|Table) ([\d.]+)', pages[name])
         assert numbers, name
@@ -286,7 +301,8 @@ def test_bibliography_and_citations(html_dir):
                    "Dextrous manipulation with compliance and sliding",
                    "On the influence of contact geometry on grasp stability"):
         assert needle in bibliography, needle
-    for name in ("index", "01_introduction", "02_contact_model", "conclusions"):
+    for name in ("index", "01_introduction", "02_contact_model", "04_stability",
+                 "05_dynamic_check", "07_general_claims", "conclusions"):
         assert 'href="bibliography.html#' in pages[name], f"{name} cites nothing"
 
 
@@ -295,10 +311,13 @@ def test_api_page_documents_the_package_and_chapters_link_to_it(html_dir):
     api = pages["api"]
     for obj in ("graspnb.model.grasp.Contact", "graspnb.model.grasp.Grasp",
                 "graspnb.model.stability.assess_stability", "graspnb.model.contact.local_stiffness",
-                "graspnb.plotting.stability_explorer",
+                "graspnb.plotting.stability_explorer", "graspnb.plotting.grasp_animation",
+                "graspnb.dynamics.simulation.simulated_threshold",
+                "graspnb.dynamics.simulation._Model.poses",
                 "graspnb.formatting.table"):
         assert f'id="{obj}"' in api, obj
-    for name in ("01_introduction", "02_contact_model", "03_grasp_stiffness"):
+    for name in ("01_introduction", "02_contact_model", "03_grasp_stiffness", "04_stability",
+                 "05_dynamic_check", "08_collision_check"):
         assert 'href="api.html#graspnb.' in pages[name], f"{name} links nowhere into the API"
 
 
@@ -385,8 +404,13 @@ def _screenshot(browser, name):
     folder = os.environ.get("GRASPNB_SCREENSHOTS")
     if not folder:
         return
-    shot = browser.send("Page.captureScreenshot", {"format": "png", "captureBeyondViewport": True},
-                        session=browser.session, timeout=60.0)
+    try:
+        shot = browser.send("Page.captureScreenshot", {"format": "png",
+                                                       "captureBeyondViewport": True},
+                            session=browser.session, timeout=60.0)
+    except RuntimeError:  # "Page is too large" (the API page at 400 px): the first screen
+        shot = browser.send("Page.captureScreenshot", {"format": "png"},
+                            session=browser.session, timeout=60.0)
     Path(folder).mkdir(parents=True, exist_ok=True)
     (Path(folder) / f"{name}.png").write_bytes(base64.b64decode(shot["data"]))
 
@@ -422,18 +446,15 @@ def test_layout_fits_the_column(html_dir, browser, name, width):
     _screenshot(browser, f"{name}-{width}px")
     assert page["mathErrors"] == 0
     assert page["pageWidth"] <= page["viewport"], "the page scrolls sideways"
-    if name not in NOT_YET_CONVERTED:
-        assert page["wideEquations"] == [], page["wideEquations"]
-        assert page["wideTables"] == [], page["wideTables"]
+    assert page["wideEquations"] == [], page["wideEquations"]
+    assert page["wideTables"] == [], page["wideTables"]
 
 
 MIN_FONT_PX = 9.0
 
 
 @pytest.mark.parametrize("width", WIDTHS)
-@pytest.mark.parametrize("name", [p for p in PAGES if p not in NOT_YET_CONVERTED] + [
-    pytest.param(p, marks=pytest.mark.xfail(reason="figures not yet drawn with plotting.png",
-                                            strict=False)) for p in sorted(NOT_YET_CONVERTED)])
+@pytest.mark.parametrize("name", PAGES)
 def test_figure_text_is_at_least_9_css_px(html_dir, browser, name, width):
     _open(browser, _page(html_dir, name).as_uri(), width)
     page = json.loads(_evaluate(browser, LAYOUT_PROBE))
@@ -476,4 +497,43 @@ def test_interactive_figure_responds_to_its_sliders(html_dir, browser, width):
     captions = [result["before"][1]] + [m[1] for m in result["moved"]]
     assert len(set(captions)) == len(captions)
     assert result["moved"][-1][2] == "100"  # the r slider's readout at its end [mm]
+    assert 0 < result["shown"] <= result["natural"]
+
+
+PLAY = """
+(async () => {
+  const player = [...document.querySelectorAll('.graspnb-player')]
+    .find(p => p.querySelector('[data-role=play]'));
+  const img = player.querySelector('img');
+  const button = player.querySelector('[data-role=play]');
+  const input = player.querySelector('input[type=range]');
+  const caption = () => player.querySelector('.graspnb-caption').textContent;
+  const start = [img.src, player.dataset.frame, caption()];
+  button.click();
+  await new Promise(r => setTimeout(r, 600));
+  const playing = [img.src, player.dataset.frame, caption()];
+  button.click();
+  const paused = player.dataset.frame;
+  await new Promise(r => setTimeout(r, 400));
+  const still = player.dataset.frame;
+  input.value = input.max;
+  input.dispatchEvent(new Event('input', {bubbles: true}));
+  const last = [img.src, player.dataset.frame, caption()];
+  return JSON.stringify({start, playing, paused, still, last, max: input.max,
+                         shown: img.getBoundingClientRect().width, natural: img.naturalWidth});
+})()
+"""
+
+
+@pytest.mark.parametrize("width", WIDTHS)
+def test_animation_plays_and_follows_its_slider(html_dir, browser, width):
+    """Chapter 5's animation: play advances the frame, pause stops it, the slider moves it."""
+    _open(browser, _page(html_dir, "05_dynamic_check").as_uri(), width)
+    json.loads(_evaluate(browser, LAYOUT_PROBE))  # wait until the page is typeset
+    result = json.loads(_evaluate(browser, PLAY))
+    assert result["start"][1] == "0"
+    assert result["playing"][1] != "0" and result["playing"][0] != result["start"][0], result
+    assert result["playing"][2] != result["start"][2]  # the caption follows the frame
+    assert result["still"] == result["paused"], "pause did not stop the animation"
+    assert result["last"][1] == result["max"] and result["last"][0] != result["start"][0]
     assert 0 < result["shown"] <= result["natural"]

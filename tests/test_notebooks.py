@@ -62,18 +62,7 @@ def test_chapter_is_in_the_toc(path):
     assert f"book/{path.stem}" in TOC
 
 
-# Chapter 05 is being converted to the rules below (issue 9).
-NOT_YET_CONVERTED = {"05_dynamic_check"}
-
-
-def _converted(path):
-    if path.stem in NOT_YET_CONVERTED:
-        return pytest.param(path, marks=pytest.mark.xfail(
-            reason="figures not yet drawn with plotting.figure/png", strict=False))
-    return path
-
-
-@pytest.mark.parametrize("path", [_converted(p) for p in NOTEBOOKS], ids=lambda p: p.name)
+@pytest.mark.parametrize("path", NOTEBOOKS, ids=lambda p: p.name)
 def test_figures_come_from_the_plotting_module(path):
     """Sizes come from plotting.figure (column width), images from plotting.png."""
     code = "\n".join(source(c) for c in cells(path, "code"))
@@ -84,7 +73,7 @@ def test_figures_come_from_the_plotting_module(path):
         assert "plotting.png(" in source(cell).strip().splitlines()[-1], source(cell)
 
 
-@pytest.mark.parametrize("path", [_converted(p) for p in NOTEBOOKS], ids=lambda p: p.name)
+@pytest.mark.parametrize("path", NOTEBOOKS, ids=lambda p: p.name)
 def test_captions_name_the_papers_figures(path):
     """Book figures are numbered by the book; a caption says "the paper's Fig. N"."""
     import re
