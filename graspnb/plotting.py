@@ -1305,8 +1305,10 @@ def plot_box_threshold(tangential, radius, ax=None, simulated=None, half_width=N
         points = np.asarray(simulated, float)
         ax.plot(points[:, 0], points[:, 1], ls="none", marker="o", ms=6, mfc="white",
                 mec=OKABE_ITO["black"], label="pymunk")
-    ax.set_ylim(bottom=0.0)
+    # Room above the curves for the legend, which would otherwise sit on the data.
+    top = max(float(np.nanmax(R)), half_width or 0.0)
+    ax.set_ylim(0.0, 1.9 * top)
     ax.set_xlabel("tangential stiffness $k_t$ [N/mm]")
     ax.set_ylabel("threshold tip radius $R^*$ [mm]")
-    ax.legend(loc="center right")
+    ax.legend(loc="upper right")
     return ax

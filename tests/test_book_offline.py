@@ -346,7 +346,9 @@ LAYOUT_PROBE = """
   };
   const describe = (e) => (e.id || e.className || e.tagName) + ': ' +
     (e.textContent || '').trim().slice(0, 60);
-  const equations = [...document.querySelectorAll('main div.math')];
+  // MathJax's display container scrolls on its own, inside div.math.
+  const equations = [...document.querySelectorAll(
+    'main div.math, main mjx-container[display=true]')];
   const tables = [...document.querySelectorAll('main table')];
   const tableBoxes = tables.map(t => t.closest('.pst-scrollable-table-container') || t);
   return JSON.stringify({
@@ -445,7 +447,8 @@ def test_layout_fits_the_column(html_dir, browser, name, width):
     page = json.loads(_evaluate(browser, LAYOUT_PROBE))
     _screenshot(browser, f"{name}-{width}px")
     assert page["mathErrors"] == 0
-    assert page["pageWidth"] <= page["viewport"], "the page scrolls sideways"
+    # A mobile viewport widens to the content (innerWidth follows it), so compare with the width.
+    assert page["pageWidth"] <= width, f"the page is {page['pageWidth']} px wide: it scrolls"
     assert page["wideEquations"] == [], page["wideEquations"]
     assert page["wideTables"] == [], page["wideTables"]
 

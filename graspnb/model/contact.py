@@ -79,7 +79,7 @@ def contact_wrench_variation(curvature=K_A):
 
     .. math::
         \Delta F_{x_i} \approx F_{n0} K_A \Delta u_A, \quad
-        \Delta F_{y_i} \approx k_n \Delta w, \quad
+        \Delta F_{y_i} \approx k_n \Delta w, \\
         \Delta M_{O_i} \approx F_{n0} \Delta u_A
 
     Obtained as the Taylor expansion of :func:`contact_wrench_exact` to first

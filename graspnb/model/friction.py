@@ -289,7 +289,7 @@ def sticking_stiffness_parts(finger_curvature, object_curvature, normal, tangent
 
     .. math::
         \mathbf{K}_i = \operatorname{diag}(k_t, k_n, 0) + \begin{bmatrix}
-        0 & 0 & 0 \\ 0 & 0 & 0 \\ -F_{n0} & 0 & g \end{bmatrix},\qquad
+        0 & 0 & 0 \\ 0 & 0 & 0 \\ -F_{n0} & 0 & g \end{bmatrix}, \\
         g = \frac{F_{n0}}{K_A + K_B + F_{n0}/k_r}
 
     The closed form of :func:`sticking_stiffness_symbolic` (a test checks the two
