@@ -188,7 +188,7 @@ def _vector(value, path, contact, field):
     accepted = FIELDS[field]
     if not isinstance(value, list) or len(value) != 2:
         got = f"{len(value)} values" if isinstance(value, list) else f"{_kind(value)} {value!r}"
-        raise GraspFileError(path, f"must be {accepted} such as [0.0, 1.0], got {got}",
+        raise GraspFileError(path, f"must be {accepted}, such as [0.0, 1.0]; got {got}",
                              contact, field)
     numbers = [_number(v, path, contact, field, accepted) for v in value]
     if not all(math.isfinite(v) for v in numbers):
@@ -563,14 +563,13 @@ def _parameter(grasp_file: GraspFile, parameter: str):
     number, field = int(match.group(1)), match.group(2)
     n = len(grasp_file.grasp)
     if not 1 <= number <= n:
-        raise GraspFileError(grasp_file.path, f"--critical {parameter}: contact {number} does not "
-                             f"exist (the file has {n} contacts, numbered 1 to {n})",
-                             field="--critical")
+        raise GraspFileError(grasp_file.path, f"contact {number} does not exist (the file has "
+                             f"{n} contacts, numbered 1 to {n})", field=f"--critical {parameter}")
     if field not in CRITICAL_FIELDS:
         close = difflib.get_close_matches(field, CRITICAL_FIELDS, n=1)
         hint = f" (did you mean {close[0]!r}?)" if close else ""
-        raise GraspFileError(grasp_file.path, f"--critical {parameter}: unknown field{hint}; "
-                             f"one of {', '.join(CRITICAL_FIELDS)}", number, field)
+        raise GraspFileError(grasp_file.path, f"unknown field{hint}; one of "
+                             f"{', '.join(CRITICAL_FIELDS)}", field=f"--critical {parameter}")
     return number - 1, field
 
 
