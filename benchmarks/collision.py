@@ -27,6 +27,7 @@ import time
 from pathlib import Path
 
 import numpy as np
+from _timing import steps_per_second  # from this folder
 
 from graspnb import Grasp
 from graspnb.dynamics.collision import CollisionModel, CollisionSettings
@@ -100,21 +101,6 @@ def tip_radius_curves(repeat):
             print(f"{label:34s} {radius:8.2f} {model:15.10f} {found.r_star:15.10f} "
                   f"{found.r_star - model:10.1e} {statistics.median(times):10.2f}")
     print(f"largest |error| {worst:.1e} mm")
-
-
-def steps_per_second(model, steps=20_000, repeat=5):
-    """Project recording loop against a bare loop over the same space, interleaved."""
-    project, bare = [], []
-    for _ in range(repeat):
-        start = time.perf_counter()
-        model.record(+1.0, steps)
-        project.append(steps / (time.perf_counter() - start))
-        space, _ = model.build_space(+1.0)
-        start = time.perf_counter()
-        for _ in range(steps):
-            space.step(model.settings.time_step)
-        bare.append(steps / (time.perf_counter() - start))
-    return statistics.median(project), statistics.median(bare)
 
 
 def speed():

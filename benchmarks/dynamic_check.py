@@ -34,6 +34,8 @@ import sys
 import time
 from pathlib import Path
 
+from _timing import steps_per_second  # from this folder
+
 ROOT = Path(__file__).resolve().parents[1]
 BRACKET = (-100.0, 100.0)
 INF = math.inf
@@ -110,21 +112,6 @@ def run_thresholds(cases, repeat=1):
         out[name] = (found.r_star, found.r_star - model_r,
                      getattr(found, "uncertainty", math.nan), times, cpu)
     return out
-
-
-def steps_per_second(model, steps=20_000, repeat=5):
-    """Project recording loop against a bare loop over the same space, interleaved."""
-    project, bare = [], []
-    for _ in range(repeat):
-        start = time.perf_counter()
-        model.record(+1.0, steps)
-        project.append(steps / (time.perf_counter() - start))
-        space, _ = model.build_space(+1.0)
-        start = time.perf_counter()
-        for _ in range(steps):
-            space.step(model.settings.time_step)
-        bare.append(steps / (time.perf_counter() - start))
-    return statistics.median(project), statistics.median(bare)
 
 
 def _children_cpu() -> float:

@@ -19,12 +19,12 @@ from __future__ import annotations
 
 import argparse
 import statistics
-import subprocess
 import sys
 import time
 from pathlib import Path
 
 import numpy as np
+from _timing import wall  # from this folder
 
 from graspnb import assess_stability
 from graspnb.studies import tips
@@ -53,15 +53,6 @@ def loop(size, count):
     start = time.perf_counter()
     status = [assess_stability(g).status for g in grasps]
     return time.perf_counter() - start, picks, status
-
-
-def wall(command, repeat):
-    times = []
-    for _ in range(repeat):
-        start = time.perf_counter()
-        subprocess.run(command, cwd=ROOT, check=True, stdout=subprocess.DEVNULL)
-        times.append(time.perf_counter() - start)
-    return times
 
 
 def main():

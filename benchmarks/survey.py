@@ -18,22 +18,14 @@ from __future__ import annotations
 import argparse
 import os
 import statistics
-import subprocess
 import sys
 import time
 from pathlib import Path
 
+from _timing import wall  # from this folder
+
 ROOT = Path(__file__).resolve().parents[1]
 SAMPLES = 200_000
-
-
-def wall(command, repeat):
-    times = []
-    for _ in range(repeat):
-        start = time.perf_counter()
-        subprocess.run(command, cwd=ROOT, check=True, stdout=subprocess.DEVNULL)
-        times.append(time.perf_counter() - start)
-    return times
 
 
 def median_time(function, repeat):

@@ -17,7 +17,7 @@ import re
 _FENCE = "::::"
 
 
-def number(value, digits: int = 4, exact: bool = False) -> str:
+def number(value, digits: int = 4, exact: bool = False, decimals: int | None = None) -> str:
     """A number for a table: ``digits`` significant figures, a true minus sign.
 
     Parameters
@@ -28,17 +28,24 @@ def number(value, digits: int = 4, exact: bool = False) -> str:
     exact : bool
         Print with the fewest digits that round-trip (``repr``), for values
         shown to all the precision they have.
+    decimals : int, optional
+        Fixed decimals instead of significant figures (a column of r* [mm] to the
+        paper's precision, say); integers too.
     """
     if not (isinstance(digits, int) and digits >= 1):
         raise ValueError(f"digits must be an int >= 1, got {digits!r}")
+    if decimals is not None and not (isinstance(decimals, int) and decimals >= 0):
+        raise ValueError(f"decimals must be an int >= 0, got {decimals!r}")
     if isinstance(value, bool) or not isinstance(value, numbers.Real):
         raise ValueError(f"value must be a real number, got {value!r}")
     if isinstance(value, numbers.Integral):
-        text = str(int(value))
+        text = str(int(value)) + ("." + "0" * decimals if decimals else "")
     elif math.isnan(value):
         return "—"
     elif math.isinf(value):
         text = "∞" if value > 0 else "-∞"
+    elif decimals is not None:
+        text = f"{float(value):.{decimals}f}"
     elif exact:
         text = repr(float(value))
     else:

@@ -22,7 +22,8 @@ def test_table_right_aligns_numeric_columns_and_carries_a_caption():
 
 @pytest.mark.parametrize(("value", "kwargs", "text"), [
     (60.0166666667, {}, "60.02"), (60.0166666667, {"digits": 6}, "60.0167"), (-3.5, {}, "−3.5"),
-    (7, {}, "7"), (math.inf, {}, "∞"), (0.1, {"exact": True}, "0.1")])
+    (7, {}, "7"), (math.inf, {}, "∞"), (0.1, {"exact": True}, "0.1"),
+    (-0.06666666667, {"decimals": 4}, "−0.0667"), (60, {"decimals": 1}, "60.0")])
 def test_number(value, kwargs, text):
     assert formatting.number(value, **kwargs) == text
 

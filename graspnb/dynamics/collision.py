@@ -58,9 +58,9 @@ from .. import _validate
 from ..model.grasp import Contact, Grasp
 from .simulation import (
     ROTATION_SCALE,
-    NoDegreeOfFreedom,
     SimulationSettings,
     _check_grasp,
+    _degrees_of_freedom,
     _Model,
     _t,
 )
@@ -479,12 +479,7 @@ class CollisionModel(_Model):
             raise ValueError("collision must be a CollisionSettings")
         self.tip_radius = _validate.real(tip_radius, "tip_radius", minimum=0.0)
         self.grasp, self.settings, self.collision = grasp, settings, collision
-        rigid = sum(c.rigid for c in grasp.contacts)
-        self.dof = 3 - rigid
-        if self.dof <= 0:
-            raise NoDegreeOfFreedom(
-                f"no degree of freedom: {rigid} rigid contacts fix the object, so its "
-                "stability cannot be simulated (the paper's N/A, Table 2 row a)")
+        self.dof = _degrees_of_freedom(grasp)
         self._fingers = tuple(_finger(c, i, self.tip_radius, collision)
                               for i, c in enumerate(grasp.contacts))
         self._probes = [_probe(c, f) for c, f in zip(grasp.contacts, self._fingers, strict=True)]

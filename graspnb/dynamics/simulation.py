@@ -446,6 +446,21 @@ class _Model:
         body.angular_velocity = omega
 
 
+def _degrees_of_freedom(grasp: Grasp) -> int:
+    """The object's DOF in a model with exact constraints; NoDegreeOfFreedom if none.
+
+    Each rigid contact removes one DOF (to first order three meeting normals leave
+    one; see the book's dof-counting section), and a sprung slider adds and removes
+    as many.
+    """
+    rigid = sum(c.rigid for c in grasp.contacts)
+    if rigid >= 3:
+        raise NoDegreeOfFreedom(
+            f"no degree of freedom: {rigid} rigid contacts fix the object, so its "
+            "stability cannot be simulated (the paper's N/A, Table 2 row a)")
+    return 3 - rigid
+
+
 class ConstraintModel(_Model):
     """The paper's multibody model: constraints for rigid contacts, sprung sliders otherwise.
 
@@ -467,15 +482,7 @@ class ConstraintModel(_Model):
             raise ValueError("settings must be a SimulationSettings")
         self.tips = [_tip(c) for c in grasp.contacts]
         self.grasp, self.spring_in, self.settings = grasp, spring_in, settings
-        rigid = sum(c.rigid for c in grasp.contacts)
-        # With exact constraints each rigid contact removes one DOF (to first order
-        # three meeting normals leave one; see the book's dof-counting section), and a
-        # sprung slider adds and removes as many.
-        self.dof = 3 - rigid
-        if self.dof <= 0:
-            raise NoDegreeOfFreedom(
-                f"no degree of freedom: {rigid} rigid contacts fix the object, so its "
-                "stability cannot be simulated (the paper's N/A, Table 2 row a)")
+        self.dof = _degrees_of_freedom(grasp)
         self._check_time_step()
 
     def build_space(self, kick_sign):
@@ -630,18 +637,23 @@ class ForceModel(_Model):
         self.grasp, self.settings, self.dof = grasp, settings, 3
         self._check_time_step()
 
+    def _wrench(self, x, y, theta):
+        """Net contact force [N] and moment [N mm] on the object at a pose."""
+        fx = fy = moment = 0.0
+        for c in self.grasp.contacts:
+            cfx, cfy, cm = contact_generalized_force(c, (x, y, theta))
+            fx, fy, moment = fx + cfx, fy + cfy, moment + cm
+        return fx, fy, moment
+
     def build_space(self, kick_sign):
         space = pymunk.Space()
         body = self._object_body(space)
-        contacts = self.grasp.contacts
+        wrench = self._wrench
 
         def contact_forces(b, gravity, damping, dt):
             # Called after pymunk moved the body: forces from the new pose.
-            pose = (*b.position, b.angle)
-            fx = fy = moment = 0.0
-            for c in contacts:
-                cfx, cfy, cm = contact_generalized_force(c, pose)
-                fx, fy, moment = fx + cfx, fy + cfy, moment + cm
+            x, y = b.position
+            fx, fy, moment = wrench(x, y, b.angle)
             b.force = (0.0, 0.0)
             b.torque = 0.0
             b.apply_force_at_world_point((fx, fy), b.position)  # at the reference point
@@ -655,7 +667,7 @@ class ForceModel(_Model):
             x, y = body.position
             return (x, y, ROTATION_SCALE * body.angle)
 
-        resting = (0.0,) * len(contacts)
+        resting = (0.0,) * len(self.grasp)
         self._finger_reader = lambda: resting  # the potential's fingers are fixed in space
         return space, channels
 

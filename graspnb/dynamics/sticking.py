@@ -20,11 +20,10 @@ from __future__ import annotations
 import math
 
 import numpy as np
-import pymunk
 
 from .. import _validate
 from ..model.grasp import Grasp
-from .simulation import ROTATION_SCALE, ForceModel, SimulationSettings
+from .simulation import ForceModel, SimulationSettings
 
 
 def _radius(curvature: float) -> float:
@@ -127,30 +126,14 @@ class StickingForceModel(ForceModel):
                 rate += k * (1.0 / s.object_mass + arm**2 / s.object_moment)
         return math.sqrt(rate)
 
+    def _wrench(self, x, y, theta):
+        fx = fy = moment = 0.0
+        for c in self._contacts:
+            cfx, cfy, cm = c.force(x, y, theta)
+            fx, fy, moment = fx + cfx, fy + cfy, moment + cm
+        return fx, fy, moment
+
     def build_space(self, kick_sign):
-        space = pymunk.Space()
-        body = self._object_body(space)
-        contacts = self._contacts
-
-        def contact_forces(b, gravity, damping, dt):
-            # Called after pymunk moved the body: forces from the new pose.
-            x, y = b.position
-            theta = b.angle
-            fx = fy = moment = 0.0
-            for c in contacts:
-                cfx, cfy, cm = c.force(x, y, theta)
-                fx, fy, moment = fx + cfx, fy + cfy, moment + cm
-            b.force = (0.0, 0.0)
-            b.torque = 0.0
-            b.apply_force_at_world_point((fx, fy), b.position)  # at the reference point
-            b.torque += moment
-            pymunk.Body.update_velocity(b, gravity, damping, dt)
-
-        body.velocity_func = contact_forces
-        self._kick(body, kick_sign)
-
-        def channels():
-            x, y = body.position
-            return (x, y, ROTATION_SCALE * body.angle)
-
+        space, channels = super().build_space(kick_sign)
+        self._finger_reader = None  # its tips follow the pose along two springs: not recorded
         return space, channels

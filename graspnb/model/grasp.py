@@ -334,6 +334,21 @@ class GraspArray:
         """Shape (m,): the preloads balance to ``equilibrium_tolerance``."""
         return self.equilibrium_residual() <= self.equilibrium_tolerance
 
+    def check_equilibrium(self) -> None:
+        """Raise ``ValueError``, naming the first unbalanced grasp, unless all are in equilibrium.
+
+        Only about an equilibrium is K_tot a stiffness (and symmetric).
+        """
+        balanced = self.in_equilibrium()
+        if not balanced.all():
+            i = int(np.flatnonzero(~balanced)[0])
+            raise ValueError(
+                f"{np.sum(~balanced)} of {len(self)} grasps are not in equilibrium (the first "
+                f"is grasp {i}, net wrench {np.round(self.net_wrench()[i], 12).tolist()} N, N, "
+                f"N mm, relative residual {self.equilibrium_residual()[i]:.2e} > "
+                f"equilibrium_tolerance {self.equilibrium_tolerance:g}), so K_tot is not a "
+                "stiffness about an equilibrium")
+
     def transformations(self, about: str = "O") -> np.ndarray:
         r""":math:`\mathbf{T}_i` of Eq. 7 for every contact, shape (m, n, 3, 3).
 
@@ -406,15 +421,7 @@ class GraspArray:
             raise ValueError(f"contacts {_first_bad(self.rigid)} are rigid (stiffness=inf), so "
                              "K_tot is not finite; use graspnb.reduced_stiffness(grasp) instead")
         if require_equilibrium:
-            balanced = self.in_equilibrium()
-            if not balanced.all():
-                i = int(np.flatnonzero(~balanced)[0])
-                raise ValueError(
-                    f"the preloads are not in equilibrium (grasp {i}: net wrench "
-                    f"{np.round(self.net_wrench()[i], 12).tolist()} N, N, N mm, relative "
-                    f"residual {self.equilibrium_residual()[i]:.2e} > equilibrium_tolerance "
-                    f"{self.equilibrium_tolerance:g}), so K_tot is not a stiffness about an "
-                    "equilibrium")
+            self.check_equilibrium()
         T = self.transformations(about)
         return (np.swapaxes(T, -1, -2) @ self.local_stiffnesses(rigid_as_zero=True) @ T).sum(axis=1)
 

@@ -325,14 +325,7 @@ def assess_many(grasps: GraspArray) -> StabilityArray:
     """
     if not isinstance(grasps, GraspArray):
         raise ValueError(f"grasps must be a graspnb.GraspArray, got {type(grasps).__name__}")
-    balanced = grasps.in_equilibrium()
-    if not balanced.all():
-        i = int(np.flatnonzero(~balanced)[0])
-        raise ValueError(
-            f"{np.sum(~balanced)} of {len(grasps)} grasps are not in equilibrium (the first is "
-            f"grasp {i}, net wrench {np.round(grasps.net_wrench()[i], 12).tolist()} N, N, N mm, "
-            f"relative residual {grasps.equilibrium_residual()[i]:.2e} > "
-            f"{grasps.equilibrium_tolerance:g}), so K_tot is not a stiffness about an equilibrium")
+    grasps.check_equilibrium()
     everything = np.ones(grasps.preload.shape, dtype=bool)
     status, dof, margin, low, tol, values, modes = _definiteness(grasps, everything)
     unloaded = grasps.preload == 0
