@@ -14,15 +14,16 @@ import numpy as np
 
 
 def real(value, name: str, *, allow_inf: bool = False, minimum: float | None = None,
-         strict: bool = False) -> float:
+         strict: bool = False, allow_negative_inf: bool = False) -> float:
     """Return ``value`` as a float after checking type, finiteness and range."""
     if isinstance(value, bool) or not isinstance(value, (Real, np.floating, np.integer)):
         raise ValueError(f"{name} must be a real number, got {value!r}")
     x = float(value)
     if math.isnan(x):
         raise ValueError(f"{name} must be a number, got nan")
-    if math.isinf(x) and not (allow_inf and x > 0):
-        accepted = "finite or +inf" if allow_inf else "finite"
+    if math.isinf(x) and not ((allow_inf and x > 0) or (allow_negative_inf and x < 0)):
+        accepted = ("a number or +-inf" if allow_inf and allow_negative_inf else
+                    "finite or +inf" if allow_inf else "finite")
         raise ValueError(f"{name} must be {accepted}, got {x}")
     if minimum is not None:
         if strict and not x > minimum:
@@ -68,3 +69,13 @@ def triple(values, name: str, check) -> tuple:
     if len(values) != 3:
         raise ValueError(f"{name} must have 3 values (fingers 1, 2, 3), got {len(values)}")
     return tuple(check(v, f"{name}[{i}]") for i, v in enumerate(values))
+
+
+def count(value, name: str, minimum: int = 0, maximum: int | None = None) -> int:
+    """An integer (any integer type, not bool) in ``[minimum, maximum]``."""
+    if isinstance(value, (bool, np.bool_)) or not isinstance(value, (int, np.integer)):
+        raise ValueError(f"{name} must be an integer >= {minimum}, got {value!r}")
+    if value < minimum or (maximum is not None and value > maximum):
+        upper = f" and <= {maximum}" if maximum is not None else ""
+        raise ValueError(f"{name} must be an integer >= {minimum}{upper}, got {value!r}")
+    return int(value)

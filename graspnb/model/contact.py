@@ -252,7 +252,14 @@ def local_stiffness_array(finger_curvature, object_curvature, stiffness, preload
     scale = np.where(finite, np.maximum(np.abs(ka), np.abs(kb)), 1.0)
     scale = np.where(scale > 0, scale, 1.0)
     out = np.zeros(ka.shape + (3, 3))
-    # Each limit is its own formula; evaluate only the ones that occur.
+    # Each limit is its own formula; evaluate only the ones that occur. A radius near the
+    # largest float overflows F_n0 / (K_A + K_B) to inf: the turn about the contact is then
+    # rigid, which the stability analysis takes as a constraint.
+    with np.errstate(over="ignore"):
+        return _local_stiffness_cases(out, ka, kb, k, f, pointed, flat, finite, scale)
+
+
+def _local_stiffness_cases(out, ka, kb, k, f, pointed, flat, finite, scale):
     if finite.any():
         out = _numeric_local_stiffness("finite")(
             scale, np.where(finite, ka / scale, 1.0), np.where(finite, kb / scale, 1.0), k, f)
