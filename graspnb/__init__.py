@@ -7,11 +7,11 @@ Start with :class:`Contact` and :class:`Grasp` for your own grasp, and
 
 from .model.contact import local_stiffness, local_stiffness_symbolic
 from .model.grasp import Contact, Grasp, GraspArray
+from .model.search import StableSet, Threshold
 from .model.stability import (
     ReducedStiffness,
     Stability,
     StabilityArray,
-    Threshold,
     assess_many,
     assess_stability,
     critical_distance,
@@ -26,6 +26,7 @@ __all__ = [
     "ReducedStiffness",
     "Stability",
     "StabilityArray",
+    "StableSet",
     "Threshold",
     "assess_many",
     "assess_stability",

@@ -79,3 +79,26 @@ def count(value, name: str, minimum: int = 0, maximum: int | None = None) -> int
         upper = f" and <= {maximum}" if maximum is not None else ""
         raise ValueError(f"{name} must be an integer >= {minimum}{upper}, got {value!r}")
     return int(value)
+
+
+def per_contact(value, name: str, shape: tuple, dtype=float) -> np.ndarray:
+    """One value, one per contact (shape ``(n,)``), or one per grasp and contact ``(m, n)``.
+
+    Returns a read-only array of ``shape``; anything else (a list of the wrong length,
+    say, which numpy would broadcast) is refused with the accepted shapes.
+    """
+    raw = np.asarray(value)
+    if dtype is bool:
+        if raw.dtype != bool:
+            raise ValueError(f"{name} must be booleans, got dtype {raw.dtype}")
+    elif raw.dtype == bool or not np.issubdtype(raw.dtype, np.number) or np.iscomplexobj(raw):
+        raise ValueError(f"{name} must be real numbers, got dtype {raw.dtype}")
+    m, n = shape
+    if raw.shape not in ((), (n,), (m, n)):
+        raise ValueError(f"{name} must be one value, one per contact (shape ({n},)) or one "
+                         f"per grasp and contact ({m}, {n}), got shape {raw.shape}")
+    array = np.broadcast_to(raw.astype(dtype), shape).copy()
+    if dtype is not bool and np.isnan(array).any():
+        raise ValueError(f"{name} must not be nan")
+    array.setflags(write=False)
+    return array

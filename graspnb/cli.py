@@ -1,6 +1,9 @@
-"""Command line: ``python -m graspnb table1 | threshold SHAPES | analyze GRASP.toml | survey``.
+"""Command line: ``python -m graspnb table1 | threshold | analyze | balance | survey``.
 
-Usage errors exit with status 2 and one line on stderr.
+Exit status: 0 an answer; 1 no answer (the paper's N/A, no change of verdict in the
+range searched, a simulation that did not converge), with the reason on stderr and,
+with ``--json``, the verdict still on stdout; 2 bad usage or bad input, with one line
+on stderr.
 """
 
 from __future__ import annotations
@@ -105,9 +108,16 @@ def _common(parser):
     parser.add_argument("--json", action="store_true", help="print JSON")
 
 
+EPILOG = ("exit status: 0 an answer; 1 no answer (N/A, no change of verdict in the range, "
+          "not converged); 2 bad usage or bad input (one line on stderr)")
+
+
 def build_parser() -> argparse.ArgumentParser:
-    parser = _Parser(prog="python -m graspnb",
-                     description="Stability thresholds of the paper's Fig. 1 grasp.")
+    parser = _Parser(prog="python -m graspnb", epilog=EPILOG,
+                     description="Howard-Kumar stability of planar frictionless grasps: the "
+                                 "paper's Table 1 and thresholds, any grasp written in a "
+                                 "file, preloads that balance it, and surveys of random "
+                                 "grasps.")
     sub = parser.add_subparsers(dest="command", required=True, parser_class=_Parser)
     table = sub.add_parser("table1", help="Table 1 as derived from the model")
     _common(table)
@@ -126,14 +136,22 @@ def build_parser() -> argparse.ArgumentParser:
     threshold.add_argument("--time-step", type=_time_step, default=None, metavar="DT",
                            help="with --method simulation or collision: time step [ms] "
                                 "(default 0.01; the record stays 40 ms long)")
-    threshold.add_argument("--bracket", nargs=2, type=_length, default=[-100.0, 100.0],
+    threshold.add_argument("--bracket", nargs=2, type=_length, default=None,
                            metavar=("LO", "HI"),
                            help="with --method simulation or collision: range of r [mm] searched "
                                 "(default -100 100)")
     _common(threshold)
     _analyze_parser(sub)
+    _balance_parser(sub)
     _survey_parser(sub)
     return parser
+
+
+def _bound(text: str) -> float:
+    value = _number(text, "bracket")
+    if math.isnan(value):
+        raise argparse.ArgumentTypeError(f"bracket must be a number, got {text!r}")
+    return value
 
 
 def _tolerance(text: str) -> float:
@@ -152,15 +170,38 @@ def _analyze_parser(sub):
                          help="find where the verdict changes as one field of contact N varies: "
                               "finger_radius, object_radius, stiffness, preload or offset "
                               "(along the normal)")
-    analyze.add_argument("--bracket", nargs=2, type=_length, metavar=("LO", "HI"),
-                         help="with --critical: the range searched, in the field's unit")
+    analyze.add_argument("--bracket", nargs=2, type=_bound, metavar=("LO", "HI"),
+                         help="with --critical: the range searched, in the field's unit "
+                              "(radii and stiffness may use inf; default: every radius, "
+                              "stiffness 0 to inf, offset +-10 times the grasp's size)")
     analyze.add_argument("--plot", metavar="OUT.png",
-                         help="draw the grasp and its least stable motion")
+                         help="draw the grasp and its least stable motion (.png, .svg or "
+                              ".pdf; never over the grasp file)")
     analyze.add_argument("--simulate", action="store_true",
                          help="confirm the verdict with the pymunk force model")
     analyze.add_argument("--equilibrium-tolerance", type=_tolerance, metavar="TOL",
                          help="relative tolerance on the net preload wrench (default: the "
                               "file's, else 1e-6)")
+
+
+def _balance_parser(sub):
+    balance = sub.add_parser(
+        "balance", help="preloads that balance a grasp file's geometry",
+        description="Prints preloads that balance the file's contacts (net force and moment "
+                    "zero) and the file with them, as TOML (the summary in comments). Three "
+                    "contacts balance only when their lines of action meet in one point.",
+        epilog=EPILOG)
+    balance.add_argument("file", metavar="GRASP.toml", help="a grasp file (see README)")
+    balance.add_argument("--contact", type=_positive_int("contact", 1), metavar="N",
+                         help="with --preload: contact N (from 1) keeps this preload")
+    balance.add_argument("--preload", type=_preload, metavar="F",
+                         help="with --contact: its preload [N]")
+    balance.add_argument("--total", type=_preload, metavar="F",
+                         help="the preloads sum to F [N] (default: the file's total)")
+    balance.add_argument("--output", metavar="NEW.toml",
+                         help="write the corrected file here (never over the input) instead "
+                              "of printing it")
+    balance.add_argument("--json", action="store_true", help="print JSON")
 
 
 def _positive_int(name: str, minimum: int):
@@ -248,8 +289,22 @@ def _table1(args) -> int:
     return 0
 
 
+#: r [mm] beyond which a simulated bracket is far outside the Fig. 1 grasp (30 mm).
+BRACKET_LIMIT = 1e4
+
+
 def _threshold(args) -> int:
     extra = {}
+    if args.method == "model":
+        given = [name for name, value in (("--bracket", args.bracket), ("--time-step",
+                 args.time_step), ("--spring-in", None if args.spring_in == "finger" else 1))
+                 if value is not None]
+        if given:
+            print(f"python -m graspnb threshold: error: {', '.join(given)} applies to --method "
+                  "simulation or collision only (the model's r* is exact)", file=sys.stderr)
+            return 2
+    if args.bracket is None:
+        args.bracket = [-100.0, 100.0]
     if args.tip_radius is not None and args.method != "collision":
         print("python -m graspnb threshold: error: --tip-radius applies to --method collision "
               "only", file=sys.stderr)
@@ -295,6 +350,12 @@ def _threshold(args) -> int:
                               "reason": f"N/A: {err}"}))
             return 1
         except StepTooLarge as err:
+            far = max(abs(v) for v in args.bracket)
+            if far > BRACKET_LIMIT:
+                raise ValueError(f"--bracket {args.bracket[0]:g} {args.bracket[1]:g}: at r = "
+                                 f"{far:g} mm the grasp is far larger than its contacts' "
+                                 f"30 mm, and the model cannot resolve it ({err}); give a "
+                                 f"bracket within +-{BRACKET_LIMIT:g} mm") from None
             raise ValueError(f"{err} (give it with --time-step)") from None
         relation, r_star = found.relation, found.r_star
         extra = {"spring_in": args.spring_in, "uncertainty": found.uncertainty,
@@ -322,6 +383,14 @@ def _analyze(args) -> int:
     if args.bracket is not None and args.critical is None:
         raise ValueError("--bracket needs --critical contact.N.FIELD")
     loaded = grasp_file.read_grasp_file(args.file, args.equilibrium_tolerance)
+    if args.plot is not None:  # refuse a bad path before any work
+        from ._writing import output_path
+
+        try:
+            output_path(args.plot, [args.file], grasp_file.PLOT_SUFFIXES, "--plot")
+        except ValueError as err:
+            raise grasp_file.GraspFileError(args.file, str(err).removeprefix("--plot: "),
+                                            field="--plot") from None
     report = grasp_file.analyze(loaded)
     status = 0
     if args.critical is not None:
@@ -330,22 +399,63 @@ def _analyze(args) -> int:
         except grasp_file.CriticalNotFound as err:
             print(f"python -m graspnb analyze: {err}", file=sys.stderr)
             if args.json:  # the verdict still reaches a script, with no critical value
-                print(_dumps(report | {"critical": None, "critical_reason": str(err)}))
+                print(_dumps(report | {"critical": None, "critical_reason": str(err),
+                                       "critical_search": err.result}))
             return 1
     if args.simulate:
         report["simulation"] = grasp_file.simulate(loaded, report["stable"])
         status = 1 if report["simulation"]["eigenvalue"] is None else 0
     if args.plot is not None:
-        grasp_file.plot(loaded, args.plot)
+        report["plot"] = grasp_file.plot(loaded, args.plot)
+        print(f"python -m graspnb analyze: plot written to {report['plot']}"
+              + ("" if loaded.outline else " (no [outline] in the file: the object is drawn at "
+                 "the contacts only)"), file=sys.stderr)
     print(_dumps(report) if args.json else grasp_file.format_report(report, loaded))
     return status
 
 
+def _balance(args) -> int:
+    from . import grasp_file
+    from ._writing import output_path, write_atomic
+
+    loaded = grasp_file.read_grasp_file(args.file, require_equilibrium=False)
+    target = None
+    if args.output is not None:
+        try:
+            target = output_path(args.output, [args.file], (".toml",), "--output")
+        except ValueError as err:
+            raise grasp_file.GraspFileError(args.file, str(err).removeprefix("--output: "),
+                                            field="--output") from None
+    result = grasp_file.balance(loaded, args.contact, args.preload, args.total)
+    if target is not None:
+        write_atomic(target, result["text"].encode("utf-8"), "--output")
+        result["output"] = str(target)
+    if args.json:
+        print(_dumps(result))
+        return 0
+    summary = [f"{args.file}: {result['reason']}; relative residual {result['residual']:.1e}",
+               *(f"contact {i}: preload {f:.10g} N (was {c.preload:g})" for i, (f, c) in
+                 enumerate(zip(result["preloads"], loaded.grasp.contacts, strict=True),
+                           start=1))]
+    if target is not None:
+        summary.append(f"corrected file written to {target}")
+        print("\n".join(summary))
+    else:
+        print("\n".join("# " + line for line in summary))
+        print(result["text"], end="" if result["text"].endswith("\n") else "\n")
+    return 0
+
+
 def main(argv=None) -> int:
     args = build_parser().parse_args(argv)
+    from .errors import NoAnswer
+
     try:
-        return {"table1": _table1, "threshold": _threshold,
-                "analyze": _analyze, "survey": _survey}[args.command](args)
+        return {"table1": _table1, "threshold": _threshold, "analyze": _analyze,
+                "balance": _balance, "survey": _survey}[args.command](args)
+    except NoAnswer as err:  # a well-put question with no answer here
+        print(f"python -m graspnb {args.command}: no answer: {err}", file=sys.stderr)
+        return 1
     except ValueError as err:  # validation of the model's input
         print(f"python -m graspnb: error: {err}", file=sys.stderr)
         return 2

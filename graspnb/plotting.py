@@ -253,6 +253,34 @@ def object_outline(grasp: Grasp, size: float = 12.0) -> np.ndarray:
     return _convex_hull(np.array(points))
 
 
+def local_surfaces(grasp: Grasp, size: float = 12.0) -> list:
+    """The object's surface near each contact only, as polylines [mm] (no invented outline).
+
+    A flat face is a segment along the tangent, a vertex a wedge opening into the
+    object, a convex or concave surface an arc of its radius; each spans about
+    ``size`` mm. The object lies on the side the finger pushes towards.
+    """
+    pieces = []
+    for c in grasp.contacts:
+        p, n, t = c.position, c.direction, _tangent(c.direction)
+        kb = c.object_curvature
+        if kb == 0:
+            pieces.append(np.array([p - 0.5 * size * t, p + 0.5 * size * t]))
+        elif math.isinf(kb):
+            pieces.append(np.array([p + 0.5 * size * (n * 0.6 + t * 0.8), p,
+                                    p + 0.5 * size * (n * 0.6 - t * 0.8)]))
+        else:
+            radius = 1.0 / kb  # negative: concave, the centre lies outside the object
+            centre = p + radius * n
+            half = min(0.5 * size / abs(radius), math.pi / 2)
+            angles = np.linspace(-half, half, 41)
+            start = -n if radius > 0 else n
+            points = [centre + abs(radius) * (math.cos(a) * start + math.sin(a) * t)
+                      for a in angles]
+            pieces.append(np.array(points))
+    return pieces
+
+
 def _turn(a, b, c) -> float:
     """z of (b - a) x (c - a): positive for a left turn."""
     return (b[0] - a[0]) * (c[1] - a[1]) - (b[1] - a[1]) * (c[0] - a[0])
@@ -307,7 +335,7 @@ def _finger_offsets(grasp: Grasp, offsets):
 
 def plot_grasp(grasp: Grasp, ax=None, finger_length: float = 14.0, show_lines: bool = True,
                labels: bool = True, pose=(0.0, 0.0, 0.0), finger_offsets=None, forces=True,
-               fingers=None):
+               fingers=None, outline=None):
     """Draw a grasp: object, fingers (pointed, flat or rounded), lines of action, O.
 
     Parameters
@@ -328,14 +356,24 @@ def plot_grasp(grasp: Grasp, ax=None, finger_length: float = 14.0, show_lines: b
         Draw the contact forces as arrows.
     fingers : sequence of bool, optional
         Which fingers to draw (default: all).
+    outline : array_like, shape (k, 2), or 'local', optional  [mm]
+        The object's outline (a polygon), or ``'local'`` to draw only its surface
+        near each contact (:func:`local_surfaces`). Default: a convex polygon that
+        fits the contacts (:func:`object_outline`), a drawing aid.
     """
     ax = _axes(ax)
     offsets = _finger_offsets(grasp, finger_offsets)
     drawn = [True] * len(grasp.contacts) if fingers is None else [bool(f) for f in fingers]
     if len(drawn) != len(grasp.contacts):
         raise ValueError(f"fingers must have {len(grasp.contacts)} entries, got {len(drawn)}")
-    ax.add_patch(Polygon(_moved(object_outline(grasp), pose), closed=True,
-                         facecolor=OBJECT_COLOUR, edgecolor="black", lw=1.0, zorder=1))
+    if isinstance(outline, str) and outline == "local":
+        for piece in local_surfaces(grasp, 0.9 * finger_length):
+            ax.plot(*_moved(piece, pose).T, color="black", lw=1.6, zorder=1,
+                    solid_capstyle="round")
+    else:
+        polygon = object_outline(grasp) if outline is None else _outline_points(outline)
+        ax.add_patch(Polygon(_moved(polygon, pose), closed=True, facecolor=OBJECT_COLOUR,
+                             edgecolor="black", lw=1.0, zorder=1))
     for i, (c, offset, draw) in enumerate(zip(grasp.contacts, offsets, drawn, strict=True),
                                           start=1):
         if draw:
@@ -361,6 +399,15 @@ def plot_grasp(grasp: Grasp, ax=None, finger_length: float = 14.0, show_lines: b
     ax.set_ylabel("y [mm]")
     ax.autoscale_view()
     return ax
+
+
+def _outline_points(outline) -> np.ndarray:
+    points = np.asarray(outline, dtype=float)
+    if points.ndim != 2 or points.shape[1] != 2 or len(points) < 3 or not np.all(
+            np.isfinite(points)):
+        raise ValueError(f"outline must be 'local' or at least 3 finite points (k, 2) [mm], "
+                         f"got shape {points.shape}")
+    return points
 
 
 def plot_limit_cases(grasps: dict, axes=None):
@@ -1054,7 +1101,7 @@ def _concave_finger_polygon(c: Contact, length: float) -> np.ndarray:
 
 
 def plot_grasp_mode(grasp: Grasp, stability, ax=None, mode_scale: float | None = None,
-                    finger_length: float | None = None):
+                    finger_length: float | None = None, outline=None):
     """The grasp with its tips (pointed, rounded, flat or concave) and its least stable motion.
 
     The object's outline is drawn again, dashed, moved along the least stable
@@ -1071,6 +1118,8 @@ def plot_grasp_mode(grasp: Grasp, stability, ax=None, mode_scale: float | None =
         Default: 0.2 times the RMS distance of the contacts from their centroid.
     finger_length : float, optional  [mm]
         Drawn size of the fingers; default 0.35 times that distance.
+    outline : array_like or 'local', optional
+        As in :func:`plot_grasp`.
     """
     ax = _axes(ax)
     _, length = grasp.as_array().reference()
@@ -1081,23 +1130,32 @@ def plot_grasp_mode(grasp: Grasp, stability, ax=None, mode_scale: float | None =
         raise ValueError("finger_length and mode_scale must be > 0 [mm]")
     concave = [c.finger_curvature < 0 for c in grasp.contacts]
     plot_grasp(grasp, ax=ax, finger_length=finger_length, show_lines=True, labels=True,
-               fingers=[not bent for bent in concave])
+               fingers=[not bent for bent in concave], outline=outline)
     for c, bent in zip(grasp.contacts, concave, strict=True):
         if bent:
             ax.add_patch(Polygon(_concave_finger_polygon(c, finger_length), closed=True,
                                  facecolor=FINGER_COLOUR, edgecolor="black", lw=0.8, zorder=2))
     if stability.dof:
         mode = np.asarray(stability.modes[:, 0], dtype=float)
-        outline = object_outline(grasp)
-        moved = mode[:2] + mode[2] * np.c_[-outline[:, 1], outline[:, 0]]
+        local = isinstance(outline, str) and outline == "local"
+        pieces = (local_surfaces(grasp, 0.9 * finger_length) if local else
+                  [object_outline(grasp) if outline is None else _outline_points(outline)])
+        drawn = np.concatenate(pieces)
+        moved = mode[:2] + mode[2] * np.c_[-drawn[:, 1], drawn[:, 0]]
         reach = float(np.max(np.hypot(moved[:, 0], moved[:, 1])))
         scale = mode_scale / reach if reach > 0 else 0.0
-        ax.add_patch(Polygon(_moved(outline, scale * mode), closed=True, fill=False,
-                             ec=MODE_COLOUR, lw=1.8, ls="--", zorder=6,
-                             label="least stable motion (scaled)"))
+        for k, piece in enumerate(pieces):
+            label = "least stable motion (scaled)" if k == 0 else None
+            if local:
+                ax.plot(*_moved(piece, scale * mode).T, color=MODE_COLOUR, lw=1.8, ls="--",
+                        zorder=6, label=label)
+            else:
+                ax.add_patch(Polygon(_moved(piece, scale * mode), closed=True, fill=False,
+                                     ec=MODE_COLOUR, lw=1.8, ls="--", zorder=6, label=label))
+        outline_points = drawn
         if abs(mode[2]) * size > 1e-6 * np.hypot(mode[0], mode[1]):
             pivot = np.array([-mode[1], mode[0]]) / mode[2]  # where dx, dy vanish
-            if np.hypot(*pivot) < 6 * size + np.max(np.abs(outline)):
+            if np.hypot(*pivot) < 6 * size + np.max(np.abs(outline_points)):
                 ax.plot(*pivot, marker="X", ms=9, color=MODE_COLOUR, mec="black", ls="none",
                         zorder=7, label="it turns about")
         ax.legend(loc="upper center", bbox_to_anchor=(0.5, -0.13), ncol=2, frameon=False,

@@ -14,7 +14,7 @@ from graspnb.model import friction
 from graspnb.model.contact import K_A, K_B, TIP_CURVATURES, F_n0, k_n
 from graspnb.model.friction import k_r, k_t
 from graspnb.model.grasp import grasp_stiffness_symbolic, transformation_symbolic
-from graspnb.studies import paper, survey
+from graspnb.studies import box, paper, survey
 
 #: The sticking contact's local stiffness, typed in by hand (module docstring).
 PRINTED_STICKING = sp.Matrix([[k_t, 0, 0], [0, k_n, 0],
@@ -179,22 +179,22 @@ def test_equivalent_frictionless_rejects_bad_input():
 
 # --- the box anchor ---------------------------------------------------------------------
 
-R, w = friction.R_tip, friction.w_box
+R, w = box.R_tip, box.w_box
 
 
 def test_box_threshold_is_kao_cutkosky_without_tangential_stiffness():
     """Rigid fingers, rolling contacts, no k_t: restoring only when R > w."""
-    assert friction.box_threshold_symbolic().subs(k_t, 0) == w
+    assert box.box_threshold_symbolic().subs(k_t, 0) == w
 
 
 def test_box_threshold_with_tangential_stiffness():
-    assert sp.simplify(friction.box_threshold_symbolic() - (w - k_t * w**2 / F_n0)) == 0
-    finite = friction.box_threshold_symbolic(k_r)
+    assert sp.simplify(box.box_threshold_symbolic() - (w - k_t * w**2 / F_n0)) == 0
+    finite = box.box_threshold_symbolic(k_r)
     assert sp.simplify(sp.limit(finite, k_r, sp.oo) - (w - k_t * w**2 / F_n0)) == 0
 
 
 def test_frictionless_box_turns_back_for_any_tip_but_slides_freely():
-    K = friction.box_stiffness_symbolic("none")
+    K = box.box_stiffness_symbolic("none")
     assert K[1, 1] == 0 and sp.simplify(K[2, 2] - 2 * F_n0 * (R + w)) == 0
 
 
@@ -202,7 +202,7 @@ def test_frictionless_box_turns_back_for_any_tip_but_slides_freely():
 def test_box_verdicts_change_at_the_threshold(kt):
     r_star = 20.0 - kt * 400 / 3.0
     for radius, stable in ((r_star * 0.98, False), (r_star * 1.02 + 0.01, True)):
-        g = friction.box_grasp(radius)
+        g = box.box_grasp(radius)
         v = friction.assess_sticking(g.as_array(), kt)
         if kt == 0:  # sliding sideways is neutral: never stable; the rotation decides
             assert not v.stable[0]
@@ -214,9 +214,9 @@ def test_box_verdicts_change_at_the_threshold(kt):
 
 def test_box_grasp_rejects_bad_input():
     with pytest.raises(ValueError, match="tip_radius"):
-        friction.box_grasp(-1.0)
+        box.box_grasp(-1.0)
     with pytest.raises(ValueError, match="half_width"):
-        friction.box_grasp(1.0, 0.0)
+        box.box_grasp(1.0, 0.0)
 
 
 # --- Table 1 and Fig. 6 under sticking --------------------------------------------------
@@ -260,8 +260,8 @@ def test_fig6_pinch_sticks_stably_above_F_over_w(tip):
 
 def test_critical_preload_scale_of_the_box():
     """Rotation 2 F R - 2 w (F - k_t w) vanishes at F* = k_t w^2 / (w - R)."""
-    g = friction.box_grasp(5.0)
-    th = friction.critical_preload_scale(g, 0.1)
+    g = box.box_grasp(5.0)
+    th = box.critical_preload_scale(g, 0.1)
     assert th.relation == "<"
     assert th.r_star * 3.0 == pytest.approx(0.1 * 400 / 15, rel=1e-9)
 
@@ -270,14 +270,14 @@ def test_critical_preload_scale_of_the_box():
 
 def test_simulated_box_threshold():
     """r* of the pymunk model (tips rolling on the faces) against R* = w - k_t w^2 / F_n0."""
-    found = simulated_threshold(lambda radius: StickingForceModel(friction.box_grasp(radius),
+    found = simulated_threshold(lambda radius: StickingForceModel(box.box_grasp(radius),
                                                                   0.1), bracket=(1.0, 19.0))
     assert found.relation == ">"
     assert found.r_star == pytest.approx(20 - 0.1 * 400 / 3, abs=max(1e-6, found.uncertainty))
 
 
 def test_sticking_model_rejects_bad_input():
-    g = friction.box_grasp(5.0)
+    g = box.box_grasp(5.0)
     with pytest.raises(ValueError, match="tangential"):
         StickingForceModel(g, -1.0)
     with pytest.raises(ValueError, match="Grasp"):

@@ -192,37 +192,7 @@ def test_shape_axis_runs_from_sharp_through_flat_to_concave():
     (lambda: tips.fig1_tip_array("fx", 1.0, INF, 0.0), "tips"),
     (lambda: tips.fig1_threshold_radius_symbolic("ff", "edge"), "family"),
     (lambda: tips.fig1_boundaries("ff", INF, INF), "inside the model"),
-    (lambda: tips.refine_changes(lambda i, x: x, [1.0], [0.0], [1]), "low < high"),
 ])
 def test_bad_input_is_a_clear_value_error(call, word):
     with pytest.raises(ValueError, match=word):
         call()
-
-
-def test_refine_changes_finds_a_step_and_reports_a_marginal_band():
-    """A sign change at pi is found to 1e-12; a band of undecided verdicts is its uncertainty."""
-    step = np.pi
-
-    def signs(_, x):
-        return np.sign(x - step).astype(int)
-
-    value, spread = tips.refine_changes(signs, [0.0, -10.0], [10.0, 4.0], [-1, -1])
-    np.testing.assert_allclose(value, step, atol=1e-11)
-    assert np.all(spread < 1e-11)
-
-    def banded(_, x):
-        return np.where(np.abs(x - step) < 1e-3, 0, np.sign(x - step)).astype(int)
-
-    value, spread = tips.refine_changes(banded, [0.0], [10.0], [-1])
-    assert value[0] == pytest.approx(step, abs=1e-9) and spread[0] == pytest.approx(1e-3,
-                                                                                     rel=1e-6)
-
-
-def test_verdict_changes_do_not_cross_geometry_outside_the_model():
-    grid = np.arange(6.0)
-    signs = np.array([[1, 1, 2, -1, -1, -1], [1, 0, -1, -1, 1, 1]])
-    low, high, low_sign = tips.verdict_changes(grid, signs)
-    assert np.isnan(low[0]).all()
-    np.testing.assert_array_equal(low[1], [0.0, 3.0])
-    np.testing.assert_array_equal(high[1], [2.0, 4.0])
-    np.testing.assert_array_equal(low_sign[1], [1, -1])

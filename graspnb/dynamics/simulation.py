@@ -47,6 +47,7 @@ import numpy as np
 import pymunk
 
 from .. import _validate
+from ..errors import NoAnswer
 from ..model.grasp import Contact, Grasp
 from ..model.potential import contact_generalized_force
 from .identification import (
@@ -64,7 +65,7 @@ class SimulationError(ValueError):
     """The simulation cannot give a trustworthy answer with these settings; the message says why."""
 
 
-class NoDegreeOfFreedom(SimulationError):
+class NoDegreeOfFreedom(SimulationError, NoAnswer):
     """Every contact is rigid: the grasp cannot move, so nothing can be simulated."""
 
 
@@ -76,12 +77,22 @@ class RecordTooShort(SimulationError):
     """The record cannot resolve the slow mode: its eigenvalue is not above its own noise."""
 
 
-class ThresholdOutsideBracket(SimulationError):
+class ThresholdOutsideBracket(SimulationError, NoAnswer):
     """The slow mode's eigenvalue has the same sign at both ends of the bracket."""
 
 
-class NotConverged(SimulationError):
+class NotConverged(SimulationError, NoAnswer):
     """The search for r* used up ``max_evaluations`` before it converged."""
+
+
+class RunTooLong(SimulationError):
+    """The run would take more steps than allowed (``max_steps``); refused before it starts."""
+
+
+#: Steps a simulated threshold may take in all (about 150,000 steps/s here: some minutes).
+MAX_STEPS = 3e7
+#: Steps per second of one simulation on this project's machine, for the estimate.
+STEPS_PER_SECOND = 1.5e5
 
 
 @dataclass(frozen=True)
@@ -728,7 +739,8 @@ def _bracket(bracket) -> tuple[float, float]:
 
 def simulated_threshold(make_model: Callable[[float], _Model], bracket=(-100.0, 100.0),
                         xtol: float = 1e-8, max_evaluations: int = 30,
-                        max_uncertainty: float = 1e-6) -> SimulatedThreshold:
+                        max_uncertainty: float = 1e-6,
+                        max_steps: float = MAX_STEPS) -> SimulatedThreshold:
     r"""Find where the slow mode's eigenvalue crosses zero as r varies.
 
     Secant iteration kept inside a bracket that always holds the crossing;
@@ -750,9 +762,14 @@ def simulated_threshold(make_model: Callable[[float], _Model], bracket=(-100.0, 
         included; at least 3.
     max_uncertainty : float  [mm]
         Refuse a result less certain than this (``inf`` accepts any).
+    max_steps : float
+        Refuse, before anything runs, a search whose ``max_evaluations`` would take
+        more steps than this (two records of ``settings.steps`` each).
 
     Raises
     ------
+    RunTooLong
+        If the search could take more than ``max_steps`` steps.
     ThresholdOutsideBracket
         If the eigenvalue has the same sign at both ends of ``bracket``.
     RecordTooShort
@@ -773,9 +790,18 @@ def simulated_threshold(make_model: Callable[[float], _Model], bracket=(-100.0, 
             or not isinstance(max_evaluations, numbers.Integral) or max_evaluations < 3):
         raise ValueError("max_evaluations must be an integer >= 3 (both ends of the bracket "
                          f"and at least one step), got {max_evaluations!r}")
+    max_steps = _validate.real(max_steps, "max_steps", minimum=0.0, strict=True, allow_inf=True)
     start = time.perf_counter()
     steps, settings = 0, None
     history = []
+    first = make_model(lo)
+    budget = 2.0 * first.settings.steps * max_evaluations
+    if budget > max_steps:
+        raise RunTooLong(
+            f"the search could take {budget:.3g} steps ({max_evaluations} evaluations of two "
+            f"records of {first.settings.steps} steps of {first.settings.time_step:g} ms), "
+            f"about {budget / STEPS_PER_SECOND:.3g} s, more than max_steps = {max_steps:.3g}; "
+            "use a larger time step or a shorter record")
 
     def lam(r):
         nonlocal steps, settings

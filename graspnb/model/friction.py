@@ -54,6 +54,7 @@ from functools import cache
 import numpy as np
 import sympy as sp
 
+from .. import _validate
 from .contact import K_A, K_B, F_n0, dtheta_i, du_A, du_B, dx_i, dy_i, k_n
 from .grasp import GraspArray
 from .stability import StabilityArray, assess_many
@@ -433,17 +434,12 @@ class StickingGraspArray(GraspArray):
         super().__post_init__()
         shape = self.preload.shape
         for name in ("tangential_stiffness", "rotational_stiffness"):
-            array = np.broadcast_to(_float_array(getattr(self, name), name), shape).copy()
+            array = _validate.per_contact(getattr(self, name), name, shape)
             if not np.all(array >= 0):
                 raise ValueError(f"{name} must be >= 0 or inf, got {array[~(array >= 0)][0]}")
-            array.setflags(write=False)
             object.__setattr__(self, name, array)
-        mask = np.asarray(self.sticking)
-        if mask.dtype != bool:
-            raise ValueError(f"sticking must be booleans, got dtype {mask.dtype}")
-        mask = np.broadcast_to(mask, shape).copy()
-        mask.setflags(write=False)
-        object.__setattr__(self, "sticking", mask)
+        object.__setattr__(self, "sticking", _validate.per_contact(self.sticking, "sticking",
+                                                                   shape, bool))
 
     @classmethod
     def from_grasps(cls, grasps, tangential_stiffness=0.0, rotational_stiffness=np.inf,
@@ -526,138 +522,10 @@ def assess_sticking_grasp(grasp, tangential, rotational=np.inf, sticking=True):
     graspnb.Stability
     """
     from .grasp import Grasp
-    from .stability import Stability, _reason
+    from .stability import Stability
 
     if not isinstance(grasp, Grasp):
         raise ValueError(f"grasp must be a graspnb.Grasp, got {type(grasp).__name__}")
-    array = StickingGraspArray.from_grasps(grasp.as_array(), tangential, rotational,
-                                           np.asarray(sticking, dtype=bool))
-    v = assess_many(array)
-    dof, status = int(v.dof[0]), str(v.status[0])
-    unloaded = tuple(int(i) for i in np.flatnonzero(v.unloaded[0]))
-    modes, eigenvalues = v.modes[0][:, :dof], v.eigenvalues[0][:dof]
+    array = StickingGraspArray.from_grasps(grasp.as_array(), tangential, rotational, sticking)
     rigid = int(np.sum(np.isinf(array.contact_terms()[1][0]).any(axis=-1)))
-    reason = _reason(status, dof, float(v.relative_margin[0]), float(v.tolerance[0]),
-                     float(v.margin[0]), modes[:, 0] if dof else None, unloaded, rigid)
-    return Stability(bool(v.stable[0]), status, reason, eigenvalues, modes, dof,
-                     float(v.relative_margin[0]), float(v.tolerance[0]), unloaded)
-
-
-# --- the box anchor: two round finger tips squeezing a box (Kao and Cutkosky 1989) ---
-
-R_tip, w_box = sp.symbols("R w", positive=True)
-
-
-def box_grasp(tip_radius: float, half_width: float = 20.0, normal: float = 30.0,
-              preload: float = 3.0):
-    """Two round finger tips of radius R squeezing a box of half-width w on its flat faces.
-
-    The tips touch the faces at ``(-w, 0)`` and ``(w, 0)`` and push along ``+x`` and
-    ``-x`` (the box's centre is O). ``tip_radius = 0`` is a pointed tip.
-
-    Parameters
-    ----------
-    tip_radius : float  [mm]
-        R >= 0.
-    half_width : float  [mm]
-        w > 0.
-    normal : float  [N/mm]
-        :math:`k_n > 0`, or ``inf``.
-    preload : float  [N]
-        :math:`F_{n0} > 0`.
-
-    Returns
-    -------
-    graspnb.Grasp
-    """
-    from .. import _validate
-    from .grasp import Contact, Grasp
-
-    R = _validate.real(tip_radius, "tip_radius", minimum=0.0)
-    w = _validate.real(half_width, "half_width", minimum=0.0, strict=True)
-    k = _validate.real(normal, "normal", allow_inf=True, minimum=0.0, strict=True)
-    f = _validate.real(preload, "preload", minimum=0.0, strict=True)
-    curvature = np.inf if R == 0 else 1.0 / R
-    return Grasp([Contact((-w, 0.0), (1.0, 0.0), curvature, 0.0, k, f),
-                  Contact((w, 0.0), (-1.0, 0.0), curvature, 0.0, k, f)])
-
-
-def box_stiffness_symbolic(friction: str = "stick", rotational=sp.oo):
-    r""":math:`\mathbf{K}_{tot}` (Eq. 6) of :func:`box_grasp` with round tips, radius ``R``.
-
-    The two frames are :math:`(\Phi, d_x, d_y) = (\pm\pi/2, 0, w)`; ``friction`` is
-    ``'stick'`` (this module's contact, :math:`k_t` and ``rotational``) or ``'none'``
-    (Eq. 5).
-    """
-    from .contact import local_stiffness_symbolic
-    from .grasp import grasp_stiffness_symbolic, transformation_symbolic
-
-    if friction not in FRICTIONS:
-        raise ValueError(f"friction must be 'none' or 'stick', got {friction!r}")
-    T = [transformation_symbolic(a, 0, w_box) for a in (sp.pi / 2, -sp.pi / 2)]
-    if friction == "stick":
-        K_i = sticking_stiffness_symbolic(1 / R_tip, 0, k_n, k_t, rotational, F_n0)
-    else:
-        K_i = local_stiffness_symbolic(1 / R_tip, 0, k_n, F_n0)
-    return grasp_stiffness_symbolic(T, [K_i, K_i])
-
-
-def box_threshold_symbolic(rotational=sp.oo):
-    r"""Tip radius above which the sticking box grasp is restoring: :math:`R > R^*`.
-
-    :math:`\mathbf{K}_{tot}` of :func:`box_stiffness_symbolic` decouples into the
-    squeeze (x) and the sideways motion and rotation (y, theta); the latter block's
-    determinant is linear in the rotational entry, which grows with R. Solved for R.
-
-    Returns
-    -------
-    sympy expression  [mm]
-        :math:`R^*` in :math:`w, k_t, F_{n0}` (and :math:`k_r` if finite).
-    """
-    K = box_stiffness_symbolic("stick", rotational)
-    if K[0, 1] != 0 or K[0, 2] != 0:  # pragma: no cover - a derivation bug
-        raise RuntimeError("the squeeze should decouple")
-    block = K[1:, 1:]
-    solutions = sp.solve(sp.Eq(sp.simplify(block.det()), 0), R_tip)
-    if len(solutions) != 1:  # pragma: no cover
-        raise RuntimeError(f"expected one threshold, got {solutions}")
-    return sp.simplify(solutions[0])
-
-
-def scaled_preloads(grasp, scale: float):
-    """The same grasp with every preload multiplied by ``scale`` (> 0): still in equilibrium."""
-    from .. import _validate
-    from .grasp import Contact, Grasp
-
-    s = _validate.real(scale, "scale", minimum=0.0, strict=True)
-    return Grasp([Contact(c.position, c.direction, c.finger_curvature, c.object_curvature,
-                          c.stiffness, s * c.preload) for c in grasp.contacts],
-                 grasp.equilibrium_tolerance)
-
-
-def critical_preload_scale(grasp, tangential, rotational=np.inf, bracket=(0.01, 100.0)):
-    """Factor on all preloads at which a sticking grasp changes stability.
-
-    With the springs fixed, :math:`\\mathbf{K}_{tot}` is the springs' part plus the
-    preloads' part, which grows with the preloads; this finds the factor where the
-    verdict of :func:`assess_sticking` changes (by
-    :func:`graspnb.critical_distance`, the factor standing in for r).
-
-    Returns
-    -------
-    graspnb.Threshold
-        Stable for ``scale <relation> r_star``.
-    """
-    from .grasp import Grasp
-    from .stability import critical_distance
-
-    if not isinstance(grasp, Grasp):
-        raise ValueError(f"grasp must be a graspnb.Grasp, got {type(grasp).__name__}")
-    kt = np.broadcast_to(np.asarray(tangential, dtype=float), (len(grasp),))
-    kr = np.broadcast_to(np.asarray(rotational, dtype=float), (len(grasp),))
-
-    def equivalent(scale):
-        scaled = scaled_preloads(grasp, scale).as_array()
-        return equivalent_frictionless(scaled, kt[None], kr[None]).grasp(0)
-
-    return critical_distance(equivalent, bracket)
+    return Stability.from_verdicts(assess_many(array), 0, rigid)

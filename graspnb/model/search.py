@@ -35,6 +35,7 @@ from dataclasses import dataclass
 import numpy as np
 
 from .. import _validate
+from ..errors import NoAnswer
 
 #: Codes of a verdict along a search.
 STABLE, UNSTABLE, UNDECIDED, EXCLUDED = 1, -1, 0, 2
@@ -174,7 +175,7 @@ class Interval:
         return [self.low, self.high]
 
 
-class NoSingleChange(ValueError):
+class NoSingleChange(NoAnswer):
     """The verdict does not change exactly once in the range searched."""
 
 
@@ -222,28 +223,37 @@ class StableSet:
             return self.changes[0]
         raise NoSingleChange(self.describe(what, unit))
 
-    def describe(self, what: str = "x", unit: str = "", digits: int = 6) -> str:
-        """One sentence: where the grasp is stable, and what the range holds otherwise."""
+    def describe(self, what: str = "x", unit: str = "", digits: int = 10) -> str:
+        """One sentence: the range searched, where the grasp is stable, what else it holds.
+
+        An end of an interval at the end of the range is left out (the range is
+        stated); an end at values outside the model, or at a change, is given. For
+        exactly one change, its uncertainty follows in brackets.
+        """
         u = f" {unit}" if unit else ""
         lo, hi = self.bracket
-        span = f"{_num(lo, digits)} to {_num(hi, digits)}{u}"
+        span = f"{what} from {_num(lo, digits)} to {_num(hi, digits)}{u}"
         excluded = ""
         if self.excluded:
-            parts = ", ".join(_interval_text(i, what, digits) for i in self.excluded)
+            parts = ", ".join(_interval_text(i, what, digits, self.bracket)
+                              for i in self.excluded)
             excluded = f"; outside the model: {parts}"
         if not self.changes:
             verdict = self.verdict
             if verdict == "excluded":
-                return f"no value of {what} from {span} is inside the model"
+                return f"{span}: no value is inside the model"
             if verdict == "mixed":
-                return (f"the verdict of {what} from {span} has no change between stable and "
-                        f"unstable: stable for {_list(self.stable, what, digits)}, undecided "
-                        f"for {_list(self.undecided, what, digits)}{excluded}")
+                return (f"{span}: no change between stable and unstable; stable for "
+                        f"{_list(self.stable, what, digits, self.bracket)}, undecided for "
+                        f"{_list(self.undecided, what, digits, self.bracket)}{excluded}")
             scope = "every valid value" if self.excluded else "every value"
-            return f"{verdict} for {scope} of {what} from {span} (no change){excluded}"
-        if not self.stable:  # pragma: no cover - a change always borders a stable interval
-            return f"not stable anywhere from {span}{excluded}"
-        return f"stable for {_list(self.stable, what, digits)}{u}{excluded}"
+            return f"{span}: {verdict} for {scope} (no change){excluded}"
+        stable = _list(self.stable, what, digits, self.bracket)
+        if len(self.changes) == 1:
+            stable += f"{u} (+- {self.changes[0].uncertainty:.1e})"
+        else:
+            stable += u
+        return f"{span}: stable for {stable}{excluded}"
 
     def as_dict(self, unit: str = "") -> dict:
         """The JSON form: ``stable_set``, ``excluded``, ``undecided`` (lists of
@@ -273,20 +283,25 @@ def _num(x, digits=6):
     return f"{x + 0.0:.{digits}g}"
 
 
-def _interval_text(interval, what, digits):
+def _interval_text(interval, what, digits, bracket=(-math.inf, math.inf)):
     if interval.low == interval.high:
         return f"{what} = {_num(interval.low, digits)}"
-    lo = "" if interval.low_end == "bracket" and math.isinf(interval.low) else \
-        f"{_num(interval.low, digits)} < "
-    hi = "" if interval.high_end == "bracket" and math.isinf(interval.high) else \
-        f" < {_num(interval.high, digits)}"
+    open_low = interval.low_end == "bracket" or (math.isinf(interval.low) and interval.low < 0)
+    open_high = interval.high_end == "bracket" or interval.high == math.inf
+    lo = "" if open_low else f"{_num(interval.low, digits)} < "
+    hi = "" if open_high else f" < {_num(interval.high, digits)}"
+    if not lo and hi:
+        return f"{what}{hi}"
+    if lo and not hi:
+        return f"{what} > {_num(interval.low, digits)}"
     if not lo and not hi:
         return f"every {what}"
     return f"{lo}{what}{hi}"
 
 
-def _list(intervals, what, digits):
-    return " and ".join(_interval_text(i, what, digits) for i in intervals) or "no value"
+def _list(intervals, what, digits, bracket=(-math.inf, math.inf)):
+    return " and ".join(_interval_text(i, what, digits, bracket) for i in intervals) or \
+        "no value"
 
 
 # --- the grid -------------------------------------------------------------------------
@@ -312,8 +327,8 @@ def grid(bracket, scale: float = 1.0, special=(), samples: int = 401) -> np.ndar
     -------
     numpy.ndarray
         The ends, the special values inside, even steps, and ``scale`` times
-        :math:`\pm 10^{j/32}` for every j that falls inside, from :math:`10^{-12}`
-        to the largest float.
+        :math:`\pm 10^{j/32}` for :math:`|j| \le 384` (12 decades either way), and two
+        per decade beyond, up to the largest float, wherever they fall inside.
     """
     lo, hi = bracket
     points = [np.array([lo, hi], dtype=float)]
@@ -323,10 +338,10 @@ def grid(bracket, scale: float = 1.0, special=(), samples: int = 401) -> np.ndar
         t = np.linspace(-1.0, 1.0, samples)[1:-1] * (np.pi / 2)
         points.append(scale * np.tan(t))
     # Even ratios: 32 per decade from 1e-12 scale to 1e12 scale, 2 per decade beyond.
-    near = 10.0 ** (np.arange(-12 * 32, 12 * 32 + 1) / 32)
-    far = 10.0 ** (np.arange(24, 2 * (308 - int(math.log10(scale)) if scale > 1 else 616)) / 2)
-    ratios = scale * np.concatenate([near, far])
-    ratios = ratios[np.isfinite(ratios)]
+    near = math.log10(scale) + np.arange(-12 * 32, 12 * 32 + 1) / 32
+    far = math.log10(scale) + np.concatenate([np.arange(-616, -24), np.arange(25, 617)]) / 2
+    exponents = np.concatenate([near, far])
+    ratios = 10.0 ** exponents[(exponents > -307.0) & (exponents < 308.0)]
     points += [ratios, -ratios, np.asarray(list(special), dtype=float)]
     x = np.unique(np.concatenate(points))
     return x[(x >= lo) & (x <= hi)]
@@ -361,10 +376,16 @@ def _from_ordinal(o) -> np.ndarray:
 def _interior(a, b, points):
     """``points`` values strictly between a and b (ordered floats), evenly in ordinal order."""
     oa, ob = _to_ordinal(a), _to_ordinal(b)
-    fraction = np.arange(1, points + 1) / (points + 1)
+    k = np.arange(1, points + 1)
     fa, fb = oa.astype(float), ob.astype(float)
-    inside = fa[:, None] + fraction * (fb - fa)[:, None]
-    o = np.clip(np.round(inside), fa[:, None], fb[:, None]).astype(np.int64)
+    # Ordinals reach 2**63, where a float has no integer resolution: near intervals are
+    # split in integers, far ones (spanning more than 2**52 floats) in floats.
+    small = (fb - fa) < 2.0**52
+    width = np.where(small, ob - oa, 0)
+    near = oa[:, None] + (width[:, None] * k) // (points + 1)
+    far = np.clip(np.round(fa[:, None] + (k / (points + 1)) * (fb - fa)[:, None]),
+                  fa[:, None], fb[:, None]).astype(np.int64)
+    o = np.where(small[:, None], near, far)
     o = np.clip(o, (oa + 1)[:, None], np.maximum(ob - 1, oa + 1)[:, None])
     return _from_ordinal(o)
 
@@ -428,8 +449,12 @@ def search(evaluate: Callable, bracket, *, rows: int | None = None, scale: float
     first = _call(evaluate, everyone, np.broadcast_to(x, (m, x.size)))
     evaluations = m * x.size
 
-    # Boundaries: (row, a, code_a, b, code_b) between neighbours of different code.
-    pending = []
+    # Each place where the code changes between neighbours of the grid is refined in two
+    # phases: from the left, where the old code ends (a1, b1); then, if the code found at
+    # b1 is not the new one, from the right, where the new code starts (a2, b2). What lies
+    # between b1 and a2 is one run: of one code if both ends agree, else undecided (a band
+    # where rounding mixes the verdicts). Two bisections per place, whatever the noise.
+    gaps = []
     for i in range(m):
         c = first.code[i]
         cut = np.flatnonzero(c[1:] != c[:-1])
@@ -437,43 +462,54 @@ def search(evaluate: Callable, bracket, *, rows: int | None = None, scale: float
             raise ValueError(f"the verdict changes {cut.size} times on the grid of family {i} "
                              f"(more than max_boundaries={max_boundaries}); give a narrower "
                              "range")
-        pending += [(i, x[j], c[j], x[j + 1], c[j + 1]) for j in cut]
+        gaps += [(i, x[j], int(c[j]), x[j + 1], int(c[j + 1])) for j in cut]
+    # Work items: [gap, phase, a, code at a, b, code at b]; phase 1 keeps a in the old
+    # code, phase 2 keeps b in the new one.
+    items = [[g, 1, a, ca, b, cb] for g, (_, a, ca, b, cb) in enumerate(gaps)]
+    left = {}
     final = []
     rounds = 0
-    while pending:
+    while items:
         if rounds >= max_rounds:
             raise ValueError(f"the search did not converge in max_rounds={max_rounds} rounds")
         rounds += 1
-        row = np.array([p[0] for p in pending])
-        a = np.array([p[1] for p in pending], dtype=float)
-        ca = np.array([p[2] for p in pending])
-        b = np.array([p[3] for p in pending], dtype=float)
-        cb = np.array([p[4] for p in pending])
+        a = np.array([it[2] for it in items], dtype=float)
+        b = np.array([it[4] for it in items], dtype=float)
         done = _converged(a, b, scale, xtol)
-        for j in np.flatnonzero(done):
-            final.append((row[j], a[j], ca[j], b[j], cb[j]))
-        todo = np.flatnonzero(~done)
-        pending = []
-        if todo.size == 0:
+        todo = [it for it, d in zip(items, done, strict=True) if not d]
+        for it in (it for it, d in zip(items, done, strict=True) if d):
+            g, phase, a_, ca_, b_, cb_ = it
+            row, _, code_old, end, code_new = gaps[g]
+            if phase == 1:
+                if cb_ == code_new:
+                    final.append((row, a_, code_old, b_, code_new))
+                else:
+                    left[g] = (a_, b_, cb_)
+                    todo.append([g, 2, b_, cb_, end, code_new])
+            else:
+                a1, b1, c1 = left.pop(g)
+                middle = c1 if c1 == ca_ else UNDECIDED
+                final.append((row, a1, code_old, b1, middle))
+                final.append((row, a_, middle, b_, code_new))
+        items = []
+        if not todo:
             break
-        inner = _interior(a[todo], b[todo], points)
-        result = _call(evaluate, row[todo], inner)
+        rows_ = np.array([gaps[it[0]][0] for it in todo])
+        inner = _interior(np.array([it[2] for it in todo], dtype=float),
+                          np.array([it[4] for it in todo], dtype=float), points)
+        result = _call(evaluate, rows_, inner)
         evaluations += inner.size
-        old = result.code == ca[todo, None]
-        has_new = (~old).any(axis=1)
-        first_new = np.argmax(~old, axis=1)
-        for k, j in enumerate(todo):
-            if not has_new[k]:  # all old: the change lies after the last point
-                pending.append((row[j], inner[k, -1], ca[j], b[j], cb[j]))
+        for k, it in enumerate(todo):
+            g, phase, a_, ca_, b_, cb_ = it
+            code_old, code_new = gaps[g][2], gaps[g][4]
+            codes = result.code[k]
+            old = codes == code_old if phase == 1 else codes != code_new
+            if old.all():
+                items.append([g, phase, inner[k, -1], int(codes[-1]), b_, cb_])
                 continue
-            f = first_new[k]
-            left = inner[k, f - 1] if f > 0 else a[j]
-            code_new = result.code[k, f]
-            pending.append((row[j], left, ca[j], inner[k, f], code_new))
-            if code_new != cb[j]:  # a third kind between: its far end is another boundary
-                pending.append((row[j], inner[k, f], code_new, b[j], cb[j]))
-        if sum(1 for p in pending if p[0] == pending[0][0]) > 4 * max_boundaries:
-            raise ValueError("the verdict changes too often to resolve; give a narrower range")
+            f = int(np.argmax(~old))
+            new_a, new_ca = (inner[k, f - 1], int(codes[f - 1])) if f > 0 else (a_, ca_)
+            items.append([g, phase, new_a, new_ca, inner[k, f], int(codes[f])])
 
     boundaries = [[] for _ in range(m)]
     for r, a, ca, b, cb in final:
@@ -599,6 +635,9 @@ def _changes(runs):
             half = 0.5 * (high - low) if math.isfinite(high - low) else math.inf
             through = ("excluded" if any(r.code == EXCLUDED for r in between) else
                        "verdict" if all(r.band for r in between) else "undecided")
+            if through == "verdict":  # the intervals meet at the change, its band absorbed
+                r0.high = r1.low = float(value)
+                r0.high_end = r1.low_end = "change"
         found.append(Change(float(value), float(half), r1.code == STABLE, through))
     return found
 

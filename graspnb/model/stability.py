@@ -15,10 +15,10 @@ from collections.abc import Callable
 from dataclasses import dataclass
 
 import numpy as np
-import sympy as sp
 
 from .. import _validate
 from .grasp import Grasp, GraspArray
+from .search import Evaluation, NoSingleChange, Threshold, search, verdict_codes
 
 _EPS = np.finfo(float).eps
 #: Status of a verdict; ``stable`` is True for the first two.
@@ -70,7 +70,10 @@ class StabilityArray:
         (``inf`` when immobilised).
     relative_margin : numpy.ndarray, shape (m,)
         Smallest eigenvalue of the equilibrated, dimensionless stiffness that
-        decides the verdict (``inf`` when immobilised).
+        decides the verdict (``inf`` when immobilised). Its sign is the same in
+        every frame, its size is not (the equilibration depends on the frame: a
+        turn of the grasp changes it by a few per cent), so it is not a property
+        of the grasp; ``margin`` is.
     tolerance : numpy.ndarray, shape (m,)
         Rounding bound on ``relative_margin``: within it the verdict is ``marginal``.
     eigenvalues : numpy.ndarray, shape (m, 3)  [N/mm]
@@ -130,11 +133,13 @@ def _jacobi_eigh(K, sweeps: int = 8):
                 apq = A[:, p, q]
                 app, aqq = A[:, p, p], A[:, q, q]
                 rotate = apq != 0
-                # t = tan of the rotation angle, in a form that cannot overflow.
+                # t = tan of the rotation angle; a denominator that overflows (entries near
+                # the largest float) is a rotation of 0, its limit.
                 delta = aqq - app
                 sign = np.where(delta >= 0, 1.0, -1.0)
-                t = np.where(rotate, 2 * apq * sign / np.where(
-                    rotate, np.abs(delta) + np.hypot(delta, 2 * apq), 1.0), 0.0)
+                with np.errstate(over="ignore"):
+                    t = np.where(rotate, 2 * apq * sign / np.where(
+                        rotate, np.abs(delta) + np.hypot(delta, 2 * apq), 1.0), 0.0)
                 c = 1.0 / np.sqrt(1.0 + t**2)
                 s_ = t * c
                 A[:, p, p] = app - t * apq
@@ -400,7 +405,7 @@ def _spectrum(terms: _Terms, g, K, W):
     # LAPACK loses the small eigenvalues of a graded matrix (soft among very stiff
     # springs); Jacobi keeps them. Only those grasps pay for it.
     diag = np.abs(np.diagonal(K, axis1=1, axis2=2))
-    graded = np.max(diag, axis=1) > 1e4 * np.maximum(np.min(diag, axis=1), 1e-300)
+    graded = np.max(diag, axis=1) / 1e4 > np.maximum(np.min(diag, axis=1), 1e-300)
     if graded.any():
         w[graded], vectors[graded] = _jacobi_eigh(K[graded])
     modes_c = W @ vectors
@@ -554,7 +559,9 @@ class Stability:
         First-order degrees of freedom left by the rigid contacts.
     relative_margin : float
         Dimensionless smallest eigenvalue that decides the verdict (see
-        :func:`assess_many`); ``tolerance`` is its rounding bound.
+        :func:`assess_many`); ``tolerance`` is its rounding bound. Only its sign,
+        against the bound, means something for the grasp: its size depends on the
+        frame (``margin`` does not).
     tolerance : float
     unloaded : tuple of int
         Indices (from 0) of the contacts with zero preload; ``reason`` counts them from 1.
@@ -575,8 +582,23 @@ class Stability:
         """Smallest eigenvalue [N/mm] per mm of RMS contact displacement (inf when immobilised)."""
         return float(self.eigenvalues[0]) if self.eigenvalues.size else math.inf
 
+    @classmethod
+    def from_verdicts(cls, verdicts: StabilityArray, index: int, rigid: int) -> Stability:
+        """Grasp ``index`` of a batch of verdicts, with its reason in words.
 
-def _reason(status, dof, low, tol, margin, mode, unloaded, n_rigid):
+        ``rigid`` is the number of its constraints (rigid contacts), named in the reason.
+        """
+        v, i = verdicts, int(index)
+        dof, status = int(v.dof[i]), str(v.status[i])
+        unloaded = tuple(int(j) for j in np.flatnonzero(v.unloaded[i]))
+        modes, eigenvalues = v.modes[i][:, :dof], v.eigenvalues[i][:dof]
+        reason = _reason(status, dof, float(v.margin[i]), modes[:, 0] if dof else None,
+                         unloaded, rigid)
+        return cls(bool(v.stable[i]), status, reason, eigenvalues, modes, dof,
+                   float(v.relative_margin[i]), float(v.tolerance[i]), unloaded)
+
+
+def _reason(status, dof, margin, mode, unloaded, n_rigid):
     mode = (np.round(mode, 6) + 0.0).tolist() if mode is not None else None  # no -0.0
     names = ", ".join(str(i + 1) for i in unloaded)  # people count contacts from 1
     free = (f"unloaded contact(s) {names} (zero preload, free to separate) left out; "
@@ -586,13 +608,13 @@ def _reason(status, dof, low, tol, margin, mode, unloaded, n_rigid):
                 "(first-order form closure), so the grasp is stable for any large stiffness")
     if status == "stable":
         return (f"{free}positive definite on {dof} DOF (smallest stiffness {margin:.6g} N/mm "
-                f"per mm of RMS contact motion; relative margin {low:.3g})")
+                "per mm of RMS contact motion)")
     if status == "unstable":
         return (f"{free}not positive definite: stiffness {margin:.6g} N/mm < 0 along the "
                 f"motion (dx, dy, dtheta) = {mode} about O")
     if status == "marginal":
-        return (f"{free}marginal: K is singular to rounding (relative margin {low:.3g}, "
-                f"within {tol:.1e}) along the motion {mode}")
+        return (f"{free}marginal: K is singular to rounding (smallest stiffness {margin:.3g} "
+                f"N/mm, within what rounding can decide) along the motion {mode}")
     return (f"undetermined: positive definite only while the unloaded contacts (counted from 1) "
             f"{names} stay pressed, and they can separate (zero preload); the "
             "linear model cannot decide")
@@ -610,17 +632,8 @@ def assess_stability(grasp: Grasp) -> Stability:
     """
     if not isinstance(grasp, Grasp):
         raise ValueError(f"grasp must be a graspnb.Grasp, got {type(grasp).__name__}")
-    v = assess_many(grasp.as_array())
-    dof = int(v.dof[0])
-    status = str(v.status[0])
-    unloaded = tuple(int(i) for i in np.flatnonzero(v.unloaded[0]))
-    modes = v.modes[0][:, :dof]
-    eigenvalues = v.eigenvalues[0][:dof]
-    n_rigid = sum(c.rigid for c in grasp.contacts)
-    reason = _reason(status, dof, float(v.relative_margin[0]), float(v.tolerance[0]),
-                     float(v.margin[0]), modes[:, 0] if dof else None, unloaded, n_rigid)
-    return Stability(bool(v.stable[0]), status, reason, eigenvalues, modes, dof,
-                     float(v.relative_margin[0]), float(v.tolerance[0]), unloaded)
+    rigid = sum(c.rigid for c in grasp.contacts)
+    return Stability.from_verdicts(assess_many(grasp.as_array()), 0, rigid)
 
 
 def is_stable(grasp: Grasp) -> bool:
@@ -628,104 +641,81 @@ def is_stable(grasp: Grasp) -> bool:
     return assess_stability(grasp).stable
 
 
-@dataclass(frozen=True)
-class Threshold:
-    """A critical distance and its stable side: stable for ``r <relation> r_star``.
+def grasp_family(make_grasp: Callable[[float], Grasp]) -> Callable:
+    """The ``evaluate`` of :func:`graspnb.model.search.search` for ``r -> Grasp``.
 
-    ``uncertainty`` [mm] is the half-width of the interval left around ``r_star``:
-    the bisection's last step, or the band where rounding leaves the verdict marginal.
+    Each call builds the grasps of its values and decides them in one
+    :func:`assess_many` batch (one per number of contacts, if that varies).
     """
+    def evaluate(_rows, x):
+        x = np.asarray(x, dtype=float)
+        grasps = [make_grasp(float(v)) for v in x.ravel()]
+        for g in grasps:
+            if not isinstance(g, Grasp):
+                raise ValueError(f"make_grasp must return a graspnb.Grasp, got "
+                                 f"{type(g).__name__}")
+        status = np.empty(len(grasps), dtype=object)
+        statistic = np.empty(len(grasps))
+        tolerance = np.empty(len(grasps))
+        sizes = np.array([len(g) for g in grasps])
+        for size in np.unique(sizes):
+            at = np.flatnonzero(sizes == size)
+            v = assess_many(GraspArray.from_grasps([grasps[i] for i in at]))
+            status[at], statistic[at], tolerance[at] = v.status, v.relative_margin, v.tolerance
+        code = verdict_codes(status.astype(str))
+        finite = np.isfinite(statistic)
+        return Evaluation(code.reshape(x.shape),
+                          np.where(finite, statistic, np.nan).reshape(x.shape),
+                          np.where(finite, tolerance, np.nan).reshape(x.shape))
 
-    r_star: float
-    relation: str
-    uncertainty: float = 0.0
-
-    def __str__(self):
-        return f"r {self.relation} {self.r_star:.12g}"
-
-
-def _bracket(bracket, name="bracket"):
-    if isinstance(bracket, (str, bytes)) or not hasattr(bracket, "__len__") or len(bracket) != 2:
-        raise ValueError(f"{name} must be two numbers (low, high) [mm], got {bracket!r}")
-    lo = _validate.real(bracket[0], f"{name}[0]")
-    hi = _validate.real(bracket[1], f"{name}[1]")
-    if not lo < hi:
-        raise ValueError(f"{name} must be (low, high) with low < high, got {tuple(bracket)}")
-    return lo, hi
-
-
-def _side(verdict: Stability) -> int:
-    """+1 stable, -1 unstable, 0 marginal or undetermined."""
-    return {"stable": 1, "immobilised": 1, "unstable": -1}.get(verdict.status, 0)
+    return evaluate
 
 
 def critical_distance(make_grasp: Callable[[float], Grasp], bracket=(-1000.0, 1000.0),
                       samples: int = 201, xtol: float = 1e-12) -> Threshold:
     """Critical distance r* of a grasp parametrised by r, found numerically.
 
-    The verdict of :func:`assess_stability` is sampled over ``bracket`` and the
-    one change between stable and unstable is refined by bisection.
+    :func:`graspnb.model.search.search` on the verdicts of ``make_grasp(r)``:
+    the one change between stable and unstable in ``bracket``.
 
     Parameters
     ----------
     make_grasp : callable
         ``r [mm] -> Grasp``, in equilibrium for every r.
     bracket : (float, float)  [mm]
+        Finite.
     samples : int
-        Grid points for locating the change (at least 3).
+        Even steps of the search grid (at least 3; the grid also has even ratios).
     xtol : float
-        Bisection stops when the interval is shorter than ``xtol * max(1, |r|)``
-        (relative, > 0).
+        Relative resolution of the bisection (> 0).
+
+    Returns
+    -------
+    Threshold
+        ``r_star``, ``relation`` ('>' or '<') and ``uncertainty`` [mm].
 
     Raises
     ------
-    ValueError
-        If the stability does not change exactly once inside ``bracket``.
+    graspnb.model.search.NoSingleChange
+        If the stability does not change exactly once inside ``bracket`` (a
+        ``ValueError``; its message says what the range holds).
     """
     if not callable(make_grasp):
         raise ValueError("make_grasp must be a callable r -> Grasp")
-    lo, hi = _bracket(bracket)
-    if isinstance(samples, bool) or not isinstance(samples, int) or samples < 3:
-        raise ValueError(f"samples must be an integer >= 3, got {samples!r}")
-    xtol = _validate.real(xtol, "xtol", minimum=0.0, strict=True)
-
-    def side(r):
-        return _side(assess_stability(make_grasp(float(r))))
-
-    grid = np.linspace(lo, hi, samples)
-    grasps = [make_grasp(float(r)) for r in grid]
-    if len({len(g) for g in grasps}) == 1:  # one batch for the whole grid
-        status = assess_many(GraspArray.from_grasps(grasps)).status
-        signs = np.array([{"stable": 1, "immobilised": 1, "unstable": -1}.get(v, 0)
-                          for v in status])
-    else:
-        signs = np.array([side(r) for r in grid])
-    known = np.flatnonzero(signs != 0)
-    changes = known[:-1][signs[known[:-1]] * signs[known[1:]] < 0]
-    if changes.size != 1:
-        raise ValueError(f"the stability changes {changes.size} times in bracket "
-                         f"{(lo, hi)}; give a bracket that holds exactly one critical distance")
-    i = changes[0]
-    a, b = grid[i], grid[known[np.searchsorted(known, i) + 1]]
-    sign_a = int(signs[i])
-
-    def refine(a, b, inside):
-        """Bisect until [a, b] is short; ``inside(side)`` says a point belongs to a's side."""
-        while b - a > xtol * max(1.0, abs(a), abs(b)):
-            mid = 0.5 * (a + b)
-            if mid in (a, b):
-                break
-            if inside(side(mid)):
-                a = mid
-            else:
-                b = mid
-        return a, b
-
-    # A verdict that rounding cannot resolve (marginal) may sit between the two sides;
-    # then r* is the middle of that band and its half-width the uncertainty.
-    low, first = refine(a, b, lambda s: s == sign_a)
-    high = first if side(first) == -sign_a else refine(a, b, lambda s: s != -sign_a)[1]
-    return Threshold(0.5 * (low + high), ">" if sign_a < 0 else "<", 0.5 * (high - low))
+    if isinstance(bracket, (str, bytes)) or not hasattr(bracket, "__len__") or len(bracket) != 2:
+        raise ValueError(f"bracket must be two numbers (low, high) [mm], got {bracket!r}")
+    lo = _validate.real(bracket[0], "bracket[0]")
+    hi = _validate.real(bracket[1], "bracket[1]")
+    if not lo < hi:
+        raise ValueError(f"bracket must be (low, high) with low < high, got {tuple(bracket)}")
+    samples = _validate.count(samples, "samples", minimum=3)
+    _, length = make_grasp(0.5 * (lo + hi)).as_array().reference()
+    found = search(grasp_family(make_grasp), (lo, hi), scale=float(length[0]), samples=samples,
+                   xtol=xtol)
+    if len(found.changes) != 1:
+        raise NoSingleChange(f"the stability changes {len(found.changes)} times in bracket "
+                             f"{(lo, hi)}; {found.describe('r', 'mm')}")
+    return found.changes[0]
 
 
 def margin_curve(make_grasp: Callable[[float], Grasp], r_values) -> np.ndarray:
@@ -736,6 +726,8 @@ def margin_curve(make_grasp: Callable[[float], Grasp], r_values) -> np.ndarray:
 
 def reduced_stiffness_symbolic(K, constraint_rows=()):
     """Symbolic reduced stiffness :math:`N^T K N`; ``N`` spans the null space of the rows."""
+    import sympy as sp
+
     if not constraint_rows:
         return K
     N = sp.Matrix.hstack(*sp.Matrix.vstack(*constraint_rows).nullspace())
@@ -752,6 +744,8 @@ def threshold_symbolic(K_reduced, r):
     (relation, r_star) : (str, sympy expression)
         Stable for ``r <relation> r_star``, where ``det`` grows on the stable side.
     """
+    import sympy as sp
+
     if K_reduced.shape[0] == 0:
         raise ValueError("no degree of freedom: there is no critical distance (N/A)")
     det = sp.expand(sp.together(K_reduced.det()))

@@ -11,11 +11,11 @@ module covers everything in between, for any signed radii (negative is concave):
   (:func:`fig1_determinant_symbolic`, :func:`fig1_threshold_radius_symbolic`,
   :func:`fig1_roots`),
 * stability maps evaluated as :class:`~graspnb.model.grasp.GraspArray` batches
-  (:func:`fig1_tip_array`, :func:`stability_map`) and a vectorised search for
-  where a verdict changes (:func:`verdict_changes`, :func:`refine_changes`).
+  (:func:`fig1_tip_array`, :func:`stability_map`), and every r* of a batch of radii
+  by the one verdict search (:func:`fig1_boundaries`, :mod:`graspnb.model.search`).
 
 Radii are in mm: 0 is a sharp point, ``inf`` a flat surface, negative concave;
-the curvature is :math:`1/\rho`. sympy is imported only inside the derivations,
+the curvature is :math:`1/\rho` (:mod:`graspnb.model.curvature`). sympy is imported only inside the derivations,
 so the numeric functions (used by ``python -m graspnb analyze``) do not pay for it.
 """
 
@@ -27,48 +27,19 @@ from functools import cache
 
 import numpy as np
 
+from ..model.curvature import (
+    _radii,
+    curvature_from_radius,
+    inside_model_radii,
+    radius_from_curvature,
+)
 from ..model.grasp import GraspArray
+from ..model.search import Evaluation, search, verdict_codes
 from ..model.stability import assess_many
 
 #: Length [mm] that scales the shape axis of the maps (:func:`shape_axis`); the
 #: distance of contacts 1 and 2 from O in Fig. 1.
 AXIS_LENGTH = 30.0
-
-#: Verdict signs: +1 stable, -1 unstable, 0 undecided (marginal or undetermined).
-_SIGN = {"stable": 1, "immobilised": 1, "unstable": -1, "marginal": 0, "undetermined": 0}
-
-
-# --- radii and curvatures ---------------------------------------------------------------
-
-
-def _radius_array(radius, name: str) -> np.ndarray:
-    values = np.asarray(radius)
-    if values.dtype == bool or not np.issubdtype(values.dtype, np.number):
-        raise ValueError(f"{name} must be real numbers [mm], got {radius!r}")
-    values = values.astype(float)
-    if np.any(np.isnan(values)) or np.any(values == -np.inf):
-        raise ValueError(f"{name} must be a radius [mm]: a number, 0 (sharp) or inf (flat); "
-                         f"negative is concave; got {radius!r}")
-    return values
-
-
-def curvature_from_radius(radius, name: str = "radius") -> np.ndarray:
-    """Signed curvature [1/mm] of a signed radius [mm]: 0 -> inf (sharp), inf -> 0 (flat).
-
-    Parameters
-    ----------
-    radius : array_like  [mm]
-        0 is a sharp point, ``inf`` flat, negative concave; not ``nan`` or ``-inf``.
-    """
-    rho = _radius_array(radius, name)
-    with np.errstate(divide="ignore"):
-        return np.where(rho == 0, np.inf, 1.0 / np.where(rho == 0, 1.0, rho))
-
-
-def radius_from_curvature(curvature) -> np.ndarray:
-    """Signed radius [mm] of a signed curvature [1/mm]; inverse of :func:`curvature_from_radius`."""
-    kappa = np.asarray(curvature, dtype=float)
-    return np.where(kappa == 0, np.inf, 1.0 / np.where(kappa == 0, 1.0, kappa))
 
 
 def shape_axis(radius, length: float = AXIS_LENGTH) -> np.ndarray:
@@ -358,8 +329,8 @@ def fig1_roots(tips: str, finger_radius, object_radius, k=(30.0, 30.0, 30.0),
         The translational block is positive definite (always True when rigid).
     """
     _check_tips(tips)
-    rho_a = _radius_array(finger_radius, "finger_radius")
-    rho_b = _radius_array(object_radius, "object_radius")
+    rho_a = _radii(finger_radius, "finger_radius")
+    rho_b = _radii(object_radius, "object_radius")
     rho_a, rho_b = np.broadcast_arrays(rho_a, rho_b)
     if np.any(~np.isfinite(rho_a) | ~np.isfinite(rho_b) | (rho_a == 0) | (rho_b == 0)):
         raise ValueError("finger_radius and object_radius must be finite and non-zero here "
@@ -410,8 +381,8 @@ def fig1_determinant(tips: str, finger_radius, object_radius, r, k=(30.0, 30.0, 
         Positive definite: ``numerator > 0`` and the translational block positive definite.
     """
     _check_tips(tips)
-    rho_a, rho_b, rr = np.broadcast_arrays(_radius_array(finger_radius, "finger_radius"),
-                                           _radius_array(object_radius, "object_radius"),
+    rho_a, rho_b, rr = np.broadcast_arrays(_radii(finger_radius, "finger_radius"),
+                                           _radii(object_radius, "object_radius"),
                                            np.asarray(r, dtype=float))
     if np.any(~np.isfinite(rho_a) | ~np.isfinite(rho_b) | (rho_a == 0) | (rho_b == 0)):
         raise ValueError("finger_radius and object_radius must be finite and non-zero here")
@@ -477,16 +448,6 @@ def fig1_tip_array(tips: str, finger_radius, object_radius, r, k=(30.0, 30.0, 30
                       stack("preload"))
 
 
-def valid_radii(finger_radius, object_radius) -> np.ndarray:
-    """Where a contact of these radii is inside the model: :math:`K_A + K_B > 0`, not both sharp."""
-    ka = curvature_from_radius(finger_radius, "finger_radius")
-    kb = curvature_from_radius(object_radius, "object_radius")
-    both = np.isinf(ka) & np.isinf(kb)
-    with np.errstate(invalid="ignore"):
-        total = np.where(np.isinf(ka) | np.isinf(kb), np.inf, ka + kb)
-    return ~both & (total > 0)
-
-
 def near_boundary(field) -> np.ndarray:
     """Cells of a 2-D map next to a change of ``field`` along either axis (the boundary band).
 
@@ -538,15 +499,6 @@ class StabilityMap:
     margin: np.ndarray
 
 
-def verdict_signs(status) -> np.ndarray:
-    """+1 stable or immobilised, -1 unstable, 0 marginal or undetermined."""
-    status = np.asarray(status)
-    out = np.zeros(status.shape, dtype=int)
-    out[np.isin(status, ("stable", "immobilised"))] = 1
-    out[status == "unstable"] = -1
-    return out
-
-
 def stability_map(tips: str, finger_radius, object_radius, r, k=(30.0, 30.0, 30.0),
                   preload: float = 3.0) -> StabilityMap:
     """Verdicts of the Fig. 1 grasp on a grid of (radii of tip 3, r), in one batch.
@@ -560,10 +512,10 @@ def stability_map(tips: str, finger_radius, object_radius, r, k=(30.0, 30.0, 30.
     -------
     StabilityMap
     """
-    rho_a, rho_b, rr = np.broadcast_arrays(_radius_array(finger_radius, "finger_radius"),
-                                           _radius_array(object_radius, "object_radius"),
+    rho_a, rho_b, rr = np.broadcast_arrays(_radii(finger_radius, "finger_radius"),
+                                           _radii(object_radius, "object_radius"),
                                            np.asarray(r, dtype=float))
-    valid = valid_radii(rho_a, rho_b)
+    valid = inside_model_radii(rho_a, rho_b)
     shape = valid.shape
     status = np.full(shape, "", dtype=object)
     relative = np.full(shape, np.nan)
@@ -575,137 +527,11 @@ def stability_map(tips: str, finger_radius, object_radius, r, k=(30.0, 30.0, 30.
         relative[valid] = verdict.relative_margin
         margin[valid] = verdict.margin
     status = status.astype(str)
-    sign = verdict_signs(status)
+    sign = verdict_codes(status)
     return StabilityMap(valid, sign > 0, sign, status, relative, margin)
 
 
-# --- where a verdict changes ---------------------------------------------------------------
-
-
-def verdict_changes(grid, signs, max_changes: int | None = None):
-    """Intervals of a grid where the verdict changes sign, row by row.
-
-    Parameters
-    ----------
-    grid : array_like, shape (g,) or (m, g)
-        Increasing values of the parameter.
-    signs : array_like of int, shape (m, g)
-        +1, -1, 0 (undecided) per point; points outside the model must be
-        given as a value other than these (e.g. 2) and break an interval.
-    max_changes : int, optional
-        Columns of the result (default: the largest number found).
-
-    Returns
-    -------
-    low, high : numpy.ndarray, shape (m, c)
-        The last point of the old sign and the first of the new one, ``nan``
-        padded.
-    low_sign : numpy.ndarray of int, shape (m, c)
-        The sign at ``low`` (0 in padding).
-    """
-    signs = np.asarray(signs)
-    m, g = signs.shape
-    grid = np.broadcast_to(np.asarray(grid, dtype=float), (m, g))
-    rows = []
-    for i in range(m):  # changes per row are few; the verdicts came in one batch
-        known = np.flatnonzero(np.abs(signs[i]) == 1)
-        found = []
-        for a, b in zip(known[:-1], known[1:], strict=True):
-            between = signs[i, a + 1:b]
-            if signs[i, a] * signs[i, b] < 0 and np.all(between == 0):
-                found.append((grid[i, a], grid[i, b], signs[i, a]))
-        rows.append(found)
-    width = max([len(f) for f in rows] + [0]) if max_changes is None else max_changes
-    low = np.full((m, width), np.nan)
-    high = np.full((m, width), np.nan)
-    low_sign = np.zeros((m, width), dtype=int)
-    for i, found in enumerate(rows):
-        for j, (a, b, s) in enumerate(found[:width]):
-            low[i, j], high[i, j], low_sign[i, j] = a, b, s
-    return low, high, low_sign
-
-
-def refine_changes(evaluate, low, high, low_sign, xtol: float = 1e-12, points: int = 15,
-                   max_iterations: int = 60):
-    r"""Shrink many intervals around a change of verdict at once.
-
-    Each pass evaluates ``points`` interior points of every interval in one
-    call of ``evaluate`` (one batch of grasps). The edge where the old sign
-    ends is found first; if rounding leaves a band of undecided verdicts
-    (marginal) beyond it, the edge where the new sign starts is found too, and
-    the band is the uncertainty. It stops when an interval is shorter than
-    ``xtol * max(1, |x|)``.
-
-    Parameters
-    ----------
-    evaluate : callable
-        ``(index, x) -> signs``: ``index`` (shape (k,)) says which intervals are
-        still being refined, ``x`` (shape (k, points)) where to evaluate them;
-        it returns the verdict signs (+1, -1, 0) with the shape of ``x``.
-    low, high : array_like, shape (n,)
-        Intervals with ``sign(low) = low_sign = -sign(high)``.
-    low_sign : array_like of int, shape (n,)
-    xtol : float
-        Relative length at which to stop (> 0).
-    points : int
-        Interior points per interval and pass (>= 1).
-    max_iterations : int
-
-    Returns
-    -------
-    value : numpy.ndarray, shape (n,)
-        The middle between the last point of the old sign and the first of the new.
-    uncertainty : numpy.ndarray, shape (n,)
-        Half the distance between them.
-    """
-    a = np.array(low, dtype=float).ravel()
-    b = np.array(high, dtype=float).ravel()
-    s = np.asarray(low_sign, dtype=int).ravel()
-    if not (a.shape == b.shape == s.shape) or np.any(~(a < b)) or np.any(np.abs(s) != 1):
-        raise ValueError("low < high and low_sign = +1 or -1 are required for every interval")
-    if isinstance(points, bool) or not isinstance(points, int) or points < 1:
-        raise ValueError(f"points must be an int >= 1, got {points!r}")
-    if not (isinstance(xtol, float) and xtol > 0):
-        raise ValueError(f"xtol must be a float > 0, got {xtol!r}")
-    everyone = np.arange(a.size)
-    # The edge where the old sign ends ...
-    a1, b1, sign_b1 = _bisect(evaluate, everyone, a, b, -s, lambda g, si: g == si, s, xtol,
-                              points, max_iterations)
-    # ... and, past a band of undecided verdicts, where the new sign starts.
-    band = sign_b1 != -s
-    b2 = b1.copy()
-    if band.any():
-        idx = np.flatnonzero(band)
-        _, b2[idx], _ = _bisect(evaluate, idx, b1[idx], b[idx], sign_b1[idx],
-                                lambda g, si: g != -si, s[idx], xtol, points, max_iterations)
-    return 0.5 * (a1 + b2), 0.5 * (b2 - a1)
-
-
-def _bisect(evaluate, index, a, b, sign_b, is_old, s, xtol, points, max_iterations):
-    """Shrink [a, b] to the edge where ``is_old(sign, s)`` stops holding; vectorised."""
-    a, b, sign_b = a.copy(), b.copy(), np.array(sign_b, dtype=int)
-    fraction = np.arange(1, points + 1) / (points + 1)
-    active = np.ones(a.shape, dtype=bool)
-    for _ in range(max_iterations):
-        active &= (b - a) > xtol * np.maximum(1.0, np.maximum(np.abs(a), np.abs(b)))
-        if not active.any():
-            break
-        idx = np.flatnonzero(active)
-        x = a[idx, None] + (b - a)[idx, None] * fraction
-        signs = np.asarray(evaluate(index[idx], x))
-        old = is_old(signs, s[idx, None])
-        # The first point that is not old; the old ones before it.
-        has_new = (~old).any(axis=1)
-        first_new = np.argmax(~old, axis=1)
-        last_old = np.where(has_new, first_new - 1, points - 1)
-        rows = np.arange(idx.size)
-        new_a = np.where(last_old >= 0, x[rows, np.maximum(last_old, 0)], a[idx])
-        new_b = np.where(has_new, x[rows, first_new], b[idx])
-        sign_b[idx] = np.where(has_new, signs[rows, first_new], sign_b[idx])
-        stuck = (new_a == a[idx]) & (new_b == b[idx])
-        a[idx], b[idx] = new_a, new_b
-        active[idx[stuck]] = False
-    return a, b, sign_b
+# --- where a verdict changes along r -------------------------------------------------
 
 
 @dataclass(frozen=True, eq=False)
@@ -734,14 +560,14 @@ def fig1_boundaries(tips: str, finger_radius, object_radius, k=(30.0, 30.0, 30.0
 
     No formula: the verdict of :func:`~graspnb.model.stability.assess_many` is sampled
     over ``r_range`` for all radii in one batch, and every change is refined
-    with :func:`refine_changes`, one batch per pass.
+    by :func:`graspnb.model.search.search`, one batch per round for every radius.
 
     Parameters
     ----------
     tips : str
         Contacts 1 and 2.
     finger_radius, object_radius : array_like, shape (m,)  [mm]
-        Inside the model (see :func:`valid_radii`).
+        Inside the model (see :func:`graspnb.model.curvature.inside_model_radii`).
     k, preload
         As in :func:`fig1_tip_array`.
     r_range : (float, float)  [mm]
@@ -756,29 +582,27 @@ def fig1_boundaries(tips: str, finger_radius, object_radius, k=(30.0, 30.0, 30.0
     Boundaries
     """
     rho_a, rho_b = (np.ravel(v) for v in np.broadcast_arrays(
-        _radius_array(finger_radius, "finger_radius"),
-        _radius_array(object_radius, "object_radius")))
-    if not np.all(valid_radii(rho_a, rho_b)):
+        _radii(finger_radius, "finger_radius"), _radii(object_radius, "object_radius")))
+    if not np.all(inside_model_radii(rho_a, rho_b)):
         raise ValueError("every (finger_radius, object_radius) must be inside the model")
     lo, hi = (float(v) for v in r_range)
     if not (math.isfinite(lo) and math.isfinite(hi) and lo < hi):
         raise ValueError(f"r_range must be finite (low, high) with low < high, got {r_range!r}")
-    grid = np.linspace(lo, hi, samples)
 
-    def signs_at(rows, x):
+    def evaluate(rows, x):
         shape = np.broadcast_shapes((rows.size, 1), x.shape)
         verdict = assess_many(fig1_tip_array(tips, rho_a[rows, None], rho_b[rows, None], x, k,
                                              preload))
-        return verdict_signs(verdict.status).reshape(shape)
+        return Evaluation.from_verdicts(verdict, shape=shape)
 
-    everything = np.arange(rho_a.size)
-    low, high, low_sign = verdict_changes(grid, signs_at(everything, grid[None, :]))
-    found = np.isfinite(low)
-    rows = np.nonzero(found)[0]  # the radii of each interval, in the order of low[found]
-    value = np.full(low.shape, np.nan)
-    spread = np.full(low.shape, np.nan)
-    if rows.size:
-        value[found], spread[found] = refine_changes(
-            lambda index, x: signs_at(rows[index], x), low[found], high[found],
-            low_sign[found], xtol)
-    return Boundaries(value, low_sign < 0, spread)
+    found = search(evaluate, (lo, hi), rows=rho_a.size, scale=AXIS_LENGTH, samples=samples,
+                   xtol=xtol)
+    width = max([len(f.changes) for f in found] + [0])
+    value = np.full((rho_a.size, width), np.nan)
+    spread = np.full((rho_a.size, width), np.nan)
+    above = np.zeros((rho_a.size, width), dtype=bool)
+    for i, f in enumerate(found):
+        for j, change in enumerate(f.changes):
+            value[i, j], spread[i, j], above[i, j] = (change.value, change.uncertainty,
+                                                      change.stable_above)
+    return Boundaries(value, above, spread)

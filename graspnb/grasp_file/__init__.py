@@ -1,0 +1,81 @@
+r"""Grasp files: a planar grasp written in TOML, for ``python -m graspnb analyze``.
+
+A grasp file has one ``[[contact]]`` table per contact, in mm, N and N/mm::
+
+    name = "Fig. 1, case ffp, r = 50 mm"     # optional
+    equilibrium_tolerance = 1e-6             # optional (this is the default)
+
+    [[contact]]
+    point = [-25.980762, -15.0]   # where the finger touches the object, in frame O [mm]
+    normal = [0.866025, 0.5]      # direction of the finger's force on the object
+    finger_radius = inf           # 0 = pointed tip, inf = flat finger, < 0 concave [mm]
+    object_radius = 0.0           # 0 = a vertex of the object, inf = a flat face, < 0 concave
+    stiffness = 30.0              # normal stiffness [N/mm], inf = rigid
+    preload = 3.0                 # initial contact force [N]
+
+Every field is required and no other is accepted, so that a typo is an error
+and not a default. ``normal`` may have any length. A curvature is 1/radius. The
+preloads must balance: the net force and moment of the contact forces vanish (three
+contacts balance only when their lines of action meet in one point);
+:func:`balance` (``python -m graspnb balance FILE``) finds preloads that do.
+
+Three optional fields make a contact stick and roll without slipping
+(:mod:`graspnb.model.friction`): ``friction = "stick"``, ``tangential_stiffness`` [N/mm]
+(required with it; ``inf`` is rigid) and ``rotational_stiffness`` [N mm/rad]
+(default ``inf``: a tip that does not turn). Without them a contact is frictionless.
+
+An optional ``[outline]`` table gives the object's shape, for drawing and to check
+that every contact point lies on it (within 1e-3 of its size)::
+
+    [outline]
+    polygon = {vertices = [[-30.0, -15.0], [30.0, -15.0], [0.0, 52.0]]}
+    # or: circle = {centre = [0.0, 0.0], radius = 30.0}
+    # or: ellipse = {centre = [0.0, 0.0], axes = [40.0, 25.0], angle = 0.0}
+
+Numbers typed by hand carry 6 or 7 digits (0.866025 for :math:`\sqrt{3}/2`), so a
+file's preloads balance only to about :math:`10^{-7}` of the total preload. The
+:class:`~graspnb.model.grasp.Grasp` default (:math:`10^{-9}`) would refuse such a file;
+files use :data:`DEFAULT_EQUILIBRIUM_TOLERANCE` (relative, :math:`10^{-6}`) instead,
+which a file can change with a top-level ``equilibrium_tolerance`` and the
+command line with ``--equilibrium-tolerance``.
+
+The jobs live in one module each: reading and checking (``_read``; every problem is
+a :class:`GraspFileError` whose message is one line naming the file, the contact
+and the field), the report (``_report``: :func:`analyze` as a dictionary, the JSON of
+the command, and :func:`format_report`), the stable set over one field
+(``_critical``: :func:`critical`), balancing preloads (``_balance``), and the dynamic
+check and the drawing (``_outputs``: :func:`simulate`, :func:`plot`).
+"""
+
+from ._balance import balance, corrected_text
+from ._critical import (
+    CRITICAL_FIELDS,
+    UNITS,
+    CriticalNotFound,
+    critical,
+    default_bracket,
+    estimate_seconds,
+)
+from ._outputs import PLOT_SUFFIXES, plot, simulate
+from ._read import (
+    DEFAULT_EQUILIBRIUM_TOLERANCE,
+    FIELDS,
+    FRICTION_FIELDS,
+    MAX_CONTACTS,
+    OUTLINES,
+    TOP_LEVEL,
+    GraspFile,
+    GraspFileError,
+    Outline,
+    parse_grasp,
+    read_grasp_file,
+)
+from ._report import analyze, format_critical, format_report
+
+__all__ = [
+    "CRITICAL_FIELDS", "DEFAULT_EQUILIBRIUM_TOLERANCE", "FIELDS", "FRICTION_FIELDS",
+    "MAX_CONTACTS", "OUTLINES", "PLOT_SUFFIXES", "TOP_LEVEL", "UNITS", "CriticalNotFound",
+    "GraspFile", "GraspFileError", "Outline", "analyze", "balance", "corrected_text",
+    "critical", "default_bracket", "estimate_seconds", "format_critical", "format_report",
+    "parse_grasp", "plot", "read_grasp_file", "simulate",
+]

@@ -1,0 +1,82 @@
+r"""What each contact adds to a grasp's stiffness: about O, and along the least stable motion.
+
+Two numbers per contact:
+
+* its **rotational stiffness about O** [N mm/rad]: the :math:`\theta\theta` entry of
+  :math:`\mathbf{T}_i^T\mathbf{K}_i\mathbf{T}_i` (Eqs. 5-7), split into the preload term
+  :math:`F_{n0}(\rho_A + d)(\rho_B - d)/(\rho_A + \rho_B)` and the springs' term
+  (:math:`k_n d_x^2` for a frictionless contact). This one is about O by definition.
+* its **share of the least stable motion** [N/mm]: :math:`q^T \mathbf{T}_i^T \mathbf{K}_i
+  \mathbf{T}_i q` for that motion q (1 mm RMS at the contacts). This is the second
+  derivative of the contact's energy along the motion taken as a rigid motion of the
+  object (a turn about a fixed point, or a translation), so it is the same in every
+  frame: moving or turning the grasp, or writing it about another point, changes no
+  share (a test checks it), and the shares sum to the margin. The coordinate Hessian of
+  one contact's energy is not such a number: a contact on its own is not in balance,
+  and a change of coordinates mixes its force into its Hessian (only the sum is free of
+  that).
+"""
+
+from __future__ import annotations
+
+import math
+
+import numpy as np
+
+from .grasp import GraspArray
+
+
+def contributions(array: GraspArray, verdict) -> list[dict]:
+    """Each contact's rotational stiffness about O and its share of the least stable motion.
+
+    Parameters
+    ----------
+    array : GraspArray
+        One grasp (a :class:`~graspnb.model.friction.StickingGraspArray` for
+        sticking contacts), in equilibrium.
+    verdict : Stability
+        Its verdict (:func:`graspnb.assess_stability` or the sticking form).
+
+    Returns
+    -------
+    list of dict, one per contact
+        ``contact`` (from 1), ``rigid``, ``rotational_stiffness`` and its parts
+        ``rotational_stiffness_preload`` and ``rotational_stiffness_spring``
+        [N mm/rad] (``inf``: a rigid contact whose line misses O),
+        ``least_stable_motion_share`` [N/mm] (None when immobilised).
+    """
+    if not isinstance(array, GraspArray) or len(array) != 1:
+        raise ValueError("array must be a graspnb.GraspArray of one grasp")
+    T = array.transformations()[0]  # about O: (dx, dy, dtheta)
+    G, springs = array.contact_terms()
+    G, k = G[0], springs[0]  # springs along each contact's x, y, theta
+    mode = verdict.modes[:, 0] if verdict.dof else None
+    rows, shares = [], []
+    size = float(np.max(np.abs(array.position[0]))) or 1.0
+    for Ti, Gi, ki in zip(T, G, k, strict=True):
+        preload_part = float((Ti.T @ Gi @ Ti)[2, 2])
+        spring_part = 0.0
+        for axis in range(3):  # displacement along each spring per unit rotation about O
+            arm = float(Ti[axis, 2])
+            if axis < 2 and abs(arm) <= max(1e-12, 10 * array.equilibrium_tolerance) * size:
+                arm = 0.0  # the line passes through O to the data's precision (as the verdict)
+            if arm != 0 and ki[axis] != 0:
+                spring_part += math.inf if math.isinf(ki[axis]) else float(ki[axis] * arm**2)
+        rows.append({"rigid": bool(math.isinf(ki[1])),
+                     "rotational_stiffness": preload_part + spring_part,
+                     "rotational_stiffness_preload": preload_part,
+                     "rotational_stiffness_spring": spring_part})
+        if mode is not None:  # a rigid contact does not move along its normal in the mode
+            spring = sum(0.0 if math.isinf(ka) else float(ka * (Ti[a] @ mode) ** 2)
+                         for a, ka in enumerate(ki))
+            shares.append((float(mode @ Ti.T @ Gi @ Ti @ mode), spring))
+    full = None
+    if mode is not None:
+        # Unloaded contacts can separate; when the verdict left them out, so do their shares.
+        full = [g + s for g, s in shares]
+        without = [g + (0.0 if i in verdict.unloaded else s) for i, (g, s) in enumerate(shares)]
+        if abs(sum(without) - verdict.margin) < abs(sum(full) - verdict.margin):
+            full = without
+    for i, row in enumerate(rows):
+        row["least_stable_motion_share"] = full[i] if full is not None else None
+    return [{"contact": i + 1, **row} for i, row in enumerate(rows)]

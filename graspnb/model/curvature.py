@@ -1,0 +1,103 @@
+r"""Radius and curvature of a contact surface, and which pairs the model covers.
+
+Everything in graspnb that turns a radius into a curvature, or asks whether a finger
+and an object can touch as the model of Eq. 5 needs, calls this module.
+
+Conventions: a radius :math:`\rho` [mm] is signed, negative for a concave surface;
+0 is a sharp point and ``inf`` a flat surface. The curvature is :math:`K = 1/\rho`
+[1/mm], so a sharp point has :math:`K = \infty` and a flat surface :math:`K = 0`.
+A finger of curvature :math:`K_A` and an object of curvature :math:`K_B` are inside
+the model when they are not both sharp and :math:`K_A + K_B > 0`: otherwise the
+contact cannot roll (a flat finger on a flat face, or a concave surface round a
+tighter convex one).
+"""
+
+from __future__ import annotations
+
+import numpy as np
+
+
+def _radii(radius, name: str) -> np.ndarray:
+    values = np.asarray(radius)
+    if values.dtype == bool or not np.issubdtype(values.dtype, np.number) or np.iscomplexobj(
+            values):
+        raise ValueError(f"{name} must be real numbers [mm], got {radius!r}")
+    values = values.astype(float)
+    if np.any(np.isnan(values)) or np.any(values == -np.inf):
+        raise ValueError(f"{name} must be a radius [mm]: a number, 0 (sharp) or inf (flat); "
+                         f"negative is concave; got {radius!r}")
+    return values
+
+
+def curvature_from_radius(radius, name: str = "radius") -> np.ndarray:
+    """Signed curvature [1/mm] of a signed radius [mm]: 0 -> inf (sharp), inf -> 0 (flat).
+
+    Parameters
+    ----------
+    radius : array_like  [mm]
+        0 is a sharp point, ``inf`` flat, negative concave; not ``nan`` or ``-inf``.
+    name : str
+        Named in the error for bad input.
+
+    Returns
+    -------
+    numpy.ndarray, same shape  [1/mm]
+    """
+    rho = _radii(radius, name)
+    with np.errstate(divide="ignore", over="ignore"):
+        return np.where(rho == 0, np.inf, 1.0 / np.where(rho == 0, 1.0, rho))
+
+
+def radius_from_curvature(curvature) -> np.ndarray:
+    """Signed radius [mm] of a signed curvature [1/mm]; inverse of :func:`curvature_from_radius`."""
+    kappa = np.asarray(curvature, dtype=float)
+    with np.errstate(divide="ignore", over="ignore"):
+        return np.where(kappa == 0, np.inf, 1.0 / np.where(kappa == 0, 1.0, kappa))
+
+
+def inside_model(finger_curvature, object_curvature) -> np.ndarray:
+    """Where a finger and an object of these curvatures [1/mm] are inside the model.
+
+    Not both sharp (``inf``), and :math:`K_A + K_B > 0`; ``nan`` and ``-inf`` are outside.
+    Arrays broadcast.
+    """
+    ka, kb = np.broadcast_arrays(np.asarray(finger_curvature, dtype=float),
+                                 np.asarray(object_curvature, dtype=float))
+    sharp = np.isposinf(ka) | np.isposinf(kb)
+    with np.errstate(invalid="ignore"):
+        total = np.where(sharp, np.inf, ka + kb)
+        return ~(np.isposinf(ka) & np.isposinf(kb)) & (total > 0) & ~np.isnan(ka) & \
+            ~np.isnan(kb) & (ka > -np.inf) & (kb > -np.inf)
+
+
+def inside_model_radii(finger_radius, object_radius) -> np.ndarray:
+    """:func:`inside_model` for radii [mm] (0 sharp, inf flat, negative concave)."""
+    return inside_model(curvature_from_radius(finger_radius, "finger_radius"),
+                        curvature_from_radius(object_radius, "object_radius"))
+
+
+def why_outside(finger_curvature: float, object_curvature: float) -> str | None:
+    """Why one pair of curvatures [1/mm] is outside the model, in words (None if inside)."""
+    ka, kb = float(finger_curvature), float(object_curvature)
+    if np.isnan(ka) or np.isnan(kb) or ka == -np.inf or kb == -np.inf:
+        return "a curvature must be a number in (-inf, inf] [1/mm]"
+    if np.isposinf(ka) and np.isposinf(kb):
+        return "a point on a point has no contact normal"
+    if not (np.isposinf(ka) or np.isposinf(kb)) and not ka + kb > 0:
+        if ka == 0 and kb == 0:
+            return "a flat finger on a flat face cannot roll"
+        return ("the contact cannot roll: 1/finger_radius + 1/object_radius <= 0, a flat "
+                "finger on a flat or concave face, or a concave surface round a tighter one")
+    return None
+
+
+def check_pair(finger_curvature, object_curvature, where: str = "") -> None:
+    """Raise ``ValueError`` (naming ``where``) unless every pair is inside the model."""
+    ka, kb = np.broadcast_arrays(np.asarray(finger_curvature, dtype=float),
+                                 np.asarray(object_curvature, dtype=float))
+    bad = ~inside_model(ka, kb)
+    if bad.any():
+        i = tuple(int(v) for v in np.argwhere(bad)[0]) if bad.ndim else ()
+        at = f"{where}{list(i) if i else ''}: " if where or i else ""
+        raise ValueError(f"{at}finger_curvature {ka[i]} and object_curvature {kb[i]} are "
+                         f"outside the model: {why_outside(ka[i], kb[i])}")
