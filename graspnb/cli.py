@@ -229,7 +229,7 @@ def _survey_parser(sub):
                         help="pointed tips on faces, flat fingers on vertices, or both "
                              "(default mixed)")
     survey.add_argument("--contacts", type=_positive_int("contacts", 3), default=3,
-                        metavar="N", help="contacts per grasp, >= 3 (default 3)")
+                        metavar="N", help="contacts per grasp, 3 to 100 (default 3)")
     survey.add_argument("--friction", choices=FRICTIONS, default="none",
                         help="frictionless contacts, or contacts that stick and roll "
                              "(default none)")

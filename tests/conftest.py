@@ -1,4 +1,8 @@
+import contextlib
+import io
 import os
+from dataclasses import dataclass
+from pathlib import Path
 
 os.environ.setdefault("MPLBACKEND", "Agg")  # before anything imports pyplot
 
@@ -48,3 +52,69 @@ def random_equilibrium_grasp(rng, n_contacts=4, curved=True, rigid=()):
 @pytest.fixture
 def rng():
     return np.random.default_rng(0)
+
+
+@dataclass
+class Run:
+    """What a command printed and returned (the fields of ``subprocess.CompletedProcess``)."""
+
+    returncode: int
+    stdout: str
+    stderr: str
+
+
+def run_cli(*args) -> Run:
+    """``python -m graspnb ARGS`` in this process: the logic of the command line, fast.
+
+    The entry point itself (a separate process) is tested in tests/cli/test_entry_point.py.
+    """
+    from graspnb import cli
+
+    out, err = io.StringIO(), io.StringIO()
+    with contextlib.redirect_stdout(out), contextlib.redirect_stderr(err):
+        try:
+            status = cli.main([str(a) for a in args])
+        except SystemExit as stop:  # argparse's own errors and --help
+            status = stop.code if isinstance(stop.code, int) else 2
+    return Run(status, out.getvalue(), err.getvalue())
+
+
+EXAMPLES = Path(__file__).resolve().parents[1] / "examples"
+
+
+def write(tmp_path, text, name="grasp.toml"):
+    """Write a grasp file as a user would, and return its path."""
+    path = tmp_path / name
+    path.write_text(text)
+    return path
+
+
+#: One [[contact]] table of a grasp file, to be formatted.
+CONTACT = """
+[[contact]]
+point = {point}
+normal = {normal}
+finger_radius = {finger_radius}
+object_radius = {object_radius}
+stiffness = {stiffness}
+preload = {preload}
+"""
+#: Fig. 1 at r = 50 mm with six typed digits, as in examples/fig1_ffp_r50.toml.
+FIG1 = ({"point": "[-25.980762, -15.0]", "normal": "[0.866025, 0.5]"},
+        {"point": "[25.980762, -15.0]", "normal": "[-0.866025, 0.5]"},
+        {"point": "[0.0, 50.0]", "normal": "[0.0, -1.0]"})
+DEFAULTS = {"finger_radius": "0.0", "object_radius": "inf", "stiffness": "30.0",
+            "preload": "3.0"}
+#: Fingers 1 and 2 flat, as in the paper's Fig. 1 (the defaults make every tip pointed).
+FLAT_12 = {"finger_radius1": "inf", "object_radius1": "0.0", "finger_radius2": "inf",
+           "object_radius2": "0.0"}
+
+
+def fig1_text(**changes):
+    """Fig. 1 as a grasp file; ``changes`` maps 'FIELD3' (contact 3) etc. to new TOML text."""
+    parts = []
+    for i, base in enumerate(FIG1, start=1):
+        fields = DEFAULTS | base
+        fields |= {key[:-1]: value for key, value in changes.items() if key.endswith(str(i))}
+        parts.append(CONTACT.format(**fields))
+    return "".join(parts)

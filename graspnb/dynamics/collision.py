@@ -55,7 +55,7 @@ import numpy as np
 import pymunk
 
 from .. import _validate
-from ..model.grasp import Contact, Grasp
+from ..model.grasp import Contact, Grasp, tangent
 from .simulation import (
     ROTATION_SCALE,
     SimulationSettings,
@@ -156,10 +156,6 @@ class CollisionSettings:
 LARGE_MOTION = CollisionSettings(overlap=1e-3, collision_slop=2e-3)
 
 
-def _tangent(n):
-    return np.array([n[1], -n[0]])
-
-
 def _velocity(velocity) -> np.ndarray:
     v = np.asarray(velocity, dtype=object)
     if v.shape != (3,) or any(isinstance(x, (bool, str, bytes)) for x in v):
@@ -244,7 +240,7 @@ def _contact_kinds(contact: Contact, i: int) -> tuple[str, str]:
 def _finger(contact: Contact, i: int, tip_radius: float, cs: CollisionSettings) -> FingerShape:
     finger, obj = _contact_kinds(contact, i)
     p, n = contact.position, contact.direction
-    t = _tangent(n)
+    t = tangent(n)
     # The overlap goes into the flat surface (see the module docstring).
     reference = p + cs.overlap * n if obj != "face" else p.copy()
     length = cs.finger_length
@@ -278,7 +274,7 @@ def _piece(contact: Contact, i: int, cs: CollisionSettings) -> _Piece:
     """The convex piece that carries contact i's face or corner (object frame)."""
     _, obj = _contact_kinds(contact, i)
     p, n = contact.position, contact.direction
-    t = _tangent(n)
+    t = tangent(n)
     h = cs.piece_depth
     if obj == "face":
         face = p - cs.overlap * n  # pressed out by the overlap, towards the finger
@@ -385,9 +381,10 @@ def _hub_parts(grasp: Grasp, pieces, fingers, cs: CollisionSettings):
             if j != i and _distance(piece.part.vertices, piece.part.radius, f.points,
                                     f.radius) < c:
                 raise ValueError(
-                    f"the object's piece at contact {i} comes within {c:g} mm (clearance) of "
-                    f"finger {j}: the contacts are too close for these piece sizes; make "
-                    "face_half_width or piece_depth smaller")
+                    f"the object's piece at contact {i + 1} comes within {c:g} mm (clearance) "
+                    f"of finger {j + 1} (contacts and fingers counted from 1): the contacts "
+                    "are too close for these piece sizes and tip radii; make the tip radius "
+                    "(--tip-radius), face_half_width or piece_depth smaller")
     anchors = np.array([cn.position + cs.piece_depth * cn.direction
                         for cn in grasp.contacts])
     centre = anchors.mean(axis=0)
@@ -405,8 +402,11 @@ def _hub_parts(grasp: Grasp, pieces, fingers, cs: CollisionSettings):
         ok &= d >= f.radius + math.sqrt(2.0) * bw + c  # the hub, a square
         ok &= ~_inside(grid, f.points)
     if not ok.any():
+        radii = sorted({round(f.radius, 9) for f in fingers if f.radius > 0})
+        hint = (f"round tips of radius {', '.join(f'{r:g}' for r in radii)} mm leave no room: "
+                "give a smaller tip radius (--tip-radius), or " if radii else "")
         raise ValueError("could not build an object that touches each finger only at its "
-                         "contact (no hub for straight bars keeps the clearance); pass "
+                         f"contact (no hub for straight bars keeps the clearance); {hint}pass "
                          "object_parts")
     hub = grid[np.argmax(ok)]
     parts = [piece.part for piece in pieces]

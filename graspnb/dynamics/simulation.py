@@ -48,7 +48,7 @@ import pymunk
 
 from .. import _validate
 from ..errors import NoAnswer
-from ..model.grasp import Contact, Grasp
+from ..model.grasp import Contact, Grasp, tangent
 from ..model.potential import contact_generalized_force
 from .identification import (
     growing_mode_eigenvalue,
@@ -173,10 +173,6 @@ ROTATION_SCALE = 30.0  # [mm] the rotation channel is theta times this, to match
 _GROOVE = 20.0  # [mm] half-length of every groove; motions stay far below it
 _SPRING_BASE = 10.0  # [mm] length of a spring at equilibrium
 _WELDED_MASS = 1e6  # a welded finger's mass over the object's: the solver barely moves it
-
-
-def _tangent(n):
-    return np.array([n[1], -n[0]])
 
 
 def _tip(contact: Contact) -> str:
@@ -506,7 +502,7 @@ class ConstraintModel(_Model):
         parts, fingers = [], []  # fingers: (the body that carries the finger or None, n)
         for c, tip in zip(self.grasp.contacts, self.tips, strict=True):
             p, n = c.position, c.direction
-            t = _tangent(n)
+            t = tangent(n)
             if self.spring_in == "object" and not c.rigid:
                 parts += self._object_slider(body, static, c, tip, p, n, t, com)
                 fingers.append((None, n))

@@ -13,27 +13,51 @@ negative concave, ``oo`` for a sharp point). Units throughout: mm, N, rad.
 
 from __future__ import annotations
 
-import math
 from functools import cache
 
 import numpy as np
-import sympy as sp
 
 from .. import _validate
 from . import _numeric_forms
+from .curvature import check_pair
 
-# Symbols of the contact model, shared by the derivations and the tests.
-K_A, K_B = sp.symbols("K_A K_B", real=True)
-k_n, F_n0 = sp.symbols("k_n F_n0", positive=True)
-du_A, du_B, dw = sp.symbols("Delta_u_A Delta_u_B Delta_w", real=True)
-dx_i, dy_i, dtheta_i = sp.symbols("Delta_x_i Delta_y_i Delta_theta_i", real=True)
-
-#: Limit curvatures (K_A, K_B) of the two finger tips of paper Fig. 4.
-TIP_CURVATURES = {"p": (sp.oo, sp.Integer(0)), "f": (sp.Integer(0), sp.oo)}
+#: Names of the sympy symbols of the contact model, shared by the derivations and the
+#: tests: ``from graspnb.model.contact import K_A`` makes them (and imports sympy) on first
+#: use, so the numeric code never loads sympy.
+SYMBOLS = ("K_A", "K_B", "k_n", "F_n0", "du_A", "du_B", "dw", "dx_i", "dy_i", "dtheta_i")
 TIP_NAMES = {"p": "pointed", "f": "flat"}
 
 
-def normal_force(preload=F_n0, stiffness=k_n, indentation=dw):
+@cache
+def symbols() -> dict:
+    """The contact model's sympy symbols by name (:data:`SYMBOLS`), and ``TIP_CURVATURES``."""
+    import sympy as sp
+
+    out = dict(zip(("K_A", "K_B"), sp.symbols("K_A K_B", real=True), strict=True))
+    out |= dict(zip(("k_n", "F_n0"), sp.symbols("k_n F_n0", positive=True), strict=True))
+    out |= dict(zip(("du_A", "du_B", "dw"),
+                    sp.symbols("Delta_u_A Delta_u_B Delta_w", real=True), strict=True))
+    out |= dict(zip(("dx_i", "dy_i", "dtheta_i"),
+                    sp.symbols("Delta_x_i Delta_y_i Delta_theta_i", real=True), strict=True))
+    # Limit curvatures (K_A, K_B) of the two finger tips of paper Fig. 4.
+    out["TIP_CURVATURES"] = {"p": (sp.oo, sp.Integer(0)), "f": (sp.Integer(0), sp.oo)}
+    # Finite curvatures in the numeric form: K = s * (a, b), s > 0 (see codegen).
+    out["_scale"] = sp.Symbol("s", positive=True)
+    out["_a"], out["_b"] = sp.symbols("a b", real=True)
+    return out
+
+
+def __getattr__(name):
+    if name in SYMBOLS or name in ("TIP_CURVATURES", "_scale", "_a", "_b"):
+        return symbols()[name]
+    raise AttributeError(f"module {__name__!r} has no attribute {name!r}")
+
+
+def _or(value, name):
+    return symbols()[name] if value is None else value
+
+
+def normal_force(preload=None, stiffness=None, indentation=None):
     r"""Contact force magnitude, paper Eq. 1.
 
     .. math:: F_n = F_{n0} + k_n \Delta w
@@ -44,23 +68,28 @@ def normal_force(preload=F_n0, stiffness=k_n, indentation=dw):
     stiffness : sympy expression  [N/mm]
     indentation : sympy expression  [mm]
         Rigid-body penetration :math:`\Delta w` of the object into the finger.
+        Each defaults to its symbol (:func:`symbols`).
     """
-    return preload + stiffness * indentation
+    return _or(preload, "F_n0") + _or(stiffness, "k_n") * _or(indentation, "dw")
 
 
-def contact_wrench_exact(curvature=K_A, arc=du_A, indentation=dw):
+def contact_wrench_exact(curvature=None, arc=None, indentation=None):
     r"""Force and moment on the object at :math:`O_i` after the contact point moved.
 
     Derived from the finger's geometry, not typed in: the contact point slides
     an arc :math:`\Delta u_A` along a finger circle of curvature :math:`K_A`;
     the force has magnitude Eq. 1 and acts along the finger's normal there.
-    The moment is taken about the fixed point :math:`O_i`.
+    The moment is taken about the fixed point :math:`O_i`. The arguments default
+    to the symbols :math:`K_A, \Delta u_A, \Delta w`.
 
     Returns
     -------
     sympy.Matrix, shape (3, 1)
         :math:`(F_{x_i}, F_{y_i}, M_{O_i})` in the local frame [N, N, N mm].
     """
+    import sympy as sp
+
+    curvature, arc = _or(curvature, "K_A"), _or(arc, "du_A")
     u = sp.Symbol("u", real=True)
     # Finger surface through O_i, tangent to x_i; written with the curvature so
     # that K_A = 0 (a flat finger) is the ordinary limit.
@@ -74,7 +103,7 @@ def contact_wrench_exact(curvature=K_A, arc=du_A, indentation=dw):
     return wrench.applyfunc(sp.simplify)
 
 
-def contact_wrench_variation(curvature=K_A):
+def contact_wrench_variation(curvature=None):
     r"""First-order change of the contact wrench, paper Eq. 2.
 
     .. math::
@@ -89,9 +118,13 @@ def contact_wrench_variation(curvature=K_A):
     -------
     sympy.Matrix, shape (3, 1)
     """
+    import sympy as sp
+
+    S = symbols()
+    du_A, dw = S["du_A"], S["dw"]
     exact = contact_wrench_exact(curvature)
     at_rest = {du_A: 0, dw: 0}
-    first_order = exact.subs(at_rest) - sp.Matrix([0, F_n0, 0])
+    first_order = exact.subs(at_rest) - sp.Matrix([0, S["F_n0"], 0])
     for var in (du_A, dw):
         first_order += exact.diff(var).subs(at_rest) * var
     return first_order.applyfunc(sp.simplify)
@@ -115,6 +148,10 @@ def surface_kinematics():
         :math:`S` with :math:`(\Delta u_A, \Delta u_B, \Delta w)^T = S\,(\Delta x_i,
         \Delta y_i, \Delta\theta_i)^T`.
     """
+    import sympy as sp
+
+    names = symbols()
+    dx_i, dy_i, dtheta_i = names["dx_i"], names["dy_i"], names["dtheta_i"]
     ka, kb = sp.symbols("k_a k_b", positive=True)  # generic convex case
     ra, rb = 1 / ka, 1 / kb
 
@@ -135,24 +172,28 @@ def surface_kinematics():
     S = sp.Matrix([[f.diff(v).subs(at_rest) for v in motion] for f in (u_a, u_b, w)])
     # The result is rational in the curvatures and holds for any signs with
     # K_A + K_B > 0 (and, as a limit, for zero or infinite curvature).
-    return S.applyfunc(sp.simplify).subs({ka: K_A, kb: K_B})
+    return S.applyfunc(sp.simplify).subs({ka: names["K_A"], kb: names["K_B"]})
 
 
 @cache
 def _local_stiffness_generic():
     """Eq. 4: substitute Eq. 3 into Eq. 2 and read off -dF/dq."""
+    names = symbols()
     S = surface_kinematics()
-    dF = contact_wrench_variation().subs({du_A: (S[0, :] * _motion())[0],
-                                          dw: (S[2, :] * _motion())[0]})
-    return (-dF.jacobian(_motion())).applyfunc(sp.simplify)
+    dF = contact_wrench_variation().subs({names["du_A"]: (S[0, :] * _motion())[0],
+                                          names["dw"]: (S[2, :] * _motion())[0]})
+    return (-dF.jacobian(_motion())).applyfunc(lambda e: e.simplify())
 
 
 def _motion():
-    return sp.Matrix([dx_i, dy_i, dtheta_i])
+    import sympy as sp
+
+    names = symbols()
+    return sp.Matrix([names["dx_i"], names["dy_i"], names["dtheta_i"]])
 
 
-def local_stiffness_symbolic(finger_curvature=K_A, object_curvature=K_B,
-                             stiffness=k_n, preload=F_n0):
+def local_stiffness_symbolic(finger_curvature=None, object_curvature=None,
+                             stiffness=None, preload=None):
     r"""Local tangent stiffness :math:`\mathbf{K}_i` of one contact, paper Eqs. 4–5.
 
     .. math::
@@ -169,13 +210,19 @@ def local_stiffness_symbolic(finger_curvature=K_A, object_curvature=K_B,
     finger_curvature, object_curvature : sympy expression or ``sympy.oo``  [1/mm]
     stiffness : sympy expression  [N/mm]
     preload : sympy expression  [N]
+        Each defaults to its symbol (:func:`symbols`).
 
     Returns
     -------
     sympy.Matrix, shape (3, 3)  [N/mm, N, N mm]
     """
+    import sympy as sp
+
+    names = symbols()
+    K_A, K_B = names["K_A"], names["K_B"]
     K = _local_stiffness_generic()
-    ka, kb = sp.sympify(finger_curvature), sp.sympify(object_curvature)
+    ka = sp.sympify(_or(finger_curvature, "K_A"))
+    kb = sp.sympify(_or(object_curvature, "K_B"))
     if ka is sp.oo and kb is sp.oo:
         raise ValueError("finger_curvature and object_curvature cannot both be infinite "
                          "(a point on a point has no contact normal)")
@@ -189,20 +236,16 @@ def local_stiffness_symbolic(finger_curvature=K_A, object_curvature=K_B,
         if not total > 0:
             raise ValueError("finger_curvature + object_curvature must be > 0 "
                              f"(the contact must be able to roll), got {total}")
-    K = K.subs(finite).subs({k_n: stiffness, F_n0: preload})
+    K = K.subs(finite).subs({names["k_n"]: _or(stiffness, "k_n"),
+                             names["F_n0"]: _or(preload, "F_n0")})
     return K.applyfunc(sp.simplify)
 
 
-def tip_stiffness_symbolic(tip: str, stiffness=k_n, preload=F_n0):
+def tip_stiffness_symbolic(tip: str, stiffness=None, preload=None):
     """:math:`\\mathbf{K}_i` of a pointed (``'p'``) or flat (``'f'``) finger tip."""
-    if tip not in TIP_CURVATURES:
+    if tip not in TIP_NAMES:
         raise ValueError(f"tip must be 'p' (pointed) or 'f' (flat), got {tip!r}")
-    return local_stiffness_symbolic(*TIP_CURVATURES[tip], stiffness, preload)
-
-
-# Finite curvatures in the numeric form below: K = s * (a, b), s > 0.
-_scale = sp.Symbol("s", positive=True)
-_a, _b = sp.symbols("a b", real=True)
+    return local_stiffness_symbolic(*symbols()["TIP_CURVATURES"][tip], stiffness, preload)
 
 
 def _entrywise(entries, shape=(3, 3)):
@@ -272,20 +315,6 @@ def _local_stiffness_cases(out, ka, kb, k, f, pointed, flat, finite, scale):
     return out
 
 
-def check_curvatures(finger_curvature, object_curvature):
-    """Validate a pair of signed curvatures [1/mm] and return them as floats."""
-    ka = _validate.curvature(finger_curvature, "finger_curvature")
-    kb = _validate.curvature(object_curvature, "object_curvature")
-    if math.isinf(ka) and math.isinf(kb):
-        raise ValueError("finger_curvature and object_curvature cannot both be inf "
-                         "(a point on a point has no contact normal)")
-    if not ka + kb > 0:
-        raise ValueError("finger_curvature + object_curvature must be > 0 so that the "
-                         f"contact can roll, got {ka} + {kb}; a flat finger on a flat "
-                         "or concave face is outside the model")
-    return ka, kb
-
-
 def local_stiffness(finger_curvature, object_curvature, stiffness, preload) -> np.ndarray:
     r"""Numeric local stiffness :math:`\mathbf{K}_i`, paper Eq. 5.
 
@@ -304,7 +333,9 @@ def local_stiffness(finger_curvature, object_curvature, stiffness, preload) -> n
     -------
     numpy.ndarray, shape (3, 3)  [N/mm, N, N mm]
     """
-    ka, kb = check_curvatures(finger_curvature, object_curvature)
+    ka = _validate.curvature(finger_curvature, "finger_curvature")
+    kb = _validate.curvature(object_curvature, "object_curvature")
+    check_pair(ka, kb)
     k = _validate.real(stiffness, "stiffness", allow_inf=True, minimum=0.0)
     f = _validate.real(preload, "preload", minimum=0.0)
     return local_stiffness_array(ka, kb, k, f)

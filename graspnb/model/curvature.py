@@ -91,13 +91,33 @@ def why_outside(finger_curvature: float, object_curvature: float) -> str | None:
     return None
 
 
-def check_pair(finger_curvature, object_curvature, where: str = "") -> None:
-    """Raise ``ValueError`` (naming ``where``) unless every pair is inside the model."""
+def check_pair(finger_curvature, object_curvature, where=None) -> None:
+    """Raise ``ValueError`` unless every pair of curvatures [1/mm] is inside the model.
+
+    ``where(index)`` names an entry of an array in the message (None: one contact).
+    """
     ka, kb = np.broadcast_arrays(np.asarray(finger_curvature, dtype=float),
                                  np.asarray(object_curvature, dtype=float))
-    bad = ~inside_model(ka, kb)
+    at = (lambda i: "") if where is None else where
+    for name, array in (("finger_curvature", ka), ("object_curvature", kb)):
+        bad = np.isnan(array) | (array == -np.inf)
+        if bad.any():
+            i = _first(bad)
+            raise ValueError(f"{name}{at(i)} must be a curvature [1/mm] in (-inf, inf], got "
+                             f"{array[i]}")
+    both = np.isposinf(ka) & np.isposinf(kb)
+    if both.any():
+        raise ValueError(f"finger_curvature and object_curvature{at(_first(both))} cannot both "
+                         "be inf (a point on a point has no contact normal)")
+    with np.errstate(invalid="ignore"):
+        total = np.where(np.isposinf(ka) | np.isposinf(kb), np.inf, ka + kb)
+    bad = ~(total > 0)
     if bad.any():
-        i = tuple(int(v) for v in np.argwhere(bad)[0]) if bad.ndim else ()
-        at = f"{where}{list(i) if i else ''}: " if where or i else ""
-        raise ValueError(f"{at}finger_curvature {ka[i]} and object_curvature {kb[i]} are "
-                         f"outside the model: {why_outside(ka[i], kb[i])}")
+        i = _first(bad)
+        raise ValueError(f"finger_curvature + object_curvature must be > 0 so that the contact "
+                         f"can roll, got {ka[i]} + {kb[i]}{' at ' + at(i) if at(i) else ''}; a "
+                         "flat finger on a flat or concave face is outside the model")
+
+
+def _first(mask) -> tuple:
+    return tuple(int(i) for i in np.argwhere(mask)[0]) if mask.ndim else ()

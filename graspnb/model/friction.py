@@ -52,27 +52,48 @@ import dataclasses
 from functools import cache
 
 import numpy as np
-import sympy as sp
 
 from .. import _validate
-from .contact import K_A, K_B, F_n0, dtheta_i, du_A, du_B, dx_i, dy_i, k_n
-from .grasp import GraspArray
+from .grasp import GraspArray, tangent
 from .stability import StabilityArray, assess_many
 
-#: Tangential and rotational stiffness of the finger at the contact [N/mm, N mm/rad].
-k_t, k_r = sp.symbols("k_t k_r", positive=True)
-#: The finger's motion: translation of its point O_i along x_i, y_i and its rotation.
-a_x, a_y, a_theta = sp.symbols("a_x a_y a_theta", real=True)
-
 FRICTIONS = ("none", "stick")
+#: Names of this module's sympy symbols: the finger's tangential and rotational stiffness
+#: [N/mm, N mm/rad] and its motion (translation of its point O_i along x_i, y_i, and its
+#: rotation); ``from graspnb.model.friction import k_t`` makes them on first use.
+SYMBOLS = ("k_t", "k_r", "a_x", "a_y", "a_theta")
+
+
+@cache
+def _sympy():
+    """sympy and every symbol the derivations here use (imported on the first derivation)."""
+    import types
+
+    import sympy as sp
+
+    from . import contact
+
+    names = {name: contact.symbols()[name] for name in contact.SYMBOLS}
+    names |= dict(zip(("k_t", "k_r"), sp.symbols("k_t k_r", positive=True), strict=True))
+    names |= dict(zip(("a_x", "a_y", "a_theta"), sp.symbols("a_x a_y a_theta", real=True),
+                      strict=True))
+    names["_Q"] = (names["dx_i"], names["dy_i"], names["dtheta_i"])
+    return sp, types.SimpleNamespace(**names)
+
+
+def __getattr__(name):
+    if name in SYMBOLS:
+        return getattr(_sympy()[1], name)
+    raise AttributeError(f"module {__name__!r} has no attribute {name!r}")
 
 
 def _rot(angle):
+    sp, S = _sympy()
     return sp.Matrix([[sp.cos(angle), -sp.sin(angle)], [sp.sin(angle), sp.cos(angle)]])
 
 
-def contact_pose_symbolic(arc_finger=du_A, arc_object=du_B, finger_curvature=K_A,
-                          object_curvature=K_B):
+def contact_pose_symbolic(arc_finger=None, arc_object=None, finger_curvature=None,
+                          object_curvature=None):
     r"""Pose of the object relative to the finger when they touch at arcs :math:`u_A, u_B`.
 
     In the local frame of Fig. 2: the finger's circle (centre :math:`(0, -1/K_A)`)
@@ -88,6 +109,12 @@ def contact_pose_symbolic(arc_finger=du_A, arc_object=du_B, finger_curvature=K_A
         :math:`(t_x, t_y, \varphi)`: a material point X of the object sits at
         :math:`R(\varphi)X + t` [mm, mm, rad].
     """
+    sp, S = _sympy()
+    arc_finger = S.du_A if arc_finger is None else arc_finger
+    arc_object = S.du_B if arc_object is None else arc_object
+    finger_curvature = S.K_A if finger_curvature is None else finger_curvature
+    object_curvature = S.K_B if object_curvature is None else object_curvature
+
     ka, kb = finger_curvature, object_curvature
     u, v = arc_finger, arc_object
     finger_point = sp.Matrix([sp.sin(ka * u) / ka, (sp.cos(ka * u) - 1) / ka])
@@ -98,33 +125,47 @@ def contact_pose_symbolic(arc_finger=du_A, arc_object=du_B, finger_curvature=K_A
     return sp.Matrix([t[0], t[1], phi])
 
 
-def finger_energy(tangential=k_t, normal=k_n, rotational=k_r, preload=F_n0):
+def finger_energy(tangential=None, normal=None, rotational=None, preload=None):
     r""":math:`V = -F_{n0} a_y + (k_t a_x^2 + k_n a_y^2 + k_r a_\theta^2)/2` [N mm].
 
     The finger pushes the object along :math:`+y_i` with :math:`F_{n0} - k_n a_y`
     (Eq. 1 with :math:`\Delta w = -a_y`).
     """
-    return (-preload * a_y
-            + (tangential * a_x**2 + normal * a_y**2 + rotational * a_theta**2) / 2)
+    sp, S = _sympy()
+    tangential = S.k_t if tangential is None else tangential
+    normal = S.k_n if normal is None else normal
+    rotational = S.k_r if rotational is None else rotational
+    preload = S.F_n0 if preload is None else preload
+
+    return (-preload * S.a_y
+            + (tangential * S.a_x**2 + normal * S.a_y**2 + rotational * S.a_theta**2) / 2)
 
 
-def finger_motion_symbolic(arc_finger=du_A, arc_object=du_B, finger_curvature=K_A,
-                           object_curvature=K_B):
+def finger_motion_symbolic(arc_finger=None, arc_object=None, finger_curvature=None,
+                           object_curvature=None):
     r"""The finger's motion :math:`(a_x, a_y, a_\theta)` that keeps the contact at arcs u_A, u_B.
 
     The object's pose :math:`(\Delta x_i, \Delta y_i, \Delta\theta_i)` (a point X at
     :math:`R(\Delta\theta_i)X + \Delta d`) is the finger's pose composed with
     :func:`contact_pose_symbolic`; this solves that for the finger.
     """
+    sp, S = _sympy()
+    arc_finger = S.du_A if arc_finger is None else arc_finger
+    arc_object = S.du_B if arc_object is None else arc_object
+    finger_curvature = S.K_A if finger_curvature is None else finger_curvature
+    object_curvature = S.K_B if object_curvature is None else object_curvature
+
     t_x, t_y, phi = contact_pose_symbolic(arc_finger, arc_object, finger_curvature,
                                           object_curvature)
-    turn = dtheta_i - phi
-    shift = sp.Matrix([dx_i, dy_i]) - _rot(turn) * sp.Matrix([t_x, t_y])
+    turn = S.dtheta_i - phi
+    shift = sp.Matrix([S.dx_i, S.dy_i]) - _rot(turn) * sp.Matrix([t_x, t_y])
     return sp.Matrix([shift[0], shift[1], turn])
 
 
 def _derivatives(expr, variables):
     """Gradient and Hessian of ``expr`` at zero in ``variables`` (a second-order Taylor)."""
+    sp, S = _sympy()
+
     at_rest = dict.fromkeys(variables, 0)
     gradient = sp.Matrix([sp.diff(expr, v) for v in variables])
     hessian = sp.hessian(expr, variables)
@@ -138,43 +179,44 @@ def _wrench_stiffness(hessian, preload):
     about the fixed O_i it is larger by d x F, whose derivative at rest is F_n0 in
     entry (theta, x).
     """
+    sp, S = _sympy()
+
     K = sp.Matrix(hessian)
     K[2, 0] -= preload
     return K
 
 
-_Q = (dx_i, dy_i, dtheta_i)
-
-
 @cache
 def _sticking_generic():
+    sp, S = _sympy()
     ka, kb = sp.symbols("k_a k_b", positive=True)  # generic convex case, limits below
-    motion = finger_motion_symbolic(du_A, -du_A, ka, kb)  # rolling: u_B = -u_A
-    V = finger_energy().subs({a_x: motion[0], a_y: motion[1], a_theta: motion[2]})
-    gradient, H = _derivatives(V, [*_Q, du_A])
+    motion = finger_motion_symbolic(S.du_A, -S.du_A, ka, kb)  # rolling: u_B = -u_A
+    V = finger_energy().subs({S.a_x: motion[0], S.a_y: motion[1], S.a_theta: motion[2]})
+    gradient, H = _derivatives(V, [*S._Q, S.du_A])
     # The rolling arc takes its equilibrium value (gradient zero there): condense it out.
     A, b, c = H[:3, :3], H[:3, 3], H[3, 3]
-    K = _wrench_stiffness(A - b * b.T / c, F_n0)
-    back = {ka: K_A, kb: K_B}
+    K = _wrench_stiffness(A - b * b.T / c, S.F_n0)
+    back = {ka: S.K_A, kb: S.K_B}
     return (K.applyfunc(sp.simplify).subs(back), list(gradient.subs(back)),
             sp.simplify(c).subs(back))
 
 
 def _limits(K, finger_curvature, object_curvature, rotational):
+    sp, S = _sympy()
     ka, kb = sp.sympify(finger_curvature), sp.sympify(object_curvature)
     if ka is sp.oo and kb is sp.oo:
         raise ValueError("finger_curvature and object_curvature cannot both be infinite "
                          "(a point on a point has no contact normal)")
-    for sym, value in ((K_A, ka), (K_B, kb), (k_r, sp.sympify(rotational))):
+    for sym, value in ((S.K_A, ka), (S.K_B, kb), (S.k_r, sp.sympify(rotational))):
         if value is sp.oo:
             K = K.applyfunc(lambda e, s=sym: sp.limit(e, s, sp.oo))
-    finite = {s: v for s, v in ((K_A, ka), (K_B, kb), (k_r, sp.sympify(rotational)))
+    finite = {s: v for s, v in ((S.K_A, ka), (S.K_B, kb), (S.k_r, sp.sympify(rotational)))
               if v is not sp.oo}
     return K.subs(finite)
 
 
-def sticking_stiffness_symbolic(finger_curvature=K_A, object_curvature=K_B, normal=k_n,
-                                tangential=k_t, rotational=k_r, preload=F_n0):
+def sticking_stiffness_symbolic(finger_curvature=None, object_curvature=None, normal=None,
+                                tangential=None, rotational=None, preload=None):
     r"""Local stiffness :math:`\mathbf{K}_i` of a contact that sticks and rolls (see the module).
 
     Derived, not typed in: :func:`finger_motion_symbolic` with :math:`u_B = -u_A`
@@ -194,9 +236,17 @@ def sticking_stiffness_symbolic(finger_curvature=K_A, object_curvature=K_B, norm
     -------
     sympy.Matrix, shape (3, 3)  [N/mm, N, N mm], order (x_i, y_i, theta_i)
     """
+    sp, S = _sympy()
+    finger_curvature = S.K_A if finger_curvature is None else finger_curvature
+    object_curvature = S.K_B if object_curvature is None else object_curvature
+    normal = S.k_n if normal is None else normal
+    tangential = S.k_t if tangential is None else tangential
+    rotational = S.k_r if rotational is None else rotational
+    preload = S.F_n0 if preload is None else preload
+
     K, _, _ = _sticking_generic()
     K = _limits(K, finger_curvature, object_curvature, rotational)
-    K = K.subs({k_n: normal, k_t: tangential, F_n0: preload})
+    K = K.subs({S.k_n: normal, S.k_t: tangential, S.F_n0: preload})
     return K.applyfunc(sp.simplify)
 
 
@@ -206,6 +256,8 @@ def rolling_is_in_equilibrium():
     Zero along the arc says the rest pose is an equilibrium of the massless finger,
     so condensing the arc out is legitimate; -F_n0 along y is the preload.
     """
+    sp, S = _sympy()
+
     _, gradient, _ = _sticking_generic()
     return gradient
 
@@ -216,6 +268,8 @@ def rolling_stiffness_symbolic():
     Positive: rolling the object on the finger by an arc lifts the finger against
     its preload, and turns it against :math:`k_r`.
     """
+    sp, S = _sympy()
+
     _, _, c = _sticking_generic()
     return sp.factor(c)
 
@@ -231,21 +285,23 @@ def sliding_stiffness_symbolic():
     only the normal spring stores energy. The result is the paper's Eq. 5: the
     Howard-Kumar contact is the frictionless, tangentially rigid limit of this model.
     """
+    sp, S = _sympy()
+
     ka, kb = sp.symbols("k_a k_b", positive=True)
-    u = [du_A, du_B]
-    motion = finger_motion_symbolic(du_A, du_B, ka, kb)
-    V = finger_energy().subs({a_x: 0, a_theta: 0, a_y: motion[1]})
-    variables = [*_Q, *u]
+    u = [S.du_A, S.du_B]
+    motion = finger_motion_symbolic(S.du_A, S.du_B, ka, kb)
+    V = finger_energy().subs({S.a_x: 0, S.a_theta: 0, S.a_y: motion[1]})
+    variables = [*S._Q, *u]
     gradient, H = _derivatives(V, variables)
     if any(sp.simplify(g) != 0 for g in gradient[3:]):  # pragma: no cover - a derivation bug
         raise RuntimeError("V must be stationary in the arcs at rest")
-    # a_x = a_theta = 0 fixes the arcs: du = U dq with U = -C_u^-1 C_q.
+    # S.a_x = S.a_theta = 0 fixes the arcs: du = U dq with U = -C_u^-1 C_q.
     C = sp.Matrix([[sp.diff(c, v) for v in variables] for c in (motion[0], motion[2])]).subs(
         dict.fromkeys(variables, 0))
     U = -C[:, 3:].inv() * C[:, :3]
     E_qq, E_qu, E_uu = H[:3, :3], H[:3, 3:], H[3:, 3:]
-    K = _wrench_stiffness(E_qq + E_qu * U + U.T * E_qu.T + U.T * E_uu * U, F_n0)
-    return K.applyfunc(sp.simplify).subs({ka: K_A, kb: K_B})
+    K = _wrench_stiffness(E_qq + E_qu * U + U.T * E_qu.T + U.T * E_uu * U, S.F_n0)
+    return K.applyfunc(sp.simplify).subs({ka: S.K_A, kb: S.K_B})
 
 
 # --- numeric form --------------------------------------------------------------------
@@ -338,14 +394,6 @@ def _rolling_entry(total, rotational, preload):
                      where=np.isfinite(curvature))
 
 
-def sticking_stiffness_array(finger_curvature, object_curvature, normal, tangential,
-                             rotational, preload) -> np.ndarray:
-    """``springs + geometric`` of :func:`sticking_stiffness_parts`, shape S + (3, 3)."""
-    springs, geometric = sticking_stiffness_parts(finger_curvature, object_curvature, normal,
-                                                  tangential, rotational, preload)
-    return springs + geometric
-
-
 def equivalent_frictionless(grasps: GraspArray, tangential, rotational=np.inf) -> GraspArray:
     r"""A frictionless grasp with the same :math:`\mathbf{K}_{tot}` as ``grasps`` sticking.
 
@@ -387,7 +435,7 @@ def equivalent_frictionless(grasps: GraspArray, tangential, rotational=np.inf) -
                      np.inf, grasps.finger_curvature + grasps.object_curvature)
     curvature = _effective_curvature(total, kr, grasps.preload)
     n = grasps.direction
-    tangent = np.stack([n[..., 1], -n[..., 0]], axis=-1)  # the local x_i axis (Eq. 7)
+    along = tangent(n)  # the local x_i axis (Eq. 7)
     # The pair's preload: any positive value gives the same stiffness; the grasp's mean
     # keeps the rounding bounds of the test on the scale of the real terms.
     mean = np.mean(grasps.preload, axis=1, keepdims=True)
@@ -397,7 +445,7 @@ def equivalent_frictionless(grasps: GraspArray, tangential, rotational=np.inf) -
         return np.concatenate(parts, axis=1)
 
     return GraspArray(cat(grasps.position, grasps.position, grasps.position),
-                      cat(n, tangent, -tangent),
+                      cat(n, along, -along),
                       cat(np.zeros(shape), np.zeros(shape), np.zeros(shape)),
                       cat(curvature, np.full(shape, np.inf), np.full(shape, np.inf)),
                       cat(grasps.stiffness, kt / 2, kt / 2),

@@ -17,16 +17,29 @@ from dataclasses import dataclass
 from functools import cache
 
 import numpy as np
-import sympy as sp
 
 from .. import _validate
 from . import _numeric_forms
-from .contact import _entrywise, check_curvatures, local_stiffness, local_stiffness_array
+from .contact import _entrywise, local_stiffness, local_stiffness_array
+from .curvature import check_pair
 
-phi, d_x, d_y = sp.symbols("Phi_i d_x_i d_y_i", real=True)
+
+@cache
+def _symbols():
+    import sympy as sp
+
+    return dict(zip(("phi", "d_x", "d_y"), sp.symbols("Phi_i d_x_i d_y_i", real=True),
+                    strict=True))
 
 
-def transformation_symbolic(angle=phi, dx=d_x, dy=d_y):
+def __getattr__(name):
+    """The symbols ``phi, d_x, d_y`` of Eq. 7, made (with sympy) on first use."""
+    if name in ("phi", "d_x", "d_y"):
+        return _symbols()[name]
+    raise AttributeError(f"module {__name__!r} has no attribute {name!r}")
+
+
+def transformation_symbolic(angle=None, dx=None, dy=None):
     r"""Transformation matrix :math:`\mathbf{T}_i`, paper Eq. 7.
 
     .. math::
@@ -34,8 +47,15 @@ def transformation_symbolic(angle=phi, dx=d_x, dy=d_y):
         \sin\Phi_i & \cos\Phi_i & -d_{x_i} \\ 0 & 0 & 1 \end{bmatrix}
 
     It maps the object's motion :math:`(\Delta x, \Delta y, \Delta\theta)` about
-    O to its motion at :math:`O_i` in the local frame.
+    O to its motion at :math:`O_i` in the local frame. The arguments default to the
+    symbols :math:`\Phi_i, d_{x_i}, d_{y_i}`.
     """
+    import sympy as sp
+
+    symbols = _symbols()
+    angle = symbols["phi"] if angle is None else angle
+    dx = symbols["d_x"] if dx is None else dx
+    dy = symbols["d_y"] if dy is None else dy
     return sp.Matrix([[sp.cos(angle), -sp.sin(angle), dy],
                       [sp.sin(angle), sp.cos(angle), -dx],
                       [0, 0, 1]])
@@ -43,6 +63,8 @@ def transformation_symbolic(angle=phi, dx=d_x, dy=d_y):
 
 def grasp_stiffness_symbolic(transformations, local_stiffnesses):
     r""":math:`\mathbf{K}_{tot} = \sum_i \mathbf{T}_i^T \mathbf{K}_i \mathbf{T}_i`, paper Eq. 6."""
+    import sympy as sp
+
     if len(transformations) != len(local_stiffnesses):
         raise ValueError("transformations and local_stiffnesses must have the same length, got "
                          f"{len(transformations)} and {len(local_stiffnesses)}")
@@ -55,6 +77,23 @@ def grasp_stiffness_symbolic(transformations, local_stiffnesses):
 @cache
 def _numeric_transformation():
     return _entrywise(_numeric_forms.transformation)
+
+
+def tangent(direction) -> np.ndarray:
+    r"""The contact's local :math:`x_i` axis (Eq. 7): its force direction turned by -90 degrees.
+
+    Parameters
+    ----------
+    direction : array_like, shape (..., 2)
+        Unit force directions :math:`(\sin\Phi_i, \cos\Phi_i)`.
+
+    Returns
+    -------
+    numpy.ndarray, shape (..., 2)
+        :math:`(\cos\Phi_i, -\sin\Phi_i)`.
+    """
+    n = np.asarray(direction, dtype=float)
+    return np.stack([n[..., 1], -n[..., 0]], axis=-1)
 
 
 @dataclass(frozen=True)
@@ -87,20 +126,18 @@ class Contact:
     def __post_init__(self):
         position = _validate.vector2(self.position, "position")
         direction = _validate.vector2(self.direction, "direction")
-        big = float(np.max(np.abs(direction)))
-        if big == 0.0:
-            raise ValueError("direction must be a non-zero vector (the line of the contact force)")
-        direction = direction / big  # first, so that huge components do not overflow
-        norm = float(np.hypot(*direction))
-        ka, kb = check_curvatures(self.finger_curvature, self.object_curvature)
+        ka = _validate.curvature(self.finger_curvature, "finger_curvature")
+        kb = _validate.curvature(self.object_curvature, "object_curvature")
+        k = _validate.real(self.stiffness, "stiffness", allow_inf=True, minimum=0.0)
+        f = _validate.real(self.preload, "preload", minimum=0.0)
+        fields = _checked(position[None, None], direction[None, None], np.array([[ka]]),
+                          np.array([[kb]]), np.array([[k]]), np.array([[f]]), single=True)
         set_ = object.__setattr__
-        set_(self, "position", position)
-        set_(self, "direction", direction / norm)
-        set_(self, "finger_curvature", ka)
-        set_(self, "object_curvature", kb)
-        set_(self, "stiffness", _validate.real(self.stiffness, "stiffness", allow_inf=True,
-                                               minimum=0.0))
-        set_(self, "preload", _validate.real(self.preload, "preload", minimum=0.0))
+        set_(self, "position", fields[0][0, 0])
+        set_(self, "direction", fields[1][0, 0])
+        for name, value in zip(("finger_curvature", "object_curvature", "stiffness", "preload"),
+                               fields[2:], strict=True):
+            set_(self, name, float(value[0, 0]))
 
     @property
     def rigid(self) -> bool:
@@ -156,6 +193,52 @@ def _real_array(values, name: str, shape=None) -> np.ndarray:
     return array
 
 
+#: Preloads below this [N] (but above 0) underflow in the products of the balance and of
+#: Eq. 5 (the smallest normal float is 2.2e-308); give forces in a smaller unit instead.
+SMALLEST_PRELOAD = 1e-290
+
+
+def _checked(position, direction, finger_curvature, object_curvature, stiffness, preload,
+             single: bool = False):
+    """The one set of checks of contact fields, for :class:`Contact` and :class:`GraspArray`.
+
+    Arrays of shape (m, n) (and (m, n, 2) for the vectors); returns them checked, the
+    directions normalised. Messages name the field and, for arrays, the first bad
+    entry (``single``: one contact, no index).
+    """
+    def at(i):
+        return "" if single else f"[{i}]"
+
+    for name, array in (("position", position), ("direction", direction)):
+        bad = ~np.all(np.isfinite(array), axis=-1)
+        if bad.any():
+            i = _first_bad(bad)
+            raise ValueError(f"{name}{at(i)} must be 2 finite numbers, got {array[i].tolist()}")
+    # Normalise by the largest component first, so that huge vectors do not overflow.
+    big = np.max(np.abs(direction), axis=-1, keepdims=True)
+    if not np.all(big > 0):
+        raise ValueError(f"direction{at(_first_bad(big[..., 0] == 0))} must be a non-zero "
+                         "vector (the line of the contact force)")
+    direction = direction / big
+    direction = direction / np.hypot(direction[..., 0], direction[..., 1])[..., None]
+    check_pair(finger_curvature, object_curvature, None if single else at)
+    bad = np.isnan(stiffness) | ~(stiffness >= 0)
+    if bad.any():
+        i = _first_bad(bad)
+        raise ValueError(f"stiffness{at(i)} must be >= 0 [N/mm] or inf, got {stiffness[i]}")
+    bad = ~np.isfinite(preload) | ~(preload >= 0)
+    if bad.any():
+        i = _first_bad(bad)
+        raise ValueError(f"preload{at(i)} must be finite and >= 0 [N], got {preload[i]}")
+    tiny = (preload > 0) & (preload < SMALLEST_PRELOAD)
+    if tiny.any():
+        i = _first_bad(tiny)
+        raise ValueError(f"preload{at(i)} = {preload[i]:g} N underflows: preloads between 0 and "
+                         f"{SMALLEST_PRELOAD:g} N lose their digits in float64 (the balance "
+                         "could not be checked); give forces in a smaller unit")
+    return position, direction, finger_curvature, object_curvature, stiffness, preload
+
+
 @dataclass(frozen=True, eq=False)
 class GraspArray:
     """Many grasps with the same number of contacts, as arrays (the batch form of :class:`Grasp`).
@@ -197,50 +280,15 @@ class GraspArray:
                              f"{position.shape}")
         shape = position.shape[:2]
         direction = _real_array(self.direction, "direction", shape + (2,))
-        fields = {name: _real_array(getattr(self, name), name, shape) for name in (
-            "finger_curvature", "object_curvature", "stiffness", "preload")}
-        for name, array in (("position", position), ("direction", direction)):
-            bad = ~np.all(np.isfinite(array), axis=-1)
-            if bad.any():
-                raise ValueError(f"{name}[{_first_bad(bad)}] must be 2 finite numbers, got "
-                                 f"{array[_first_bad(bad)].tolist()}")
-        # Normalise by the largest component first, so that huge vectors do not overflow.
-        big = np.max(np.abs(direction), axis=-1, keepdims=True)
-        if not np.all(big > 0):
-            raise ValueError(f"direction[{_first_bad(big[..., 0] == 0)}] must be a non-zero "
-                             "vector (the line of the contact force)")
-        direction = direction / big
-        direction = direction / np.hypot(direction[..., 0], direction[..., 1])[..., None]
-        ka, kb = fields["finger_curvature"], fields["object_curvature"]
-        for name, array in (("finger_curvature", ka), ("object_curvature", kb)):
-            bad = np.isnan(array) | (array == -np.inf)
-            if bad.any():
-                raise ValueError(f"{name}[{_first_bad(bad)}] must be a curvature [1/mm] in "
-                                 f"(-inf, inf], got {array[_first_bad(bad)]}")
-        both = np.isinf(ka) & np.isinf(kb)
-        if both.any():
-            raise ValueError(f"finger_curvature and object_curvature[{_first_bad(both)}] "
-                             "cannot both be inf (a point on a point has no contact normal)")
-        total = np.where(np.isinf(ka) | np.isinf(kb), np.inf, ka + kb)
-        bad = ~(total > 0)
-        if bad.any():
-            i = _first_bad(bad)
-            raise ValueError(f"finger_curvature + object_curvature must be > 0 so that the "
-                             f"contact can roll, got {ka[i]} + {kb[i]} at {i}; a flat finger "
-                             "on a flat or concave face is outside the model")
-        k, f = fields["stiffness"], fields["preload"]
-        bad = np.isnan(k) | ~(k >= 0)
-        if bad.any():
-            raise ValueError(f"stiffness[{_first_bad(bad)}] must be >= 0 [N/mm] or inf, got "
-                             f"{k[_first_bad(bad)]}")
-        bad = ~np.isfinite(f) | ~(f >= 0)
-        if bad.any():
-            raise ValueError(f"preload[{_first_bad(bad)}] must be finite and >= 0 [N], got "
-                             f"{f[_first_bad(bad)]}")
+        fields = _checked(position, direction, *(_real_array(getattr(self, name), name, shape)
+                                                 for name in ("finger_curvature",
+                                                              "object_curvature", "stiffness",
+                                                              "preload")))
         tolerance = _validate.real(self.equilibrium_tolerance, "equilibrium_tolerance",
                                    minimum=0.0)
         set_ = object.__setattr__
-        for name, array in (("position", position), ("direction", direction), *fields.items()):
+        for name, array in zip(("position", "direction", "finger_curvature", "object_curvature",
+                                "stiffness", "preload"), fields, strict=True):
             array.setflags(write=False)
             set_(self, name, array)
         set_(self, "equilibrium_tolerance", tolerance)

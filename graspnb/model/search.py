@@ -602,12 +602,32 @@ def _runs(start_code, boundaries, lo, hi, special):
         run.high, run.high_end, run.last = position, _end_kind(ca, cb), a
         runs.append(_Run(cb, position, _end_kind(cb, ca), b))
     runs[-1].high, runs[-1].last = hi, hi
-    # A narrow undecided band between stable and unstable is rounding: part of the change.
+    # Inside a band where rounding mixes the verdicts, a sliver of one verdict next to an
+    # undecided run is part of the band; then runs of one code are merged.
+    changed = True
+    while changed:
+        changed = False
+        for k, r in enumerate(runs):
+            neighbours = [runs[j].code for j in (k - 1, k + 1) if 0 <= j < len(runs)]
+            if r.code in (STABLE, UNSTABLE) and UNDECIDED in neighbours and \
+                    _narrow(r.low, r.high):
+                r.code, changed = UNDECIDED, True
+        merged = [runs[0]]
+        for r in runs[1:]:
+            if r.code == merged[-1].code:
+                merged[-1].high, merged[-1].high_end, merged[-1].last = r.high, r.high_end, r.last
+            else:
+                merged.append(r)
+        runs = merged
+    # An undecided band between stable and unstable (marginal to rounding, or to the
+    # data's own balance) is the change's uncertainty.
     for k in range(1, len(runs) - 1):
         r = runs[k]
-        if r.code == UNDECIDED and {runs[k - 1].code, runs[k + 1].code} == {STABLE, UNSTABLE} \
-                and _narrow(r.low, r.high):
+        if r.code == UNDECIDED and {runs[k - 1].code, runs[k + 1].code} == {STABLE, UNSTABLE}:
             r.band = True
+    for k in range(1, len(runs)):
+        runs[k].low_end = _end_kind(runs[k].code, runs[k - 1].code)
+        runs[k - 1].high_end = _end_kind(runs[k - 1].code, runs[k].code)
     return runs
 
 
@@ -643,6 +663,9 @@ def _changes(runs):
 
 
 def _narrow(low, high):
+    """A run no wider than 1e-6 of its size (never one with an infinite end)."""
+    if not (math.isfinite(low) and math.isfinite(high)):
+        return False
     return (high - low) <= 1e-6 * max(abs(low), abs(high), 1e-300)
 
 

@@ -126,7 +126,8 @@ def _jacobi_eigh(K, sweeps: int = 8):
         # entries (not against the largest: a soft pair among stiff springs still counts).
         scale = np.sqrt(np.abs(np.diagonal(A, axis1=1, axis2=2)))
         off = ~np.eye(f, dtype=bool)
-        if np.all(np.abs(A)[:, off] <= 1e-3 * _EPS * (scale[:, :, None] * scale[:, None, :])[:, off]):
+        pair = (scale[:, :, None] * scale[:, None, :])[:, off]
+        if np.all(np.abs(A)[:, off] <= 1e-3 * _EPS * pair):
             break
         for p in range(f - 1):
             for q in range(p + 1, f):

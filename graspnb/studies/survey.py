@@ -31,11 +31,11 @@ from dataclasses import dataclass
 
 import numpy as np
 
+from ..model.friction import FRICTIONS
 from ..model.grasp import GraspArray
 from ..model.stability import assess_many
 
 TIPS = ("pointed", "flat", "mixed")
-FRICTIONS = ("none", "stick")
 STIFFNESSES = ("finite", "rigid")
 DISTRIBUTIONS = ("uniform", "central")
 
@@ -352,9 +352,14 @@ def _null_space(W):
 def _null_preloads(rng, position, direction, distribution):
     """Balancing preloads from the null space of the 3 x n wrench matrix, and which are usable.
 
-    'uniform': a direction uniformly over the part of the null space's unit sphere
-    where all preloads are positive (exactly, by the arc of positive preloads, for n = 4
-    and 5; by rejection beyond). 'central': the projection of equal preloads onto it.
+    'uniform': for n = 4 and 5 a direction uniformly over the part of the null space's
+    unit sphere where all preloads are positive (exactly, by the arc of positive
+    preloads); beyond, the projection onto the null space of preloads drawn uniformly
+    from [1, 2] each: the balancing preloads nearest to them, which stay positive (and
+    above :data:`MIN_PRELOAD_RATIO` of the largest) at a rate that falls only slowly
+    with n (rejection on the sphere instead accepts 0.1 % at n = 10 and almost nothing
+    beyond). 'central': the projection
+    of equal preloads onto it.
     """
     g, n, _ = position.shape
     W = np.stack([direction[..., 0], direction[..., 1], _cross(position, direction)], axis=1)
@@ -373,7 +378,8 @@ def _null_preloads(rng, position, direction, distribution):
         alpha = phi[:, 0] + lo + rng.random(g) * np.maximum(hi - lo, 0.0)
         f = np.einsum("gnk,gk->gn", Q, np.stack([np.cos(alpha), np.sin(alpha)], axis=-1))
     else:
-        f = np.einsum("gnk,gk->gn", Q, rng.standard_normal((g, n - 3)))
+        u = rng.uniform(1.0, 2.0, (g, n))
+        f = np.einsum("gnk,gk->gn", Q, np.einsum("gnk,gn->gk", Q, u))
     f = np.where(np.sum(f, axis=1, keepdims=True) < 0, -f, f)
     # A degenerate basis gives no null vector: check that the preloads balance.
     scale = np.max(np.abs(W), axis=(1, 2)) * np.sum(np.abs(f), axis=1)
@@ -381,15 +387,25 @@ def _null_preloads(rng, position, direction, distribution):
     return f, balanced
 
 
-def _tip_pattern(rng, tips, m, n):
-    """Shape (m, n): True where a contact is pointed."""
+def _tip_pattern(rng, tips, vertices, n):
+    """Shape (m, n): True where a contact is pointed; ``vertices`` (m,) bounds the flat ones.
+
+    'mixed': uniformly among the patterns with both kinds and no more flat fingers
+    than the polygon has vertices (each flat finger needs its own vertex): the number
+    of flat fingers k with probability proportional to C(n, k), then which ones.
+    """
+    m = vertices.shape[0]
     if tips == "pointed":
         return np.ones((m, n), dtype=bool)
     if tips == "flat":
         return np.zeros((m, n), dtype=bool)
-    # Uniformly among the 2^n - 2 patterns with both kinds.
-    code = rng.integers(1, 2**n - 1, m)
-    return (code[:, None] >> np.arange(n)[None, :]) & 1 == 1
+    k = np.arange(1, n)
+    log_weight = np.array([math.lgamma(n + 1) - math.lgamma(j + 1) - math.lgamma(n - j + 1)
+                           for j in k])
+    weights = np.exp(log_weight - log_weight.max())[None, :] * (k[None, :] <= vertices[:, None])
+    flat = 1 + _pick(rng, weights)
+    order = np.argsort(rng.random((m, n)), axis=1)
+    return np.argsort(order, axis=1) >= flat[:, None]
 
 
 def _geometry(rng, pointed, V, distribution):
@@ -441,11 +457,24 @@ class SampledGrasps:
     acceptance: float
 
 
+#: Sampling gives up (with the measured rate) below this share of usable candidates.
+MIN_ACCEPTANCE = 1e-3
+
+
+def _check_contacts(tips, n):
+    if n > MAX_CONTACTS:
+        raise ValueError(f"contacts must be an integer from 3 to {MAX_CONTACTS}, got {n}")
+    if tips == "flat" and n > max(VERTEX_COUNTS):
+        raise ValueError(f"contacts: {n} flat fingers need {n} distinct vertices, and the "
+                         f"polygons have at most {max(VERTEX_COUNTS)}; use --tips pointed or "
+                         f"mixed, or at most {max(VERTEX_COUNTS)} contacts")
+
+
 def _candidates(rng, tips, n, m, distribution):
     """m candidates, grouped by vertex count; the usable ones as a list of array tuples
     (vertices padded to the largest count, count, pointed, position, direction, f)."""
     count = rng.choice(np.asarray(VERTEX_COUNTS), size=m)
-    pointed = _tip_pattern(rng, tips, m, n)
+    pointed = _tip_pattern(rng, tips, count, n)
     V_max = max(VERTEX_COUNTS)
     kept = []
     for V in VERTEX_COUNTS:
@@ -541,21 +570,23 @@ def sample_grasps(tips: str = "mixed", contacts: int = 3, samples: int = 1000, s
     m = _count(samples, "samples", 1)
     _choice(stiffness, "stiffness", STIFFNESSES)
     _choice(distribution, "distribution", DISTRIBUTIONS)
+    _check_contacts(tips, n)
     rng = seed if isinstance(seed, np.random.Generator) else np.random.default_rng(
         _count(seed, "seed", 0))
     kept, drawn, have = [], 0, 0
-    batch = min(max(2 * m, 1024), 200_000)
-    for _ in range(10_000):
+    largest = min(200_000, max(1024, chunk_size(n) * 8))
+    batch = min(max(2 * m, 1024), largest)
+    while have < m:
         parts = _candidates(rng, tips, n, batch, distribution)
         drawn += batch
         kept += parts
         have += sum(len(part[1]) for part in parts)
-        if have >= m:
-            break
-        rate = max(have, 1) / drawn
-        batch = int(min(max(1.2 * (m - have) / rate, 1024), 200_000))
-    else:  # pragma: no cover - only for a distribution that almost never balances
-        raise RuntimeError(f"only {have} of {m} grasps found after {drawn} candidates")
+        rate = have / drawn
+        if drawn >= 20_000 and rate < MIN_ACCEPTANCE:
+            raise ValueError(f"contacts: only {have} of {drawn} candidates ({rate:.2g}) of "
+                             f"{n} contacts ({tips} tips, {distribution}) balance with usable "
+                             "preloads; this distribution cannot be sampled in bounded time")
+        batch = int(min(max(1.2 * (m - have) / max(rate, 1e-12), 1024), largest))
     vertices, count, pointed, position, direction, f = (
         np.concatenate([part[i] for part in kept])[:m] for i in range(6))
     f = MEAN_PRELOAD * f / np.mean(f, axis=1, keepdims=True)
@@ -617,9 +648,28 @@ def preload_rotational_stiffness(grasps: GraspArray, pointed) -> np.ndarray:
     return np.sum(sigma * grasps.preload * s, axis=1)
 
 
-#: Grasps per chunk of a survey: each chunk has its own random stream (spawned from the
-#: seed), so the numbers do not depend on how many processes share the work.
+#: Grasps per chunk of a survey of up to 10 contacts: each chunk has its own random
+#: stream (spawned from the seed), so the numbers do not depend on how many processes
+#: share the work. More contacts take smaller chunks (:func:`chunk_size`).
 CHUNK = 25_000
+#: Most contacts per sampled grasp (the null space of the balance has n - 3 dimensions;
+#: 100 contacts take about 2 s per 4000 candidates).
+MAX_CONTACTS = 100
+#: A survey estimated to take longer than this [s] is refused before it starts.
+MAX_SECONDS = 3600.0
+#: Measured cost of a survey per grasp and contact on one worker [s] (sampling and the
+#: verdict; about 30 us per three-contact grasp here, benchmarks/RESULTS.md).
+SECONDS_PER_CONTACT = 1e-5
+
+
+def chunk_size(contacts: int) -> int:
+    """Grasps per chunk: :data:`CHUNK` up to 10 contacts, fewer beyond (memory ~ n^2)."""
+    return CHUNK if contacts <= 10 else max(250, int(CHUNK * 100 / contacts**2))
+
+
+def estimate_seconds(contacts: int, samples: int, workers: int = 1) -> float:
+    """About how long :func:`survey` takes [s], for refusing a run up front."""
+    return SECONDS_PER_CONTACT * contacts * samples / max(1, min(workers, 2))
 
 
 @dataclass(frozen=True)
@@ -718,11 +768,19 @@ def survey(tips: str = "mixed", contacts: int = 3, friction: str = "none",
     _choice(stiffness, "stiffness", STIFFNESSES)
     _choice(distribution, "distribution", DISTRIBUTIONS)
     workers = _count(workers, "workers", 1)
+    _check_contacts(tips, n)
+    seconds = estimate_seconds(n, m, workers)
+    if seconds > MAX_SECONDS:
+        raise ValueError(f"samples: a survey of {m} grasps of {n} contacts would take about "
+                         f"{seconds:.3g} s on {workers} worker(s), more than the "
+                         f"{MAX_SECONDS:.0f} s allowed; at most about "
+                         f"{int(MAX_SECONDS / seconds * m)} samples")
     start = time.perf_counter()
-    sizes = [CHUNK] * (m // CHUNK) + ([m % CHUNK] if m % CHUNK else [])
-    streams = np.random.SeedSequence(seed).spawn(len(sizes))
-    jobs = [(tips, n, friction, size, stream, stiffness, distribution)
-            for size, stream in zip(sizes, streams, strict=True)]
+    chunk = chunk_size(n)
+    sizes = [chunk] * (m // chunk) + ([m % chunk] if m % chunk else [])
+    # Stream i is the seed's i-th spawned child, made only when its chunk runs.
+    jobs = [(tips, n, friction, size, np.random.SeedSequence(seed, spawn_key=(i,)), stiffness,
+             distribution) for i, size in enumerate(sizes)]
     results = [None] * len(jobs)
     if workers > 1 and len(jobs) > 1:
         import multiprocessing

@@ -15,8 +15,8 @@ module covers everything in between, for any signed radii (negative is concave):
   by the one verdict search (:func:`fig1_boundaries`, :mod:`graspnb.model.search`).
 
 Radii are in mm: 0 is a sharp point, ``inf`` a flat surface, negative concave;
-the curvature is :math:`1/\rho` (:mod:`graspnb.model.curvature`). sympy is imported only inside the derivations,
-so the numeric functions (used by ``python -m graspnb analyze``) do not pay for it.
+the curvature is :math:`1/\rho` (:mod:`graspnb.model.curvature`). sympy is imported
+only inside the derivations, so the numeric functions do not pay for it.
 """
 
 from __future__ import annotations

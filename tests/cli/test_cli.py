@@ -1,17 +1,14 @@
-"""The command line, run as a user runs it."""
+"""The command line's logic, in this process (the entry point: test_entry_point.py)."""
 
 import json
-import subprocess
-import sys
 
 import pytest
+from conftest import EXAMPLES, fig1_text, run_cli, write
 
+from graspnb.cli import build_parser
 from graspnb.studies.paper import CASES
 
-
-def run(*args):
-    return subprocess.run([sys.executable, "-m", "graspnb", *args], capture_output=True,
-                          text=True, timeout=120)
+run = run_cli
 
 
 def test_table1_text():
@@ -116,8 +113,6 @@ def test_negative_numbers_reach_the_checks(args, word):
 
 
 def test_negative_exponent_bracket_is_parsed():
-    from graspnb.cli import build_parser
-
     args = build_parser().parse_args(["threshold", "ffp", "--bracket", "-1e3", "100"])
     assert args.bracket == [-1000.0, 100.0]
 
@@ -148,3 +143,78 @@ def test_not_applicable_still_prints_json():
     assert out.returncode == 1 and "N/A" in out.stderr
     data = json.loads(out.stdout)
     assert data["r_star"] is None and data["reason"].startswith("N/A")
+
+
+@pytest.mark.parametrize("args, words", [
+    (["--critical", "contact.4.stiffness"], "contact 4 does not exist (the file has 3"),
+    (["--critical", "contact.0.stiffness"], "contact 0 does not exist"),
+    (["--critical", "contact.2.radius"], "unknown field"),
+    # Found: a contact written with non-ASCII digits was accepted.
+    (["--critical", "contact.\u0663.stiffness"], "digits 0-9"),
+    (["--critical", "stiffness"], "contact.N.FIELD"),
+    (["--critical", "contact.3.preload"], "changing this preload alone unbalances"),
+    (["--critical", "contact.3.offset", "--bracket", "5", "-5"], "LO < HI"),
+    (["--bracket", "0", "1"], "--bracket needs --critical"),
+    (["--equilibrium-tolerance", "-1"], "equilibrium tolerance"),
+])
+def test_bad_analyze_command_lines(tmp_path, args, words):
+    out = run("analyze", write(tmp_path, fig1_text()), *args)
+    assert out.returncode == 2
+    err = out.stderr
+    assert err.count("\n") == 1 and words in err, err
+
+
+
+
+@pytest.mark.parametrize("args, words", [
+    # Found: --bracket and --time-step were ignored without a word under --method model.
+    (["threshold", "ffp", "--bracket", "0", "100"], "--bracket applies to --method simulation"),
+    (["threshold", "ffp", "--time-step", "0.005"], "--time-step applies to --method"),
+    # Found: a bracket of +-1e9 mm blamed the time step.
+    (["threshold", "ffp", "--method", "simulation", "--bracket", "-1e9", "1e9"],
+     "far larger than its contacts"),
+    # Found: a time step of 1e-5 ms (4e6 steps a record) ran for minutes.
+    (["threshold", "ffp", "--method", "simulation", "--time-step", "1e-5"],
+     "more than max_steps"),
+    (["threshold", "ffp", "--method", "simulation", "--time-step", "1e-9"],
+     "more than max_steps"),
+    # Found: 1e12 samples spawned every chunk's seed up front, and memory grew.
+    (["survey", "--samples", "1000000000000"], "would take about"),
+    # Found: 64 contacts failed with "high is out of bounds for int64"; 20 hung.
+    (["survey", "--contacts", "101"], "from 3 to 100"),
+    (["survey", "--tips", "flat", "--contacts", "9"], "distinct vertices"),
+    (["balance", EXAMPLES / "fig1_ffp_r50.toml", "--contact", "4", "--preload", "3"],
+     "contact 4 does not exist"),
+    (["balance", EXAMPLES / "fig1_ffp_r50.toml", "--contact", "1"], "together"),
+])
+def test_bad_runs_are_refused_before_they_start(args, words):
+    out = run(*args)
+    assert out.returncode == 2 and words in out.stderr, out.stderr
+    assert out.stderr.count("\n") == 1 and "Traceback" not in out.stderr
+
+
+def test_many_contacts_survey_in_bounded_time():
+    """Found: --contacts 20 (also 40, 63) hung in rejection sampling."""
+    out = run("survey", "--contacts", "64", "--samples", "300", "--json", "--workers", "1")
+    assert out.returncode == 0, out.stderr
+    data = json.loads(out.stdout)
+    assert data["samples"] == 300 and data["acceptance"] > 0.5
+
+
+def test_a_simulation_that_does_not_converge_is_no_answer(monkeypatch):
+    """Found: every ValueError exited 2 (usage error), a simulation that did not converge
+    too; it is status 1, no answer."""
+    from graspnb.dynamics import simulation
+
+    def fail(*args, **kwargs):
+        raise simulation.NotConverged("r* did not converge in 3 evaluations")
+
+    monkeypatch.setattr(simulation, "simulated_threshold", fail)
+    out = run("threshold", "ffp", "--method", "simulation")
+    assert out.returncode == 1 and "no answer" in out.stderr
+
+
+def test_help_states_the_exit_statuses():
+    out = run("--help")
+    assert out.returncode == 0 and "exit status: 0 an answer; 1 no answer" in out.stdout
+    assert "any grasp written in a file" in out.stdout

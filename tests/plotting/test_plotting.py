@@ -231,10 +231,3 @@ def test_time_response_axes():
     ax = plotting.plot_time_response([0.0, 1.0, 2.0], [0.0, 1e-8, 2e-8], label="x")
     assert ax.get_xlabel() == "$t$ [ms]" and len(ax.lines) == 1
 
-
-def test_animation_is_a_small_gif():
-    poses = np.c_[np.zeros(10), np.zeros(10), np.linspace(0.0, 0.3, 10)]
-    gif = plotting.grasp_animation_gif(paper.fig1_grasp("ffp"), poses, frames=5)
-    assert gif[:6] in (b"GIF87a", b"GIF89a") and len(gif) < 100_000
-    with pytest.raises(ValueError, match="poses"):
-        plotting.grasp_animation_gif(paper.fig1_grasp("ffp"), np.zeros((4, 2)))

@@ -1,0 +1,248 @@
+"""Figure infrastructure: the book's style, column-width figures, and PNGs that record
+their smallest font size (so the book's tests can check how large text is shown)."""
+
+from __future__ import annotations
+
+import io
+from contextlib import contextmanager
+from dataclasses import dataclass
+from importlib import resources
+
+import matplotlib
+import matplotlib.pyplot as plt
+from matplotlib.text import Text
+
+#: Okabe and Ito's colour-blind-safe palette.
+OKABE_ITO = {"black": "#000000", "orange": "#e69f00", "sky blue": "#56b4e9",
+             "bluish green": "#009e73", "yellow": "#f0e442", "blue": "#0072b2",
+             "vermillion": "#d55e00", "reddish purple": "#cc79a7"}
+
+
+STABLE_COLOUR = OKABE_ITO["blue"]
+
+
+UNSTABLE_COLOUR = OKABE_ITO["vermillion"]
+
+
+#: The second cue for unstable: a hatch on every unstable area.
+UNSTABLE_HATCH = "////"
+
+
+FINGER_COLOUR = "#9a9a9a"
+
+
+OBJECT_COLOUR = "#cfe3f3"
+
+
+FORCE_COLOUR = OKABE_ITO["vermillion"]
+
+
+MODE_COLOUR = OKABE_ITO["reddish purple"]
+
+
+#: Fill and hatch of geometry outside the contact model (a flat finger on a flat face, a
+#: concave surface round a tighter one).
+OUTSIDE_COLOUR = "#d9d9d9"
+
+
+OUTSIDE_HATCH = ".."
+
+
+#: Width of a book figure [inch]. At :data:`DPI` it is 500 px: shown at its
+#: natural size in the 1280 px layout (column about 690 px) and shrunk to about
+#: 370 px on a 400 px phone, where 9.5 pt text is still 9.7 CSS px.
+COLUMN_WIDTH = 5.0
+
+
+#: Resolution of the book's figures [dots per inch].
+DPI = 100
+
+
+#: Smallest font size any book figure uses [pt].
+SMALLEST_FONT = 9.5
+
+
+#: Key of the PNG text chunk that records a figure's smallest font size [pt].
+FONT_KEY = "graspnb:smallest-font-pt"
+
+
+#: Line styles and markers that keep overlapping series apart without colour.
+SERIES_STYLES = (("-", "o"), ("--", "s"), (":", "^"), ("-.", "D"), ("-", "v"), ("--", "P"),
+                 (":", "X"), ("-.", "*"))
+
+
+@contextmanager
+def style():
+    """Context manager with the book's matplotlib style (``graspnb.mplstyle``)."""
+    with resources.as_file(resources.files(__package__) / "graspnb.mplstyle") as path:
+        with plt.style.context(str(path)):
+            try:
+                yield
+            finally:
+                interactive = matplotlib.is_interactive()
+    # The context restores every rcParam, "interactive" too; the inline backend
+    # turns it on with the first figure, and turning it back off would stop
+    # later figures from being shown.
+    matplotlib.interactive(interactive)
+
+
+def figure_size(height: float, width: float = COLUMN_WIDTH) -> tuple[float, float]:
+    """``(width, height)`` [inch] of a book figure; ``width`` at most the column."""
+    if not 0 < width <= COLUMN_WIDTH:
+        raise ValueError(f"width must be in (0, {COLUMN_WIDTH}] inch, got {width!r}")
+    if not 0 < height <= 3 * COLUMN_WIDTH:
+        raise ValueError(f"height must be in (0, {3 * COLUMN_WIDTH}] inch, got {height!r}")
+    return (float(width), float(height))
+
+
+def figure(nrows: int = 1, ncols: int = 1, height: float | None = None,
+           width: float = COLUMN_WIDTH, **subplots_kw):
+    """A figure sized for the book's column, and its Axes (``plt.subplots``).
+
+    Parameters
+    ----------
+    nrows, ncols : int
+        Panels. More than two side by side make text too small on a phone:
+        stack them instead (``ncols`` at most 2).
+    height : float, optional  [inch]
+        Default: 3.4 per row.
+    width : float  [inch]
+        At most :data:`COLUMN_WIDTH`.
+
+    Returns
+    -------
+    fig : matplotlib.figure.Figure
+    axes : Axes or numpy.ndarray of Axes
+    """
+    if not (isinstance(nrows, int) and nrows >= 1):
+        raise ValueError(f"nrows must be a positive int, got {nrows!r}")
+    if not (isinstance(ncols, int) and 1 <= ncols <= 2):
+        raise ValueError(f"ncols must be 1 or 2 (stack more panels), got {ncols!r}")
+    size = figure_size(3.4 * nrows if height is None else height, width)
+    return plt.subplots(nrows, ncols, figsize=size, dpi=DPI, **subplots_kw)
+
+
+def smallest_font_size(fig) -> float:
+    """Smallest size [pt] of the text that ``fig`` draws (it is drawn first).
+
+    Tick labels are only set when a figure is drawn, and those outside the
+    view limits are kept but not drawn, so both are handled here.
+    """
+    fig.canvas.draw()
+    hidden = set()
+    for ax in fig.axes:
+        for axis in (ax.xaxis, ax.yaxis):
+            lo, hi = sorted(axis.get_view_interval())
+            tol = 1e-9 * max(1.0, abs(hi - lo))
+            for tick in axis.get_major_ticks() + axis.get_minor_ticks():
+                if not lo - tol <= tick.get_loc() <= hi + tol:
+                    hidden.update((id(tick.label1), id(tick.label2)))
+    sizes = [t.get_fontsize() for t in fig.findobj(Text)
+             if t.get_visible() and t.get_text().strip() and id(t) not in hidden]
+    if not sizes:
+        raise ValueError("the figure holds no visible text")
+    return float(min(sizes))
+
+
+def _png_bytes(fig, dpi: int, quantize: bool = False) -> bytes:
+    out = io.BytesIO()
+    with style():
+        smallest = smallest_font_size(fig)
+        fig.savefig(out, format="png", dpi=dpi, bbox_inches="tight", pad_inches=0.05,
+                    metadata={FONT_KEY: f"{smallest:g}", "graspnb:dpi": str(dpi)})
+    data = out.getvalue()
+    if quantize:
+        data = _quantized(data)
+    return data
+
+
+def _quantized(data: bytes) -> bytes:
+    """A palette PNG (much smaller for line art), keeping the text chunks."""
+    from PIL import Image, PngImagePlugin
+
+    image = Image.open(io.BytesIO(data))
+    info = PngImagePlugin.PngInfo()
+    for key, value in image.text.items():
+        info.add_text(key, value)
+    small = image.convert("RGB").quantize(colors=48, method=Image.Quantize.MEDIANCUT)
+    out = io.BytesIO()
+    small.save(out, format="PNG", optimize=True, pnginfo=info, dpi=(DPI, DPI))
+    return out.getvalue()
+
+
+@dataclass(frozen=True)
+class FigurePNG:
+    """A rendered figure: shows as an image in a notebook and in the book.
+
+    Attributes
+    ----------
+    data : bytes
+        The PNG; its text chunk :data:`FONT_KEY` holds the smallest font size.
+    smallest_font : float  [pt]
+    dpi : int
+    """
+
+    data: bytes
+    smallest_font: float
+    dpi: int
+
+    def _repr_png_(self):
+        return self.data
+
+    @property
+    def size(self) -> tuple[int, int]:
+        """``(width, height)`` [px] of the image."""
+        return _png_size(self.data)
+
+
+def _png_size(data: bytes) -> tuple[int, int]:
+    if data[:8] != b"\x89PNG\r\n\x1a\n":
+        raise ValueError("not a PNG")
+    return int.from_bytes(data[16:20], "big"), int.from_bytes(data[20:24], "big")
+
+
+def png_text(data: bytes) -> dict:
+    """The text chunks (``tEXt``) of a PNG, as a dict; for checks of rendered figures."""
+    if data[:8] != b"\x89PNG\r\n\x1a\n":
+        raise ValueError("data is not a PNG")
+    chunks, at = {}, 8
+    while at + 8 <= len(data):
+        length = int.from_bytes(data[at:at + 4], "big")
+        kind = data[at + 4:at + 8]
+        body = data[at + 8:at + 8 + length]
+        if kind == b"tEXt":
+            key, _, value = body.partition(b"\0")
+            chunks[key.decode("latin-1")] = value.decode("latin-1")
+        if kind == b"IEND":
+            break
+        at += 12 + length
+    return chunks
+
+
+def png(fig, dpi: int = DPI) -> FigurePNG:
+    """Render ``fig`` for the book and close it.
+
+    The notebook shows the returned object as its cell's output (a caption in
+    the cell's metadata makes it a numbered figure). The PNG records the
+    figure's smallest font size, so that a test can check how large the text
+    is shown on a page.
+    """
+    try:
+        data = _png_bytes(fig, dpi)
+        return FigurePNG(data, float(png_text(data)[FONT_KEY]), dpi)
+    finally:
+        plt.close(fig)
+
+
+def _axes(ax, **subplot_kw):
+    if ax is None:
+        _, ax = figure(subplot_kw=subplot_kw)
+    return ax
+
+
+def series_style(i: int) -> dict:
+    """Colour, line style and marker of series ``i`` (Okabe-Ito order)."""
+    colours = [OKABE_ITO[k] for k in ("blue", "vermillion", "bluish green", "orange",
+                                      "reddish purple", "sky blue", "black", "yellow")]
+    ls, marker = SERIES_STYLES[i % len(SERIES_STYLES)]
+    return {"color": colours[i % len(colours)], "ls": ls, "marker": marker}

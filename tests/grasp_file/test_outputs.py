@@ -1,0 +1,83 @@
+"""What analyze writes beside the report: the drawing (never over an input) and the
+dynamic check."""
+
+import json
+
+import pytest
+from conftest import EXAMPLES, fig1_text, run_cli, write
+
+from graspnb import grasp_file
+
+PNG = b"\x89PNG\r\n\x1a\n"
+
+
+def test_plot_writes_a_png_and_says_so(tmp_path):
+    target = tmp_path / "grasp.png"
+    out = run_cli("analyze", EXAMPLES / "concave_tip.toml", "--plot", target)
+    assert out.returncode == 0, out.stderr
+    assert target.read_bytes()[:8] == PNG
+    assert f"plot written to {target}" in out.stderr
+    assert "drawn at the contacts only" in out.stderr  # the file gives no outline
+
+
+@pytest.mark.parametrize("suffix, magic", [(".svg", b"<?xml"), (".pdf", b"%PDF")])
+def test_plot_writes_the_format_of_its_suffix(tmp_path, suffix, magic):
+    target = tmp_path / f"grasp{suffix}"
+    assert run_cli("analyze", EXAMPLES / "fig1_ffp_r50.toml", "--plot", target).returncode == 0
+    assert target.read_bytes().startswith(magic)
+
+
+def test_plot_never_writes_over_the_grasp_file(tmp_path):
+    """Found: `cp fig1_ffp_r50.toml g.png; analyze g.png --plot g.png` exited 0 and the grasp
+    file was a PNG."""
+    for name in ("g.png", "g.svg"):
+        path = write(tmp_path, (EXAMPLES / "fig1_ffp_r50.toml").read_text(), name)
+        before = path.read_bytes()
+        out = run_cli("analyze", path, "--plot", path)
+        assert out.returncode == 2 and "is the input file" in out.stderr
+        assert path.read_bytes() == before
+
+
+@pytest.mark.parametrize("target, words", [
+    ("", "give a file name"), ("-", "give a file name"), (".", "is a directory"),
+    ("/dev/full", "must end in"), ("grasp", "must end in"), ("grasp.jpeg", "must end in"),
+    ("no/such/folder/grasp.png", "does not exist"),
+])
+def test_plot_refuses_a_path_it_would_not_write_exactly(tmp_path, monkeypatch, target, words):
+    """Found: --plot '', a directory, - and /dev/full each wrote a .png somewhere else."""
+    monkeypatch.chdir(tmp_path)
+    out = run_cli("analyze", EXAMPLES / "fig1_ffp_r50.toml", "--plot", target)
+    assert out.returncode == 2 and words in out.stderr and out.stderr.count("\n") == 1
+    assert out.stdout == "" and list(tmp_path.iterdir()) == []
+
+
+def test_plot_draws_the_outline_of_the_file(tmp_path):
+    target = tmp_path / "ellipse.png"
+    out = run_cli("analyze", EXAMPLES / "ellipse_three_fingers.toml", "--plot", target)
+    assert out.returncode == 0 and "contacts only" not in out.stderr
+    assert target.read_bytes()[:8] == PNG
+
+
+@pytest.mark.parametrize("name", ["fig1_ffp_r50.toml", "concave_tip.toml"])
+def test_simulation_confirms_the_verdict(name):
+    """The force model's slow mode: its sign is the verdict, and with the object's mass
+    matrix m diag(1, 1, L^2) about the centroid, m lambda is the static margin itself."""
+    out = run_cli("analyze", EXAMPLES / name, "--simulate", "--json")
+    assert out.returncode == 0, out.stderr
+    report = json.loads(out.stdout)
+    simulation = report["simulation"]
+    assert simulation["agrees"] is True
+    assert (simulation["eigenvalue"] > 0) == report["stable"]
+    # The record's fit resolves lambda to about 2e-6 relative on these grasps.
+    assert simulation["mass"] * simulation["eigenvalue"] == pytest.approx(report["margin"],
+                                                                          rel=1e-5)
+    text = grasp_file.format_report(report, grasp_file.read_grasp_file(EXAMPLES / name))
+    assert "slow-mode eigenvalue" in text and "agrees with" in text
+
+
+def test_rigid_contacts_cannot_be_simulated(tmp_path):
+    text = fig1_text(stiffness1="inf", stiffness2="inf", stiffness3="inf")
+    out = run_cli("analyze", write(tmp_path, text), "--simulate")
+    assert out.returncode == 1 and "simulation: not run" in out.stdout
+    report = json.loads(run_cli("analyze", write(tmp_path, text), "--json").stdout)
+    assert report["rigid_contacts"] == [1, 2, 3] and report["dof"] == 1
