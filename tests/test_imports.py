@@ -7,6 +7,9 @@ import sys
 import pytest
 from conftest import EXAMPLES
 
+#: Simulations and subprocesses: `make quick` leaves these out, `make test` runs them.
+pytestmark = pytest.mark.slow
+
 
 def modules_after(code: str) -> set:
     """The modules loaded after running ``code`` in a fresh interpreter."""

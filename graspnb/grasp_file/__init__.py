@@ -35,7 +35,7 @@ that every contact point lies on it (within 1e-3 of its size)::
 Numbers typed by hand carry 6 or 7 digits (0.866025 for :math:`\sqrt{3}/2`), so a
 file's preloads balance only to about :math:`10^{-7}` of the total preload. The
 :class:`~graspnb.model.grasp.Grasp` default (:math:`10^{-9}`) would refuse such a file;
-files use :data:`DEFAULT_EQUILIBRIUM_TOLERANCE` (relative, :math:`10^{-6}`) instead,
+files use ``DEFAULT_EQUILIBRIUM_TOLERANCE`` (relative, :math:`10^{-6}`) instead,
 which a file can change with a top-level ``equilibrium_tolerance`` and the
 command line with ``--equilibrium-tolerance``.
 
@@ -79,3 +79,10 @@ __all__ = [
     "critical", "default_bracket", "estimate_seconds", "format_critical", "format_report",
     "parse_grasp", "plot", "read_grasp_file", "simulate",
 ]
+
+# Each object is documented, and referred to, where users import it from: here.
+for _name in __all__:
+    _obj = globals()[_name]
+    if callable(_obj) and getattr(_obj, "__module__", "").startswith(__name__ + "._"):
+        _obj.__module__ = __name__
+del _name, _obj

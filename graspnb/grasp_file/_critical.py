@@ -225,7 +225,7 @@ def critical(grasp_file: GraspFile, text: str, bracket=None, xtol: float = 1e-12
     ----------
     grasp_file : GraspFile
     text : str
-        ``contact.N.FIELD``: N counts from 1, FIELD is one of :data:`CRITICAL_FIELDS`.
+        ``contact.N.FIELD``: N counts from 1, FIELD is one of ``CRITICAL_FIELDS``.
     bracket : (float, float), optional
         Range searched, in the field's unit (radii and stiffness may have infinite
         ends). Default: :func:`default_bracket`.
@@ -260,8 +260,10 @@ def critical(grasp_file: GraspFile, text: str, bracket=None, xtol: float = 1e-12
                              f"the grasp), more than the {MAX_SECONDS:.0f} s allowed",
                              field="--critical")
     family = _Family(grasp_file, index, field)
+    # A file's variants are one cheap batch: a dense grid (32 ratios per decade, 7.5 %
+    # apart) costs little and misses fewer close pairs of changes.
     found = search(family, (lo, hi), scale=family.scale(), special=family.special(),
-                   xtol=xtol)
+                   per_decade=32, xtol=xtol)
     unit = UNITS[field]
     result = {"parameter": text, **found.as_dict(unit),
               "excluded_reason": [family.why_excluded(_inside(i)) for i in found.excluded]}

@@ -81,7 +81,7 @@ def plot(grasp_file: GraspFile, path) -> str:
 
     The object is the file's ``[outline]`` if it gives one; otherwise only its
     surfaces at the contacts are drawn (nothing is invented). The path must end in
-    one of :data:`PLOT_SUFFIXES` and must not be the grasp file; the file is written
+    one of ``PLOT_SUFFIXES`` and must not be the grasp file; the file is written
     whole or not at all.
 
     Returns

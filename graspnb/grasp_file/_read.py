@@ -331,7 +331,7 @@ def parse_grasp(text: str, path="<string>", equilibrium_tolerance=None,
     path : str
         Named in error messages.
     equilibrium_tolerance : float, optional
-        Overrides the file's (and the default :data:`DEFAULT_EQUILIBRIUM_TOLERANCE`).
+        Overrides the file's (and the default ``DEFAULT_EQUILIBRIUM_TOLERANCE``).
     require_equilibrium : bool
         Refuse preloads that do not balance (False: keep them, for
         :func:`graspnb.grasp_file.balance`).

@@ -14,6 +14,8 @@ tighter convex one).
 
 from __future__ import annotations
 
+import math
+
 import numpy as np
 
 
@@ -79,11 +81,11 @@ def inside_model_radii(finger_radius, object_radius) -> np.ndarray:
 def why_outside(finger_curvature: float, object_curvature: float) -> str | None:
     """Why one pair of curvatures [1/mm] is outside the model, in words (None if inside)."""
     ka, kb = float(finger_curvature), float(object_curvature)
-    if np.isnan(ka) or np.isnan(kb) or ka == -np.inf or kb == -np.inf:
+    if math.isnan(ka) or math.isnan(kb) or ka == -math.inf or kb == -math.inf:
         return "a curvature must be a number in (-inf, inf] [1/mm]"
-    if np.isposinf(ka) and np.isposinf(kb):
+    if ka == math.inf and kb == math.inf:
         return "a point on a point has no contact normal"
-    if not (np.isposinf(ka) or np.isposinf(kb)) and not ka + kb > 0:
+    if not (ka == math.inf or kb == math.inf) and not ka + kb > 0:
         if ka == 0 and kb == 0:
             return "a flat finger on a flat face cannot roll"
         return ("the contact cannot roll: 1/finger_radius + 1/object_radius <= 0, a flat "
@@ -98,6 +100,8 @@ def check_pair(finger_curvature, object_curvature, where=None) -> None:
     """
     ka, kb = np.broadcast_arrays(np.asarray(finger_curvature, dtype=float),
                                  np.asarray(object_curvature, dtype=float))
+    if ka.size == 1 and why_outside(ka.flat[0], kb.flat[0]) is None:
+        return  # one contact inside the model: the checks below would all pass
     at = (lambda i: "") if where is None else where
     for name, array in (("finger_curvature", ka), ("object_curvature", kb)):
         bad = np.isnan(array) | (array == -np.inf)

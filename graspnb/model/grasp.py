@@ -198,6 +198,15 @@ def _real_array(values, name: str, shape=None) -> np.ndarray:
 SMALLEST_PRELOAD = 1e-290
 
 
+def _one_contact_is_fine(position, direction, stiffness, preload) -> bool:
+    """The checks of :func:`_checked` for one contact, in plain floats (a fast path)."""
+    p = [float(v) for v in position.ravel()]
+    n = [float(v) for v in direction.ravel()]
+    k, f = float(stiffness.ravel()[0]), float(preload.ravel()[0])
+    return (all(math.isfinite(v) for v in p + n) and max(abs(n[0]), abs(n[1])) > 0
+            and k >= 0 and math.isfinite(f) and (f == 0 or f >= SMALLEST_PRELOAD))
+
+
 def _checked(position, direction, finger_curvature, object_curvature, stiffness, preload,
              single: bool = False):
     """The one set of checks of contact fields, for :class:`Contact` and :class:`GraspArray`.
@@ -209,6 +218,12 @@ def _checked(position, direction, finger_curvature, object_curvature, stiffness,
     def at(i):
         return "" if single else f"[{i}]"
 
+    if single and _one_contact_is_fine(position, direction, stiffness, preload):
+        check_pair(finger_curvature, object_curvature)
+        big = max(abs(float(direction[0, 0, 0])), abs(float(direction[0, 0, 1])))
+        unit = direction / big
+        return (position, unit / math.hypot(*unit[0, 0]), finger_curvature, object_curvature,
+                stiffness, preload)
     for name, array in (("position", position), ("direction", direction)):
         bad = ~np.all(np.isfinite(array), axis=-1)
         if bad.any():

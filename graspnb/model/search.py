@@ -23,7 +23,7 @@ for a batch of parameter values (:class:`Evaluation`); this module
 The verdict-to-code mapping (:func:`verdict_codes`) lives here and nowhere else.
 Two changes closer together than the grid's step can be missed; the grid is
 dense (several hundred points per decade of scale where it matters), and the
-step is part of the result (:attr:`StableSet.grid_step`).
+step is part of the result (``StableSet.grid_step``).
 """
 
 from __future__ import annotations
@@ -49,7 +49,7 @@ def verdict_codes(status) -> np.ndarray:
     Parameters
     ----------
     status : array_like of str
-        :attr:`graspnb.model.stability.StabilityArray.status` values.
+        ``StabilityArray.status`` values.
 
     Returns
     -------
@@ -69,10 +69,10 @@ class Evaluation:
     Attributes
     ----------
     code : numpy.ndarray of int
-        :data:`STABLE`, :data:`UNSTABLE`, :data:`UNDECIDED` or :data:`EXCLUDED`.
+        ``STABLE``, ``UNSTABLE``, ``UNDECIDED`` or ``EXCLUDED``.
     statistic : numpy.ndarray
         The dimensionless number whose sign decides the verdict
-        (:attr:`~graspnb.model.stability.StabilityArray.relative_margin`), ``nan``
+        (``StabilityArray.relative_margin``), ``nan``
         where there is none (excluded, immobilised).
     tolerance : numpy.ndarray
         Its rounding bound.
@@ -307,7 +307,8 @@ def _list(intervals, what, digits, bracket=(-math.inf, math.inf)):
 # --- the grid -------------------------------------------------------------------------
 
 
-def grid(bracket, scale: float = 1.0, special=(), samples: int = 401) -> np.ndarray:
+def grid(bracket, scale: float = 1.0, special=(), samples: int = 401,
+         per_decade: int = 8) -> np.ndarray:
     r"""Sample points of a range that resolve every scale, ascending.
 
     Parameters
@@ -322,13 +323,16 @@ def grid(bracket, scale: float = 1.0, special=(), samples: int = 401) -> np.ndar
     samples : int
         Even steps over a finite range (and even steps of
         :math:`\arctan(x/\ell)` over an infinite one); >= 3.
+    per_decade : int
+        Even ratios per decade within 12 decades of ``scale``; one per decade beyond
+        (below, only when the range is infinite).
 
     Returns
     -------
     numpy.ndarray
         The ends, the special values inside, even steps, and ``scale`` times
-        :math:`\pm 10^{j/32}` for :math:`|j| \le 384` (12 decades either way), and two
-        per decade beyond, up to the largest float, wherever they fall inside.
+        :math:`\pm 10^{j/p}` for :math:`|j| \le 12 p` (p = ``per_decade``), and one per
+        decade beyond, up to the largest float, wherever they fall inside.
     """
     lo, hi = bracket
     points = [np.array([lo, hi], dtype=float)]
@@ -338,9 +342,12 @@ def grid(bracket, scale: float = 1.0, special=(), samples: int = 401) -> np.ndar
         t = np.linspace(-1.0, 1.0, samples)[1:-1] * (np.pi / 2)
         points.append(scale * np.tan(t))
     # Even ratios: 32 per decade from 1e-12 scale to 1e12 scale, 2 per decade beyond.
-    near = math.log10(scale) + np.arange(-12 * 32, 12 * 32 + 1) / 32
-    far = math.log10(scale) + np.concatenate([np.arange(-616, -24), np.arange(25, 617)]) / 2
-    exponents = np.concatenate([near, far])
+    near = math.log10(scale) + np.arange(-12 * per_decade, 12 * per_decade + 1) / per_decade
+    # Beyond 12 decades of the scale, one ratio per decade: large ones when the range
+    # reaches them, tiny ones only for an infinite range (every value of a radius, say).
+    infinite = math.isinf(lo) or math.isinf(hi)
+    far = [np.arange(13, 617)] + ([np.arange(-616, -12)] if infinite else [])
+    exponents = np.concatenate([near, math.log10(scale) + np.concatenate(far)])
     ratios = 10.0 ** exponents[(exponents > -307.0) & (exponents < 308.0)]
     points += [ratios, -ratios, np.asarray(list(special), dtype=float)]
     x = np.unique(np.concatenate(points))
@@ -402,8 +409,8 @@ def _converged(a, b, scale, xtol):
 
 
 def search(evaluate: Callable, bracket, *, rows: int | None = None, scale: float = 1.0,
-           special=(), samples: int = 401, xtol: float = 1e-12, points: int = 15,
-           max_rounds: int = 80, max_boundaries: int = 64):
+           special=(), samples: int = 401, per_decade: int = 8, xtol: float = 1e-12,
+           points: int = 15, max_rounds: int = 80, max_boundaries: int = 64):
     """The stable set of one or many one-parameter families of grasps over ``bracket``.
 
     Parameters
@@ -422,8 +429,8 @@ def search(evaluate: Callable, bracket, *, rows: int | None = None, scale: float
         The parameter's natural size (> 0), for the grid and the stopping rule.
     special : sequence of float
         Values always sampled, such as 0 where a radius leaves the model.
-    samples : int
-        Even steps of the grid (>= 3), see :func:`grid`.
+    samples, per_decade : int
+        Even steps (>= 3) and even ratios per decade (>= 1) of the grid, see :func:`grid`.
     xtol : float
         Relative length (of ``max(|x|, scale)``) at which a bisection stops (> 0).
     points : int
@@ -441,10 +448,11 @@ def search(evaluate: Callable, bracket, *, rows: int | None = None, scale: float
     scale = _validate.real(scale, "scale", minimum=0.0, strict=True)
     xtol = _validate.real(xtol, "xtol", minimum=0.0, strict=True)
     samples = _validate.count(samples, "samples", minimum=3)
+    per_decade = _validate.count(per_decade, "per_decade", minimum=1)
     points = _validate.count(points, "points", minimum=1)
     many = rows is not None
     m = _validate.count(rows, "rows", minimum=1) if many else 1
-    x = grid((lo, hi), scale, special, samples)
+    x = grid((lo, hi), scale, special, samples, per_decade)
     everyone = np.arange(m)
     first = _call(evaluate, everyone, np.broadcast_to(x, (m, x.size)))
     evaluations = m * x.size

@@ -710,9 +710,10 @@ def critical_distance(make_grasp: Callable[[float], Grasp], bracket=(-1000.0, 10
     if not lo < hi:
         raise ValueError(f"bracket must be (low, high) with low < high, got {tuple(bracket)}")
     samples = _validate.count(samples, "samples", minimum=3)
-    _, length = make_grasp(0.5 * (lo + hi)).as_array().reference()
-    found = search(grasp_family(make_grasp), (lo, hi), scale=float(length[0]), samples=samples,
-                   xtol=xtol)
+    # The scale is the bracket's, in r's unit (the grasp may be in other units). Each value
+    # builds its grasp in Python, so fewer points per round (more rounds) cost fewer grasps.
+    found = search(grasp_family(make_grasp), (lo, hi), scale=0.5 * (hi - lo), samples=samples,
+                   xtol=xtol, points=3)
     if len(found.changes) != 1:
         raise NoSingleChange(f"the stability changes {len(found.changes)} times in bracket "
                              f"{(lo, hi)}; {found.describe('r', 'mm')}")

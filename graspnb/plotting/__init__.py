@@ -78,3 +78,10 @@ __all__ = [
     "plot_threshold_shift", "plot_time_response", "png", "png_text", "series_style",
     "smallest_font_size", "stability_explorer", "stability_map_handles", "style",
 ]
+
+# Each object is documented, and referred to, where users import it from: here.
+for _name in __all__:
+    _obj = globals()[_name]
+    if callable(_obj) and getattr(_obj, "__module__", "").startswith(__name__ + "._"):
+        _obj.__module__ = __name__
+del _name, _obj

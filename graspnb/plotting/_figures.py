@@ -48,7 +48,7 @@ OUTSIDE_COLOUR = "#d9d9d9"
 OUTSIDE_HATCH = ".."
 
 
-#: Width of a book figure [inch]. At :data:`DPI` it is 500 px: shown at its
+#: Width of a book figure [inch]. At ``DPI`` it is 500 px: shown at its
 #: natural size in the 1280 px layout (column about 690 px) and shrunk to about
 #: 370 px on a 400 px phone, where 9.5 pt text is still 9.7 CSS px.
 COLUMN_WIDTH = 5.0
@@ -107,7 +107,7 @@ def figure(nrows: int = 1, ncols: int = 1, height: float | None = None,
     height : float, optional  [inch]
         Default: 3.4 per row.
     width : float  [inch]
-        At most :data:`COLUMN_WIDTH`.
+        At most ``COLUMN_WIDTH``.
 
     Returns
     -------
@@ -177,7 +177,7 @@ class FigurePNG:
     Attributes
     ----------
     data : bytes
-        The PNG; its text chunk :data:`FONT_KEY` holds the smallest font size.
+        The PNG; its text chunk ``FONT_KEY`` holds the smallest font size.
     smallest_font : float  [pt]
     dpi : int
     """

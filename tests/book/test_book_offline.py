@@ -27,7 +27,7 @@ from graspnb.plotting import FONT_KEY, png_text
 
 pytestmark = pytest.mark.book
 
-ROOT = Path(__file__).resolve().parents[1]
+ROOT = Path(__file__).resolve().parents[2]
 HTML = Path(os.environ.get("GRASPNB_BOOK_HTML") or ROOT / "_build" / "html")
 CHAPTER = HTML / "book" / "02_contact_model.html"
 IN_CI = os.environ.get("CI", "").lower() == "true"

@@ -4,7 +4,11 @@ import json
 import subprocess
 import sys
 
+import pytest
 from conftest import EXAMPLES, fig1_text, write
+
+#: Simulations and subprocesses: `make quick` leaves these out, `make test` runs them.
+pytestmark = pytest.mark.slow
 
 
 def run(*args):

@@ -34,6 +34,9 @@ from graspnb.studies import paper
 from graspnb.studies.paper import fig1_collision_model
 from graspnb.studies.tables import derive_threshold
 
+#: Simulations and subprocesses: `make quick` leaves these out, `make test` runs them.
+pytestmark = pytest.mark.slow
+
 TOLERANCE = 1e-6  # [mm], the dynamic check's target (the issue asks 1e-4 at least)
 BRACKET = (-100.0, 100.0)  # [mm] the search range of every case, as for the other models
 INF = math.inf

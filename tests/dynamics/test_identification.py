@@ -5,6 +5,9 @@ import pytest
 
 from graspnb.dynamics.identification import matrix_pencil_poles, slow_mode_eigenvalue
 
+#: Simulations and subprocesses: `make quick` leaves these out, `make test` runs them.
+pytestmark = pytest.mark.slow
+
 
 def symplectic_euler(M, C, K, x0, v0, dt, steps):
     """x_{n+1} = x_n + dt v_{n+1}, v_{n+1} = v_n + dt M^-1 (-K x_n - C v_n)."""

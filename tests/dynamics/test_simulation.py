@@ -36,6 +36,9 @@ from graspnb.dynamics.simulation import (
 from graspnb.studies import paper
 from graspnb.studies.paper import PAPER_TABLE_1, PAPER_TABLE_2, F_n0, fig1_model, k1, k2, k3
 
+#: Simulations and subprocesses: `make quick` leaves these out, `make test` runs them.
+pytestmark = pytest.mark.slow
+
 TOLERANCE = 1e-6  # [mm], the target
 BRACKET = (-100.0, 100.0)  # [mm] one search range for every case, chosen without the model
 ROWS = [row for row in PAPER_TABLE_2 if row.threshold is not None]

@@ -12,6 +12,9 @@ from graspnb.dynamics.sticking import StickingForceModel, sticking_contact_force
 from graspnb.model import friction
 from graspnb.studies import box, survey
 
+#: Simulations and subprocesses: `make quick` leaves these out, `make test` runs them.
+pytestmark = pytest.mark.slow
+
 
 def _hessian_of_simulated_force(grasp, tangential, h=1e-6):
     """-dQ/dq of the pymunk model's force at rest, by central differences."""

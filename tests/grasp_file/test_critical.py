@@ -92,6 +92,7 @@ def test_a_bounded_stable_set_is_not_reported_as_a_half_line():
 ELLIPSE = EXAMPLES / "ellipse_three_fingers.toml"
 
 
+@pytest.mark.slow
 def test_the_stable_set_of_an_ellipse_grasp_matches_a_dense_scan():
     """Every interval of the stable set against 200,000 verdicts on an even grid, taken
     without the search."""
@@ -246,6 +247,7 @@ CASES = [("ffp", 50.0, (0.0, (0.0, 0.0))), ("ffp", 50.0, (2.0, (1e4, -1e4))),
          ("ppf", 50.0, (0.0, (0.0, 0.0))), ("fpp", -20.0, (1.0, (3e3, 4e3)))]
 
 
+@pytest.mark.slow
 @pytest.mark.parametrize("field, j", [("finger_radius", 2), ("object_radius", 2),
                                       ("offset", 2), ("offset", 1), ("finger_radius", 0)])
 @pytest.mark.parametrize("shapes, r, move", CASES, ids=lambda v: str(v))

@@ -90,6 +90,7 @@ def test_asymmetry_is_the_net_wrench():
     np.testing.assert_allclose((K - K.T)[:2, 2], [fy, -fx], atol=1e-9)
 
 
+@pytest.mark.slow
 @pytest.mark.parametrize("seed", range(10))
 def test_stiffness_is_hessian_of_contact_potential(seed):
     """At equilibrium K_tot = Hessian of V = sum F w + k w^2 / 2 (the contact potential)."""

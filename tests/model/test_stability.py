@@ -94,6 +94,7 @@ def test_critical_distance_survives_frame_and_unit_changes(name, shapes, k):
     assert moved.r_star == pytest.approx(found.r_star, rel=1e-9, abs=1e-9)
 
 
+@pytest.mark.slow
 @pytest.mark.parametrize("seed", range(4))
 def test_random_critical_distance_survives_units(seed):
     """r* of random three-contact grasps, one contact moved along its own normal (which

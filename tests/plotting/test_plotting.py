@@ -166,6 +166,7 @@ def _tip_grasp(r, radius):
                                                            0.0, c3.stiffness, c3.preload)])
 
 
+@pytest.mark.slow
 def test_stability_explorer_has_a_frame_per_setting_with_its_verdict():
     r_values = np.array([40.0, 80.0])
     player = plotting.stability_explorer(_tip_grasp, r_values, tip_radii=(0.0, 30.0))

@@ -104,6 +104,7 @@ def test_determinant_denominator_is_a_positive_multiple_of_the_curvature_sum(tip
     assert ratio.is_number and ratio > 0
 
 
+@pytest.mark.slow
 def test_the_radius_shifts_the_threshold_one_to_one():
     """A tip of radius rho on a face acts as a pointed tip rho further out (and a vertex under
     a flat finger, rounded to rho, as a sharp one rho further in)."""
