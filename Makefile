@@ -11,7 +11,8 @@ export PYDEVD_DISABLE_FILE_VALIDATION := 1
 STATE := $(shell cat $(sort $(wildcard graspnb/*.py graspnb/*/*.py graspnb/*/*.html \
 	graspnb/*/*.mplstyle examples/*.toml book/*.ipynb _ext/*.py)) requirements.txt | \
 	cksum | cut -d' ' -f1)
-EXECUTED := _build/executed
+# nbmake skips anything under a folder named _build, so the executed copies live here.
+EXECUTED := .chapters
 CACHE := _build/.jupyter_cache/$(STATE)
 TEST_BOOK := _build/test
 WORKERS ?= 2
@@ -39,7 +40,7 @@ quick: lint
 unit: $(STAMP)
 	$(BIN)/python -m pytest -n $(WORKERS) -m "not book" -p no:cacheprovider
 
-# nbmake tests every chapter, on copies in _build/executed (never in book/), and keeps
+# nbmake tests every chapter, on copies in .chapters (never in book/), and keeps
 # their outputs for the test book: each chapter runs once per `make test`.
 notebooks: $(STAMP)
 	rm -rf $(EXECUTED) && mkdir -p $(EXECUTED)
@@ -70,4 +71,4 @@ bench: $(STAMP)
 
 # Everything the builds and the tools leave behind (the venv stays).
 clean:
-	rm -rf _build .pytest_cache .ruff_cache .jupyter_cache .import_linter_cache
+	rm -rf _build .chapters .pytest_cache .ruff_cache .jupyter_cache .import_linter_cache

@@ -8,6 +8,7 @@ exclude_patterns:
   - ".venv"
   - ".venv/**"
   - "_build/**"
+  - ".chapters/**"
   - "**/.ipynb_checkpoints"
   - ".pytest_cache/**"
   - ".ruff_cache/**"

@@ -1,7 +1,7 @@
 """Put chapters that nbmake executed into the cache the test book is built from.
 
 ``make test`` executes every chapter once: nbmake runs copies of them (in
-``_build/executed``, never in ``book/``) with ``--overwrite``, and this script stores those
+``.chapters``, never in ``book/``) with ``--overwrite``, and this script stores those
 executed copies in a jupyter-cache folder whose name is a checksum of the package, the
 examples and the chapters (the Makefile's ``STATE``). The test book is then built in
 ``cache`` mode from that folder, so no chapter runs twice, and a page can never come from
