@@ -47,7 +47,7 @@ notebooks: $(STAMP)
 	cp -r book examples $(EXECUTED)/
 	$(BIN)/python -m pytest --nbmake --overwrite -n $(WORKERS) -p no:cacheprovider \
 		$(EXECUTED)/book
-	$(BIN)/python tools/cache_chapters.py $(EXECUTED)/book $(CACHE)
+	$(BIN)/python tools/cache_chapters.py book $(EXECUTED)/book $(CACHE)
 
 # The test book, from the chapters nbmake ran (built in _build/test: a reader's _build/html
 # stays as it is). Strict: any warning fails.

@@ -572,14 +572,15 @@ class CollisionModel(_Model):
                     if (np.linalg.norm(at - c.position) > tol or float(normal @ c.direction) <= 0
                             or abs(float(_cross(normal, c.direction))) > 1e-9):
                         raise ValueError(
-                            f"finger {i} touches the object at {at.round(6).tolist()} mm with "
+                            f"finger {i + 1} (from 1) touches the object at "
+                            f"{at.round(6).tolist()} mm with "
                             f"normal {normal.round(6).tolist()}, not only at its contact "
                             f"{c.position.round(6).tolist()} along "
                             f"{c.direction.round(6).tolist()}")
                     touched = True
             if not touched:
-                raise ValueError(f"finger {i} does not touch the object at its contact "
-                                 f"{c.position.round(6).tolist()} mm")
+                raise ValueError(f"finger {i + 1} (from 1) does not touch the object at its "
+                                 f"contact {c.position.round(6).tolist()} mm")
 
     def _start(self, body, velocity):
         # A velocity given as a force over the first step (see build_space).

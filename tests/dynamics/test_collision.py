@@ -280,7 +280,7 @@ def test_object_that_touches_a_finger_elsewhere_is_refused():
     CollisionModel(grasp, object_parts=[body])  # the convex object of Fig. 1: fine
     along = np.array([n1[1], -n1[0]])  # finger 1's flat face runs along this
     stray = ObjectPart(p1 + 2.0 * along + 0.2 * np.array([[1, 1], [-1, 1], [-1, -1], [1, -1.0]]))
-    with pytest.raises(ValueError, match="finger 0 touches the object"):
+    with pytest.raises(ValueError, match=r"finger 1 \(from 1\) touches the object"):
         CollisionModel(grasp, object_parts=[body, stray])
 
 
@@ -293,3 +293,12 @@ def test_scene_drawing_has_every_shape():
     ax = plotting.plot_collision_scene(model)
     assert len(ax.patches) == len(model.object_parts) + len(model.fingers)
     plt.close(ax.figure)
+
+
+def test_a_tip_too_large_to_fit_names_its_option():
+    """Found: the clearance error counted contacts from 0 and did not name --tip-radius."""
+    from conftest import run_cli
+
+    out = run_cli("threshold", "ffp", "--method", "collision", "--tip-radius", "40")
+    assert out.returncode == 2 and "--tip-radius" in out.stderr
+    assert "contact 0" not in out.stderr and "finger 0" not in out.stderr
