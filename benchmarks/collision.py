@@ -30,8 +30,9 @@ import numpy as np
 from _timing import steps_per_second  # from this folder
 
 from graspnb import Grasp
+from graspnb.dynamics.base import SimulationError, SimulationSettings
 from graspnb.dynamics.collision import CollisionModel, CollisionSettings
-from graspnb.dynamics.simulation import SimulationError, SimulationSettings, simulated_threshold
+from graspnb.dynamics.threshold import simulated_threshold
 from graspnb.model.stability import critical_distance
 from graspnb.studies import paper
 from graspnb.studies.paper import fig1_collision_model

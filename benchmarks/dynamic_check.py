@@ -65,7 +65,8 @@ def thresholds():
 
 def sweep():
     """(name, shapes, k, make_model): Table 2 rows b-e and the force model, settings varied."""
-    from graspnb.dynamics.simulation import ForceModel, SimulationSettings
+    from graspnb.dynamics.base import SimulationSettings
+    from graspnb.dynamics.simulation import ForceModel
     from graspnb.studies import paper
     from graspnb.studies.paper import fig1_model
 
@@ -97,7 +98,7 @@ def sweep():
 
 def run_thresholds(cases, repeat=1):
     """Simulated r* of each case: name -> (r*, error [mm], uncertainty [mm], seconds list)."""
-    from graspnb.dynamics.simulation import simulated_threshold
+    from graspnb.dynamics.threshold import simulated_threshold
     from graspnb.studies.tables import derive_threshold
 
     out = {}

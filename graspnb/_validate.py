@@ -102,3 +102,50 @@ def per_contact(value, name: str, shape: tuple, dtype=float) -> np.ndarray:
         raise ValueError(f"{name} must not be nan")
     array.setflags(write=False)
     return array
+
+
+def real_array(values, name: str, shape=None, allow_nan: bool = False) -> np.ndarray:
+    """A float array (no bools, strings, objects or complex numbers), optionally of ``shape``."""
+    array = np.asarray(values)
+    if array.dtype == bool or not np.issubdtype(array.dtype, np.number):
+        raise ValueError(f"{name} must be an array of real numbers, got dtype {array.dtype}")
+    if np.iscomplexobj(array):
+        raise ValueError(f"{name} must be real, got complex values")
+    array = array.astype(float)
+    if shape is not None and array.shape != tuple(shape):
+        raise ValueError(f"{name} must have shape {tuple(shape)}, got {array.shape}")
+    if not allow_nan and np.isnan(array).any():
+        raise ValueError(f"{name} must not be nan")
+    return array
+
+
+def vector(value, name: str, size: int, what: str = "numbers") -> np.ndarray:
+    """``size`` finite numbers (no bools or strings), such as a velocity (vx, vy, omega)."""
+    raw = np.asarray(value, dtype=object)
+    if raw.shape != (size,) or any(isinstance(x, (bool, np.bool_, str, bytes)) for x in raw):
+        raise ValueError(f"{name} must be {size} {what}, got {value!r}")
+    try:
+        v = np.asarray(value, dtype=float)
+    except (TypeError, ValueError):
+        raise ValueError(f"{name} must be {size} {what}, got {value!r}") from None
+    if not np.all(np.isfinite(v)):
+        raise ValueError(f"{name} must be finite, got {value!r}")
+    return v
+
+
+def bracket(value, name: str = "bracket", unit: str = "mm", infinite: bool = False):
+    """``(low, high)`` with ``low < high``; finite unless ``infinite``."""
+    if isinstance(value, (str, bytes)) or not hasattr(value, "__len__") or len(value) != 2:
+        raise ValueError(f"{name} must be two numbers (low, high) [{unit}], got {value!r}")
+    lo = real(value[0], f"{name}[0]", allow_inf=infinite, allow_negative_inf=infinite)
+    hi = real(value[1], f"{name}[1]", allow_inf=infinite, allow_negative_inf=infinite)
+    if not lo < hi:
+        raise ValueError(f"{name} must be (low, high) with low < high, got {tuple(value)}")
+    return lo, hi
+
+
+def choice(value, name: str, accepted) -> str:
+    """One of ``accepted`` (strings)."""
+    if not isinstance(value, str) or value not in accepted:
+        raise ValueError(f"{name} must be one of {', '.join(map(repr, accepted))}, got {value!r}")
+    return value

@@ -319,12 +319,8 @@ def _threshold(args) -> int:
         result = derive_threshold(args.shapes, args.k, args.preload)
         relation, r_star = result.relation, result.r_star
     else:
-        from .dynamics.simulation import (
-            NoDegreeOfFreedom,
-            SimulationSettings,
-            StepTooLarge,
-            simulated_threshold,
-        )
+        from .dynamics.base import NoDegreeOfFreedom, SimulationSettings, StepTooLarge
+        from .dynamics.threshold import simulated_threshold
         from .studies.paper import fig1_collision_model, fig1_model
 
         settings = SimulationSettings()

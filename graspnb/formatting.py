@@ -161,3 +161,62 @@ def equation(body: str, label: str | None = None) -> str:
     if label is not None and not re.fullmatch(r"[A-Za-z][\w-]*", label):
         raise ValueError(f"label must look like 'paper-eq-5', got {label!r}")
     return f"$$\n{body.strip()}\n$$" + (f" ({label})" if label else "")
+
+
+def threshold_in_epsilon(relation: str, value, geometric, epsilon) -> str:
+    """``'$> 60 + 4\\epsilon$'``: a threshold as the paper's Table 2 prints it.
+
+    Parameters
+    ----------
+    relation : {'>', '<'}
+    value, geometric, epsilon : sympy expressions
+        The threshold, its geometric part (the rigid one) and the unit of the shift; the
+        shift must be a whole number of ``epsilon``.
+    """
+    import sympy as sp
+
+    if relation not in (">", "<"):
+        raise ValueError(f"relation must be '>' or '<', got {relation!r}")
+    times = sp.simplify((sp.sympify(value) - geometric) / epsilon)
+    if not times.is_integer:
+        raise ValueError(f"the shift of {value} from {geometric} is not a whole number of "
+                         f"epsilon ({times})")
+    n = int(times)
+    shift = "" if n == 0 else f" {'+' if n > 0 else '-'} {'' if abs(n) == 1 else abs(n)}\\epsilon"
+    return f"${relation} {sp.latex(geometric)}{shift}$"
+
+
+def threshold_in_table1_form(relation: str, value, preload, stiffnesses) -> str:
+    """``'$> 60 + \\frac{F_{n0}}{3}\\,\\frac{k_{n,1} + k_{n,2} + 4 k_{n,3}}{\\Sigma_k}$'``.
+
+    The geometric part, then the shift over :math:`\\Sigma_k = k_1 k_2 + k_1 k_3 + k_2 k_3`,
+    as the paper's Table 1 prints its finite column.
+
+    Parameters
+    ----------
+    relation : {'>', '<'}
+    value : sympy expression
+        The threshold, in ``preload`` and the three ``stiffnesses``.
+    preload : sympy Symbol
+    stiffnesses : three sympy Symbols
+    """
+    import sympy as sp
+
+    if relation not in (">", "<"):
+        raise ValueError(f"relation must be '>' or '<', got {relation!r}")
+    k1, k2, k3 = stiffnesses
+    sigma = k1 * k2 + k1 * k3 + k2 * k3
+    geometric = sp.simplify(sp.sympify(value).subs(preload, 0))
+    linear = sp.expand(sp.cancel((value - geometric) * 3 * sigma / preload))
+    if sp.Poly(linear, k1, k2, k3).total_degree() > 1:
+        raise ValueError(f"the shift of {value} is not of Table 1's form")
+    text = f"{relation} {sp.latex(geometric)}"
+    if linear == 0:
+        return f"${text}$"
+    coefficients = sp.Poly(linear, k1, k2, k3).coeffs()
+    negative = all(c < 0 for c in coefficients)
+    if not (negative or all(c > 0 for c in coefficients)):
+        raise ValueError(f"the shift of {value} has coefficients of both signs")
+    shift = latex(-linear if negative else linear, order="lex")
+    sign = "-" if negative else "+"
+    return f"${text} {sign} \\frac{{F_{{n0}}}}{{3}}\\,\\frac{{{shift}}}{{\\Sigma_k}}$"

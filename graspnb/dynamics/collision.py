@@ -30,7 +30,7 @@ overlap) with its spring already at the preload. The overlap sits in the flat
 surface of a contact where there is one, so that the sharp point that decides
 the geometry is exactly where the grasp has it.
 
-r* comes from motion alone with :func:`graspnb.dynamics.simulation.simulated_threshold`,
+r* comes from motion alone with :func:`graspnb.dynamics.threshold.simulated_threshold`,
 the same search as for the other models; nothing here evaluates a stiffness
 matrix or a printed formula. Beyond the linear model, :meth:`CollisionModel.run`
 follows a kick of any size with the engine's own contact forces and gaps,
@@ -55,22 +55,23 @@ import numpy as np
 import pymunk
 
 from .. import _validate
+from ..model.curvature import radius_of
 from ..model.grasp import Contact, Grasp, tangent
-from .simulation import (
-    ROTATION_SCALE,
+from .base import (
+    GROOVE,
+    SPRING_BASE,
+    Model,
     SimulationSettings,
-    _check_grasp,
-    _degrees_of_freedom,
-    _Model,
-    _t,
+    as_pair,
+    check_grasp,
+    degrees_of_freedom,
 )
+from .geometry import cross, distance, edges, inside, segment_distance
 
 #: pymunk's default collision bias, (1 - 0.1)^60: 0.18 % of an overlap beyond
 #: the slop is left after one (simulated) time unit, here 1 ms.
 PYMUNK_COLLISION_BIAS = (1.0 - 0.1) ** 60
 
-_GROOVE = 20.0  # [mm] half-length of a finger's slider groove
-_SPRING_BASE = 10.0  # [mm] length of a finger spring at equilibrium
 _FINGERS = pymunk.ShapeFilter(group=1)  # fingers never collide with one another
 _SETTINGS = SimulationSettings()  # the default, shared with the other models
 
@@ -157,14 +158,8 @@ LARGE_MOTION = CollisionSettings(overlap=1e-3, collision_slop=2e-3)
 
 
 def _velocity(velocity) -> np.ndarray:
-    v = np.asarray(velocity, dtype=object)
-    if v.shape != (3,) or any(isinstance(x, (bool, str, bytes)) for x in v):
-        raise ValueError("velocity must be 3 numbers (vx [mm/ms], vy [mm/ms], omega [rad/ms]), "
-                         f"got {velocity!r}")
-    v = np.asarray(velocity, dtype=float)
-    if not np.all(np.isfinite(v)):
-        raise ValueError(f"velocity must be finite, got {velocity!r}")
-    return v
+    return _validate.vector(velocity, "velocity", 3,
+                            "numbers (vx [mm/ms], vy [mm/ms], omega [rad/ms])")
 
 
 @dataclass(frozen=True)
@@ -247,7 +242,7 @@ def _finger(contact: Contact, i: int, tip_radius: float, cs: CollisionSettings) 
     if finger == "flat":
         return FingerShape("segment", np.array([reference - length * t, reference + length * t]),
                        0.0, reference)
-    radius = tip_radius if finger == "pointed" else 1.0 / contact.finger_curvature
+    radius = tip_radius if finger == "pointed" else radius_of(contact.finger_curvature)
     if radius == 0.0:
         half = length * math.tan(cs.finger_half_angle)
         base = reference - length * n
@@ -265,7 +260,7 @@ def _probe(contact: Contact, finger: FingerShape):
     """
     if finger.kind == "segment":
         kb = contact.object_curvature
-        radius = 0.0 if math.isinf(kb) else 1.0 / kb
+        radius = radius_of(kb)
         return "object", contact.position + radius * contact.direction, radius
     return "finger", finger.points[0] - finger.reference, finger.radius
 
@@ -283,68 +278,11 @@ def _piece(contact: Contact, i: int, cs: CollisionSettings) -> _Piece:
         return _Piece(ObjectPart(np.vstack([ends, ends[::-1] + h * n])), ends)
     beta = cs.vertex_half_angle
     leg = h / math.cos(beta)
-    radius = 0.0 if obj == "corner" else 1.0 / contact.object_curvature
+    radius = radius_of(contact.object_curvature)
     apex = p + radius * n  # the centre of a rounded corner
     vertices = np.array([apex, apex + leg * (math.cos(beta) * n + math.sin(beta) * t),
                          apex + leg * (math.cos(beta) * n - math.sin(beta) * t)])
     return _Piece(ObjectPart(vertices, radius), apex[None, :])
-
-
-def _segment_distance(a0, a1, b0, b1):
-    """Distance [mm] between segments a0a1 and b0b1 (either may be a point), broadcast."""
-    a0, a1, b0, b1 = np.broadcast_arrays(*(np.asarray(v, dtype=float) for v in (a0, a1, b0, b1)))
-    d1, d2, r = a1 - a0, b1 - b0, a0 - b0
-    a = np.sum(d1 * d1, axis=-1)
-    e = np.sum(d2 * d2, axis=-1)
-    b = np.sum(d1 * d2, axis=-1)
-    c = np.sum(d1 * r, axis=-1)
-    f = np.sum(d2 * r, axis=-1)
-    safe_a, safe_e = np.where(a > 0, a, 1.0), np.where(e > 0, e, 1.0)
-    denom = a * e - b * b
-    # Closest points of the two lines, clamped to the segments (Ericson, Real-Time
-    # Collision Detection, 5.1.9), with the point cases a = 0 or e = 0.
-    s = np.where(denom > 1e-14 * a * e, np.clip((b * f - c * e) / np.where(denom > 0, denom, 1.0),
-                                                0.0, 1.0), 0.0)
-    s = np.where(e > 0, s, np.clip(-c / safe_a, 0.0, 1.0))
-    u = np.where(e > 0, (b * s + f) / safe_e, 0.0)
-    clamped = np.clip(u, 0.0, 1.0)
-    s = np.where((u != clamped) & (e > 0), np.clip((b * clamped - c) / safe_a, 0.0, 1.0), s)
-    s = np.where(a > 0, s, 0.0)
-    clamped = np.where(a > 0, clamped, np.clip(f / safe_e, 0.0, 1.0))
-    gap = (a0 + s[..., None] * d1) - (b0 + clamped[..., None] * d2)
-    return np.sqrt(np.sum(gap * gap, axis=-1))
-
-
-def _edges(vertices: np.ndarray):
-    """Edges of a polygon (a point is one degenerate edge, a segment one edge)."""
-    if len(vertices) <= 2:
-        return vertices[:1], vertices[-1:]
-    return vertices, np.roll(vertices, -1, axis=0)
-
-
-def _cross(u, v):
-    """z-component of the cross product of planar vectors, broadcast."""
-    return u[..., 0] * v[..., 1] - u[..., 1] * v[..., 0]
-
-
-def _inside(points, vertices) -> np.ndarray:
-    """Which points (shape (..., 2)) lie in a convex polygon (never in a point or segment)."""
-    points = np.asarray(points, dtype=float)
-    if len(vertices) < 3:
-        return np.zeros(points.shape[:-1], dtype=bool)
-    a, b = _edges(vertices)
-    turns = _cross(b - a, points[..., None, :] - a)
-    return np.all(turns >= 0, axis=-1) | np.all(turns <= 0, axis=-1)
-
-
-def _distance(vertices_a, radius_a, vertices_b, radius_b) -> float:
-    """Distance [mm] between two convex shapes given as cores and radii (0 if they overlap)."""
-    a0, a1 = _edges(vertices_a)
-    b0, b1 = _edges(vertices_b)
-    d = float(np.min(_segment_distance(a0[:, None], a1[:, None], b0[None], b1[None])))
-    if _inside(vertices_a[0], vertices_b) or _inside(vertices_b[0], vertices_a):
-        d = 0.0
-    return max(0.0, d - radius_a - radius_b)
 
 
 def _hull_parts(grasp: Grasp, pieces, cs: CollisionSettings):
@@ -378,7 +316,7 @@ def _hub_parts(grasp: Grasp, pieces, fingers, cs: CollisionSettings):
     c, bw = cs.clearance, cs.bar_half_width
     for i, piece in enumerate(pieces):
         for j, f in enumerate(fingers):
-            if j != i and _distance(piece.part.vertices, piece.part.radius, f.points,
+            if j != i and distance(piece.part.vertices, piece.part.radius, f.points,
                                     f.radius) < c:
                 raise ValueError(
                     f"the object's piece at contact {i + 1} comes within {c:g} mm (clearance) "
@@ -394,13 +332,13 @@ def _hub_parts(grasp: Grasp, pieces, fingers, cs: CollisionSettings):
     grid = grid[np.argsort(np.linalg.norm(grid - centre, axis=1), kind="stable")]
     ok = np.ones(len(grid), dtype=bool)
     for f in fingers:
-        f0, f1 = _edges(f.points)
+        f0, f1 = edges(f.points)
         for a in anchors:  # each bar: a segment from its anchor to the hub, bw wide
-            d = _segment_distance(a, grid[:, None], f0[None], f1[None]).min(axis=1)
+            d = segment_distance(a, grid[:, None], f0[None], f1[None]).min(axis=1)
             ok &= d >= f.radius + bw + c
-        d = _segment_distance(grid[:, None], grid[:, None], f0[None], f1[None]).min(axis=1)
+        d = segment_distance(grid[:, None], grid[:, None], f0[None], f1[None]).min(axis=1)
         ok &= d >= f.radius + math.sqrt(2.0) * bw + c  # the hub, a square
-        ok &= ~_inside(grid, f.points)
+        ok &= ~inside(grid, f.points)
     if not ok.any():
         radii = sorted({round(f.radius, 9) for f in fingers if f.radius > 0})
         hint = (f"round tips of radius {', '.join(f'{r:g}' for r in radii)} mm leave no room: "
@@ -420,12 +358,12 @@ def _hub_parts(grasp: Grasp, pieces, fingers, cs: CollisionSettings):
 
 
 def _shape_for(part: ObjectPart, body):
-    shape = pymunk.Poly(body, [_t(v) for v in part.vertices], radius=part.radius)
+    shape = pymunk.Poly(body, [as_pair(v) for v in part.vertices], radius=part.radius)
     shape.friction = 0.0
     return shape
 
 
-class CollisionModel(_Model):
+class CollisionModel(Model):
     """A grasp in pymunk with pymunk's own collision contacts (see the module docstring).
 
     Parameters
@@ -472,14 +410,14 @@ class CollisionModel(_Model):
     def __init__(self, grasp: Grasp, settings: SimulationSettings = _SETTINGS,
                  collision: CollisionSettings = CollisionSettings(), tip_radius: float = 0.0,
                  object_parts=None):
-        _check_grasp(grasp)
+        check_grasp(grasp)
         if not isinstance(settings, SimulationSettings):
             raise ValueError("settings must be a SimulationSettings")
         if not isinstance(collision, CollisionSettings):
             raise ValueError("collision must be a CollisionSettings")
         self.tip_radius = _validate.real(tip_radius, "tip_radius", minimum=0.0)
         self.grasp, self.settings, self.collision = grasp, settings, collision
-        self.dof = _degrees_of_freedom(grasp)
+        self.dof = degrees_of_freedom(grasp)
         self._fingers = tuple(_finger(c, i, self.tip_radius, collision)
                               for i, c in enumerate(grasp.contacts))
         self._probes = [_probe(c, f) for c, f in zip(grasp.contacts, self._fingers, strict=True)]
@@ -521,14 +459,15 @@ class CollisionModel(_Model):
                 holder, offset = static, np.zeros(2)
             else:  # a finger on a slider, sprung along its axis, already at the preload
                 holder = pymunk.Body(s.slider_mass, math.inf)
-                holder.position = _t(f.reference)
+                holder.position = as_pair(f.reference)
                 offset = f.reference
                 q = f.reference
                 space.add(holder,
-                          pymunk.GrooveJoint(static, holder, _t(q - _GROOVE * n),
-                                             _t(q + _GROOVE * n), (0.0, 0.0)),
-                          pymunk.DampedSpring(static, holder, _t(q - _SPRING_BASE * n), (0.0, 0.0),
-                                              _SPRING_BASE + c.preload / c.stiffness,
+                          pymunk.GrooveJoint(static, holder, as_pair(q - GROOVE * n),
+                                             as_pair(q + GROOVE * n), (0.0, 0.0)),
+                          pymunk.DampedSpring(static, holder, as_pair(q - SPRING_BASE * n),
+                                              (0.0, 0.0),
+                                              SPRING_BASE + c.preload / c.stiffness,
                                               c.stiffness, 0.0))
             shape = self._finger_shape(f, holder, offset)
             space.add(shape)
@@ -540,11 +479,11 @@ class CollisionModel(_Model):
     def _finger_shape(f: FingerShape, holder, offset):
         local = f.points - offset
         if f.kind == "segment":
-            shape = pymunk.Segment(holder, _t(local[0]), _t(local[1]), 0.0)
+            shape = pymunk.Segment(holder, as_pair(local[0]), as_pair(local[1]), 0.0)
         elif f.kind == "circle":
-            shape = pymunk.Circle(holder, f.radius, _t(local[0]))
+            shape = pymunk.Circle(holder, f.radius, as_pair(local[0]))
         else:
-            shape = pymunk.Poly(holder, [_t(v) for v in local], radius=0.0)
+            shape = pymunk.Poly(holder, [as_pair(v) for v in local], radius=0.0)
         shape.friction = 0.0
         shape.filter = _FINGERS
         return shape
@@ -570,7 +509,7 @@ class CollisionModel(_Model):
                     at = np.array([point.point_a.x, point.point_a.y])
                     normal = np.array([found.normal.x, found.normal.y])
                     if (np.linalg.norm(at - c.position) > tol or float(normal @ c.direction) <= 0
-                            or abs(float(_cross(normal, c.direction))) > 1e-9):
+                            or abs(float(cross(normal, c.direction))) > 1e-9):
                         raise ValueError(
                             f"finger {i + 1} (from 1) touches the object at "
                             f"{at.round(6).tolist()} mm with "
@@ -640,10 +579,10 @@ class CollisionModel(_Model):
         def gap(i):
             side, point, radius = self._probes[i]
             if side == "object":  # a flat finger: the corner's height above its face
-                corner = np.array(body.local_to_world(_t(point)))
-                face = np.array(shapes[i].body.local_to_world(_t(reference[i])))
+                corner = np.array(body.local_to_world(as_pair(point)))
+                face = np.array(shapes[i].body.local_to_world(as_pair(reference[i])))
                 return float((corner - face) @ normal[i]) - radius
-            probe = shapes[i].body.local_to_world(_t(point))
+            probe = shapes[i].body.local_to_world(as_pair(point))
             return min(sh.point_query(probe).distance for sh in object_shapes) - radius
 
         steps = max(1, round(duration / dt))
@@ -706,11 +645,7 @@ class CollisionModel(_Model):
         # from the fingers for one step, a constant offset in the record).
         self._start(body, [kick_sign * s.kick * float(c) for c in s.kick_direction])
 
-        def channels():
-            x, y = body.position
-            return (x, y, ROTATION_SCALE * body.angle)
-
-        return space, channels
+        return space, self.pose_channels(body)
 
 
 @dataclass(frozen=True)

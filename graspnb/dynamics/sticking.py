@@ -11,7 +11,7 @@ in world coordinates in plain floats; the model evaluates neither the local
 stiffness of :mod:`graspnb.model.friction` nor any stability verdict, so the thresholds
 it finds check them.
 
-The recording, the fit of the slow mode and :func:`graspnb.dynamics.simulation.simulated_threshold`
+The recording, the fit of the slow mode and :func:`graspnb.dynamics.threshold.simulated_threshold`
 are those of the frictionless dynamic check. Units: mm, ms, g, N.
 """
 
@@ -22,15 +22,10 @@ import math
 import numpy as np
 
 from .. import _validate
+from ..model.curvature import radius_of
 from ..model.grasp import Grasp
-from .simulation import ForceModel, SimulationSettings
-
-
-def _radius(curvature: float) -> float:
-    """Radius [mm] of a signed curvature: 0 for a point, inf for a straight edge."""
-    if math.isinf(curvature):
-        return 0.0
-    return math.inf if curvature == 0.0 else 1.0 / curvature
+from .base import SimulationSettings
+from .simulation import ForceModel
 
 
 class _StickingContact:
@@ -40,7 +35,7 @@ class _StickingContact:
         self.px, self.py = (float(v) for v in contact.position)
         self.nx, self.ny = (float(v) for v in contact.direction)
         self.tx, self.ty = self.ny, -self.nx  # the local x_i axis
-        self.ra, self.rb = _radius(contact.finger_curvature), _radius(contact.object_curvature)
+        self.ra, self.rb = radius_of(contact.finger_curvature), radius_of(contact.object_curvature)
         if self.ra < 0 or self.rb < 0 or (math.isinf(self.ra) and math.isinf(self.rb)):
             raise ValueError("StickingForceModel takes convex tips and objects (a point, a "
                              "circle or a straight edge on either side, not both straight)")

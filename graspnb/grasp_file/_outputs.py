@@ -42,7 +42,8 @@ def simulate(grasp_file: GraspFile, stable: bool | None = None) -> dict:
         ``eigenvalue`` [1/ms²] (None when the model cannot run, then ``reason``
         says why), ``stable``, ``agrees``, ``mass`` [g], ``steps``, ``seconds``.
     """
-    from ..dynamics.simulation import ForceModel, SimulationSettings
+    from ..dynamics.base import SimulationSettings
+    from ..dynamics.simulation import ForceModel
     from ..dynamics.sticking import StickingForceModel
 
     grasp = grasp_file.grasp

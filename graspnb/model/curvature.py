@@ -19,7 +19,8 @@ import math
 import numpy as np
 
 
-def _radii(radius, name: str) -> np.ndarray:
+def checked_radii(radius, name: str) -> np.ndarray:
+    """Signed radii [mm] as floats: numbers, 0 (sharp) or inf (flat); not nan or -inf."""
     values = np.asarray(radius)
     if values.dtype == bool or not np.issubdtype(values.dtype, np.number) or np.iscomplexobj(
             values):
@@ -45,7 +46,7 @@ def curvature_from_radius(radius, name: str = "radius") -> np.ndarray:
     -------
     numpy.ndarray, same shape  [1/mm]
     """
-    rho = _radii(radius, name)
+    rho = checked_radii(radius, name)
     with np.errstate(divide="ignore", over="ignore"):
         return np.where(rho == 0, np.inf, 1.0 / np.where(rho == 0, 1.0, rho))
 
@@ -55,6 +56,22 @@ def radius_from_curvature(curvature) -> np.ndarray:
     kappa = np.asarray(curvature, dtype=float)
     with np.errstate(divide="ignore", over="ignore"):
         return np.where(kappa == 0, np.inf, 1.0 / np.where(kappa == 0, 1.0, kappa))
+
+
+def radius_of(curvature: float) -> float:
+    """Signed radius [mm] of one curvature [1/mm]: inf -> 0 (sharp), 0 -> inf (flat).
+
+    Plain floats, for code that runs every simulation step; arrays:
+    :func:`radius_from_curvature`.
+    """
+    k = float(curvature)
+    return 0.0 if k == math.inf else (math.inf if k == 0.0 else 1.0 / k)
+
+
+def curvature_of(radius: float) -> float:
+    """Signed curvature [1/mm] of one radius [mm]: 0 -> inf (sharp), inf -> 0 (flat)."""
+    rho = float(radius)
+    return math.inf if rho == 0.0 else (0.0 if math.isinf(rho) else 1.0 / rho)
 
 
 def inside_model(finger_curvature, object_curvature) -> np.ndarray:

@@ -54,6 +54,7 @@ from functools import cache
 import numpy as np
 
 from .. import _validate
+from .curvature import check_pair
 from .grasp import GraspArray, tangent
 from .stability import StabilityArray, assess_many
 
@@ -306,32 +307,14 @@ def sliding_stiffness_symbolic():
 
 # --- numeric form --------------------------------------------------------------------
 
-def _float_array(value, name):
-    array = np.asarray(value)
-    if array.dtype == bool or not np.issubdtype(array.dtype, np.number) or np.iscomplexobj(
-            array):
-        raise ValueError(f"{name} must be real numbers, got dtype {array.dtype}")
-    array = array.astype(float)
-    if np.isnan(array).any():
-        raise ValueError(f"{name} must not be nan")
-    return array
-
-
 def _check_parts(finger_curvature, object_curvature, normal, tangential, rotational, preload):
     ka, kb, kn, kt, kr, f = np.broadcast_arrays(*(
-        _float_array(v, name) for v, name in (
+        _validate.real_array(v, name) for v, name in (
             (finger_curvature, "finger_curvature"), (object_curvature, "object_curvature"),
             (normal, "normal"), (tangential, "tangential"), (rotational, "rotational"),
             (preload, "preload"))))
-    if np.any(ka == -np.inf) or np.any(kb == -np.inf):
-        raise ValueError("curvatures must be in (-inf, inf] [1/mm]")
-    if np.any(np.isinf(ka) & np.isinf(kb)):
-        raise ValueError("finger_curvature and object_curvature cannot both be inf "
-                         "(a point on a point has no contact normal)")
+    check_pair(ka, kb)
     total = np.where(np.isinf(ka) | np.isinf(kb), np.inf, ka + kb)
-    if not np.all(total > 0):
-        raise ValueError("finger_curvature + object_curvature must be > 0 so that the "
-                         "contact can roll")
     for array, name in ((kn, "normal"), (kt, "tangential"), (kr, "rotational")):
         if not np.all(array >= 0):
             raise ValueError(f"{name} stiffness must be >= 0 or inf")
@@ -427,8 +410,8 @@ def equivalent_frictionless(grasps: GraspArray, tangential, rotational=np.inf) -
     if not isinstance(grasps, GraspArray):
         raise ValueError(f"grasps must be a graspnb.GraspArray, got {type(grasps).__name__}")
     shape = grasps.preload.shape
-    kt = np.broadcast_to(_float_array(tangential, "tangential"), shape)
-    kr = np.broadcast_to(_float_array(rotational, "rotational"), shape)
+    kt = np.broadcast_to(_validate.real_array(tangential, "tangential"), shape)
+    kr = np.broadcast_to(_validate.real_array(rotational, "rotational"), shape)
     if not (np.all(kt >= 0) and np.all(kr >= 0)):
         raise ValueError("tangential and rotational stiffness must be >= 0 or inf")
     total = np.where(np.isinf(grasps.finger_curvature) | np.isinf(grasps.object_curvature),

@@ -176,21 +176,12 @@ class Contact:
                        self.object_curvature, self.stiffness, self.preload)
 
 
+def _real(values, name: str, shape=None) -> np.ndarray:
+    return _validate.real_array(values, name, shape, allow_nan=True)  # nan named per field
+
+
 def _first_bad(mask) -> tuple:
     return tuple(int(i) for i in np.argwhere(mask)[0])
-
-
-def _real_array(values, name: str, shape=None) -> np.ndarray:
-    """A float array (no bools, no strings, no objects), with a clear error."""
-    array = np.asarray(values)
-    if array.dtype == bool or not (np.issubdtype(array.dtype, np.number)):
-        raise ValueError(f"{name} must be an array of real numbers, got dtype {array.dtype}")
-    if np.iscomplexobj(array):
-        raise ValueError(f"{name} must be real, got complex values")
-    array = array.astype(float)
-    if shape is not None and array.shape != shape:
-        raise ValueError(f"{name} must have shape {shape}, got {array.shape}")
-    return array
 
 
 #: Preloads below this [N] (but above 0) underflow in the products of the balance and of
@@ -289,13 +280,13 @@ class GraspArray:
     equilibrium_tolerance: float = 1e-9
 
     def __post_init__(self):
-        position = _real_array(self.position, "position")
+        position = _real(self.position, "position")
         if position.ndim != 3 or position.shape[-1] != 2 or 0 in position.shape[:2]:
             raise ValueError("position must have shape (m, n, 2) with m, n >= 1, got "
                              f"{position.shape}")
         shape = position.shape[:2]
-        direction = _real_array(self.direction, "direction", shape + (2,))
-        fields = _checked(position, direction, *(_real_array(getattr(self, name), name, shape)
+        direction = _real(self.direction, "direction", shape + (2,))
+        fields = _checked(position, direction, *(_real(getattr(self, name), name, shape)
                                                  for name in ("finger_curvature",
                                                               "object_curvature", "stiffness",
                                                               "preload")))
@@ -350,7 +341,7 @@ class GraspArray:
         shape = self.position.shape[:2]
         for name in ("finger_curvature", "object_curvature", "stiffness", "preload"):
             if name in fields:
-                fields[name] = np.broadcast_to(_real_array(fields[name], name), shape)
+                fields[name] = np.broadcast_to(_real(fields[name], name), shape)
         return dataclasses.replace(self, **fields)
 
     def reference(self) -> tuple[np.ndarray, np.ndarray]:

@@ -22,6 +22,7 @@ import math
 
 import numpy as np
 
+from .curvature import radius_of
 from .grasp import Contact
 
 
@@ -46,17 +47,17 @@ def contact_overlap(contact: Contact, pose, backend=np):
     ka, kb = contact.finger_curvature, contact.object_curvature
     p, n = contact.position, contact.direction
     if ka == 0.0:  # flat finger: a fixed line through p with normal n
-        rb = 0.0 if math.isinf(kb) else 1.0 / kb
+        rb = radius_of(kb)
         centre_b = _object_point(backend, pose, p + rb * n)
         return rb - (n[0] * (centre_b[0] - p[0]) + n[1] * (centre_b[1] - p[1]))
     if kb == 0.0:  # flat object face: a line through p with normal -n, moving with the object
-        ra = 0.0 if math.isinf(ka) else 1.0 / ka
+        ra = radius_of(ka)
         centre_a = p - ra * n
         face = _object_point(backend, pose, p)
         normal = _rotate(backend, pose[2], n)
         return ra + normal[0] * (centre_a[0] - face[0]) + normal[1] * (centre_a[1] - face[1])
-    ra = 0.0 if math.isinf(ka) else 1.0 / ka
-    rb = 0.0 if math.isinf(kb) else 1.0 / kb
+    ra = radius_of(ka)
+    rb = radius_of(kb)
     centre_a = p - ra * n
     centre_b = _object_point(backend, pose, p + rb * n)
     gap = backend.sqrt((centre_b[0] - centre_a[0]) ** 2 + (centre_b[1] - centre_a[1]) ** 2)
@@ -91,7 +92,7 @@ def contact_generalized_force(contact: Contact, pose) -> tuple[float, float, flo
     px, py = float(contact.position[0]), float(contact.position[1])
     nx, ny = float(contact.direction[0]), float(contact.direction[1])
     if kb == 0.0:  # flat object face against a finger circle (or a point)
-        ra = 0.0 if math.isinf(ka) else 1.0 / ka
+        ra = radius_of(ka)
         ax, ay = px - ra * nx, py - ra * ny  # finger centre, fixed
         qx, qy = c * nx - s * ny, s * nx + c * ny  # face normal, turned
         rpx, rpy = c * px - s * py, s * px + c * py  # face point, turned
@@ -100,7 +101,7 @@ def contact_generalized_force(contact: Contact, pose) -> tuple[float, float, flo
         gx, gy = -qx, -qy
         gt = (-qy * dx + qx * dy) - (qx * -rpy + qy * rpx)
     else:
-        rb = 0.0 if math.isinf(kb) else 1.0 / kb
+        rb = radius_of(kb)
         bx, by = px + rb * nx, py + rb * ny
         armx, army = c * bx - s * by, s * bx + c * by  # object centre, turned
         if ka == 0.0:  # flat finger: a fixed line through p
@@ -108,7 +109,7 @@ def contact_generalized_force(contact: Contact, pose) -> tuple[float, float, flo
             gx, gy = -nx, -ny
             gt = -(nx * -army + ny * armx)
         else:
-            ra = 0.0 if math.isinf(ka) else 1.0 / ka
+            ra = radius_of(ka)
             gapx, gapy = x + armx - (px - ra * nx), y + army - (py - ra * ny)
             distance = math.hypot(gapx, gapy)
             sign = 1.0 if ra + rb > 0 else -1.0

@@ -444,7 +444,7 @@ def search(evaluate: Callable, bracket, *, rows: int | None = None, scale: float
     """
     if not callable(evaluate):
         raise ValueError("evaluate must be a callable (index, x) -> Evaluation")
-    lo, hi = _bracket(bracket)
+    lo, hi = _validate.bracket(bracket, unit="the parameter's unit", infinite=True)
     scale = _validate.real(scale, "scale", minimum=0.0, strict=True)
     xtol = _validate.real(xtol, "xtol", minimum=0.0, strict=True)
     samples = _validate.count(samples, "samples", minimum=3)
@@ -554,16 +554,6 @@ def _call(evaluate, index, x) -> Evaluation:
         raise ValueError(f"evaluate returned codes of shape {np.shape(result.code)} for values "
                          f"of shape {np.shape(x)}")
     return result
-
-
-def _bracket(bracket):
-    if isinstance(bracket, (str, bytes)) or not hasattr(bracket, "__len__") or len(bracket) != 2:
-        raise ValueError(f"bracket must be two numbers (low, high), got {bracket!r}")
-    lo = _validate.real(bracket[0], "bracket[0]", allow_inf=True, allow_negative_inf=True)
-    hi = _validate.real(bracket[1], "bracket[1]", allow_inf=True, allow_negative_inf=True)
-    if not lo < hi:
-        raise ValueError(f"bracket must be (low, high) with low < high, got {tuple(bracket)}")
-    return lo, hi
 
 
 @dataclass

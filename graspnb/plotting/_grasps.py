@@ -9,6 +9,8 @@ import matplotlib.pyplot as plt
 import numpy as np
 from matplotlib.patches import Circle, FancyArrowPatch, Polygon
 
+from ..dynamics.geometry import convex_hull
+from ..model.curvature import radius_of
 from ..model.grasp import Contact, Grasp, tangent
 from ._figures import (
     DPI,
@@ -41,7 +43,7 @@ def object_outline(grasp: Grasp, size: float = 12.0) -> np.ndarray:
                        p - size * t + 0.3 * size * n]
         else:
             points += [p, p + size * (n + 0.9 * t), p + size * (n - 0.9 * t)]
-    return _convex_hull(np.array(points))
+    return convex_hull(np.array(points))
 
 
 def local_surfaces(grasp: Grasp, size: float = 12.0) -> list:
@@ -61,7 +63,7 @@ def local_surfaces(grasp: Grasp, size: float = 12.0) -> list:
             pieces.append(np.array([p + 0.5 * size * (n * 0.6 + t * 0.8), p,
                                     p + 0.5 * size * (n * 0.6 - t * 0.8)]))
         else:
-            radius = 1.0 / kb  # negative: concave, the centre lies outside the object
+            radius = radius_of(kb)  # negative: concave, the centre lies outside the object
             centre = p + radius * n
             half = min(0.5 * size / abs(radius), math.pi / 2)
             angles = np.linspace(-half, half, 41)
@@ -72,32 +74,13 @@ def local_surfaces(grasp: Grasp, size: float = 12.0) -> list:
     return pieces
 
 
-def _turn(a, b, c) -> float:
-    """z of (b - a) x (c - a): positive for a left turn."""
-    return (b[0] - a[0]) * (c[1] - a[1]) - (b[1] - a[1]) * (c[0] - a[0])
-
-
-def _convex_hull(points: np.ndarray) -> np.ndarray:
-    pts = sorted(map(tuple, np.round(points, 9)))
-
-    def half(seq):
-        out = []
-        for p in seq:
-            while len(out) >= 2 and _turn(out[-2], out[-1], p) <= 0:
-                out.pop()
-            out.append(p)
-        return out[:-1]
-
-    return np.array(half(pts) + half(pts[::-1]))
-
-
 def _finger_polygon(c: Contact, length: float, offset: float = 0.0) -> np.ndarray:
     """Finger outline [mm]; ``offset`` moves it along its pushing direction."""
     p, n, t = c.position + offset * c.direction, c.direction, tangent(c.direction)
     if _is_pointed(c):
         return np.array([p, p - length * n + 0.25 * length * t, p - length * n - 0.25 * length * t])
     if c.finger_curvature > 0:  # a rounded tip: a half disc on a shank
-        radius = min(1.0 / c.finger_curvature, 0.45 * length)
+        radius = min(radius_of(c.finger_curvature), 0.45 * length)
         centre = p - radius * n
         angles = np.linspace(0.0, math.pi, 25)
         arc = [centre + radius * (math.cos(a) * t + math.sin(a) * n) for a in angles]
@@ -361,7 +344,7 @@ def plot_spring_placement(grasp: Grasp, contact: int = 2, axes=None,
 def _concave_finger_polygon(c: Contact, length: float) -> np.ndarray:
     """A concave finger tip [mm]: a cradle whose centre lies on the object's side."""
     p, n, t = c.position, c.direction, tangent(c.direction)
-    radius = -1.0 / c.finger_curvature
+    radius = -radius_of(c.finger_curvature)
     half = min(0.45 * length, 0.95 * radius)
     reach = math.asin(half / radius)
     centre = p + radius * n
@@ -443,10 +426,10 @@ def plot_grasp_mode(grasp: Grasp, stability, ax=None, mode_scale: float | None =
 def _inflated(vertices: np.ndarray, radius: float, n: int = 24) -> np.ndarray:
     """Outline of a convex polygon (or point, or segment) inflated by ``radius``."""
     if radius <= 0:
-        return _convex_hull(vertices) if len(vertices) >= 3 else vertices
+        return convex_hull(vertices) if len(vertices) >= 3 else vertices
     angles = np.linspace(0.0, 2 * np.pi, n, endpoint=False)
     ring = radius * np.c_[np.cos(angles), np.sin(angles)]
-    return _convex_hull((vertices[:, None, :] + ring[None]).reshape(-1, 2))
+    return convex_hull((vertices[:, None, :] + ring[None]).reshape(-1, 2))
 
 
 def plot_collision_scene(model, ax=None, pose=(0.0, 0.0, 0.0), show_contacts: bool = True):

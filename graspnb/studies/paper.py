@@ -172,7 +172,7 @@ def fig1_model(shapes, k=(PAPER_STIFFNESS,) * 3, preload=PAPER_PRELOAD, distance
     A :class:`graspnb.dynamics.simulation.ConstraintModel`.
 
     Parameters as :func:`fig1_grasp`; ``spring_in`` is ``'finger'`` or ``'object'``
-    (the paper's Fig. 5), ``settings`` a :class:`~graspnb.dynamics.simulation.SimulationSettings`
+    (the paper's Fig. 5), ``settings`` a :class:`~graspnb.dynamics.base.SimulationSettings`
     (its defaults when None).
     """
     from ..dynamics.simulation import ConstraintModel
@@ -317,8 +317,31 @@ PAPER_TABLE_1 = (
               PrintedThreshold(">", 0 + F_n0 / 3 * (4 * k1 + k2 + k3) / _S)),
 )
 
-#: epsilon of Table 2: F_n / (6 k_n), with the paper's F_n = 3 N and k_n = 30 N/mm.
-PAPER_EPSILON = sp.Rational(1, 6) * sp.Integer(3) / sp.Integer(30)
+def epsilon(preload=None, stiffness=None):
+    r"""The paper's :math:`\epsilon = F_n / (6 k_n)` of Table 2 [mm].
+
+    Parameters
+    ----------
+    preload : number or sympy expression, optional  [N]
+        Default: the symbol :math:`F_{n0}`.
+    stiffness : number or sympy expression, optional  [N/mm]
+        Default: the symbol :math:`k_n` of :mod:`graspnb.model.contact`.
+
+    Returns
+    -------
+    sympy expression (exact for integers), or float when both are floats
+    """
+    from ..model.contact import symbols
+
+    f = symbols()["F_n0"] if preload is None else preload
+    k = symbols()["k_n"] if stiffness is None else stiffness
+    if isinstance(f, float) or isinstance(k, float):
+        return float(f) / (6.0 * float(k))
+    return sp.Rational(1, 6) * sp.sympify(f) / sp.sympify(k)
+
+
+#: epsilon of Table 2 with the paper's F_n = 3 N and k_n = 30 N/mm: 1/60 mm.
+PAPER_EPSILON = epsilon(3, 30)
 
 
 @dataclass(frozen=True)

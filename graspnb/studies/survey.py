@@ -31,6 +31,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
+from .. import _validate
 from ..model.friction import FRICTIONS
 from ..model.grasp import GraspArray
 from ..model.stability import assess_many
@@ -61,18 +62,6 @@ _SETTINGS = {
 _Z95 = 1.959963984540054  # two-sided 95% quantile of the standard normal
 
 
-def _choice(value, name, accepted):
-    if not isinstance(value, str) or value not in accepted:
-        raise ValueError(f"{name} must be one of {', '.join(map(repr, accepted))}, got {value!r}")
-    return value
-
-
-def _count(value, name, minimum):
-    if isinstance(value, bool) or not isinstance(value, (int, np.integer)) or value < minimum:
-        raise ValueError(f"{name} must be an integer >= {minimum}, got {value!r}")
-    return int(value)
-
-
 def wilson_interval(successes, trials, z: float = _Z95) -> tuple[float, float]:
     r"""Wilson score interval of a binomial proportion (95% for the default ``z``).
 
@@ -89,8 +78,8 @@ def wilson_interval(successes, trials, z: float = _Z95) -> tuple[float, float]:
     -------
     (low, high) : (float, float)
     """
-    n = _count(trials, "trials", 1)
-    s = _count(successes, "successes", 0)
+    n = _validate.count(trials, "trials", 1)
+    s = _validate.count(successes, "successes", 0)
     if s > n:
         raise ValueError(f"successes must be <= trials, got {s} > {n}")
     p = s / n
@@ -565,14 +554,14 @@ def sample_grasps(tips: str = "mixed", contacts: int = 3, samples: int = 1000, s
     -------
     SampledGrasps
     """
-    _choice(tips, "tips", TIPS)
-    n = _count(contacts, "contacts", 3)
-    m = _count(samples, "samples", 1)
-    _choice(stiffness, "stiffness", STIFFNESSES)
-    _choice(distribution, "distribution", DISTRIBUTIONS)
+    _validate.choice(tips, "tips", TIPS)
+    n = _validate.count(contacts, "contacts", 3)
+    m = _validate.count(samples, "samples", 1)
+    _validate.choice(stiffness, "stiffness", STIFFNESSES)
+    _validate.choice(distribution, "distribution", DISTRIBUTIONS)
     _check_contacts(tips, n)
     rng = seed if isinstance(seed, np.random.Generator) else np.random.default_rng(
-        _count(seed, "seed", 0))
+        _validate.count(seed, "seed", 0))
     kept, drawn, have = [], 0, 0
     largest = min(200_000, max(1024, chunk_size(n) * 8))
     batch = min(max(2 * m, 1024), largest)
@@ -719,7 +708,7 @@ def classify(sampled: SampledGrasps, friction: str = "none"):
     -------
     graspnb.StabilityArray
     """
-    _choice(friction, "friction", FRICTIONS)
+    _validate.choice(friction, "friction", FRICTIONS)
     if friction == "none":
         return assess_many(sampled.grasps)
     from ..model.friction import assess_sticking  # sympy-free numeric path, imported on demand
@@ -760,14 +749,14 @@ def survey(tips: str = "mixed", contacts: int = 3, friction: str = "none",
     -------
     SurveyResult
     """
-    _choice(tips, "tips", TIPS)
-    n = _count(contacts, "contacts", 3)
-    _choice(friction, "friction", FRICTIONS)
-    m = _count(samples, "samples", 1)
-    seed = _count(seed, "seed", 0)
-    _choice(stiffness, "stiffness", STIFFNESSES)
-    _choice(distribution, "distribution", DISTRIBUTIONS)
-    workers = _count(workers, "workers", 1)
+    _validate.choice(tips, "tips", TIPS)
+    n = _validate.count(contacts, "contacts", 3)
+    _validate.choice(friction, "friction", FRICTIONS)
+    m = _validate.count(samples, "samples", 1)
+    seed = _validate.count(seed, "seed", 0)
+    _validate.choice(stiffness, "stiffness", STIFFNESSES)
+    _validate.choice(distribution, "distribution", DISTRIBUTIONS)
+    workers = _validate.count(workers, "workers", 1)
     _check_contacts(tips, n)
     seconds = estimate_seconds(n, m, workers)
     if seconds > MAX_SECONDS:

@@ -28,7 +28,7 @@ from functools import cache
 import numpy as np
 
 from ..model.curvature import (
-    _radii,
+    checked_radii,
     curvature_from_radius,
     inside_model_radii,
     radius_from_curvature,
@@ -329,8 +329,8 @@ def fig1_roots(tips: str, finger_radius, object_radius, k=(30.0, 30.0, 30.0),
         The translational block is positive definite (always True when rigid).
     """
     _check_tips(tips)
-    rho_a = _radii(finger_radius, "finger_radius")
-    rho_b = _radii(object_radius, "object_radius")
+    rho_a = checked_radii(finger_radius, "finger_radius")
+    rho_b = checked_radii(object_radius, "object_radius")
     rho_a, rho_b = np.broadcast_arrays(rho_a, rho_b)
     if np.any(~np.isfinite(rho_a) | ~np.isfinite(rho_b) | (rho_a == 0) | (rho_b == 0)):
         raise ValueError("finger_radius and object_radius must be finite and non-zero here "
@@ -381,8 +381,8 @@ def fig1_determinant(tips: str, finger_radius, object_radius, r, k=(30.0, 30.0, 
         Positive definite: ``numerator > 0`` and the translational block positive definite.
     """
     _check_tips(tips)
-    rho_a, rho_b, rr = np.broadcast_arrays(_radii(finger_radius, "finger_radius"),
-                                           _radii(object_radius, "object_radius"),
+    rho_a, rho_b, rr = np.broadcast_arrays(checked_radii(finger_radius, "finger_radius"),
+                                           checked_radii(object_radius, "object_radius"),
                                            np.asarray(r, dtype=float))
     if np.any(~np.isfinite(rho_a) | ~np.isfinite(rho_b) | (rho_a == 0) | (rho_b == 0)):
         raise ValueError("finger_radius and object_radius must be finite and non-zero here")
@@ -499,6 +499,17 @@ class StabilityMap:
     margin: np.ndarray
 
 
+def fig1_tip_grasp(tips: str, finger_radius: float, object_radius: float, r: float,
+                   k=(30.0, 30.0, 30.0), preload: float = 3.0):
+    """The Fig. 1 grasp with contact 3 of the given radii, as one :class:`~graspnb.Grasp`.
+
+    :func:`fig1_tip_array` for one grasp: ``tips`` for contacts 1 and 2 (``'ff'`` is the
+    paper's Fig. 1), radii of tip 3 and of the object under it [mm] (0 sharp, inf flat,
+    negative concave), r [mm], k [N/mm], preload [N].
+    """
+    return fig1_tip_array(tips, finger_radius, object_radius, r, k, preload).grasp(0)
+
+
 def stability_map(tips: str, finger_radius, object_radius, r, k=(30.0, 30.0, 30.0),
                   preload: float = 3.0) -> StabilityMap:
     """Verdicts of the Fig. 1 grasp on a grid of (radii of tip 3, r), in one batch.
@@ -512,8 +523,8 @@ def stability_map(tips: str, finger_radius, object_radius, r, k=(30.0, 30.0, 30.
     -------
     StabilityMap
     """
-    rho_a, rho_b, rr = np.broadcast_arrays(_radii(finger_radius, "finger_radius"),
-                                           _radii(object_radius, "object_radius"),
+    rho_a, rho_b, rr = np.broadcast_arrays(checked_radii(finger_radius, "finger_radius"),
+                                           checked_radii(object_radius, "object_radius"),
                                            np.asarray(r, dtype=float))
     valid = inside_model_radii(rho_a, rho_b)
     shape = valid.shape
@@ -582,7 +593,8 @@ def fig1_boundaries(tips: str, finger_radius, object_radius, k=(30.0, 30.0, 30.0
     Boundaries
     """
     rho_a, rho_b = (np.ravel(v) for v in np.broadcast_arrays(
-        _radii(finger_radius, "finger_radius"), _radii(object_radius, "object_radius")))
+        checked_radii(finger_radius, "finger_radius"),
+        checked_radii(object_radius, "object_radius")))
     if not np.all(inside_model_radii(rho_a, rho_b)):
         raise ValueError("every (finger_radius, object_radius) must be inside the model")
     lo, hi = (float(v) for v in r_range)

@@ -312,7 +312,7 @@ def test_api_page_documents_the_package_and_chapters_link_to_it(html_dir):
     for obj in ("graspnb.model.grasp.Contact", "graspnb.model.grasp.Grasp",
                 "graspnb.model.stability.assess_stability", "graspnb.model.contact.local_stiffness",
                 "graspnb.plotting.stability_explorer", "graspnb.plotting.grasp_animation",
-                "graspnb.dynamics.simulation.simulated_threshold",
+                "graspnb.dynamics.threshold.simulated_threshold",
                 "graspnb.dynamics.simulation._Model.poses",
                 "graspnb.formatting.table"):
         assert f'id="{obj}"' in api, obj

@@ -204,12 +204,12 @@ def test_many_contacts_survey_in_bounded_time():
 def test_a_simulation_that_does_not_converge_is_no_answer(monkeypatch):
     """Found: every ValueError exited 2 (usage error), a simulation that did not converge
     too; it is status 1, no answer."""
-    from graspnb.dynamics import simulation
+    from graspnb.dynamics import base, threshold
 
     def fail(*args, **kwargs):
-        raise simulation.NotConverged("r* did not converge in 3 evaluations")
+        raise base.NotConverged("r* did not converge in 3 evaluations")
 
-    monkeypatch.setattr(simulation, "simulated_threshold", fail)
+    monkeypatch.setattr(threshold, "simulated_threshold", fail)
     out = run("threshold", "ffp", "--method", "simulation")
     assert out.returncode == 1 and "no answer" in out.stderr
 

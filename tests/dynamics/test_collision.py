@@ -15,6 +15,7 @@ import numpy as np
 import pytest
 
 from graspnb import Contact, Grasp
+from graspnb.dynamics.base import FAST_SETTINGS, NoDegreeOfFreedom, SimulationSettings
 from graspnb.dynamics.collision import (
     LARGE_MOTION,
     CollisionModel,
@@ -22,13 +23,8 @@ from graspnb.dynamics.collision import (
     ObjectPart,
     basin_of_attraction,
 )
-from graspnb.dynamics.simulation import (
-    FAST_SETTINGS,
-    ForceModel,
-    NoDegreeOfFreedom,
-    SimulationSettings,
-    simulated_threshold,
-)
+from graspnb.dynamics.simulation import ForceModel
+from graspnb.dynamics.threshold import simulated_threshold
 from graspnb.model.stability import critical_distance
 from graspnb.studies import paper
 from graspnb.studies.paper import fig1_collision_model

@@ -18,11 +18,8 @@ import pytest
 import sympy as sp
 
 from graspnb import Contact, Grasp
-from graspnb.dynamics.identification import matrix_pencil_poles
-from graspnb.dynamics.simulation import (
+from graspnb.dynamics.base import (
     FAST_SETTINGS,
-    ConstraintModel,
-    ForceModel,
     NoDegreeOfFreedom,
     NotConverged,
     RecordTooShort,
@@ -31,8 +28,10 @@ from graspnb.dynamics.simulation import (
     StepTooLarge,
     ThresholdOutsideBracket,
     growth_ratio,
-    simulated_threshold,
 )
+from graspnb.dynamics.identification import matrix_pencil_poles
+from graspnb.dynamics.simulation import ConstraintModel, ForceModel
+from graspnb.dynamics.threshold import simulated_threshold
 from graspnb.studies import paper
 from graspnb.studies.paper import PAPER_TABLE_1, PAPER_TABLE_2, F_n0, fig1_model, k1, k2, k3
 
@@ -160,7 +159,7 @@ def test_fig6_two_finger_squeeze(tip, stable):
     assert lam == pytest.approx((1 if stable else -1) * 2 * 3.0 * 20.0 / 100.0, rel=1e-6)
 
 
-# --- Item 4 of issue 6: the check holds beyond its defaults ---------------------------------
+# --- The check holds beyond its defaults: masses, inertia, centre of mass, step ---
 #
 # The model's r* (the paper's printed values) is 60 mm (rows b, c), 60 + 1/60 (d) and
 # 60 + 1/15 (e). For each setting the simulated eigenvalue must change sign within
@@ -273,7 +272,7 @@ def test_groove_partner_cancels_the_leak():
     assert abs(slide(_partner_offset)) < 1e-6  # what is left is second order in the motion
 
 
-# --- Item 5 of issue 6: odd settings give a right answer or a clear error --------------------
+# --- Odd settings give a right answer or a clear error ---
 
 def test_errors_are_value_errors():
     """The CLI reports ValueError as a usage error; every simulation error is one."""

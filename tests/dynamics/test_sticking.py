@@ -7,8 +7,8 @@ import numpy as np
 import pytest
 
 from graspnb import Contact, Grasp
-from graspnb.dynamics.simulation import simulated_threshold
 from graspnb.dynamics.sticking import StickingForceModel, sticking_contact_force
+from graspnb.dynamics.threshold import simulated_threshold
 from graspnb.model import friction
 from graspnb.studies import box, survey
 

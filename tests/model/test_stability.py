@@ -1,4 +1,4 @@
-"""Verdicts that do not depend on the frame or the units, and honest edge cases (issue 6).
+"""Verdicts that do not depend on the frame or the units, and honest edge cases.
 
 Positive definiteness is invariant under a rigid motion of the whole grasp
 and under a change of length or force unit, so every clear verdict and every
