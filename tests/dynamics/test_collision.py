@@ -26,7 +26,7 @@ from graspnb.dynamics.collision import (
 from graspnb.dynamics.simulation import ForceModel
 from graspnb.dynamics.threshold import simulated_threshold
 from graspnb.model.stability import critical_distance
-from graspnb.studies import paper
+from graspnb.studies import paper, tips
 from graspnb.studies.paper import fig1_collision_model
 from graspnb.studies.tables import derive_threshold
 
@@ -36,14 +36,12 @@ pytestmark = pytest.mark.slow
 TOLERANCE = 1e-6  # [mm], the dynamic check's target (the issue asks 1e-4 at least)
 BRACKET = (-100.0, 100.0)  # [mm] the search range of every case, as for the other models
 INF = math.inf
-EPSILON = 3.0 / 180.0  # [mm] F_n0 / (6 k_n), Table 2
+EPSILON = paper.epsilon(3.0, 30.0)  # [mm] F_n0 / (6 k_n), Table 2
 
 
 def fig1_round_tip3(shapes, distance, radius):
     """The Fig. 1 grasp with tip 3 round (radius [mm]) on the object's flat face."""
-    contacts = list(paper.fig1_grasp(shapes, distance=distance).contacts)
-    contacts[2] = dataclasses.replace(contacts[2], finger_curvature=1.0 / radius)
-    return Grasp(contacts)
+    return tips.fig1_tip_grasp(shapes[:2], radius, INF, distance)
 
 
 @pytest.mark.parametrize("shapes, k", [
