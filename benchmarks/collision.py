@@ -31,7 +31,8 @@ from _timing import steps_per_second  # from this folder
 
 from graspnb import Grasp
 from graspnb.dynamics.base import SimulationError, SimulationSettings
-from graspnb.dynamics.collision import CollisionModel, CollisionSettings
+from graspnb.dynamics.collision import CollisionModel
+from graspnb.dynamics.collision_scene import CollisionSettings
 from graspnb.dynamics.threshold import simulated_threshold
 from graspnb.model.stability import critical_distance
 from graspnb.studies import paper

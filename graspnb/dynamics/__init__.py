@@ -7,7 +7,8 @@ are built in :mod:`graspnb.studies.paper`); an import contract keeps it so.
 * ``base``: settings, errors, the recording and the slow mode every model shares;
 * ``simulation``: the paper's multibody model (constraints and sprung sliders) and a
   force model from the contact potential;
-* ``collision``: pymunk's own contacts; ``geometry``: the plane geometry it needs;
+* ``collision``: pymunk's own contacts, built by ``collision_scene``; ``geometry``: plane
+  geometry;
 * ``sticking``: contacts that stick, in pymunk;
 * ``identification``: the matrix-pencil fit of a recorded response;
 * ``threshold``: r* over any of the models.

@@ -76,7 +76,8 @@ class SimulationSettings:
         About the centre of mass.
     centre_of_mass : (float, float)  [mm]
         In the object frame, which coincides with O at rest. Anywhere: the
-        models keep every groove joint exact (see :func:`graspnb.dynamics.simulation._partner_offset`).
+        models keep every groove joint exact (see
+        :func:`graspnb.dynamics.simulation._partner_offset`).
     slider_mass : float  [g]
     iterations : int
         pymunk solver iterations per step.
@@ -296,7 +297,8 @@ class Model:
             (positive: towards the object), for drawing the grasp as it moves
             (:func:`graspnb.plotting.grasp_animation`). A sprung slider in the
             finger moves; a rigid contact's finger, a finger whose spring sits
-            in the object and the fingers of a :class:`~graspnb.dynamics.simulation.ForceModel` stay put.
+            in the object and the fingers of a
+            :class:`~graspnb.dynamics.simulation.ForceModel` stay put.
 
         Returns
         -------

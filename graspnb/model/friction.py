@@ -55,8 +55,8 @@ import numpy as np
 
 from .. import _validate
 from .curvature import check_pair
-from .grasp import GraspArray, tangent
-from .stability import StabilityArray, assess_many
+from .grasp import Grasp, GraspArray, tangent
+from .stability import Stability, StabilityArray, assess_many
 
 FRICTIONS = ("none", "stick")
 #: Names of this module's sympy symbols: the finger's tangential and rotational stiffness
@@ -552,9 +552,6 @@ def assess_sticking_grasp(grasp, tangential, rotational=np.inf, sticking=True):
     -------
     graspnb.Stability
     """
-    from .grasp import Grasp
-    from .stability import Stability
-
     if not isinstance(grasp, Grasp):
         raise ValueError(f"grasp must be a graspnb.Grasp, got {type(grasp).__name__}")
     array = StickingGraspArray.from_grasps(grasp.as_array(), tangential, rotational, sticking)

@@ -16,13 +16,8 @@ import pytest
 
 from graspnb import Contact, Grasp
 from graspnb.dynamics.base import FAST_SETTINGS, NoDegreeOfFreedom, SimulationSettings
-from graspnb.dynamics.collision import (
-    LARGE_MOTION,
-    CollisionModel,
-    CollisionSettings,
-    ObjectPart,
-    basin_of_attraction,
-)
+from graspnb.dynamics.collision import CollisionModel, basin_of_attraction
+from graspnb.dynamics.collision_scene import LARGE_MOTION, CollisionSettings, ObjectPart
 from graspnb.dynamics.simulation import ForceModel
 from graspnb.dynamics.threshold import simulated_threshold
 from graspnb.model.stability import critical_distance
