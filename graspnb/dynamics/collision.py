@@ -36,7 +36,8 @@ matrix or a printed formula. Beyond the linear model, :meth:`CollisionModel.run`
 follows a kick of any size with the engine's own contact forces and gaps,
 :meth:`CollisionModel.held` says whether the grasp comes back from it, and
 :func:`basin_of_attraction` bisects for the largest kick it comes back from
-(with :data:`~graspnb.dynamics.collision_scene.LARGE_MOTION`, whose larger overlap outlasts a long swing).
+(with :data:`~graspnb.dynamics.collision_scene.LARGE_MOTION`, whose larger overlap
+outlasts a long swing).
 
 The object's shape must be valid for every r a search tries: one convex hull
 through every contact where that touches no finger elsewhere, else a convex

@@ -28,7 +28,9 @@ PYMUNK_COLLISION_BIAS = (1.0 - 0.1) ** 60
 
 @dataclass(frozen=True)
 class CollisionSettings:
-    """Geometry and pymunk collision settings of a :class:`~graspnb.dynamics.collision.CollisionModel`.
+    """Geometry and pymunk collision settings of a collision model.
+
+    See :class:`~graspnb.dynamics.collision.CollisionModel`.
 
     Attributes
     ----------
@@ -95,7 +97,8 @@ class CollisionSettings:
                              f"{self.iterations!r}")
 
 
-#: Settings for kicks of any size (:meth:`~graspnb.dynamics.collision.CollisionModel.run`, :func:`~graspnb.dynamics.collision.basin_of_attraction`).
+#: Settings for kicks of any size (:meth:`~graspnb.dynamics.collision.CollisionModel.run`,
+#: :func:`~graspnb.dynamics.collision.basin_of_attraction`).
 #: pymunk's contacts are velocity constraints: each step zeroes the normal
 #: velocity at the contact, and the position update then misses the curvature
 #: of the path, so a contact that turns loses overlap at about half its normal
