@@ -201,11 +201,18 @@ class _Verdicts:
     modes: np.ndarray
 
 
-def _terms(grasps: GraspArray, active) -> _Terms:
-    """Springs and the rest of every contact, about the centroid (step 1 of :func:`assess_many`)."""
+def _terms(grasps: GraspArray, active, shared=None) -> _Terms:
+    """Springs and the rest of every contact, about the centroid (step 1 of :func:`assess_many`).
+
+    ``shared`` (a dict, see :func:`assess_variants`) keeps what depends only on the points.
+    """
     m, n = grasps.position.shape[:2]
-    centroid, length = grasps.reference()
-    T = grasps.transformations("centroid")
+    shared = {} if shared is None else shared
+    if "T" not in shared:
+        shared["reference"] = grasps.reference()
+        shared["T"] = grasps.transformations("centroid")
+    centroid, length = shared["reference"]
+    T = shared["T"]
     # Each contact: springs along its local x, y, theta (inf: a constraint) and the
     # preload-driven part G_i (for Eq. 5, the normal spring k_n e_y e_y^T and the rest).
     G_local, springs = grasps.contact_terms(active)
@@ -312,7 +319,7 @@ def _free_motions(terms: _Terms, equilibrium_tolerance: float):
     return dof, V
 
 
-def _reduced(terms: _Terms, g, Y):
+def _reduced(terms: _Terms, g, Y, shared=None):
     """Stiffness on the free motions ``Y`` (3, f) of grasps ``g`` (step 3).
 
     Returns the basis W (columns: motions about the centroid, orthonormal), the
@@ -322,7 +329,12 @@ def _reduced(terms: _Terms, g, Y):
     b, k, stiff = terms.b[g], terms.k[g], terms.stiff[g]
     soft = np.where(np.isinf(k) | stiff, 0.0, k)
     root_k = np.sqrt(soft)
-    if not stiff.any():
+    key = ("basis", Y.shape[2])
+    reuse = (shared is not None and not stiff.any() and key in shared
+             and np.array_equal(shared[key][0], g) and np.array_equal(shared[key][1], k))
+    if reuse:  # the same springs on the same free motions: the same basis
+        W, S, stiff_part, stiff_bound, stiff_columns = shared[key][2:]
+    elif not stiff.any():
         # A basis adapted to the springs: the right singular vectors of the weighted
         # rows B. Their products with the rows are formed before squaring, so a soft
         # motion among very stiff springs keeps its digits (error k u^2, not k u).
@@ -338,6 +350,9 @@ def _reduced(terms: _Terms, g, Y):
         W = Y @ Ws
         stiff_part = stiff_bound = 0.0
         stiff_columns = np.zeros(W.shape[::2], dtype=bool)
+        S = root_k[..., None] * (b @ W)
+        if shared is not None:
+            shared[key] = (g, k, W, S, stiff_part, stiff_bound, stiff_columns)
     else:
         # The stiff rows' range R and null space N within Y: their stiffness is summed
         # on R only, so it never meets the soft terms on N (see _split_stiff).
@@ -353,7 +368,8 @@ def _reduced(terms: _Terms, g, Y):
         stiff_part = np.where(R, np.einsum("ms,msi,msj->mij", w, rows, rows), 0.0)
         stiff_bound = np.where(R, np.einsum("ms,msi,msj->mij", np.abs(w), np.abs(rows),
                                             np.abs(rows)), 0.0)
-    S = root_k[..., None] * (b @ W)
+    if stiff.any():
+        S = root_k[..., None] * (b @ W)
     Gw = np.swapaxes(W, 1, 2) @ terms.G[g] @ W
     K = np.swapaxes(S, 1, 2) @ S + 0.5 * (Gw + np.swapaxes(Gw, 1, 2)) + stiff_part
     skew = 0.5 * (Gw - np.swapaxes(Gw, 1, 2))  # a net force left by inexact balance
@@ -424,13 +440,15 @@ def _spectrum(terms: _Terms, g, K, W):
     return w, modes
 
 
-def _definiteness(grasps: GraspArray, active) -> _Verdicts:
+def _definiteness(grasps: GraspArray, active, spectrum: bool = True,
+                  shared=None) -> _Verdicts:
     """Second-order test of every grasp with only the contacts where ``active`` (m, n).
 
-    See :func:`assess_many` for the method; each step is a function above.
+    See :func:`assess_many` for the method; each step is a function above. Without
+    ``spectrum`` the eigenvalues and modes are left ``nan`` (the verdict alone).
     """
     m = len(grasps)
-    terms = _terms(grasps, active)
+    terms = _terms(grasps, active, shared)
     dof, V = _free_motions(terms, grasps.equilibrium_tolerance)
     status = np.full(m, "immobilised", dtype=object)
     margin = np.full(m, np.inf)
@@ -442,11 +460,14 @@ def _definiteness(grasps: GraspArray, active) -> _Verdicts:
         g = np.flatnonzero(dof == f)
         if g.size == 0:
             continue
-        W, K, A, S, skew, stiff_columns = _reduced(terms, g, V[g][:, :, :f])
+        W, K, A, S, skew, stiff_columns = _reduced(terms, g, V[g][:, :, :f], shared)
         low[g], tolerance[g] = _decide(terms, g, K, A, S, skew, stiff_columns)
-        w, modes[g, :, :f] = _spectrum(terms, g, K, W)
-        values[g, :f] = w
-        margin[g] = w[:, 0]
+        if spectrum:
+            w, modes[g, :, :f] = _spectrum(terms, g, K, W)
+            values[g, :f] = w
+            margin[g] = w[:, 0]
+        else:
+            margin[g] = np.nan
         status[g] = np.select([low[g] > tolerance[g], low[g] < -tolerance[g]],
                               ["stable", "unstable"], "marginal")
     return _Verdicts(status.astype(str), dof, margin, low, tolerance, values, modes)
@@ -496,14 +517,54 @@ def assess_many(grasps: GraspArray) -> StabilityArray:
     """
     if not isinstance(grasps, GraspArray):
         raise ValueError(f"grasps must be a graspnb.GraspArray, got {type(grasps).__name__}")
+    return _assess(grasps, True, None)
+
+
+def assess_variants(variants, spectrum: bool = True) -> list:
+    """:func:`assess_many` on versions of the same grasps that differ only in curvatures.
+
+    The tip shapes of a paired survey, say: the same points, directions, springs and
+    preloads, other finger (or object) curvatures. The work that depends only on the
+    points and the springs (the contacts' transformations, the basis adapted to the
+    springs) is done once; every verdict is the one :func:`assess_many` gives.
+
+    Parameters
+    ----------
+    variants : sequence of GraspArray
+        Of one class and shape, with equal ``position``, ``direction``, ``stiffness``
+        and ``preload`` (and springs, for sticking contacts).
+    spectrum : bool
+        Compute the eigenvalues, ``margin`` and modes (False: the verdict alone, faster;
+        those fields are ``nan``).
+
+    Returns
+    -------
+    list of StabilityArray
+    """
+    variants = list(variants)
+    if not variants or not all(isinstance(v, GraspArray) for v in variants):
+        raise ValueError("variants must be a non-empty sequence of graspnb.GraspArray")
+    first = variants[0]
+    for v in variants[1:]:
+        if type(v) is not type(first) or not all(
+                np.array_equal(getattr(v, name), getattr(first, name)) for name in (
+                    "position", "direction", "stiffness", "preload")) or not np.array_equal(
+                v.contact_terms()[1], first.contact_terms()[1]):
+            raise ValueError("variants must share their points, directions, springs and "
+                             "preloads, and differ only in curvatures")
+    shared = {}
+    return [_assess(v, spectrum, shared) for v in variants]
+
+
+def _assess(grasps: GraspArray, spectrum: bool, shared) -> StabilityArray:
     grasps.check_equilibrium()
-    v = _definiteness(grasps, np.ones(grasps.preload.shape, dtype=bool))
+    v = _definiteness(grasps, np.ones(grasps.preload.shape, dtype=bool), spectrum, shared)
     status, dof, margin, low, tol = v.status, v.dof, v.margin, v.relative_margin, v.tolerance
     values, modes = v.eigenvalues, v.modes
     unloaded = grasps.preload == 0
     some = unloaded.any(axis=1)
     if some.any():
-        without = _definiteness(grasps, ~unloaded)
+        without = _definiteness(grasps, ~unloaded, spectrum)
         holds = np.isin(without.status, ("stable", "immobilised"))
         single = unloaded.sum(axis=1) == 1
         fails = status == "unstable"

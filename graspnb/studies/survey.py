@@ -35,6 +35,7 @@ from .. import _validate
 from ..model.friction import FRICTIONS
 from ..model.grasp import GraspArray
 from ..model.stability import assess_many
+from .statistics import wilson_interval
 
 TIPS = ("pointed", "flat", "mixed")
 STIFFNESSES = ("finite", "rigid")
@@ -59,34 +60,6 @@ _SETTINGS = {
     "central": {"indentation": (1e-2, 1.0), "tangential": (0.01, 1.0), "aspect": 4.0,
                 "cone": 0.5},
 }
-_Z95 = 1.959963984540054  # two-sided 95% quantile of the standard normal
-
-
-def wilson_interval(successes, trials, z: float = _Z95) -> tuple[float, float]:
-    r"""Wilson score interval of a binomial proportion (95% for the default ``z``).
-
-    .. math::
-        \frac{\hat p + z^2/2n \pm z\sqrt{\hat p(1-\hat p)/n + z^2/4n^2}}{1 + z^2/n}
-
-    Parameters
-    ----------
-    successes : int
-    trials : int
-        ``0 <= successes <= trials``, ``trials >= 1``.
-
-    Returns
-    -------
-    (low, high) : (float, float)
-    """
-    n = _validate.count(trials, "trials", 1)
-    s = _validate.count(successes, "successes", 0)
-    if s > n:
-        raise ValueError(f"successes must be <= trials, got {s} > {n}")
-    p = s / n
-    centre = (p + z * z / (2 * n)) / (1 + z * z / n)
-    half = z * math.sqrt(p * (1 - p) / n + z * z / (4 * n * n)) / (1 + z * z / n)
-    # At the ends the interval touches 0 or 1 exactly; rounding must not cross them.
-    return max(0.0, centre - half) if s else 0.0, min(1.0, centre + half) if s < n else 1.0
 
 
 def _cross(a, b):
@@ -226,14 +199,15 @@ def _flat_contacts(rng, vertices, vertex, distribution):
     return here, _rotate(start, turn)
 
 
-def _three_forces(n0, n1, n2):
-    """Preloads of three forces through one point: f_i ~ n_j x n_k (cyclic), sum > 0."""
+def three_force_preloads(n0, n1, n2):
+    """Balancing preloads of three forces through one point: f_i ~ n_j x n_k (cyclic), sum > 0."""
     n0, n1, n2 = np.broadcast_arrays(n0, n1, n2)
     f = np.stack([_cross(n1, n2), _cross(n2, n0), _cross(n0, n1)], axis=-1)
     return np.where(np.sum(f, axis=-1, keepdims=True) < 0, -f, f)
 
 
-def _positive(f):
+def usable_preloads(f):
+    """Shape (m,): every preload positive and none below MIN_PRELOAD_RATIO of the largest."""
     top = np.max(f, axis=-1)
     return (top > 0) & (np.min(f, axis=-1) >= MIN_PRELOAD_RATIO * top)
 
@@ -338,7 +312,7 @@ def _null_space(W):
     return np.linalg.qr(np.stack(basis, axis=-1))[0]
 
 
-def _null_preloads(rng, position, direction, distribution):
+def null_space_preloads(rng, position, direction, distribution):
     """Balancing preloads from the null space of the 3 x n wrench matrix, and which are usable.
 
     'uniform': for n = 4 and 5 a direction uniformly over the part of the null space's
@@ -413,11 +387,11 @@ def _geometry(rng, pointed, V, distribution):
         direction = np.where(pointed[..., None], tip_dir, flat_dir)
     if n == 3:
         ok = _third_contact(rng, vertices, position, direction, pointed, vertex, distribution)
-        f = _three_forces(direction[:, 0], direction[:, 1], direction[:, 2])
+        f = three_force_preloads(direction[:, 0], direction[:, 1], direction[:, 2])
     else:
-        f, ok = _null_preloads(rng, position, direction, distribution)
+        f, ok = null_space_preloads(rng, position, direction, distribution)
     ok &= np.sum(~pointed, axis=1) <= V  # distinct vertices for the flat fingers
-    ok &= _positive(f) & np.all(np.isfinite(f), axis=1)
+    ok &= usable_preloads(f) & np.all(np.isfinite(f), axis=1)
     return vertices, position, direction, f, ok
 
 
@@ -479,7 +453,7 @@ def _candidates(rng, tips, n, m, distribution):
     return kept
 
 
-def _stiffness(rng, m, n, stiffness, distribution):
+def sample_stiffness(rng, m, n, stiffness, distribution):
     """Normal and tangential stiffness [N/mm] of m grasps of n contacts."""
     if stiffness == "rigid":
         return np.full((m, n), np.inf), np.full((m, n), np.inf)
@@ -579,7 +553,7 @@ def sample_grasps(tips: str = "mixed", contacts: int = 3, samples: int = 1000, s
     vertices, count, pointed, position, direction, f = (
         np.concatenate([part[i] for part in kept])[:m] for i in range(6))
     f = MEAN_PRELOAD * f / np.mean(f, axis=1, keepdims=True)
-    k, k_t = _stiffness(rng, m, n, stiffness, distribution)
+    k, k_t = sample_stiffness(rng, m, n, stiffness, distribution)
     grasps = GraspArray(position, direction, np.where(pointed, np.inf, 0.0),
                         np.where(pointed, 0.0, np.inf), k, f)
     return SampledGrasps(grasps, Polygons(vertices, count), pointed, k_t, have / drawn)

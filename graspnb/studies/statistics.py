@@ -1,0 +1,152 @@
+r"""Intervals for the surveys: one proportion, and the difference of two paired ones.
+
+* :func:`wilson_interval`: a fraction of stable grasps with its 95% Wilson interval.
+* :func:`clopper_pearson`: the exact (conservative) interval of a binomial proportion.
+* :func:`paired_difference`: two tip types tried at the same grasps. Only the discordant
+  pairs (stable with one tip and not the other) carry information about the difference;
+  conditional on their number d, the count b of "first only" is Binomial(d, pi) and the
+  difference of the two fractions is :math:`(d/n)(2\pi - 1)`. The exact McNemar test is
+  the binomial test of :math:`\pi = 1/2`, and the interval of the difference is the
+  Clopper–Pearson interval of :math:`\pi`, mapped.
+
+numpy and math only: the binomial tails are sums of probabilities in logarithms.
+"""
+
+from __future__ import annotations
+
+import math
+from functools import cache
+
+import numpy as np
+
+from .. import _validate
+
+_Z95 = 1.959963984540054  # two-sided 95% quantile of the standard normal
+
+
+def wilson_interval(successes, trials, z: float = _Z95) -> tuple[float, float]:
+    r"""Wilson score interval of a binomial proportion (95% for the default ``z``).
+
+    .. math::
+        \frac{\hat p + z^2/2n \pm z\sqrt{\hat p(1-\hat p)/n + z^2/4n^2}}{1 + z^2/n}
+
+    Parameters
+    ----------
+    successes : int
+    trials : int
+        ``0 <= successes <= trials``, ``trials >= 1``.
+
+    Returns
+    -------
+    (low, high) : (float, float)
+    """
+    n = _validate.count(trials, "trials", 1)
+    s = _validate.count(successes, "successes", 0)
+    if s > n:
+        raise ValueError(f"successes must be <= trials, got {s} > {n}")
+    p = s / n
+    centre = (p + z * z / (2 * n)) / (1 + z * z / n)
+    half = z * math.sqrt(p * (1 - p) / n + z * z / (4 * n * n)) / (1 + z * z / n)
+    # At the ends the interval touches 0 or 1 exactly; rounding must not cross them.
+    return max(0.0, centre - half) if s else 0.0, min(1.0, centre + half) if s < n else 1.0
+
+
+@cache
+def _log_choose(n: int) -> np.ndarray:
+    """log C(n, k) for k = 0..n, from cumulative log factorials."""
+    log_factorial = np.concatenate([[0.0], np.cumsum(np.log(np.arange(1, n + 1)))])
+    return log_factorial[n] - log_factorial - log_factorial[::-1]
+
+
+def _log_pmf(n: int, p: float) -> np.ndarray:
+    """log P(X = k) for k = 0..n, X ~ Binomial(n, p), 0 < p < 1."""
+    k = np.arange(n + 1)
+    return _log_choose(n) + k * math.log(p) + (n - k) * math.log1p(-p)
+
+
+def _upper_tail(k: int, n: int, p: float) -> float:
+    """P(X >= k) for X ~ Binomial(n, p)."""
+    if k <= 0:
+        return 1.0
+    if k > n:
+        return 0.0
+    if p <= 0.0:
+        return 0.0
+    if p >= 1.0:
+        return 1.0
+    logs = _log_pmf(n, p)[k:]
+    top = logs.max()
+    return float(min(1.0, math.exp(top) * np.sum(np.exp(logs - top))))
+
+
+def clopper_pearson(successes, trials, level: float = 0.95) -> tuple[float, float]:
+    """Exact two-sided interval of a binomial proportion (Clopper and Pearson 1934).
+
+    The bounds solve :math:`P(X \\ge k \\mid p_{low}) = P(X \\le k \\mid p_{high}) =
+    (1 - level)/2`, found by bisection to 1e-12.
+    """
+    n = _validate.count(trials, "trials", 1)
+    k = _validate.count(successes, "successes", 0)
+    if k > n:
+        raise ValueError(f"successes must be <= trials, got {k} > {n}")
+    alpha = (1.0 - _validate.real(level, "level", minimum=0.0, strict=True)) / 2
+
+    def solve(f, target):
+        lo, hi = 0.0, 1.0  # f increases with p
+        for _ in range(60):
+            mid = 0.5 * (lo + hi)
+            lo, hi = (mid, hi) if f(mid) < target else (lo, mid)
+        return 0.5 * (lo + hi)
+
+    low = 0.0 if k == 0 else solve(lambda p: _upper_tail(k, n, p), alpha)
+    # P(X <= k | p) = 1 - P(X >= k + 1 | p) falls with p: solve 1 - that = 1 - alpha.
+    high = 1.0 if k == n else solve(lambda p: _upper_tail(k + 1, n, p), 1.0 - alpha)
+    return low, high
+
+
+def mcnemar_p(first_only: int, second_only: int) -> float:
+    """Two-sided exact McNemar p-value: the binomial test of the discordant pairs at 1/2."""
+    b = _validate.count(first_only, "first_only", 0)
+    c = _validate.count(second_only, "second_only", 0)
+    d = b + c
+    if d == 0:
+        return 1.0
+    return min(1.0, 2.0 * _upper_tail(max(b, c), d, 0.5))
+
+
+def paired_difference(first, second) -> dict:
+    """Stable fractions of two tip types at the same grasps, and their exact difference.
+
+    Parameters
+    ----------
+    first, second : array_like of bool, shape (n,)
+        Whether each grasp is stable with the first and with the second tip type
+        (only grasps where both can touch).
+
+    Returns
+    -------
+    dict
+        ``pairs``, ``both``, ``first_only``, ``second_only``, ``neither`` (counts),
+        ``difference`` (first's fraction minus second's), ``ci95`` (its exact interval,
+        conditional on the discordant count), ``p_value`` (exact McNemar).
+    """
+    a = np.asarray(first, dtype=bool)
+    b = np.asarray(second, dtype=bool)
+    if a.shape != b.shape or a.ndim != 1:
+        raise ValueError(f"first and second must be two boolean arrays of one shape, got "
+                         f"{a.shape} and {b.shape}")
+    n = a.size
+    first_only = int(np.sum(a & ~b))
+    second_only = int(np.sum(~a & b))
+    d = first_only + second_only
+    out = {"pairs": n, "both": int(np.sum(a & b)), "first_only": first_only,
+           "second_only": second_only, "neither": int(np.sum(~a & ~b))}
+    if n == 0:
+        return out | {"difference": None, "ci95": None, "p_value": None}
+    if d == 0:
+        return out | {"difference": 0.0, "ci95": [0.0, 0.0], "p_value": 1.0}
+    low, high = clopper_pearson(first_only, d)
+    scale = d / n
+    return out | {"difference": (first_only - second_only) / n,
+                  "ci95": [scale * (2 * low - 1), scale * (2 * high - 1)],
+                  "p_value": mcnemar_p(first_only, second_only)}
