@@ -222,6 +222,7 @@ def _positive_int(name: str, minimum: int):
 def _survey_parser(sub):
     import os
 
+    from .studies.objects import FAMILIES
     from .studies.survey import DISTRIBUTIONS, FRICTIONS, STIFFNESSES, TIPS
 
     survey = sub.add_parser("survey", help="fraction of random grasps that are stable")
@@ -241,6 +242,14 @@ def _survey_parser(sub):
                         help="finite or rigid contacts (default finite)")
     survey.add_argument("--distribution", choices=DISTRIBUTIONS, default="uniform",
                         help="how grasps are drawn (see graspnb.studies.survey; default uniform)")
+    survey.add_argument("--paired", action="store_true",
+                        help="try every tip shape (pointed, round, flat) at the same contact "
+                             "points of one object (see graspnb.studies.paired)")
+    survey.add_argument("--object", choices=FAMILIES, default=None,
+                        help="with --paired: the objects' family (default smooth)")
+    survey.add_argument("--tip-radii", nargs="+", type=_radius, default=None, metavar="R",
+                        help="with --paired: the round tips' radii [mm], between pointed and "
+                             "flat (default 1 5 20)")
     survey.add_argument("--workers", type=_positive_int("workers", 1),
                         default=min(2, os.cpu_count() or 1), metavar="W",
                         help="processes sharing the work; the numbers do not depend on it "
@@ -251,6 +260,12 @@ def _survey_parser(sub):
 def _survey(args) -> int:
     from .studies.survey import survey
 
+    if args.paired:
+        return _paired(args)
+    for option, value in (("--object", args.object), ("--tip-radii", args.tip_radii)):
+        if value is not None:
+            raise ValueError(f"{option} needs --paired (without it the survey puts pointed "
+                             f"tips on faces and flat fingers on vertices of polygons)")
     result = survey(args.tips, args.contacts, args.friction, args.samples, args.seed,
                     args.stiffness, args.distribution, args.workers)
     if args.json:
@@ -261,6 +276,53 @@ def _survey(args) -> int:
           f"{result.stiffness} stiffness, {result.distribution} distribution: "
           f"{result.stable} of {result.samples} stable, fraction {result.fraction:.4f} "
           f"(95% Wilson interval {low:.4f} to {high:.4f}); {result.seconds:.2f} s")
+    return 0
+
+
+def _paired(args) -> int:
+    from .studies.paired import TIP_RADII, paired_survey
+
+    given = {"--tips": args.tips != "mixed", "--stiffness": args.stiffness != "finite",
+             "--distribution": args.distribution != "uniform"}
+    for option, used in given.items():
+        if used:
+            raise ValueError(f"{option} does not apply with --paired (every tip shape is "
+                             f"tried at the same points, finite springs drawn as 'uniform')")
+    if args.contacts > 10:
+        raise ValueError(f"with --paired, contacts must be 3 to 10, got {args.contacts}")
+    radii = tuple(args.tip_radii) if args.tip_radii is not None else TIP_RADII
+    bad = [r for r in radii if not 0 < r < math.inf]
+    if bad:
+        raise ValueError(f"--tip-radii must be finite radii > 0 [mm] (pointed and flat are "
+                         f"always tried), got {_k_text(bad)}")
+    result = paired_survey(args.object or "smooth", args.contacts, args.samples, args.seed,
+                           radii, args.friction, args.workers)
+    if args.json:
+        print(_dumps(result.as_dict()))
+        return 0
+    print(f"{result.samples} geometries on {result.object} objects, {result.contacts} "
+          f"contacts, friction {result.friction}: every tip shape at the same points "
+          f"({result.seconds:.2f} s)")
+    width = max(len(name) for name in result.tips)
+    print(f"{'tip':<{width}}  {'stable':>8}  {'of':>8}  {'fraction':>8}  95% Wilson      "
+          f"cannot touch")
+    for name, row in result.tips.items():
+        if row["touching"]:
+            low, high = row["ci95"]
+            print(f"{name:<{width}}  {row['stable']:>8}  {row['touching']:>8}  "
+                  f"{row['fraction']:>8.4f}  {low:.4f}-{high:.4f}  {row['cannot_touch']:>12}")
+        else:
+            print(f"{name:<{width}}  {'-':>8}  {0:>8}  {'-':>8}  {'-':<13}  "
+                  f"{row['cannot_touch']:>12}")
+    print("paired differences (first minus second, where both touch; exact McNemar):")
+    for pair, row in result.pairs.items():
+        if row["difference"] is None:
+            print(f"  {pair}: no geometry both can touch")
+            continue
+        low, high = row["ci95"]
+        print(f"  {pair}: {row['first_only']} vs {row['second_only']} discordant of "
+              f"{row['pairs']}, difference {row['difference']:+.4f} "
+              f"({low:+.4f} to {high:+.4f}), p = {row['p_value']:.2g}")
     return 0
 
 

@@ -100,21 +100,34 @@ class Objects:
 
     def normal_residual(self, point, u) -> np.ndarray:
         """cross(point - p(u), n(u)) [mm]: zero where the normal line at the family's
-        parameter ``u`` (shape (m, k)) passes through ``point`` (shape (m, 2))."""
+        parameter ``u`` (shape (m, k), or (k,) for the same values on every object) passes
+        through ``point`` (shape (m, 2))."""
         u = np.mod(np.asarray(u, dtype=float), 1.0)
         if self.family == "smooth":
             return _smooth_normal_residual(self.parameters, np.asarray(point, dtype=float), u)
+        if self.family == "ellipse":
+            return _ellipse_normal_residual(self.parameters, np.asarray(point, dtype=float),
+                                            2 * np.pi * u)
+        if u.ndim == 1:
+            u = np.broadcast_to(u, (len(self), u.size))
         p, n, _ = self.at(u)
         r = np.asarray(point, dtype=float)[:, None] - p
         return r[..., 0] * n[..., 1] - r[..., 1] * n[..., 0]
 
     def normal_at(self, u) -> np.ndarray:
-        """Inward unit normals at the family's parameter ``u`` (shape (m, k)); for the smooth
-        curves without computing the points (the normal is the support function's angle)."""
+        """Inward unit normals at the family's parameter ``u`` (shape (m, k), or (k,) for
+        every object); for the smooth curves without computing the points (the normal is
+        the support function's angle)."""
         u = np.mod(np.asarray(u, dtype=float), 1.0)
         if self.family == "smooth":
-            angle = 2 * np.pi * u + self.parameters["turn"][:, None]
-            return -np.stack([np.cos(angle), np.sin(angle)], axis=-1)
+            # The outward normal points at angle 2 pi u + turn (by angle addition when u is
+            # shared: two products instead of a cosine per object and point).
+            c, s = np.cos(2 * np.pi * u), np.sin(2 * np.pi * u)
+            turn = self.parameters["turn"][:, None]
+            ct, st = np.cos(turn), np.sin(turn)
+            return -np.stack([c * ct - s * st, s * ct + c * st], axis=-1)
+        if u.ndim == 1:
+            u = np.broadcast_to(u, (len(self), u.size))
         return self.at(u)[1]
 
     def at(self, u) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
@@ -245,11 +258,22 @@ def _turned(points, angle):
 
 def _ellipse_at(parameters, t):
     a, b, turn = parameters["a"][:, None], parameters["b"][:, None], parameters["turn"]
-    x, y = a * np.cos(t), b * np.sin(t)
-    outward = np.stack([np.cos(t) / a, np.sin(t) / b], axis=-1)
-    outward /= np.hypot(outward[..., 0], outward[..., 1])[..., None]
-    radius = (a**2 * np.sin(t) ** 2 + b**2 * np.cos(t) ** 2) ** 1.5 / (a * b)
-    return (_turned(np.stack([x, y], axis=-1), turn), -_turned(outward, turn), radius)
+    c, s = np.cos(t), np.sin(t)
+    gradient = np.hypot(c / a, s / b)
+    outward = np.stack([c / (a * gradient), s / (b * gradient)], axis=-1)
+    radius = (a**2 * s**2 + b**2 * c**2) ** 1.5 / (a * b)
+    return (_turned(np.stack([a * c, b * s], axis=-1), turn), -_turned(outward, turn), radius)
+
+
+def _ellipse_normal_residual(parameters, meet, t):
+    """:meth:`Objects.normal_residual` of ellipses without their points: in the ellipse's
+    frame, cross(meet - p, n) with p = (a cos t, b sin t) and n along -(cos t / a, sin t / b)."""
+    a, b = parameters["a"][:, None], parameters["b"][:, None]
+    turn_c, turn_s = np.cos(parameters["turn"])[:, None], np.sin(parameters["turn"])[:, None]
+    mx = turn_c * meet[:, :1] + turn_s * meet[:, 1:]
+    my = -turn_s * meet[:, :1] + turn_c * meet[:, 1:]
+    c, s = np.cos(t), np.sin(t)
+    return -(mx * s / b - my * c / a + c * s * (b / a - a / b)) / np.hypot(c / a, s / b)
 
 
 def _superellipse_at(parameters, u):
@@ -260,19 +284,20 @@ def _superellipse_at(parameters, u):
     # f(x) = x^q / (x^q + (1 - x)^q), q = p/2, spaces them about evenly.
     quadrant = np.floor(u / (np.pi / 2))
     x = np.clip(u / (np.pi / 2) - quadrant, 0.0, 1.0)
-    q = p / 2
-    f = x**q / (x**q + (1.0 - x) ** q)
+    with np.errstate(divide="ignore"):
+        f = 1.0 / (1.0 + ((1.0 - x) / x) ** (p / 2))
     t = (quadrant + f) * (np.pi / 2)
     c, s = np.cos(t), np.sin(t)
-    x = a * np.sign(c) * np.abs(c) ** (2.0 / p)
-    y = b * np.sign(s) * np.abs(s) ** (2.0 / p)
-    # The implicit form F = |x/a|^p + |y/b|^p - 1: normal from its gradient, curvature
-    # (F_xx F_y^2 + F_yy F_x^2) / |grad F|^3 (F_xy = 0), finite everywhere.
-    u, v = np.abs(x / a), np.abs(y / b)
-    fx = p / a * u ** (p - 1) * np.sign(x)
-    fy = p / b * v ** (p - 1) * np.sign(y)
-    fxx = p * (p - 1) / a**2 * u ** (p - 2)
-    fyy = p * (p - 1) / b**2 * v ** (p - 2)
+    # |x/a| = |cos t|^(2/p), so |x/a|^(p-1) = cos^2 / |x/a| and |x/a|^(p-2) = cos^2 / |x/a|^2:
+    # one power per coordinate (p > 2, so both vanish where the coordinate does).
+    u = np.abs(c) ** (2.0 / p)
+    v = np.abs(s) ** (2.0 / p)
+    x, y = a * np.sign(c) * u, b * np.sign(s) * v
+    u_safe, v_safe = np.where(u > 0, u, 1.0), np.where(v > 0, v, 1.0)
+    fx = p / a * np.sign(c) * c**2 / u_safe
+    fy = p / b * np.sign(s) * s**2 / v_safe
+    fxx = p * (p - 1) / a**2 * c**2 / u_safe**2
+    fyy = p * (p - 1) / b**2 * s**2 / v_safe**2
     gradient = np.hypot(fx, fy)
     curvature = (fxx * fy**2 + fyy * fx**2) / gradient**3
     with np.errstate(divide="ignore"):
@@ -285,15 +310,21 @@ _HARMONICS = np.arange(2, 6)
 
 
 def _harmonics(parameters, phi, orders):
-    """sum_k k^j (a_k - i b_k) exp(i k phi) for each j in ``orders``, shape (m, p) each."""
-    a, b = parameters["a"], parameters["b"]
+    """sum_k k^j (a_k - i b_k) exp(i k phi) for each j in ``orders``, shape (m, p) each.
+
+    ``phi`` of shape (p,) is the same for every curve: then the sums are one matrix product.
+    """
+    c = parameters["a"] - 1j * parameters["b"]  # (m, K)
+    k = _HARMONICS.astype(float)
+    if phi.ndim == 1:
+        waves = np.exp(1j * np.multiply.outer(k, phi))  # (K, p)
+        return [(c * k**order) @ waves for order in orders]
     z = np.exp(1j * phi)
     power = z ** int(_HARMONICS[0])
     sums = [0.0] * len(orders)
-    for j, k in enumerate(_HARMONICS):
-        term = (a[:, j:j + 1] - 1j * b[:, j:j + 1]) * power
-        sums = [total + float(k) ** order * term for total, order in zip(sums, orders,
-                                                                          strict=True)]
+    for j, kj in enumerate(k):
+        term = c[:, j:j + 1] * power
+        sums = [total + kj**order * term for total, order in zip(sums, orders, strict=True)]
         power = power * z
     return sums
 
@@ -338,7 +369,7 @@ def _arc_table(family, parameters, m):
         a, b = parameters["a"][:, None], parameters["b"][:, None]
         speed = np.sqrt(a**2 * np.sin(t) ** 2 + b**2 * np.cos(t) ** 2)
     elif family == "smooth":
-        s0, s2 = _harmonics(parameters, t, (0, 2))
+        s0, s2 = _harmonics(parameters, t[0], (0, 2))
         speed = parameters["R"][:, None] + s0.real - s2.real  # h + h
     else:
         point, _, _ = _CURVES[family](parameters, t)
@@ -390,8 +421,9 @@ def _curves(rng, m, family):
         # Keep h + h'' >= R / 4: scale the harmonics down where they would reach below.
         phi = np.linspace(0.0, 2 * np.pi, TABLE, endpoint=False)
         k = _HARMONICS
-        bend = np.sum((1 - k**2) * (a[:, None] * np.cos(phi[:, None] * k)
-                                    + b[:, None] * np.sin(phi[:, None] * k)), axis=-1)
+        angle = np.multiply.outer(k, phi)  # (K, TABLE): the same for every curve
+        bend = a @ ((1 - k**2)[:, None] * np.cos(angle)) + b @ ((1 - k**2)[:, None]
+                                                               * np.sin(angle))
         worst = np.max(-bend, axis=1)
         scale = np.where(worst > 0.75 * R, 0.75 * R / np.maximum(worst, 1e-300), 1.0)
         parameters = {"R": R, "a": a * scale[:, None], "b": b * scale[:, None], "turn": turn}

@@ -144,9 +144,12 @@ def _meeting_point(p0, n0, p1, n1):
 
 def _balances(n0, n1, n2):
     """Whether three forces along n0 (m, 2), n1 (m, 2), n2 (m, k, 2) through one point
-    balance with positive preloads (every one of them)."""
-    f = three_force_preloads(n0[:, None], n1[:, None], n2)
-    return np.all(f > 0, axis=-1)
+    balance with positive preloads: the preloads go as n1 x n2, n2 x n0 and n0 x n1
+    (:func:`~graspnb.studies.survey.three_force_preloads`), so all three share a sign."""
+    c = (n0[:, 0] * n1[:, 1] - n0[:, 1] * n1[:, 0])[:, None]
+    a = n1[:, None, 0] * n2[..., 1] - n1[:, None, 1] * n2[..., 0]
+    b = n2[..., 0] * n0[:, None, 1] - n2[..., 1] * n0[:, None, 0]
+    return (a * c > 0) & (b * c > 0)
 
 
 def _third_contact(rng, objects: Objects, u_taken, meet, n0, n1):
@@ -156,7 +159,7 @@ def _third_contact(rng, objects: Objects, u_taken, meet, n0, n1):
     if objects.family in ("polygon", "rounded"):
         return _third_contact_on_pieces(rng, objects, u_taken, meet, n0, n1)
     m = len(objects)
-    grid = np.broadcast_to(np.linspace(0.0, 1.0, ROOT_GRID, endpoint=False), (m, ROOT_GRID))
+    grid = np.linspace(0.0, 1.0, ROOT_GRID, endpoint=False)  # the same on every object
     f = -objects.normal_residual(meet, grid)  # cross(p - meet, n)
     g = np.roll(f, -1, axis=1)
     change = (f * g < 0)
@@ -190,6 +193,7 @@ def _third_contact(rng, objects: Objects, u_taken, meet, n0, n1):
         lo, f_lo = np.where(same, mid, lo), np.where(same, f_mid, f_lo)
         hi, f_hi = np.where(same, hi, mid), np.where(same, f_hi, f_mid)
     side = np.zeros(m, dtype=int)
+    close = 1e-13 * objects.perimeter[has]  # well inside the acceptance below
     for _ in range(12):
         denominator = f_hi - f_lo
         x = np.where(denominator != 0, hi - f_hi * (hi - lo) / np.where(denominator != 0,
@@ -204,6 +208,8 @@ def _third_contact(rng, objects: Objects, u_taken, meet, n0, n1):
         f_hi_next = np.where(keep_lo, f_x, np.where(side == -1, 0.5 * f_hi, f_hi))
         side = np.where(keep_lo, 1, -1)
         lo, hi, f_lo, f_hi = lo_next, hi_next, f_lo_next, f_hi_next
+        if np.all(np.abs(f_x[has]) <= close):
+            break
     u = np.where(np.abs(f_lo) < np.abs(f_hi), lo, hi)
     p, n, radius = objects.at(u[:, None])
     r = p[:, 0] - meet
@@ -218,7 +224,6 @@ def _third_contact_on_pieces(rng, objects: Objects, u_taken, meet, n0, n1):
     foot of the meeting point, on an arc the points on the line from its centre to it."""
     q = objects.parameters
     m = len(objects)
-    rows = np.arange(m)[:, None]
     cumulative = q["cumulative"]
     total = cumulative[:, -1:]
     lengths = np.diff(cumulative, axis=1, prepend=0.0)
@@ -236,7 +241,7 @@ def _third_contact_on_pieces(rng, objects: Objects, u_taken, meet, n0, n1):
     e = to_p / np.maximum(distance, 1e-300)[..., None]
     out0 = -q["previous_inward"]
     arc_len = lengths[:, 0::2]
-    candidates_s, candidates_ok = [face_s], [face_ok]
+    candidates_s, candidates_ok, candidates_n = [face_s], [face_ok], [q["inward"]]
     for sign in (1.0, -1.0):
         out = sign * e  # the outward normal at the candidate point
         angle = np.arctan2(out0[..., 0] * out[..., 1] - out0[..., 1] * out[..., 0],
@@ -247,13 +252,15 @@ def _third_contact_on_pieces(rng, objects: Objects, u_taken, meet, n0, n1):
             arc_along < arc_len - 1e-9 * total)
         candidates_s.append((before[:, 0::2] + arc_along) / total)
         candidates_ok.append(ok)
+        candidates_n.append(-out)
     cand_s = np.concatenate(candidates_s, axis=1)
     cand_ok = np.concatenate(candidates_ok, axis=1)
     # Not contacts 1 and 2 themselves.
     for c in range(u_taken.shape[1]):
         gap = np.abs(np.mod(cand_s - u_taken[:, c:c + 1] + 0.5, 1.0) - 0.5)
         cand_ok &= gap > 1e-9
-    cand_ok &= _balances(n0, n1, objects.at(cand_s)[1])
+    # Each candidate's normal is known in closed form (the face's, or along the arc's radius).
+    cand_ok &= _balances(n0, n1, np.concatenate(candidates_n, axis=1))
     has = cand_ok.any(axis=1)
     weights = cand_ok.astype(float)
     cumulative_w = np.cumsum(weights, axis=1)
@@ -261,7 +268,6 @@ def _third_contact_on_pieces(rng, objects: Objects, u_taken, meet, n0, n1):
                                                                          1.0), axis=1)
     u = cand_s[np.arange(m), pick]
     p, n, radius = objects.at(u[:, None])
-    del rows
     return p[:, 0], n[:, 0], radius[:, 0], has
 
 

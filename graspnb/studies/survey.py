@@ -434,12 +434,13 @@ def _check_contacts(tips, n):
 
 
 def _candidates(rng, tips, n, m, distribution):
-    """m candidates, grouped by vertex count; the usable ones as a list of array tuples
-    (vertices padded to the largest count, count, pointed, position, direction, f)."""
+    """m candidates, built group by group of vertex count; the usable ones as one tuple
+    (vertices padded to the largest count, count, pointed, position, direction, f), in
+    the order they were drawn."""
     count = rng.choice(np.asarray(VERTEX_COUNTS), size=m)
     pointed = _tip_pattern(rng, tips, count, n)
     V_max = max(VERTEX_COUNTS)
-    kept = []
+    kept, drawn_at = [], []
     for V in VERTEX_COUNTS:
         mine = count == V
         if not mine.any():
@@ -450,7 +451,12 @@ def _candidates(rng, tips, n, m, distribution):
                                 axis=1)
         kept.append((padded, np.full(len(vertices), V), pointed[mine][ok], position[ok],
                      direction[ok], f[ok]))
-    return kept
+        drawn_at.append(np.flatnonzero(mine)[ok])
+    # Back in the order drawn: the caller keeps the first ones it needs, and taking them
+    # group by group would keep the polygons with few vertices (biasing every sample whose
+    # last batch is cut short).
+    order = np.argsort(np.concatenate(drawn_at), kind="stable")
+    return tuple(np.concatenate([part[i] for part in kept])[order] for i in range(6))
 
 
 def sample_stiffness(rng, m, n, stiffness, distribution):
@@ -540,10 +546,10 @@ def sample_grasps(tips: str = "mixed", contacts: int = 3, samples: int = 1000, s
     largest = min(200_000, max(1024, chunk_size(n) * 8))
     batch = min(max(2 * m, 1024), largest)
     while have < m:
-        parts = _candidates(rng, tips, n, batch, distribution)
+        part = _candidates(rng, tips, n, batch, distribution)
         drawn += batch
-        kept += parts
-        have += sum(len(part[1]) for part in parts)
+        kept.append(part)
+        have += len(part[1])
         rate = have / drawn
         if drawn >= 20_000 and rate < MIN_ACCEPTANCE:
             raise ValueError(f"contacts: only {have} of {drawn} candidates ({rate:.2g}) of "

@@ -124,6 +124,20 @@ def test_same_seed_same_grasps_and_different_seed_different():
     assert not np.array_equal(a.grasps.position, c.grasps.position)
 
 
+@pytest.mark.parametrize("tips", ["pointed", "mixed"])
+def test_a_small_sample_follows_the_same_distribution_as_a_large_one(tips):
+    # Regression: candidates were kept group by group of vertex count, so a sample cut
+    # short in its last batch kept the polygons with few vertices (100 grasps: triangles
+    # and squares only).
+    small = np.concatenate([survey.sample_grasps(tips, 3, 50, seed=s).polygons.count
+                            for s in range(30)])
+    large = survey.sample_grasps(tips, 3, 5000, seed=99).polygons.count
+    assert small.size == 1500
+    # Means of about 1500 and 5000 vertex counts (sd about 1.7): 0.3 is over 5 standard errors.
+    assert abs(small.mean() - large.mean()) < 0.3
+    assert set(np.unique(small)) == set(survey.VERTEX_COUNTS)
+
+
 def test_rigid_stiffness_is_infinite_in_both_directions():
     s = survey.sample_grasps("flat", 3, 50, seed=1, stiffness="rigid")
     assert np.all(np.isinf(s.grasps.stiffness)) and np.all(np.isinf(s.tangential_stiffness))
