@@ -241,7 +241,8 @@ def _survey_parser(sub):
     survey.add_argument("--stiffness", choices=STIFFNESSES, default="finite",
                         help="finite or rigid contacts (default finite)")
     survey.add_argument("--distribution", choices=DISTRIBUTIONS, default="uniform",
-                        help="how grasps are drawn (see graspnb.studies.survey; default uniform)")
+                        help="how grasps are drawn (see graspnb.studies.survey; with --paired "
+                             "only the springs, central being softer; default uniform)")
     survey.add_argument("--paired", action="store_true",
                         help="try every tip shape (pointed, round, flat) at the same contact "
                              "points of one object (see graspnb.studies.paired)")
@@ -282,12 +283,11 @@ def _survey(args) -> int:
 def _paired(args) -> int:
     from .studies.paired import TIP_RADII, paired_survey
 
-    given = {"--tips": args.tips != "mixed", "--stiffness": args.stiffness != "finite",
-             "--distribution": args.distribution != "uniform"}
+    given = {"--tips": args.tips != "mixed", "--stiffness": args.stiffness != "finite"}
     for option, used in given.items():
         if used:
             raise ValueError(f"{option} does not apply with --paired (every tip shape is "
-                             f"tried at the same points, finite springs drawn as 'uniform')")
+                             f"tried at the same points, with finite springs)")
     if args.contacts > 10:
         raise ValueError(f"with --paired, contacts must be 3 to 10, got {args.contacts}")
     radii = tuple(args.tip_radii) if args.tip_radii is not None else TIP_RADII
@@ -296,12 +296,13 @@ def _paired(args) -> int:
         raise ValueError(f"--tip-radii must be finite radii > 0 [mm] (pointed and flat are "
                          f"always tried), got {_k_text(bad)}")
     result = paired_survey(args.object or "smooth", args.contacts, args.samples, args.seed,
-                           radii, args.friction, args.workers)
+                           radii, args.friction, args.distribution, args.workers)
     if args.json:
         print(_dumps(result.as_dict()))
         return 0
     print(f"{result.samples} geometries on {result.object} objects, {result.contacts} "
-          f"contacts, friction {result.friction}: every tip shape at the same points "
+          f"contacts, friction {result.friction}, {result.springs} springs: every tip shape "
+          f"at the same points "
           f"({result.seconds:.2f} s)")
     width = max(len(name) for name in result.tips)
     print(f"{'tip':<{width}}  {'stable':>8}  {'of':>8}  {'fraction':>8}  95% Wilson      "
@@ -517,3 +518,6 @@ def main(argv=None) -> int:
     except ValueError as err:  # validation of the model's input
         print(f"python -m graspnb: error: {err}", file=sys.stderr)
         return 2
+    except BrokenPipeError:  # the reader stopped reading (| head): not an error of ours
+        sys.stderr.close()
+        return 0

@@ -75,6 +75,7 @@ from .collision_scene import (
     hull_parts,
     object_piece,
     probe,
+    rounded_hull,
     shape_for,
 )
 from .geometry import cross
@@ -104,10 +105,13 @@ class CollisionModel(Model):
         corner, more is a circle, which the grasp's model calls a round tip
         of curvature ``1 / tip_radius``.
     object_parts : sequence of ObjectPart, optional
-        The object's convex shapes in the object frame. By default one convex
-        hull through every contact when that touches no finger elsewhere, else
-        a piece per contact joined by bars to a hub (a non-convex object of
-        several convex shapes on one body).
+        The object's convex shapes in the object frame. By default: where the
+        object has one radius R at every contact, one Poly of radius R about the
+        contacts' centres of curvature (:func:`~.collision_scene.rounded_hull`) if
+        that is convex with each contact on its own arc; else one convex hull through
+        every contact when that touches no finger elsewhere; else a piece per contact
+        joined by bars to a hub (a non-convex object of several convex shapes on one
+        body).
 
     Attributes
     ----------
@@ -149,7 +153,7 @@ class CollisionModel(Model):
         self._probes = [probe(c, f) for c, f in zip(grasp.contacts, self._fingers, strict=True)]
         if object_parts is None:
             pieces = [object_piece(c, i, collision) for i, c in enumerate(grasp.contacts)]
-            parts = hull_parts(grasp, pieces, collision)
+            parts = rounded_hull(grasp) or hull_parts(grasp, pieces, collision)
             self.object_kind = "convex" if parts is not None else "non-convex"
             if parts is None:
                 parts = hub_parts(grasp, pieces, self._fingers, collision)

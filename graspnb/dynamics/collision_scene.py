@@ -255,6 +255,30 @@ def hull_parts(grasp: Grasp, pieces, cs: CollisionSettings):
     return parts + [piece.part for piece in pieces if piece.part.radius > 0]
 
 
+def rounded_hull(grasp: Grasp):
+    r"""One rounded convex Poly when the object has the same radius R at every contact.
+
+    pymunk's ``Poly`` of radius R is its core inflated by R: near the core's corner c its
+    boundary is an arc of radius R about c. With the contacts' centres of curvature
+    :math:`c_i = p_i + R\,n_i` as the core, contact i lies on corner i's arc exactly
+    when :math:`c_i` is the core's farthest corner in the direction :math:`-n_i`: then
+    the shape is convex, round with radius R at every contact, and touches each finger
+    only there. Returns None otherwise (or when the radii differ).
+    """
+    radii = [radius_of(c.object_curvature) for c in grasp.contacts]
+    if not all(0 < r < math.inf for r in radii) or max(radii) - min(radii) > 1e-12 * max(
+            radii):
+        return None
+    R = radii[0]
+    centres = np.array([c.position + R * c.direction for c in grasp.contacts])
+    for i, c in enumerate(grasp.contacts):
+        reach = (centres - centres[i]) @ (-c.direction)
+        reach[i] = -math.inf
+        if np.max(reach) > -1e-9 * R:  # another corner's arc reaches as far out
+            return None
+    return [ObjectPart(centres, R)]
+
+
 def hub_parts(grasp: Grasp, pieces, fingers, cs: CollisionSettings):
     """Pieces joined by straight bars to one hub: a non-convex object of convex parts.
 

@@ -4,7 +4,6 @@ from __future__ import annotations
 
 import io
 import math
-import time
 
 from .._writing import output_path, write_atomic
 from ._read import GraspFile, GraspFileError
@@ -16,14 +15,11 @@ PLOT_SUFFIXES = (".png", ".svg", ".pdf")
 def simulate(grasp_file: GraspFile, stable: bool | None = None) -> dict:
     """Confirm the verdict with the pymunk force model.
 
-    The model is :class:`graspnb.dynamics.simulation.ForceModel`.
-
-    The object is kicked from rest and the slow mode's eigenvalue
-    :math:`\\lambda` [1/ms²] of the recorded motion is estimated: positive is
-    stable. Whether a conservative grasp is stable does not depend on its mass
-    distribution, so the object is given its centre of mass at the contacts'
-    centroid and a mass that keeps the fastest contact mode well resolved by
-    the step (see the code).
+    The model is :class:`graspnb.dynamics.simulation.ForceModel` (or its sticking form),
+    run by :func:`graspnb.dynamics.margin.measured_margin`: the object is kicked from rest
+    and the slow mode's eigenvalue :math:`\\lambda` [1/ms²] of the recorded motion is
+    estimated, positive if stable; with the mass matrix chosen there, :math:`m\\lambda` is
+    the static ``margin`` [N/mm] measured from the motion.
 
     Parameters
     ----------
@@ -31,20 +27,13 @@ def simulate(grasp_file: GraspFile, stable: bool | None = None) -> dict:
     stable : bool, optional
         The static verdict to compare with (None: no comparison).
 
-    With the object's mass matrix :math:`m\\,\\mathrm{diag}(1, 1, L^2)` about the
-    centroid (L: the contacts' RMS distance from it), :math:`m\\lambda` of the
-    slowest mode is the smallest eigenvalue of the stiffness per mm of RMS
-    contact motion: the simulation measures the static ``margin`` [N/mm] itself.
-
     Returns
     -------
     dict
         ``eigenvalue`` [1/ms²] (None when the model cannot run, then ``reason``
         says why), ``stable``, ``agrees``, ``mass`` [g], ``steps``, ``seconds``.
     """
-    from ..dynamics.base import SimulationSettings
-    from ..dynamics.simulation import ForceModel
-    from ..dynamics.sticking import StickingForceModel
+    from ..dynamics.margin import measured_margin
 
     grasp = grasp_file.grasp
     if grasp_file.sticks and not (all(grasp_file.sticking) and all(
@@ -57,23 +46,14 @@ def simulate(grasp_file: GraspFile, stable: bool | None = None) -> dict:
     if rigid:
         return {"eigenvalue": None, "reason": f"contacts {rigid} are rigid; the force model "
                 "needs a finite stiffness at every contact"}
-    centroid, length = grasp.as_array().reference()
-    base = SimulationSettings()
-    total = sum(c.stiffness for c in grasp.contacts) + sum(grasp_file.tangential_stiffness)
-    # omega_max^2 <= sum(k) / m: keep omega_max * dt near 0.1 for the symplectic step.
-    mass = max(base.object_mass, total * (base.time_step / 0.1) ** 2)
-    settings = SimulationSettings(object_mass=mass, object_moment=mass * float(length[0]) ** 2,
-                                  centre_of_mass=tuple(float(v) for v in centroid[0]))
-    start = time.perf_counter()
     try:
-        model = (StickingForceModel(grasp, grasp_file.tangential_stiffness, settings)
-                 if grasp_file.sticks else ForceModel(grasp, settings))
-        lam, steps = model.slow_mode_eigenvalue()
+        found = measured_margin(grasp, "force", grasp_file.tangential_stiffness
+                                if grasp_file.sticks else None)
     except ValueError as err:
         return {"eigenvalue": None, "reason": f"the simulation failed: {err}"}
-    agrees = None if stable is None else (lam > 0) == stable
-    return {"eigenvalue": float(lam), "stable": bool(lam > 0), "agrees": agrees,
-            "mass": mass, "steps": int(steps), "seconds": time.perf_counter() - start,
+    agrees = None if stable is None else found.stable == stable
+    return {"eigenvalue": found.eigenvalue, "stable": found.stable, "agrees": agrees,
+            "mass": found.mass, "steps": found.steps, "seconds": found.seconds,
             "unit": "1/ms^2"}
 
 

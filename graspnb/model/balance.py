@@ -53,17 +53,36 @@ def wrench_matrix(position, direction) -> np.ndarray:
     return np.vstack([n[:, 0], n[:, 1], (arm[:, 0] * n[:, 1] - arm[:, 1] * n[:, 0]) / length])
 
 
+def lines_meet(p0, n0, p1, n1):
+    """Where the line through ``p0`` along ``n0`` meets the one through ``p1`` along ``n1``.
+
+    Parameters
+    ----------
+    p0, n0, p1, n1 : array_like, shape (..., 2)  [mm], directions of any length
+
+    Returns
+    -------
+    point : numpy.ndarray, shape (..., 2)  [mm]
+        ``p0`` where the lines are parallel (``ok`` False).
+    ok : numpy.ndarray of bool, shape (...)
+        The lines are not parallel (the sine of their angle above 1e-9).
+    """
+    p0, n0, p1, n1 = (np.asarray(v, dtype=float) for v in (p0, n0, p1, n1))
+    det = n0[..., 0] * n1[..., 1] - n0[..., 1] * n1[..., 0]
+    size = np.hypot(n0[..., 0], n0[..., 1]) * np.hypot(n1[..., 0], n1[..., 1])
+    ok = np.abs(det) > 1e-9 * size
+    rel = p1 - p0
+    along = (rel[..., 0] * n1[..., 1] - rel[..., 1] * n1[..., 0]) / np.where(ok, det, 1.0)
+    return p0 + np.where(ok, along, 0.0)[..., None] * n0, ok
+
+
 def _meeting_points(position, direction):
     """Where each pair of lines of action meets (None for parallel lines)."""
     out = []
     for i in range(len(position)):
         for j in range(i + 1, len(position)):
-            A = np.c_[direction[i], -direction[j]]
-            if abs(np.linalg.det(A)) < 1e-12:
-                out.append((i, j, None))
-                continue
-            s = np.linalg.solve(A, np.asarray(position[j]) - np.asarray(position[i]))
-            out.append((i, j, np.asarray(position[i]) + s[0] * np.asarray(direction[i])))
+            point, ok = lines_meet(position[i], direction[i], position[j], direction[j])
+            out.append((i, j, point if ok else None))
     return out
 
 

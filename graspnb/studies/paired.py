@@ -39,6 +39,7 @@ from dataclasses import dataclass
 import numpy as np
 
 from .. import _validate
+from ..model.balance import lines_meet
 from ..model.curvature import curvature_from_radius, inside_model
 from ..model.friction import FRICTIONS, StickingGraspArray
 from ..model.grasp import GraspArray
@@ -46,6 +47,7 @@ from ..model.stability import assess_variants
 from .objects import FAMILIES, Objects, sample_objects
 from .statistics import paired_difference, wilson_interval
 from .survey import (
+    DISTRIBUTIONS,
     MEAN_PRELOAD,
     null_space_preloads,
     sample_stiffness,
@@ -132,14 +134,6 @@ class Geometry:
         if friction == "stick":
             return valid, StickingGraspArray(*args, 1e-9, self.tangential_stiffness[valid])
         return valid, GraspArray(*args)
-
-
-def _meeting_point(p0, n0, p1, n1):
-    det = n0[..., 0] * n1[..., 1] - n0[..., 1] * n1[..., 0]
-    ok = np.abs(det) > 1e-9
-    rel = p1 - p0
-    along = (rel[..., 0] * n1[..., 1] - rel[..., 1] * n1[..., 0]) / np.where(ok, det, 1.0)
-    return p0 + along[..., None] * n0, ok
 
 
 def _balances(n0, n1, n2):
@@ -276,7 +270,7 @@ def _candidates(rng, family, n, batch):
     if n == 3:
         s = rng.random((batch, 2))
         point, normal, radius = objects.boundary(s)
-        meet, ok = _meeting_point(point[:, 0], normal[:, 0], point[:, 1], normal[:, 1])
+        meet, ok = lines_meet(point[:, 0], normal[:, 0], point[:, 1], normal[:, 1])
         # Contacts 1 and 2 as the objects' own parameter, to leave their cells out.
         u_taken = objects.parameter(s)
         p3, n3, r3, found = _third_contact(rng, objects, u_taken, meet, normal[:, 0],
@@ -294,7 +288,8 @@ def _candidates(rng, family, n, batch):
     return objects, position, direction, radius, f, ok
 
 
-def sample_geometry(family: str, contacts: int = 3, samples: int = 1000, seed=0) -> Geometry:
+def sample_geometry(family: str, contacts: int = 3, samples: int = 1000, seed=0,
+                    springs: str = "uniform") -> Geometry:
     """Random balanced contact geometries on objects of a family (see the module docstring).
 
     Parameters
@@ -304,12 +299,16 @@ def sample_geometry(family: str, contacts: int = 3, samples: int = 1000, seed=0)
         3 to 10.
     samples : int
     seed : int or numpy.random.Generator
+    springs : {'uniform', 'central'}
+        The stiffness distribution of :func:`graspnb.studies.survey.sample_grasps` of that
+        name: ``'central'`` has the softer fingers.
 
     Returns
     -------
     Geometry
     """
     _validate.choice(family, "object", FAMILIES)
+    _validate.choice(springs, "springs", DISTRIBUTIONS)
     n = _validate.count(contacts, "contacts", minimum=3, maximum=10)
     m = _validate.count(samples, "samples", minimum=1)
     rng = seed if isinstance(seed, np.random.Generator) else np.random.default_rng(
@@ -330,7 +329,7 @@ def sample_geometry(family: str, contacts: int = 3, samples: int = 1000, seed=0)
     position, direction, radius, f = (np.concatenate([k[i] for k in kept])[:m]
                                       for i in range(1, 5))
     f = MEAN_PRELOAD * f / np.mean(f, axis=1, keepdims=True)
-    k, k_t = sample_stiffness(rng, m, n, "finite", "uniform")
+    k, k_t = sample_stiffness(rng, m, n, "finite", springs)
     return Geometry(objects, position, direction, radius, f, k, k_t, have / drawn)
 
 
@@ -350,6 +349,7 @@ class PairedResult:
     object: str
     contacts: int
     friction: str
+    springs: str
     samples: int
     tip_radii: tuple
     tips: dict
@@ -360,16 +360,17 @@ class PairedResult:
 
     def as_dict(self) -> dict:
         return {"object": self.object, "contacts": self.contacts, "friction": self.friction,
-                "samples": self.samples, "tip_radii": list(self.tip_radii), "tips": self.tips,
+                "springs": self.springs, "samples": self.samples,
+                "tip_radii": list(self.tip_radii), "tips": self.tips,
                 "pairs": self.pairs, "curvature": self.curvature,
                 "acceptance": self.acceptance, "seconds": self.seconds}
 
 
-def _chunk(family, n, friction, size, seed_sequence, radii):
+def _chunk(family, n, friction, springs, size, seed_sequence, radii):
     """Verdicts of every tip shape on one chunk of geometries: stable (+1), not (0),
     cannot touch (-1) per shape, and each geometry's curvature ratio."""
     rng = np.random.default_rng(seed_sequence)
-    geometry = sample_geometry(family, n, size, rng)
+    geometry = sample_geometry(family, n, size, rng, springs)
     codes = np.full((len(radii), size), -1, dtype=np.int8)
     built = [geometry.grasps(radius, friction) for radius in radii]
     # Shapes that can touch the same geometries are decided together: the work that
@@ -392,7 +393,7 @@ def estimate_seconds(contacts: int, samples: int, shapes: int, workers: int = 1)
 
 def paired_survey(object: str = "smooth", contacts: int = 3, samples: int = 200_000,
                   seed: int = 0, tip_radii=TIP_RADII, friction: str = "none",
-                  workers: int = 1) -> PairedResult:
+                  springs: str = "uniform", workers: int = 1) -> PairedResult:
     """Every tip shape at the same points: stable fractions and paired differences.
 
     Parameters
@@ -408,6 +409,8 @@ def paired_survey(object: str = "smooth", contacts: int = 3, samples: int = 200_
     friction : {'none', 'stick'}
         ``'stick'``: every contact sticks (:mod:`graspnb.model.friction`), with the
         sampled tangential stiffness and tips that do not turn.
+    springs : {'uniform', 'central'}
+        The stiffness distribution (:func:`sample_geometry`).
     workers : int
 
     Returns
@@ -425,6 +428,7 @@ def paired_survey(object: str = "smooth", contacts: int = 3, samples: int = 200_
     m = _validate.count(samples, "samples", minimum=1)
     seed = _validate.count(seed, "seed", 0)
     _validate.choice(friction, "friction", FRICTIONS)
+    _validate.choice(springs, "springs", DISTRIBUTIONS)
     workers = _validate.count(workers, "workers", minimum=1)
     radii_in = _validate.real_array(tip_radii, "tip_radii")
     if radii_in.ndim != 1 or not np.all(np.isfinite(radii_in) & (radii_in > 0)):
@@ -438,7 +442,8 @@ def paired_survey(object: str = "smooth", contacts: int = 3, samples: int = 200_
                          f"than the {MAX_SECONDS:.0f} s allowed")
     start = time.perf_counter()
     sizes = [CHUNK] * (m // CHUNK) + ([m % CHUNK] if m % CHUNK else [])
-    jobs = [(object, n, friction, size, np.random.SeedSequence(seed, spawn_key=(i,)), radii)
+    jobs = [(object, n, friction, springs, size, np.random.SeedSequence(seed, spawn_key=(i,)),
+             radii)
             for i, size in enumerate(sizes)]
     results = _run(jobs, workers)
     codes = np.concatenate([r[0] for r in results], axis=1)
@@ -468,7 +473,7 @@ def paired_survey(object: str = "smooth", contacts: int = 3, samples: int = 200_
             inside = (which == b) & (row >= 0)
             fractions.append(float(np.mean(row[inside] == 1)) if inside.any() else None)
         curvature[name] = fractions
-    return PairedResult(object, n, friction, m, tuple(map(float, radii_in)), tips, pairs,
+    return PairedResult(object, n, friction, springs, m, tuple(map(float, radii_in)), tips, pairs,
                         curvature, acceptance, time.perf_counter() - start)
 
 

@@ -566,57 +566,6 @@ def sample_grasps(tips: str = "mixed", contacts: int = 3, samples: int = 1000, s
 
 
 
-# --- where the lines of action meet -----------------------------------------------------
-
-def meeting_points(grasps: GraspArray) -> np.ndarray:
-    """Where the lines of action of three-contact grasps meet, shape (m, 2) [mm].
-
-    Three forces balance only when their lines meet in one point (or are
-    parallel); the intersection of lines 1 and 2 is that point.
-    """
-    if not isinstance(grasps, GraspArray) or grasps.n_contacts != 3:
-        raise ValueError("grasps must be a graspnb.GraspArray of three-contact grasps")
-    p, n = grasps.position, grasps.direction
-    det = _cross(n[:, 0], n[:, 1])
-    with np.errstate(divide="ignore", invalid="ignore"):
-        along = _cross(p[:, 1] - p[:, 0], n[:, 1]) / det
-    return p[:, 0] + along[:, None] * n[:, 0]
-
-
-def preload_rotational_stiffness(grasps: GraspArray, pointed) -> np.ndarray:
-    r"""Stiffness [N mm] of the rotation about the meeting point of three rigid contacts.
-
-    With every contact rigid, the one motion left to first order is the rotation
-    about the point P where the lines of action meet (:func:`meeting_points`), and
-    its stiffness comes from the preloads alone:
-
-    .. math:: K_P = \sum_i \sigma_i F_{n0,i}\, s_i, \qquad s_i = (P - p_i)\cdot n_i,
-
-    with :math:`\sigma_i = +1` for a pointed tip and :math:`-1` for a flat finger,
-    and :math:`s_i` the distance from contact i to P along its force. (A rotation
-    by :math:`\theta` about P indents circles of radii :math:`\rho_A, \rho_B` by
-    :math:`(\rho_B - s)(\rho_A + s)\theta^2 / 2(\rho_A + \rho_B)`; the pointed and
-    flat limits give :math:`\pm s\,\theta^2/2`.) For pointed tips on a convex
-    object, :math:`\sum_i F_{n0,i} s_i` equals :math:`\sum_i F_{n0,i} d_i(c)` for
-    any point c, :math:`d_i(c)` the distance from c to the line of face i, which is
-    positive for c inside: all-pointed grasps are stable and all-flat ones are not.
-
-    Parameters
-    ----------
-    grasps : GraspArray
-        Three-contact grasps.
-    pointed : array_like of bool, shape (m, 3)
-
-    Returns
-    -------
-    numpy.ndarray, shape (m,)  [N mm]
-    """
-    meet = meeting_points(grasps)
-    s = np.sum((meet[:, None] - grasps.position) * grasps.direction, axis=-1)
-    sigma = np.where(np.asarray(pointed, dtype=bool), 1.0, -1.0)
-    return np.sum(sigma * grasps.preload * s, axis=1)
-
-
 #: Grasps per chunk of a survey of up to 10 contacts: each chunk has its own random
 #: stream (spawned from the seed), so the numbers do not depend on how many processes
 #: share the work. More contacts take smaller chunks (:func:`chunk_size`).

@@ -7,7 +7,7 @@ import pytest
 
 from graspnb import assess_many, assess_stability
 from graspnb.model.potential import grasp_potential
-from graspnb.studies import survey
+from graspnb.studies import concurrent, survey
 
 CASES = [(tips, n) for n in (3, 4, 5) for tips in survey.TIPS]
 
@@ -108,7 +108,7 @@ def test_contacts_sit_on_the_boundary_as_described(samples, tips, n):
 @pytest.mark.parametrize("tips", survey.TIPS)
 def test_three_contacts_have_concurrent_lines_of_action(samples, tips):
     g = samples[tips, 3, "central"].grasps
-    meet = survey.meeting_points(g)
+    meet = concurrent.meeting_points(g)
     for j in range(3):
         offset = meet - g.position[:, j]
         miss = np.abs(cross(g.direction[:, j], offset))
@@ -222,7 +222,7 @@ def test_rigid_three_contacts_follow_the_sign_of_the_preload_moment(distribution
     """Rigid, 3 contacts: stable iff sum sigma_i F_i s_i > 0 about the meeting point."""
     s = survey.sample_grasps("mixed", 3, 3000, seed=9, stiffness="rigid",
                              distribution=distribution)
-    moment = survey.preload_rotational_stiffness(s.grasps, s.pointed)
+    moment = concurrent.preload_rotational_stiffness(s.grasps, s.pointed)
     verdict = assess_many(s.grasps)
     clear = np.abs(moment) > 1e-9 * np.sum(s.grasps.preload, axis=1) * survey.OBJECT_SIZE
     assert clear.mean() > 0.99
@@ -377,7 +377,7 @@ def test_plot_sampled_grasp_and_box_threshold():
     s = survey.sample_grasps("mixed", 3, 1, seed=0)
     V = s.polygons.vertices[0, : s.polygons.count[0]]
     ax = plotting.plot_sampled_grasp(V, s.grasps.position[0], s.grasps.direction[0],
-                                     s.pointed[0], meet=survey.meeting_points(s.grasps)[0])
+                                     s.pointed[0], meet=concurrent.meeting_points(s.grasps)[0])
     assert len(ax.patches) >= 1 + 3 + 3  # polygon, fingers, force arrows
     plt.close(ax.figure)
     ax = plotting.plot_box_threshold([0.0, 0.1], [20.0, 6.67], simulated=[(0.1, 6.67)],
