@@ -24,9 +24,10 @@ curvature :math:`\rho_B` (0 at a vertex, ``inf`` on a straight face):
 
 Every object is turned by a uniform angle about its centre, which is the origin. The
 boundary is parametrised by arc length ``s`` in [0, 1) (the fraction of the perimeter
-from a start point), so "a point uniformly along the boundary" is ``s`` uniform. Arc
-lengths are tabulated on :data:`TABLE` points per object and interpolated (exact for
-polygons; for curves the points are exact and only their spread is approximate).
+from a start point), so "a point uniformly along the boundary" is ``s`` uniform. For
+curves the arc length is tabulated on :data:`TABLE` points per object (Simpson's rule)
+and inverted by Hermite interpolation: the points are exact, and their density along the
+boundary is uniform to about 0.5 % (exact for polygons).
 Units: mm.
 """
 
@@ -45,8 +46,7 @@ SIZE = 30.0
 #: Vertex counts of the polygons (uniform over these).
 VERTEX_COUNTS = (3, 4, 5, 6, 7, 8)
 #: Points of each object's arc-length table (curves). The boundary points themselves are
-#: exact; the table only sets how evenly "uniformly along the boundary" spreads them
-#: (to about 1e-3 of the perimeter).
+#: exact; the table only sets how evenly "uniformly along the boundary" spreads them.
 TABLE = 64
 
 
@@ -284,10 +284,17 @@ def _superellipse_at(parameters, u):
     # f(x) = x^q / (x^q + (1 - x)^q), q = p/2, spaces them about evenly.
     quadrant = np.floor(u / (np.pi / 2))
     x = np.clip(u / (np.pi / 2) - quadrant, 0.0, 1.0)
-    with np.errstate(divide="ignore"):
-        f = 1.0 / (1.0 + ((1.0 - x) / x) ** (p / 2))
-    t = (quadrant + f) * (np.pi / 2)
-    c, s = np.cos(t), np.sin(t)
+    # cos and sin of t = (quadrant + f) pi/2 from the quadrant's own angle, f or 1 - f
+    # whichever is small, so that a point near an axis keeps its small coordinate
+    # (pi + 1e-19 would round to pi).
+    lo, hi = x ** (p / 2), (1.0 - x) ** (p / 2)
+    f, g = lo / (lo + hi), hi / (lo + hi)
+    near_start = x < 0.5
+    ct = np.where(near_start, np.cos(f * np.pi / 2), np.sin(g * np.pi / 2))
+    st = np.where(near_start, np.sin(f * np.pi / 2), np.cos(g * np.pi / 2))
+    q = np.mod(quadrant, 4)
+    c = np.select([q == 0, q == 1, q == 2], [ct, -st, -ct], st)
+    s = np.select([q == 0, q == 1, q == 2], [st, ct, -st], -ct)
     # |x/a| = |cos t|^(2/p), so |x/a|^(p-1) = cos^2 / |x/a| and |x/a|^(p-2) = cos^2 / |x/a|^2:
     # one power per coordinate (p > 2, so both vanish where the coordinate does).
     u = np.abs(c) ** (2.0 / p)
@@ -358,26 +365,28 @@ _CURVES = {"ellipse": _ellipse_at, "superellipse": _superellipse_at, "smooth": _
 
 
 def _arc_table(family, parameters, m):
-    """Cumulative arc length at TABLE + 1 parameter values of each curve, from 0 to 2 pi.
+    """Arc length and speed ds/dt at TABLE + 1 parameter values t of each curve, 0 to 2 pi.
 
-    The speed ds/dt is known in closed form for the ellipse (its semi-axes) and for the
-    smooth curves (the radius of curvature: ds = rho dphi), summed by the trapezoidal
-    rule; the superellipse takes chords.
+    The speed is known in closed form for the ellipse (its semi-axes) and for the smooth
+    curves (the radius of curvature: ds = rho dphi); for the superellipse it is the
+    points' central difference. Each table step is integrated by Simpson's rule.
     """
-    t = np.broadcast_to(np.linspace(0.0, 2 * np.pi, TABLE + 1), (m, TABLE + 1))
+    t = np.linspace(0.0, 2 * np.pi, 2 * TABLE + 1)  # nodes and the midpoints between them
     if family == "ellipse":
         a, b = parameters["a"][:, None], parameters["b"][:, None]
         speed = np.sqrt(a**2 * np.sin(t) ** 2 + b**2 * np.cos(t) ** 2)
     elif family == "smooth":
-        s0, s2 = _harmonics(parameters, t[0], (0, 2))
-        speed = parameters["R"][:, None] + s0.real - s2.real  # h + h
+        s0, s2 = _harmonics(parameters, t, (0, 2))
+        speed = parameters["R"][:, None] + s0.real - s2.real  # h + h''
     else:
-        point, _, _ = _CURVES[family](parameters, t)
-        step = np.hypot(*np.diff(point, axis=1).transpose(2, 0, 1))
-        return np.concatenate([np.zeros((m, 1)), np.cumsum(step, axis=1)], axis=1)
+        h = 1e-6
+        ahead, _, _ = _CURVES[family](parameters, np.broadcast_to(t + h, (m, t.size)))
+        behind, _, _ = _CURVES[family](parameters, np.broadcast_to(t - h, (m, t.size)))
+        speed = np.hypot(*(ahead - behind).transpose(2, 0, 1)) / (2 * h)
     dt = 2 * np.pi / TABLE
-    return np.concatenate([np.zeros((m, 1)), np.cumsum(0.5 * dt * (speed[:, 1:] + speed[:, :-1]),
-                                                        axis=1)], axis=1)
+    steps = dt / 6 * (speed[:, :-2:2] + 4 * speed[:, 1::2] + speed[:, 2::2])
+    arc = np.concatenate([np.zeros((m, 1)), np.cumsum(steps, axis=1)], axis=1)
+    return arc, speed[:, ::2].copy()
 
 
 def _curve_boundary(family):
@@ -388,8 +397,16 @@ def _curve_boundary(family):
 
 
 def _curve_parameter(parameters, s):
-    """The curve's own parameter (in [0, 2 pi)) at arc-length fractions s, row by row."""
-    cumulative = parameters["arc"] / parameters["arc"][:, -1:]  # 0 ... 1 per row
+    """The curve's own parameter (in [0, 2 pi)) at arc-length fractions s, row by row.
+
+    Between two table nodes t(s) is the cubic Hermite interpolant with the exact slopes
+    dt/ds = 1/speed at the nodes, so the points spread along the boundary with the local
+    density right to about 1e-4 (a straight line between nodes would be off by up to 25 %
+    on a superellipse of 64 nodes).
+    """
+    arc, speed = parameters["arc"], parameters["speed"]
+    total = arc[:, -1:]
+    cumulative = arc / total  # 0 ... 1 per row
     m, table = cumulative.shape
     # One searchsorted for every row: rows shifted apart by 2 (their values are in [0, 1]).
     offset = 2.0 * np.arange(m)[:, None]
@@ -397,8 +414,14 @@ def _curve_parameter(parameters, s):
     index = np.clip(index.reshape(s.shape) - 1 - table * np.arange(m)[:, None], 0, table - 2)
     low = np.take_along_axis(cumulative, index, axis=1)
     high = np.take_along_axis(cumulative, index + 1, axis=1)
-    fraction = (s - low) / np.maximum(high - low, 1e-300)
-    return (index + fraction) * (2 * np.pi / (table - 1))
+    x = (s - low) / np.maximum(high - low, 1e-300)
+    dt = 2 * np.pi / (table - 1)
+    # Slopes of t against x in units of the cell: (cell's arc length / dt) / speed.
+    mean_speed = (high - low) * total / dt
+    m0 = mean_speed / np.take_along_axis(speed, index, axis=1)
+    m1 = mean_speed / np.take_along_axis(speed, index + 1, axis=1)
+    H = (x**3 - 2 * x**2 + x) * m0 + (3 * x**2 - 2 * x**3) + (x**3 - x**2) * m1
+    return (index + H) * dt
 
 
 def _aspect(rng, m):
@@ -427,7 +450,7 @@ def _curves(rng, m, family):
         worst = np.max(-bend, axis=1)
         scale = np.where(worst > 0.75 * R, 0.75 * R / np.maximum(worst, 1e-300), 1.0)
         parameters = {"R": R, "a": a * scale[:, None], "b": b * scale[:, None], "turn": turn}
-    parameters["arc"] = _arc_table(family, parameters, m)
+    parameters["arc"], parameters["speed"] = _arc_table(family, parameters, m)
     return Objects(family, parameters, parameters["arc"][:, -1])
 
 

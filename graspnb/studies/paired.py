@@ -61,6 +61,9 @@ TIP_RADII = (1.0, 5.0, 20.0)
 ROOT_GRID = 64
 #: Geometries per chunk (each chunk has its own random stream).
 CHUNK = 20_000
+#: Most candidates drawn at once (a fixed number: the draws, and so the geometries, then
+#: depend only on the seed and the sample size).
+MAX_BATCH = 40_000
 #: A paired survey estimated to take longer than this [s] is refused before it starts.
 MAX_SECONDS = 3600.0
 #: Measured cost per geometry, contact and tip shape on one worker [s] (benchmarks/RESULTS.md).
@@ -314,7 +317,7 @@ def sample_geometry(family: str, contacts: int = 3, samples: int = 1000, seed=0,
     rng = seed if isinstance(seed, np.random.Generator) else np.random.default_rng(
         _validate.count(seed, "seed", 0))
     kept, drawn, have = [], 0, 0
-    batch = min(max(2 * m, 512), CHUNK * 2)
+    batch = min(max(2 * m, 512), MAX_BATCH)
     while have < m:
         objects, position, direction, radius, f, ok = _candidates(rng, family, n, batch)
         drawn += batch
@@ -324,7 +327,7 @@ def sample_geometry(family: str, contacts: int = 3, samples: int = 1000, seed=0,
         if drawn >= 5000 and rate < MIN_ACCEPTANCE:
             raise ValueError(f"contacts: only {have} of {drawn} candidates ({rate:.2g}) on "
                              f"{family} objects balance with usable preloads")
-        batch = int(min(max(1.2 * (m - have) / max(rate, 1e-12), 512), CHUNK * 2))
+        batch = int(min(max(1.2 * (m - have) / max(rate, 1e-12), 512), MAX_BATCH))
     objects = _merge([(o, ok) for o, _, _, _, _, ok in kept], m)
     position, direction, radius, f = (np.concatenate([k[i] for k in kept])[:m]
                                       for i in range(1, 5))
