@@ -19,7 +19,7 @@ def test_rotation_about_the_meeting_point_decouples(derived):
         F = sp.symbols("F_1:4", real=True)
         s = sp.symbols("s_1:4", real=True)
         sign = 1 if tips == "ppp" else -1
-        assert sp.expand(d.rotation - sign * sum(f * x for f, x in zip(F, s))) == 0
+        assert sp.expand(d.rotation - sign * sum(f * x for f, x in zip(F, s, strict=True))) == 0
         assert d.point_gradient == sp.zeros(2, 1)  # the same sum about every point
         # The translation block is the springs alone: sum k_i n_i n_i^T.
         assert not d.stiffness[:2, :2].free_symbols & set(F)
