@@ -14,7 +14,8 @@ parts:
       - file: book/05_dynamic_check
       - file: book/06_tip_radius
       - file: book/07_general_claims
-      - file: book/08_collision_check
+      - file: book/08_contacts_that_stick
+      - file: book/09_collision_check
       - file: book/conclusions
   - caption: Reference
     chapters:

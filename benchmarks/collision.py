@@ -14,7 +14,7 @@ Prints, side by side in one process and as medians over ``--repeat`` runs:
 * with ``--settings``, how collision_slop, collision_bias, the overlap, the
   solver iterations, the time step and a stiff spring in place of a fixed
   finger change the rest pose and r*;
-* with ``--chapter``, the wall time of executing book/08_collision_check.ipynb.
+* with ``--chapter``, the wall time of executing book/09_collision_check.ipynb.
 """
 
 from __future__ import annotations
@@ -177,12 +177,12 @@ def main():
         import nbformat
         from nbclient import NotebookClient
 
-        path = ROOT / "book" / "08_collision_check.ipynb"
+        path = ROOT / "book" / "09_collision_check.ipynb"
         nb = nbformat.read(path, as_version=4)
         start = time.perf_counter()
         NotebookClient(nb, timeout=900, resources={"metadata": {"path": str(path.parent)}}
                        ).execute()
-        print(f"\nchapter 08_collision_check executed in {time.perf_counter() - start:.1f} s")
+        print(f"\nchapter 09_collision_check executed in {time.perf_counter() - start:.1f} s")
 
 
 if __name__ == "__main__":

@@ -229,6 +229,38 @@ def plot_survey(results, ax=None, legend: bool = True):
     return ax
 
 
+def plot_paired_curvature(result, ax=None, legend: bool = True, minimum: int = 30):
+    """A paired survey's stable fraction of each tip shape against the contacts' curvature.
+
+    Parameters
+    ----------
+    result : graspnb.studies.paired.PairedResult
+    minimum : int
+        Bins with fewer geometries a shape can touch are left out.
+
+    The x axis is the bins' middle of L / rho_B (the grasp's size over the object's radius
+    of curvature at the contacts, the median over them); the last, open bin is drawn at
+    1.5 times its lower edge.
+    """
+    from ..studies.statistics import wilson_interval
+
+    ax = _axes(ax)
+    edges = np.asarray(result.curvature["bins"], dtype=float)
+    middle = np.where(np.isinf(edges[:, 1]), 1.5 * edges[:, 0], edges.mean(axis=1))
+    for i, name in enumerate(result.tips):
+        row = result.curvature[name]
+        keep = [b for b, t in enumerate(row["touching"]) if t >= minimum]
+        if not keep:
+            continue
+        plot_fractions(middle[keep], [row["fraction"][b] for b in keep],
+                       [wilson_interval(row["stable"][b], row["touching"][b]) for b in keep],
+                       ax=ax, label=name, series=i, offset=0.02 * (i - 2),
+                       xlabel=r"$L / \rho_B$")
+    if legend:
+        ax.legend(loc="best")
+    return ax
+
+
 def plot_box_threshold(tangential, radius, ax=None, simulated=None, half_width=None):
     """The box pinch's threshold tip radius against the tangential stiffness.
 

@@ -1,6 +1,6 @@
 r"""Two round finger tips squeezing a box (Kao and Cutkosky 1989), and preload scales.
 
-The anchor of chapter 7's friction section: with tips that stick (the contact of
+The anchor of chapter 8 (contacts that stick): with tips that stick (the contact of
 :mod:`graspnb.model.friction`) the box grasp is restoring for tip radii
 :math:`R > R^* = w - k_t w^2 / F_{n0}`, of which Kao and Cutkosky's frictionless
 :math:`R > w` is the case :math:`k_t = 0`. And, for any sticking grasp, the factor on

@@ -1,6 +1,6 @@
 r"""Convex objects with an exact boundary and its curvature, many at once.
 
-The survey of chapter 7 draws grasps of five families of objects, each given by its
+The paired survey of chapter 7 draws grasps on five families of objects, each given by its
 boundary: at every point a position, the inward unit normal and the signed radius of
 curvature :math:`\rho_B` (0 at a vertex, ``inf`` on a straight face):
 

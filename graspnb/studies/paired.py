@@ -117,6 +117,23 @@ class Geometry:
             ratio = length[:, None] / np.abs(self.object_radius)
         return np.median(ratio, axis=1)
 
+    def discs_clear(self, clearance: float = 0.0) -> np.ndarray:
+        """Shape (m,): every contact lies outside every other contact's osculating disc.
+
+        A pymunk shape whose boundary has radius rho at a point contains the whole disc
+        of radius rho about the centre of curvature (a ``Circle``, or a ``Poly`` or
+        ``Segment`` with that radius), so the collision model can build an object that
+        is round at its contacts only where this holds (by ``clearance`` [mm]).
+        """
+        radius = self.object_radius
+        finite = np.isfinite(radius) & (radius > 0)
+        centre = self.position + np.where(finite, radius, 0.0)[..., None] * self.direction
+        gap = np.hypot(*(self.position[:, None, :] - centre[:, :, None]).transpose(3, 0, 1, 2))
+        gap -= np.where(finite, radius, -np.inf)[..., None]  # (m, disc i, contact j)
+        n = radius.shape[1]
+        gap[:, np.arange(n), np.arange(n)] = np.inf
+        return np.all(gap > clearance, axis=(1, 2))
+
     def grasps(self, tip_radius: float, friction: str = "none"):
         """The grasps with every tip of ``tip_radius`` [mm], and which of them can touch.
 
@@ -423,8 +440,9 @@ def paired_survey(object: str = "smooth", contacts: int = 3, samples: int = 200_
         ``cannot_touch``, ``fraction`` (of those it touches) and ``ci95`` (Wilson);
         ``pairs``: per pair "A vs B" the counts of
         :func:`~graspnb.studies.statistics.paired_difference` over the geometries both
-        touch; ``curvature``: the fraction of each shape in bins of
-        :data:`CURVATURE_BINS`.
+        touch; ``curvature``: ``bins`` (of :data:`CURVATURE_BINS`, the median over the
+        contacts of L / rho_B), ``count`` (geometries per bin) and per shape its
+        ``stable``, ``touching`` and ``fraction`` in each bin.
     """
     _validate.choice(object, "object", FAMILIES)
     n = _validate.count(contacts, "contacts", minimum=3, maximum=10)
@@ -471,11 +489,11 @@ def paired_survey(object: str = "smooth", contacts: int = 3, samples: int = 200_
                                                                strict=True)],
                  "count": np.bincount(which, minlength=edges.size - 1).tolist()}
     for name, row in zip(names, codes, strict=True):
-        fractions = []
-        for b in range(edges.size - 1):
-            inside = (which == b) & (row >= 0)
-            fractions.append(float(np.mean(row[inside] == 1)) if inside.any() else None)
-        curvature[name] = fractions
+        stable = [int(np.sum((which == b) & (row == 1))) for b in range(edges.size - 1)]
+        touching = [int(np.sum((which == b) & (row >= 0))) for b in range(edges.size - 1)]
+        curvature[name] = {"stable": stable, "touching": touching,
+                           "fraction": [k / t if t else None for k, t in zip(
+                               stable, touching, strict=True)]}
     return PairedResult(object, n, friction, springs, m, tuple(map(float, radii_in)), tips, pairs,
                         curvature, acceptance, time.perf_counter() - start)
 

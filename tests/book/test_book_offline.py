@@ -317,7 +317,7 @@ def test_api_page_documents_the_package_and_chapters_link_to_it(html_dir):
                 "graspnb.formatting.table"):
         assert f'id="{obj}"' in api, obj
     for name in ("01_introduction", "02_contact_model", "03_grasp_stiffness", "04_stability",
-                 "05_dynamic_check", "08_collision_check"):
+                 "05_dynamic_check", "09_collision_check"):
         assert 'href="api.html#graspnb.' in pages[name], f"{name} links nowhere into the API"
 
 
