@@ -40,6 +40,7 @@ import numpy as np
 
 from .. import _validate
 
+#: The families of objects, in the order of the book's tables.
 FAMILIES = ("polygon", "rounded", "ellipse", "superellipse", "smooth")
 #: Circumradius of the polygons [mm]; the curves have the same area as its circle.
 SIZE = 30.0
