@@ -277,25 +277,41 @@ def _ellipse_normal_residual(parameters, meet, t):
     return -(mx * s / b - my * c / a + c * s * (b / a - a / b)) / np.hypot(c / a, s / b)
 
 
-def _superellipse_at(parameters, u):
-    a, b, p = (parameters[k][:, None] for k in ("a", "b", "p"))
-    turn = parameters["turn"]
-    # The angle t of x = a cos(t)^(2/p), y = b sin(t)^(2/p) crowds the points near the
-    # axes (dy/dt is infinite at t = 0 for p > 2); in each quadrant, t = (pi/2) f(x) with
-    # f(x) = x^q / (x^q + (1 - x)^q), q = p/2, spaces them about evenly.
+def _superellipse_angle(p, u):
+    """cos t and sin t of the superellipse's angle t at its own parameter u.
+
+    The angle t of x = a cos(t)^(2/p), y = b sin(t)^(2/p) crowds the points near the axes
+    (dy/dt is infinite at t = 0 for p > 2); in each quadrant, t = (pi/2) f(x) with
+    f(x) = x^q / (x^q + (1 - x)^q), q = p/2, spaces them about evenly. The cosine and sine
+    come from the quadrant's own angle, f or 1 - f whichever is small, so that a point near
+    an axis keeps its small coordinate (pi + 1e-19 would round to pi).
+    """
     quadrant = np.floor(u / (np.pi / 2))
     x = np.clip(u / (np.pi / 2) - quadrant, 0.0, 1.0)
-    # cos and sin of t = (quadrant + f) pi/2 from the quadrant's own angle, f or 1 - f
-    # whichever is small, so that a point near an axis keeps its small coordinate
-    # (pi + 1e-19 would round to pi).
     lo, hi = x ** (p / 2), (1.0 - x) ** (p / 2)
-    f, g = lo / (lo + hi), hi / (lo + hi)
     near_start = x < 0.5
-    ct = np.where(near_start, np.cos(f * np.pi / 2), np.sin(g * np.pi / 2))
-    st = np.where(near_start, np.sin(f * np.pi / 2), np.cos(g * np.pi / 2))
+    small = np.where(near_start, lo, hi) / (lo + hi) * (np.pi / 2)
+    cos_small, sin_small = np.cos(small), np.sin(small)
+    ct = np.where(near_start, cos_small, sin_small)
+    st = np.where(near_start, sin_small, cos_small)
     q = np.mod(quadrant, 4)
     c = np.select([q == 0, q == 1, q == 2], [ct, -st, -ct], st)
     s = np.select([q == 0, q == 1, q == 2], [st, ct, -st], -ct)
+    return c, s
+
+
+def _superellipse_points(parameters, u):
+    """The points alone (for the arc-length table), in the superellipse's own frame."""
+    a, b, p = (parameters[k][:, None] for k in ("a", "b", "p"))
+    c, s = _superellipse_angle(p, u)
+    return np.stack([a * np.sign(c) * np.abs(c) ** (2.0 / p),
+                     b * np.sign(s) * np.abs(s) ** (2.0 / p)], axis=-1)
+
+
+def _superellipse_at(parameters, u):
+    a, b, p = (parameters[k][:, None] for k in ("a", "b", "p"))
+    turn = parameters["turn"]
+    c, s = _superellipse_angle(p, u)
     # |x/a| = |cos t|^(2/p), so |x/a|^(p-1) = cos^2 / |x/a| and |x/a|^(p-2) = cos^2 / |x/a|^2:
     # one power per coordinate (p > 2, so both vanish where the coordinate does).
     u = np.abs(c) ** (2.0 / p)
@@ -379,10 +395,11 @@ def _arc_table(family, parameters, m):
     elif family == "smooth":
         s0, s2 = _harmonics(parameters, t, (0, 2))
         speed = parameters["R"][:, None] + s0.real - s2.real  # h + h''
-    else:
+    else:  # the superellipse: the points' central difference (the turn changes no length)
         h = 1e-6
-        ahead, _, _ = _CURVES[family](parameters, np.broadcast_to(t + h, (m, t.size)))
-        behind, _, _ = _CURVES[family](parameters, np.broadcast_to(t - h, (m, t.size)))
+        shape = (m, t.size)
+        ahead = _superellipse_points(parameters, np.broadcast_to(t + h, shape))
+        behind = _superellipse_points(parameters, np.broadcast_to(t - h, shape))
         speed = np.hypot(*(ahead - behind).transpose(2, 0, 1)) / (2 * h)
     dt = 2 * np.pi / TABLE
     steps = dt / 6 * (speed[:, :-2:2] + 4 * speed[:, 1::2] + speed[:, 2::2])

@@ -68,6 +68,9 @@ MAX_BATCH = 40_000
 MAX_SECONDS = 3600.0
 #: Measured cost per geometry, contact and tip shape on one worker [s] (benchmarks/RESULTS.md).
 SECONDS_PER_EVALUATION = 8e-6
+#: Largest net preload wrench of a kept geometry, relative to its total preload (the
+#: verdict's default equilibrium tolerance is 1e-9).
+BALANCE = 1e-11
 #: Sampling gives up (with the measured rate) below this share of usable candidates.
 MIN_ACCEPTANCE = 1e-3
 #: Bins of the contacts' curvature relative to the grasp's size (L / rho_B, median over
@@ -255,7 +258,9 @@ def _third_contact_on_pieces(rng, objects: Objects, u_taken, meet, n0, n1):
     e = to_p / np.maximum(distance, 1e-300)[..., None]
     out0 = -q["previous_inward"]
     arc_len = lengths[:, 0::2]
+    face_point = q["face_start"] + along[..., None] * q["u"]
     candidates_s, candidates_ok, candidates_n = [face_s], [face_ok], [q["inward"]]
+    candidates_p, candidates_r = [face_point], [np.full(face_s.shape, np.inf)]
     for sign in (1.0, -1.0):
         out = sign * e  # the outward normal at the candidate point
         angle = np.arctan2(out0[..., 0] * out[..., 1] - out0[..., 1] * out[..., 0],
@@ -267,6 +272,8 @@ def _third_contact_on_pieces(rng, objects: Objects, u_taken, meet, n0, n1):
         candidates_s.append((before[:, 0::2] + arc_along) / total)
         candidates_ok.append(ok)
         candidates_n.append(-out)
+        candidates_p.append(q["centre"] + r[..., None] * out)
+        candidates_r.append(r)
     cand_s = np.concatenate(candidates_s, axis=1)
     cand_ok = np.concatenate(candidates_ok, axis=1)
     # Not contacts 1 and 2 themselves.
@@ -280,9 +287,13 @@ def _third_contact_on_pieces(rng, objects: Objects, u_taken, meet, n0, n1):
     cumulative_w = np.cumsum(weights, axis=1)
     pick = np.argmax(cumulative_w > rng.random(m)[:, None] * np.maximum(cumulative_w[:, -1:],
                                                                          1.0), axis=1)
-    u = cand_s[np.arange(m), pick]
-    p, n, radius = objects.at(u[:, None])
-    return p[:, 0], n[:, 0], radius[:, 0], has
+    # The picked candidate's own point and normal, exactly concurrent with contacts 1 and 2
+    # (evaluating the boundary again at its arc length would turn the normal of a tiny arc
+    # by its rounding error over the arc's radius).
+    def picked(parts):
+        return np.concatenate(parts, axis=1)[np.arange(m), pick]
+
+    return picked(candidates_p), picked(candidates_n), picked(candidates_r), has
 
 
 def _candidates(rng, family, n, batch):
@@ -305,6 +316,16 @@ def _candidates(rng, family, n, batch):
         position, direction, radius = objects.boundary(s)
         f, ok = null_space_preloads(rng, position, direction, "uniform")
     ok &= usable_preloads(f) & np.all(np.isfinite(f), axis=1)
+    # A guard, never hit in the book's surveys: a geometry whose preloads balance only to
+    # rounding worse than BALANCE is drawn again (the verdict would refuse it).
+    centre = position.mean(axis=1, keepdims=True)
+    length = np.sqrt(np.mean(np.sum((position - centre) ** 2, axis=-1), axis=1))
+    force = f[..., None] * direction
+    arm = position - centre
+    moment = np.sum(arm[..., 0] * force[..., 1] - arm[..., 1] * force[..., 0], axis=1)
+    net = np.maximum(np.hypot(*force.sum(axis=1).T), np.abs(moment) / np.maximum(length, 1e-300))
+    with np.errstate(invalid="ignore"):
+        ok &= net <= BALANCE * np.abs(f).sum(axis=1)
     return objects, position, direction, radius, f, ok
 
 
