@@ -109,6 +109,9 @@ class Objects:
         if self.family == "ellipse":
             return _ellipse_normal_residual(self.parameters, np.asarray(point, dtype=float),
                                             2 * np.pi * u)
+        if self.family == "superellipse":
+            return _superellipse_normal_residual(self.parameters,
+                                                 np.asarray(point, dtype=float), 2 * np.pi * u)
         if u.ndim == 1:
             u = np.broadcast_to(u, (len(self), u.size))
         p, n, _ = self.at(u)
@@ -308,6 +311,22 @@ def _superellipse_points(parameters, u):
                      b * np.sign(s) * np.abs(s) ** (2.0 / p)], axis=-1)
 
 
+def _superellipse_normal_residual(parameters, meet, u):
+    """:meth:`Objects.normal_residual` of superellipses: in their own frame, without the
+    curvature (the gradient of |x/a|^p + |y/b|^p gives the normal)."""
+    a, b, p = (parameters[k][:, None] for k in ("a", "b", "p"))
+    turn_c, turn_s = np.cos(parameters["turn"])[:, None], np.sin(parameters["turn"])[:, None]
+    mx = turn_c * meet[:, :1] + turn_s * meet[:, 1:]
+    my = -turn_s * meet[:, :1] + turn_c * meet[:, 1:]
+    c, s = _superellipse_angle(p, u)
+    uu, vv = np.abs(c) ** (2.0 / p), np.abs(s) ** (2.0 / p)
+    fx = np.sign(c) * c**2 / np.where(uu > 0, uu, 1.0) / a
+    fy = np.sign(s) * s**2 / np.where(vv > 0, vv, 1.0) / b
+    rx, ry = mx - a * np.sign(c) * uu, my - b * np.sign(s) * vv
+    # cross(meet - p, n) with n = -(fx, fy) / |(fx, fy)|
+    return -(rx * fy - ry * fx) / np.hypot(fx, fy)
+
+
 def _superellipse_at(parameters, u):
     a, b, p = (parameters[k][:, None] for k in ("a", "b", "p"))
     turn = parameters["turn"]
@@ -395,12 +414,18 @@ def _arc_table(family, parameters, m):
     elif family == "smooth":
         s0, s2 = _harmonics(parameters, t, (0, 2))
         speed = parameters["R"][:, None] + s0.real - s2.real  # h + h''
-    else:  # the superellipse: the points' central difference (the turn changes no length)
+    else:
+        # The superellipse: the points' central difference, on the first quadrant only (the
+        # parametrisation is mirrored in each: quadrant k at x is quadrant 0 at 1 - x for
+        # odd k, at x for even k).
         h = 1e-6
-        shape = (m, t.size)
-        ahead = _superellipse_points(parameters, np.broadcast_to(t + h, shape))
-        behind = _superellipse_points(parameters, np.broadcast_to(t - h, shape))
-        speed = np.hypot(*(ahead - behind).transpose(2, 0, 1)) / (2 * h)
+        quarter = t[: t.size // 4 + 1]
+        shape = (m, quarter.size)
+        ahead = _superellipse_points(parameters, np.broadcast_to(quarter + h, shape))
+        behind = _superellipse_points(parameters, np.broadcast_to(quarter - h, shape))
+        q0 = np.hypot(*(ahead - behind).transpose(2, 0, 1)) / (2 * h)
+        mirrored = q0[:, ::-1]
+        speed = np.concatenate([q0, mirrored[:, 1:], q0[:, 1:], mirrored[:, 1:]], axis=1)
     dt = 2 * np.pi / TABLE
     steps = dt / 6 * (speed[:, :-2:2] + 4 * speed[:, 1::2] + speed[:, 2::2])
     arc = np.concatenate([np.zeros((m, 1)), np.cumsum(steps, axis=1)], axis=1)
