@@ -34,7 +34,7 @@ from graspnb.dynamics.base import SimulationError, SimulationSettings
 from graspnb.dynamics.collision import CollisionModel
 from graspnb.dynamics.collision_scene import CollisionSettings
 from graspnb.dynamics.threshold import simulated_threshold
-from graspnb.model.stability import critical_distance
+from graspnb.model.families import critical_distance
 from graspnb.studies import paper
 from graspnb.studies.paper import fig1_collision_model
 from graspnb.studies.tables import derive_threshold

@@ -6,6 +6,7 @@ Start with :class:`Contact` and :class:`Grasp` for your own grasp, and
 """
 
 from .model.contact import local_stiffness, local_stiffness_symbolic
+from .model.families import critical_distance
 from .model.grasp import Contact, Grasp, GraspArray
 from .model.search import StableSet, Threshold
 from .model.stability import (
@@ -14,7 +15,6 @@ from .model.stability import (
     StabilityArray,
     assess_many,
     assess_stability,
-    critical_distance,
     is_stable,
     reduced_stiffness,
 )

@@ -44,6 +44,7 @@ from ..model.curvature import curvature_from_radius, inside_model
 from ..model.friction import FRICTIONS, StickingGraspArray
 from ..model.grasp import GraspArray
 from ..model.stability import assess_variants
+from ._chunks import chunk_sizes, run_chunks, stream
 from .objects import FAMILIES, Objects, sample_objects
 from .statistics import paired_difference, wilson_interval
 from .survey import (
@@ -483,11 +484,10 @@ def paired_survey(object: str = "smooth", contacts: int = 3, samples: int = 200_
                          f"shapes and {n} contacts would take about {seconds:.3g} s, more "
                          f"than the {MAX_SECONDS:.0f} s allowed")
     start = time.perf_counter()
-    sizes = [CHUNK] * (m // CHUNK) + ([m % CHUNK] if m % CHUNK else [])
-    jobs = [(object, n, friction, springs, size, np.random.SeedSequence(seed, spawn_key=(i,)),
-             radii)
+    sizes = chunk_sizes(m, CHUNK)
+    jobs = [(object, n, friction, springs, size, stream(seed, i), radii)
             for i, size in enumerate(sizes)]
-    results = _run(jobs, workers)
+    results = run_chunks(_chunk, jobs, workers)
     codes = np.concatenate([r[0] for r in results], axis=1)
     ratio = np.concatenate([r[1] for r in results])
     acceptance = float(np.average([r[2] for r in results], weights=sizes))
@@ -517,20 +517,3 @@ def paired_survey(object: str = "smooth", contacts: int = 3, samples: int = 200_
                                stable, touching, strict=True)]}
     return PairedResult(object, n, friction, springs, m, tuple(map(float, radii_in)), tips, pairs,
                         curvature, acceptance, time.perf_counter() - start)
-
-
-def _run(jobs, workers):
-    results = [None] * len(jobs)
-    if workers > 1 and len(jobs) > 1:
-        import multiprocessing
-        from concurrent.futures import ProcessPoolExecutor
-
-        with ProcessPoolExecutor(workers - 1,
-                                 mp_context=multiprocessing.get_context("spawn")) as pool:
-            futures = {i: pool.submit(_chunk, *job) for i, job in enumerate(jobs) if i % workers}
-            for i in range(0, len(jobs), workers):
-                results[i] = _chunk(*jobs[i])
-            for i, future in futures.items():
-                results[i] = future.result()
-        return results
-    return [_chunk(*job) for job in jobs]

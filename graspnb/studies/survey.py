@@ -35,6 +35,7 @@ from .. import _validate
 from ..model.friction import FRICTIONS
 from ..model.grasp import GraspArray
 from ..model.stability import assess_many
+from ._chunks import chunk_sizes, run_chunks, stream
 from .statistics import wilson_interval
 
 TIPS = ("pointed", "flat", "mixed")
@@ -694,28 +695,10 @@ def survey(tips: str = "mixed", contacts: int = 3, friction: str = "none",
                          f"{MAX_SECONDS:.0f} s allowed; at most about "
                          f"{int(MAX_SECONDS / seconds * m)} samples")
     start = time.perf_counter()
-    chunk = chunk_size(n)
-    sizes = [chunk] * (m // chunk) + ([m % chunk] if m % chunk else [])
-    # Stream i is the seed's i-th spawned child, made only when its chunk runs.
-    jobs = [(tips, n, friction, size, np.random.SeedSequence(seed, spawn_key=(i,)), stiffness,
-             distribution) for i, size in enumerate(sizes)]
-    results = [None] * len(jobs)
-    if workers > 1 and len(jobs) > 1:
-        import multiprocessing
-        from concurrent.futures import ProcessPoolExecutor
-
-        # 'spawn' is safe with numpy's threads on every Python; this process takes its
-        # share of the chunks while the others start.
-        with ProcessPoolExecutor(workers - 1,
-                                 mp_context=multiprocessing.get_context("spawn")) as pool:
-            futures = {i: pool.submit(_survey_chunk, *job) for i, job in enumerate(jobs)
-                       if i % workers}
-            for i in range(0, len(jobs), workers):
-                results[i] = _survey_chunk(*jobs[i])
-            for i, future in futures.items():
-                results[i] = future.result()
-    else:
-        results = [_survey_chunk(*job) for job in jobs]
+    sizes = chunk_sizes(m, chunk_size(n))
+    jobs = [(tips, n, friction, size, stream(seed, i), stiffness, distribution)
+            for i, size in enumerate(sizes)]
+    results = run_chunks(_survey_chunk, jobs, workers)
     statuses: dict = {}
     for counts, _ in results:
         for name, count in counts.items():

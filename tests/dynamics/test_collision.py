@@ -20,7 +20,7 @@ from graspnb.dynamics.collision import CollisionModel, basin_of_attraction
 from graspnb.dynamics.collision_scene import LARGE_MOTION, CollisionSettings, ObjectPart
 from graspnb.dynamics.simulation import ForceModel
 from graspnb.dynamics.threshold import simulated_threshold
-from graspnb.model.stability import critical_distance
+from graspnb.model.families import critical_distance
 from graspnb.studies import paper, tips
 from graspnb.studies.paper import fig1_collision_model
 from graspnb.studies.tables import derive_threshold

@@ -305,7 +305,7 @@ def test_a_search_that_would_take_too_long_is_refused(monkeypatch):
 
 def test_every_threshold_goes_through_the_one_search(monkeypatch):
     """critical_distance, the tip-radius boundaries, --critical and the preload scale."""
-    from graspnb.model import stability
+    from graspnb.model import families
     from graspnb.studies import box
 
     calls = []
@@ -315,9 +315,9 @@ def test_every_threshold_goes_through_the_one_search(monkeypatch):
         calls.append(1)
         return original(*args, **kwargs)
 
-    for module in (stability, tips, _critical, box):
+    for module in (families, tips, _critical, box):
         monkeypatch.setattr(module, "search", spy)
-    stability.critical_distance(lambda d: paper.fig1_grasp("ffp", distance=d), (0.0, 100.0))
+    families.critical_distance(lambda d: paper.fig1_grasp("ffp", distance=d), (0.0, 100.0))
     tips.fig1_boundaries("ff", [1.0], [math.inf], r_range=(0.0, 100.0))
     grasp_file.critical(grasp_file.read_grasp_file(FIG1_R50), "contact.3.finger_radius")
     box.critical_preload_scale(box.box_grasp(5.0), 0.1)
