@@ -123,9 +123,10 @@ class _Verdicts:
 
 
 def _terms(grasps: GraspArray, active, shared=None) -> _Terms:
-    """Springs and the rest of every contact, about the centroid (step 1 of :func:`assess_many`).
+    """Springs and the rest of every contact, about the centroid.
 
-    ``shared`` (a dict, see :func:`assess_variants`) keeps what depends only on the points.
+    Step 1 of :func:`graspnb.model.stability.assess_many`. ``shared`` (a dict, see
+    :func:`graspnb.model.stability.assess_variants`) keeps what depends only on the points.
     """
     m, n = grasps.position.shape[:2]
     shared = {} if shared is None else shared
@@ -217,10 +218,11 @@ def _split_stiff(T, G_local, b, k):
 
 
 def _free_motions(terms: _Terms, equilibrium_tolerance: float):
-    """First-order degrees of freedom left by the constraints (step 2 of :func:`assess_many`).
+    """First-order degrees of freedom left by the constraints.
 
-    Rigid springs are first-order constraints ``b . q = 0``. Returns ``dof`` (m,) and a
-    basis ``V`` (m, 3, 3) with the free motions first.
+    Step 2 of :func:`graspnb.model.stability.assess_many`. Rigid springs are first-order
+    constraints ``b . q = 0``. Returns ``dof`` (m,) and a basis ``V`` (m, 3, 3) with the
+    free motions first.
     """
     b, k = terms.b, terms.k
     m = b.shape[0]
