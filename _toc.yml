@@ -17,6 +17,10 @@ parts:
       - file: book/08_contacts_that_stick
       - file: book/09_collision_check
       - file: book/conclusions
+  - caption: Appendix
+    numbered: true
+    chapters:
+      - file: book/appendix_numerics
   - caption: Reference
     chapters:
       - file: book/api

@@ -196,7 +196,7 @@ def plot_limit_cases(grasps: dict, axes=None):
     for ax, (name, grasp) in zip(axes, grasps.items(), strict=False):
         plot_grasp(grasp, ax=ax, finger_length=14.0, show_lines=False, labels=False,
                    forces=False)
-        ax.set_title(name, fontsize=11, style="italic")
+        ax.set_title(name, fontsize=12, style="italic")
         ax.set_axis_off()
     for ax in axes[len(grasps):]:
         ax.set_axis_off()
