@@ -187,10 +187,11 @@ def threshold_in_epsilon(relation: str, value, geometric, epsilon) -> str:
 
 
 def threshold_in_table1_form(relation: str, value, preload, stiffnesses) -> str:
-    """``'$> 60 + \\frac{F_{n0}}{3}\\,\\frac{k_{n,1} + k_{n,2} + 4 k_{n,3}}{\\Sigma_k}$'``.
+    """``'$> 60 + \\dfrac{F_{n0}}{3}\\,\\dfrac{k_{n,1} + k_{n,2} + 4 k_{n,3}}{\\Sigma_k}$'``.
 
     The geometric part, then the shift over :math:`\\Sigma_k = k_1 k_2 + k_1 k_3 + k_2 k_3`,
-    as the paper's Table 1 prints its finite column.
+    as the paper's Table 1 prints its finite column. The fractions are ``\\dfrac``, so that a
+    table cell shows them at full size (on a phone, ``\\frac`` in a cell is too small to read).
 
     Parameters
     ----------
@@ -219,4 +220,4 @@ def threshold_in_table1_form(relation: str, value, preload, stiffnesses) -> str:
         raise ValueError(f"the shift of {value} has coefficients of both signs")
     shift = latex(-linear if negative else linear, order="lex")
     sign = "-" if negative else "+"
-    return f"${text} {sign} \\frac{{F_{{n0}}}}{{3}}\\,\\frac{{{shift}}}{{\\Sigma_k}}$"
+    return f"${text} {sign} \\dfrac{{F_{{n0}}}}{{3}}\\,\\dfrac{{{shift}}}{{\\Sigma_k}}$"

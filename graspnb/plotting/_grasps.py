@@ -228,8 +228,9 @@ def plot_contact_frame(radius_finger: float = 3.0, radius_object: float = 2.0, a
     ax.annotate("$u_B$", (x[-1], y[-1]), xytext=(-18, 2), textcoords="offset points")
     ax.annotate("$w$: overlap along $-y_i$", (0, 0), xytext=(0.4, -0.9))
     ax.set_aspect("equal")
-    ax.set_xlim(-4, 4.5)
-    ax.set_ylim(-4.5, 4.6)
+    # Both circles whole (the finger's reaches down to -2 radius_finger).
+    ax.set_xlim(-max(radius_finger, radius_object) - 0.3, max(radius_finger, radius_object) + 1.5)
+    ax.set_ylim(-2 * radius_finger - 0.3, 2 * radius_object + 0.6)
     ax.set_axis_off()
     return ax
 

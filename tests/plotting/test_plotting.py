@@ -6,7 +6,7 @@ import matplotlib
 import matplotlib.pyplot as plt
 import numpy as np
 import pytest
-from matplotlib.patches import Polygon
+from matplotlib.patches import Circle, Polygon
 
 from graspnb import plotting
 from graspnb.studies import paper
@@ -70,6 +70,19 @@ def test_contact_and_slip_roll_figures():
     assert plotting.plot_contact_frame().patches
     axes = plotting.plot_slip_roll()
     assert len(axes) == 2 and all(len(ax.patches) == 3 for ax in axes)
+
+
+@pytest.mark.parametrize("radii", [(3.0, 2.0), (1.0, 4.0)])
+def test_the_contact_figure_shows_both_circles_whole(radii):
+    ax = plotting.plot_contact_frame(*radii)
+    ax.figure.canvas.draw()
+    x0, x1 = ax.get_xlim()
+    y0, y1 = ax.get_ylim()
+    circles = [p for p in ax.patches if isinstance(p, Circle)]
+    assert len(circles) == 2
+    for c in circles:
+        (cx, cy), r = c.center, c.radius
+        assert x0 <= cx - r and cx + r <= x1 and y0 <= cy - r and cy + r <= y1, (c, ax.get_xlim())
 
 
 def test_time_axes_have_units():
