@@ -219,10 +219,11 @@ def plot_contact_frame(radius_finger: float = 3.0, radius_object: float = 2.0, a
         ax.annotate(name, vec, xytext=(3, 3), textcoords="offset points")
     ax.annotate("$O_i$", (0, 0), xytext=(-20, -14), textcoords="offset points")
     ax.annotate("finger A\n$K_A = 1/R_A$", ca + np.array([0, -0.6]), ha="center")
-    ax.annotate("object B\n$K_B = 1/R_B$", cb + np.array([0, 0.1]), ha="center")
+    ax.annotate("object B\n$K_B = 1/R_B$", cb + np.array([0, 0.45 * radius_object]),
+                ha="center")
     x, y = _arc(ca, radius_finger, math.pi / 2, math.pi / 2 - 0.35)
     ax.plot(x, y, color=OKABE_ITO["vermillion"], ls="-", lw=2.5)
-    ax.annotate("$u_A$", (x[-1], y[-1]), xytext=(4, -2), textcoords="offset points")
+    ax.annotate("$u_A$", (x[-1], y[-1]), xytext=(2, -14), textcoords="offset points")
     x, y = _arc(cb, radius_object, -math.pi / 2, -math.pi / 2 - 0.45)
     ax.plot(x, y, color=OKABE_ITO["blue"], lw=2.5, ls="--")
     ax.annotate("$u_B$", (x[-1], y[-1]), xytext=(-18, 2), textcoords="offset points")

@@ -5,7 +5,8 @@ set. The browser tests drive Debian's headless Chromium over the DevTools
 protocol (``--remote-debugging-pipe``, so no driver package is needed), with
 every network host made unreachable, and read the rendered DOM at a desktop
 width (1280 px) and a phone width (400 px): nothing overflows its column,
-figure text is shown at 9 CSS px or more, the interactive figure responds.
+figure text is shown at 11 CSS px or more, code is hidden until asked for,
+titles are plain text, the interactive figure responds.
 Set ``$GRASPNB_SCREENSHOTS`` to a folder to keep a screenshot of each page.
 Locally the tests skip when the book or Chromium is missing; under
 ``CI=true`` they fail.
@@ -226,13 +227,48 @@ def test_figures_have_their_caption_as_alt_text(html_dir, notebook):
 # --- Freshness, numbering, references -------------------------------------------------
 
 CHAPTERS = [p.stem for p in NOTEBOOKS]
-PAGES = ["index", *CHAPTERS, "conclusions", "api", "bibliography"]
+PAGES = ["index", *CHAPTERS, "conclusions", "notation", "api", "bibliography"]
+# Pages Sphinx writes itself, at the root of the build: the same layout rules hold there.
+GENERATED = ["genindex", "search", "py-modindex"]
 
 
 def _page(html_dir, name):
-    path = html_dir / "book" / f"{name}.html"
+    path = html_dir / ("" if name in GENERATED else "book") / f"{name}.html"
     _need(path.is_file(), f"{path} is missing")
     return path
+
+
+def _html_files(html_dir):
+    return sorted(p for p in html_dir.rglob("*.html") if "_static" not in p.parts
+                  and "_sources" not in p.parts)
+
+
+LATEX = re.compile(r"\\[(\[a-zA-Z]|\$")
+
+
+def test_titles_are_plain_text(html_dir):
+    """Tab titles, the sidebar and the search index show no LaTeX: MathJax does not run there."""
+    from html import unescape
+
+    pages = _html_files(html_dir)
+    assert len(pages) >= len(PAGES) + len(GENERATED)
+    for page in pages:
+        text = page.read_text()
+        title = unescape(re.search(r"<title>(.*?)</title>", text, flags=re.S).group(1))
+        assert not LATEX.search(title), f"{page.name}: {title}"
+        nav = re.search(r'<nav class="bd-docs-nav.*?</nav>', text, flags=re.S)
+        assert nav, page.name
+        links = [unescape(re.sub(r"<[^>]+>", "", a)) for a in
+                 re.findall(r"<a [^>]*>(.*?)</a>", nav.group(0), flags=re.S)]
+        assert len(links) >= 10, page.name
+        raw = [t for t in links if LATEX.search(t)]
+        assert raw == [], f"{page.name}: {raw}"
+    index = (html_dir / "searchindex.js").read_text()
+    index = json.loads(index[index.index("(") + 1:index.rindex(")")])
+    titles = index["titles"] + list(index["alltitles"])  # pages, then every section
+    assert len(titles) > len(PAGES)
+    raw = [t for t in titles if LATEX.search(t)]
+    assert raw == [], raw
 
 
 @pytest.mark.parametrize("notebook", NOTEBOOKS, ids=lambda p: p.stem)
@@ -441,7 +477,7 @@ WIDTHS = (1280, 400)
 
 
 @pytest.mark.parametrize("width", WIDTHS)
-@pytest.mark.parametrize("name", PAGES)
+@pytest.mark.parametrize("name", PAGES + GENERATED)
 def test_layout_fits_the_column(html_dir, browser, name, width):
     _open(browser, _page(html_dir, name).as_uri(), width)
     page = json.loads(_evaluate(browser, LAYOUT_PROBE))
@@ -453,12 +489,12 @@ def test_layout_fits_the_column(html_dir, browser, name, width):
     assert page["wideTables"] == [], page["wideTables"]
 
 
-MIN_FONT_PX = 9.0
+MIN_FONT_PX = 11.0
 
 
 @pytest.mark.parametrize("width", WIDTHS)
 @pytest.mark.parametrize("name", PAGES)
-def test_figure_text_is_at_least_9_css_px(html_dir, browser, name, width):
+def test_figure_text_is_at_least_11_css_px(html_dir, browser, name, width):
     _open(browser, _page(html_dir, name).as_uri(), width)
     page = json.loads(_evaluate(browser, LAYOUT_PROBE))
     sizes = {image["src"][-40:]: _rendered_font_px(html_dir, image) for image in page["images"]}
@@ -468,6 +504,36 @@ def test_figure_text_is_at_least_9_css_px(html_dir, browser, name, width):
     assert small == {}, f"figure text below {MIN_FONT_PX} px at {width} px: {small}"
     print(f"{name} at {width} px: smallest figure text "
           f"{min(sizes.values(), default=float('nan')):.1f} px over {len(sizes)} figures")
+
+
+HIDDEN = """
+(() => {
+  const inputs = [...document.querySelectorAll('main div.cell_input')];
+  const shown = inputs.filter(i => i.getBoundingClientRect().height > 0);
+  const loose = inputs.filter(i => !i.closest('details'));
+  const toggles = [...document.querySelectorAll('main details.above-input')];
+  const outputs = [...document.querySelectorAll('main div.cell_output')]
+    .filter(o => o.getBoundingClientRect().height > 0);
+  toggles.forEach(t => { t.open = true; });
+  const opened = inputs.filter(i => i.getBoundingClientRect().height > 0).length;
+  return JSON.stringify({inputs: inputs.length, shown: shown.length, loose: loose.length,
+                         toggles: toggles.length, outputs: outputs.length, opened});
+})()
+"""
+
+
+@pytest.mark.parametrize("name", CHAPTERS)
+def test_code_is_hidden_until_asked_for(html_dir, browser, name):
+    """Every code cell sits closed in a toggle; its output shows, and the toggle opens it."""
+    _open(browser, _page(html_dir, name).as_uri(), 1280)
+    json.loads(_evaluate(browser, LAYOUT_PROBE))
+    page = json.loads(_evaluate(browser, HIDDEN))
+    assert page["inputs"] >= 3 and page["outputs"] >= 1, page
+    assert page["shown"] == 0 and page["loose"] == 0, page
+    assert page["toggles"] == page["inputs"] == page["opened"], page
+    text = _page(html_dir, name).read_text()
+    # ... and one visible sentence says what the hidden checks assert.
+    assert "Its checks run whenever the book is built or tested, and assert" in text
 
 
 SLIDE = """
