@@ -145,8 +145,8 @@ def surface_kinematics():
     Returns
     -------
     sympy.Matrix, shape (3, 3)
-        :math:`S` with :math:`(\Delta u_A, \Delta u_B, \Delta w)^T = S\,(\Delta x_i,
-        \Delta y_i, \Delta\theta_i)^T`.
+        :math:`S`, which maps the motion :math:`(\Delta x_i, \Delta y_i, \Delta\theta_i)` to
+        :math:`(\Delta u_A, \Delta u_B, \Delta w)`.
     """
     import sympy as sp
 
