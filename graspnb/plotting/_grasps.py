@@ -8,6 +8,7 @@ import math
 import matplotlib.pyplot as plt
 import numpy as np
 from matplotlib.patches import Circle, FancyArrowPatch, Polygon
+from matplotlib.transforms import offset_copy
 
 from ..dynamics.geometry import convex_hull
 from ..model.curvature import radius_of
@@ -414,8 +415,10 @@ def plot_grasp_mode(grasp: Grasp, stability, ax=None, mode_scale: float | None =
             if np.hypot(*pivot) < 6 * size + np.max(np.abs(outline_points)):
                 ax.plot(*pivot, marker="X", ms=9, color=MODE_COLOUR, mec="black", ls="none",
                         zorder=7, label="it turns about")
-        ax.legend(loc="upper center", bbox_to_anchor=(0.5, -0.13), ncol=2, frameon=False,
-                  fontsize=SMALLEST_FONT, borderaxespad=0.2)
+        # Below the x label whatever the axes' height: an offset in points, not in axes units.
+        below = offset_copy(ax.transAxes, fig=ax.figure, y=-42.0, units="points")
+        ax.legend(loc="upper center", bbox_to_anchor=(0.5, 0.0), bbox_transform=below, ncol=2,
+                  frameon=False, fontsize=SMALLEST_FONT, borderaxespad=0.2)
     good = stability.stable
     ax.set_title(f"{stability.status}: margin {stability.margin:.3g} N/mm",
                  color=STABLE_COLOUR if good else UNSTABLE_COLOUR)
