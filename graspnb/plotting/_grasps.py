@@ -8,6 +8,7 @@ import math
 import matplotlib.pyplot as plt
 import numpy as np
 from matplotlib.patches import Circle, FancyArrowPatch, Polygon
+from matplotlib.transforms import offset_copy
 
 from ..dynamics.geometry import convex_hull
 from ..model.curvature import radius_of
@@ -196,7 +197,7 @@ def plot_limit_cases(grasps: dict, axes=None):
     for ax, (name, grasp) in zip(axes, grasps.items(), strict=False):
         plot_grasp(grasp, ax=ax, finger_length=14.0, show_lines=False, labels=False,
                    forces=False)
-        ax.set_title(name, fontsize=11, style="italic")
+        ax.set_title(name, fontsize=12, style="italic")
         ax.set_axis_off()
     for ax in axes[len(grasps):]:
         ax.set_axis_off()
@@ -219,17 +220,19 @@ def plot_contact_frame(radius_finger: float = 3.0, radius_object: float = 2.0, a
         ax.annotate(name, vec, xytext=(3, 3), textcoords="offset points")
     ax.annotate("$O_i$", (0, 0), xytext=(-20, -14), textcoords="offset points")
     ax.annotate("finger A\n$K_A = 1/R_A$", ca + np.array([0, -0.6]), ha="center")
-    ax.annotate("object B\n$K_B = 1/R_B$", cb + np.array([0, 0.1]), ha="center")
+    ax.annotate("object B\n$K_B = 1/R_B$", cb + np.array([0, 0.45 * radius_object]),
+                ha="center")
     x, y = _arc(ca, radius_finger, math.pi / 2, math.pi / 2 - 0.35)
     ax.plot(x, y, color=OKABE_ITO["vermillion"], ls="-", lw=2.5)
-    ax.annotate("$u_A$", (x[-1], y[-1]), xytext=(4, -2), textcoords="offset points")
+    ax.annotate("$u_A$", (x[-1], y[-1]), xytext=(2, -14), textcoords="offset points")
     x, y = _arc(cb, radius_object, -math.pi / 2, -math.pi / 2 - 0.45)
     ax.plot(x, y, color=OKABE_ITO["blue"], lw=2.5, ls="--")
     ax.annotate("$u_B$", (x[-1], y[-1]), xytext=(-18, 2), textcoords="offset points")
     ax.annotate("$w$: overlap along $-y_i$", (0, 0), xytext=(0.4, -0.9))
     ax.set_aspect("equal")
-    ax.set_xlim(-4, 4.5)
-    ax.set_ylim(-4.5, 4.6)
+    # Both circles whole (the finger's reaches down to -2 radius_finger).
+    ax.set_xlim(-max(radius_finger, radius_object) - 0.3, max(radius_finger, radius_object) + 1.5)
+    ax.set_ylim(-2 * radius_finger - 0.3, 2 * radius_object + 0.6)
     ax.set_axis_off()
     return ax
 
@@ -412,8 +415,10 @@ def plot_grasp_mode(grasp: Grasp, stability, ax=None, mode_scale: float | None =
             if np.hypot(*pivot) < 6 * size + np.max(np.abs(outline_points)):
                 ax.plot(*pivot, marker="X", ms=9, color=MODE_COLOUR, mec="black", ls="none",
                         zorder=7, label="it turns about")
-        ax.legend(loc="upper center", bbox_to_anchor=(0.5, -0.13), ncol=2, frameon=False,
-                  fontsize=SMALLEST_FONT, borderaxespad=0.2)
+        # Below the x label whatever the axes' height: an offset in points, not in axes units.
+        below = offset_copy(ax.transAxes, fig=ax.figure, y=-42.0, units="points")
+        ax.legend(loc="upper center", bbox_to_anchor=(0.5, 0.0), bbox_transform=below, ncol=2,
+                  frameon=False, fontsize=SMALLEST_FONT, borderaxespad=0.2)
     good = stability.stable
     ax.set_title(f"{stability.status}: margin {stability.margin:.3g} N/mm",
                  color=STABLE_COLOUR if good else UNSTABLE_COLOUR)
