@@ -474,14 +474,22 @@ def _rendered_font_px(html_dir, image):
 
 
 WIDTHS = (1280, 400)
+_PROBED = {}
+
+
+def _layout(html_dir, browser, name, width):
+    """The page's layout probe at ``width``, read once for all the tests that need it."""
+    if (name, width) not in _PROBED:
+        _open(browser, _page(html_dir, name).as_uri(), width)
+        _PROBED[name, width] = json.loads(_evaluate(browser, LAYOUT_PROBE))
+        _screenshot(browser, f"{name}-{width}px")
+    return _PROBED[name, width]
 
 
 @pytest.mark.parametrize("width", WIDTHS)
 @pytest.mark.parametrize("name", PAGES + GENERATED)
 def test_layout_fits_the_column(html_dir, browser, name, width):
-    _open(browser, _page(html_dir, name).as_uri(), width)
-    page = json.loads(_evaluate(browser, LAYOUT_PROBE))
-    _screenshot(browser, f"{name}-{width}px")
+    page = _layout(html_dir, browser, name, width)
     assert page["mathErrors"] == 0
     # A mobile viewport widens to the content (innerWidth follows it), so compare with the width.
     assert page["pageWidth"] <= width, f"the page is {page['pageWidth']} px wide: it scrolls"
@@ -495,8 +503,7 @@ MIN_FONT_PX = 11.0
 @pytest.mark.parametrize("width", WIDTHS)
 @pytest.mark.parametrize("name", PAGES)
 def test_figure_text_is_at_least_11_css_px(html_dir, browser, name, width):
-    _open(browser, _page(html_dir, name).as_uri(), width)
-    page = json.loads(_evaluate(browser, LAYOUT_PROBE))
+    page = _layout(html_dir, browser, name, width)
     sizes = {image["src"][-40:]: _rendered_font_px(html_dir, image) for image in page["images"]}
     unrecorded = [src for src, px in sizes.items() if px is None]
     assert unrecorded == [], f"figures without a font record (use plotting.png): {unrecorded}"
