@@ -114,16 +114,28 @@ EPILOG = ("exit status: 0 an answer; 1 no answer (N/A, no change of verdict in t
 
 def build_parser() -> argparse.ArgumentParser:
     parser = _Parser(prog="python -m graspnb", epilog=EPILOG,
-                     description="Howard-Kumar stability of planar frictionless grasps: the "
-                                 "paper's Table 1 and thresholds, any grasp written in a "
-                                 "file, preloads that balance it, and surveys of random "
-                                 "grasps.")
+                     description="Howard-Kumar stability of planar grasps (frictionless "
+                                 "contacts, or contacts that stick): any grasp written in a "
+                                 "file, preloads that balance it, surveys of random grasps, "
+                                 "and the paper's Table 1 and thresholds for its Fig. 1 "
+                                 "grasp.")
     sub = parser.add_subparsers(dest="command", required=True, parser_class=_Parser)
-    table = sub.add_parser("table1", help="Table 1 as derived from the model")
+    table = sub.add_parser(
+        "table1", help="the paper's Table 1 (its Fig. 1 grasp), derived from the model",
+        description="The paper's Table 1, derived: for each of the eight choices of tips "
+                    "(p pointed, f flat) of its Fig. 1 grasp, the distances r of contact 3 "
+                    "from O (signed) at which the grasp is stable, with rigid contacts and with "
+                    "the stiffness given.")
     _common(table)
-    threshold = sub.add_parser("threshold", help="critical distance r* of one case")
+    threshold = sub.add_parser(
+        "threshold", help="critical distance r* of the paper's Fig. 1 grasp, for one set of tips",
+        description="The distance r* of contact 3 from O (signed) at which the verdict of the "
+                    "paper's Fig. 1 grasp changes, for the tips SHAPES, and the side that is "
+                    "stable. For a grasp of your own, use analyze GRASP.toml --critical "
+                    "contact.N.FIELD.")
     threshold.add_argument("shapes", type=_shapes, metavar="SHAPES",
-                           help="tips of fingers 1-3, such as ffp")
+                           help="tips of fingers 1-3: three letters, each p (pointed) or f "
+                                "(flat), such as ffp")
     threshold.add_argument("--method", choices=["model", "simulation", "collision"],
                            default="model",
                            help="how r* is found: the Howard-Kumar model (default), the "
@@ -162,14 +174,19 @@ def _tolerance(text: str) -> float:
 
 
 def _analyze_parser(sub):
-    analyze = sub.add_parser("analyze", help="stability of a grasp written in a TOML file")
+    analyze = sub.add_parser(
+        "analyze", help="stability of a grasp written in a TOML file",
+        description="The verdict of a planar grasp written in a TOML file, any number of "
+                    "contacts: its margin, its least stable motion, its stiffness matrix and "
+                    "each contact's share; optionally where the verdict changes as one field "
+                    "varies, a drawing, and a check by simulation.")
     analyze.add_argument("file", metavar="GRASP.toml",
                          help="one [[contact]] table per contact (see README)")
     analyze.add_argument("--json", action="store_true", help="print JSON")
     analyze.add_argument("--critical", metavar="contact.N.FIELD",
                          help="find where the verdict changes as one field of contact N varies: "
-                              "finger_radius, object_radius, stiffness, preload or offset "
-                              "(along the normal)")
+                              "finger_radius, object_radius, stiffness or offset (along the "
+                              "normal); a preload cannot change alone (see balance)")
     analyze.add_argument("--bracket", nargs=2, type=_bound, metavar=("LO", "HI"),
                          help="with --critical: the range searched, in the field's unit "
                               "(radii and stiffness may use inf; default: every radius, "
@@ -178,7 +195,8 @@ def _analyze_parser(sub):
                          help="draw the grasp and its least stable motion (.png, .svg or "
                               ".pdf; never over the grasp file)")
     analyze.add_argument("--simulate", action="store_true",
-                         help="confirm the verdict with the pymunk force model")
+                         help="check the verdict with the pymunk force model (every "
+                              "contact finite)")
     analyze.add_argument("--equilibrium-tolerance", type=_tolerance, metavar="TOL",
                          help="relative tolerance on the net preload wrench (default: the "
                               "file's, else 1e-6)")
@@ -189,8 +207,10 @@ def _balance_parser(sub):
         "balance", help="preloads that balance a grasp file's geometry",
         description="Prints preloads that balance the file's contacts (net force and moment "
                     "zero) and the file with them, as TOML (the summary in comments). Three "
-                    "contacts balance only when their lines of action meet in one point.",
-        epilog=EPILOG)
+                    "contacts balance only when their lines of action meet in one point (or "
+                    "are parallel).",
+        epilog="exit status: 0 preloads that balance; 2 bad usage, bad input, or no positive "
+               "preloads balance (one line on stderr that says why)")
     balance.add_argument("file", metavar="GRASP.toml", help="a grasp file (see README)")
     balance.add_argument("--contact", type=_positive_int("contact", 1), metavar="N",
                          help="with --preload: contact N (from 1) keeps this preload")
