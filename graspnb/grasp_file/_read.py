@@ -379,8 +379,8 @@ def parse_grasp(text: str, path="<string>", equilibrium_tolerance=None,
     grasp = Grasp([c for c, _, _, _ in parsed], tolerance)
     if require_equilibrium and not grasp.in_equilibrium():
         wrench = ", ".join(f"{v:.6g}" for v in grasp.net_wrench() + 0.0)
-        hint = ("three lines of action must meet in one point, and " if len(parsed) == 3
-                else "")
+        hint = ("three lines of action must meet in one point (or be parallel), and "
+                if len(parsed) == 3 else "")
         raise GraspFileError(
             path, f"the preloads are not in equilibrium: net wrench (F_x, F_y, M_O) = "
             f"({wrench}) N, N, N mm, relative residual {grasp.equilibrium_residual():.2e} > "
