@@ -144,11 +144,13 @@ def smallest_font_size(fig) -> float:
     return float(min(sizes))
 
 
-def _png_bytes(fig, dpi: int, quantize: bool = False) -> bytes:
+def _png_bytes(fig, dpi: int, quantize: bool = False, tight: bool = True) -> bytes:
+    # tight=False keeps the figure's own pixels, for pictures that others draw over.
     out = io.BytesIO()
+    crop = {"bbox_inches": "tight", "pad_inches": 0.05} if tight else {}
     with style():
         smallest = smallest_font_size(fig)
-        fig.savefig(out, format="png", dpi=dpi, bbox_inches="tight", pad_inches=0.05,
+        fig.savefig(out, format="png", dpi=dpi, **crop,
                     metadata={FONT_KEY: f"{smallest:g}", "graspnb:dpi": str(dpi)})
     data = out.getvalue()
     if quantize:

@@ -150,29 +150,44 @@ def plot_grasp(grasp: Grasp, ax=None, finger_length: float = 14.0, show_lines: b
                              edgecolor="black", lw=1.0, zorder=1))
     for i, (c, offset, draw) in enumerate(zip(grasp.contacts, offsets, drawn, strict=True),
                                           start=1):
-        if draw:
-            ax.add_patch(Polygon(_finger_polygon(c, finger_length, offset), closed=True,
-                                 facecolor=FINGER_COLOUR, edgecolor="black", lw=0.8, zorder=2))
-        if show_lines:
-            span = np.array([c.position - 1.2 * finger_length * c.direction,
-                             c.position + (np.hypot(*c.position) + 10) * c.direction])
-            ax.plot(span[:, 0], span[:, 1], ls="--", lw=0.8, color="black", zorder=3)
-        if forces:
-            ax.add_patch(FancyArrowPatch(c.position - 0.8 * finger_length * c.direction,
-                                         c.position, arrowstyle="-|>", mutation_scale=10,
-                                         color=FORCE_COLOUR, zorder=4))
-        if labels:
-            at = c.position - 1.35 * finger_length * c.direction
-            ax.annotate(str(i), at, ha="center", va="center", fontsize=SMALLEST_FONT,
-                        bbox={"boxstyle": "circle", "fc": "white", "lw": 0.6})
+        _draw_finger(ax, i, c, finger_length, offset, draw, show_lines, forces, labels)
     if labels:
-        ax.plot([0], [0], "ko", ms=3, zorder=5)
-        ax.annotate("O", (0, 0), xytext=(4, -12), textcoords="offset points")
+        _draw_origin(ax)
     ax.set_aspect("equal")
     ax.set_xlabel("x [mm]")
     ax.set_ylabel("y [mm]")
     ax.autoscale_view()
     return ax
+
+
+def _draw_finger(ax, i: int, c: Contact, finger_length: float, offset: float = 0.0,
+                 draw: bool = True, show_lines: bool = False, forces: bool = True,
+                 labels: bool = True):
+    """Finger ``i`` of :func:`plot_grasp`: its outline, line of action, force and number."""
+    artists = []
+    if draw:
+        artists.append(ax.add_patch(Polygon(
+            _finger_polygon(c, finger_length, offset), closed=True, facecolor=FINGER_COLOUR,
+            edgecolor="black", lw=0.8, zorder=2)))
+    if show_lines:
+        span = np.array([c.position - 1.2 * finger_length * c.direction,
+                         c.position + (np.hypot(*c.position) + 10) * c.direction])
+        artists += ax.plot(span[:, 0], span[:, 1], ls="--", lw=0.8, color="black", zorder=3)
+    if forces:
+        artists.append(ax.add_patch(FancyArrowPatch(
+            c.position - 0.8 * finger_length * c.direction, c.position, arrowstyle="-|>",
+            mutation_scale=10, color=FORCE_COLOUR, zorder=4)))
+    if labels:
+        at = c.position - 1.35 * finger_length * c.direction
+        artists.append(ax.annotate(str(i), at, ha="center", va="center", fontsize=SMALLEST_FONT,
+                                   bbox={"boxstyle": "circle", "fc": "white", "lw": 0.6}))
+    return artists
+
+
+def _draw_origin(ax):
+    """The point O where the lines of action meet, and its label."""
+    return [*ax.plot([0], [0], "ko", ms=3, zorder=5),
+            ax.annotate("O", (0, 0), xytext=(4, -12), textcoords="offset points")]
 
 
 def _outline_points(outline) -> np.ndarray:
