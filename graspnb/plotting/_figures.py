@@ -166,7 +166,8 @@ def _quantized(data: bytes) -> bytes:
     info = PngImagePlugin.PngInfo()
     for key, value in image.text.items():
         info.add_text(key, value)
-    small = image.convert("RGB").quantize(colors=48, method=Image.Quantize.MEDIANCUT)
+    # Octree keeps the palette's few exact colours (median cut blends them) and is smaller.
+    small = image.convert("RGB").quantize(colors=64, method=Image.Quantize.FASTOCTREE)
     out = io.BytesIO()
     small.save(out, format="PNG", optimize=True, pnginfo=info, dpi=(DPI, DPI))
     return out.getvalue()
