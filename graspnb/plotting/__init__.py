@@ -65,7 +65,7 @@ from ._grasps import (
     plot_slip_roll,
     plot_spring_placement,
 )
-from ._widgets import FramePlayer, grasp_animation, stability_explorer
+from ._widgets import FramePlayer, grasp_animation, refined_grid, stability_explorer
 
 __all__ = [
     "COLUMN_WIDTH", "DPI", "FINGER_COLOUR", "FONT_KEY", "FORCE_COLOUR", "MODE_COLOUR",
@@ -77,7 +77,8 @@ __all__ = [
     "plot_limit_cases", "plot_margin", "plot_paired_curvature", "plot_sampled_grasp",
     "plot_slip_roll",
     "plot_spring_placement", "plot_stability_map", "plot_stability_regions", "plot_survey",
-    "plot_threshold_shift", "plot_time_response", "png", "png_text", "series_style",
+    "plot_threshold_shift", "plot_time_response", "png", "png_text", "refined_grid",
+    "series_style",
     "smallest_font_size", "stability_explorer", "stability_map_handles", "style",
 ]
 

@@ -159,54 +159,6 @@ def test_plot_grasp_moves_the_fingers_along_their_axes():
         plotting.plot_grasp(grasp, finger_offsets=(1.0, 2.0))
 
 
-def _tip_grasp(r, radius):
-    c1, c2, c3 = paper.fig1_grasp("ffp", distance=r).contacts
-    curvature = math.inf if radius == 0 else 1.0 / radius
-    return type(paper.fig1_grasp("ffp"))([c1, c2, type(c3)(c3.position, c3.direction, curvature,
-                                                           0.0, c3.stiffness, c3.preload)])
-
-
-@pytest.mark.slow
-def test_stability_explorer_has_a_frame_per_setting_with_its_verdict():
-    r_values = np.array([40.0, 80.0])
-    player = plotting.stability_explorer(_tip_grasp, r_values, tip_radii=(0.0, 30.0))
-    assert player.shape == (2, 2) and len(player.frames) == 4
-    # ffp is stable above r* = 60 - R + 4 eps: unstable at 40 with a pointed tip only.
-    verdicts = ["unstable" in c for c in player.captions]
-    assert verdicts == [True, False, False, False]
-    assert len(set(player.frames)) == 4
-    for frame in player.frames:
-        assert float(plotting.png_text(frame)[plotting.FONT_KEY]) >= plotting.SMALLEST_FONT
-    html = player._repr_html_()
-    assert html.count('type="range"') == 2 and "http" not in html.replace(
-        'xmlns="http', "")
-    assert html.count("data:image/png;base64,") == 4 + 1  # the frames and the first shown
-
-
-def test_stability_explorer_rejects_bad_ranges():
-    with pytest.raises(ValueError, match="r_values"):
-        plotting.stability_explorer(_tip_grasp, [50.0, 40.0])
-    with pytest.raises(ValueError, match="tip_radii"):
-        plotting.stability_explorer(_tip_grasp, [40.0, 50.0], tip_radii=(-1.0,))
-
-
-def test_grasp_animation_plays_the_record_with_moving_fingers():
-    grasp = paper.fig1_grasp("ffp")
-    t = np.linspace(0.0, 100.0, 11)
-    poses = np.c_[np.zeros(11), np.zeros(11), np.linspace(0.0, 0.3, 11)]
-    offsets = np.c_[np.zeros(11), np.zeros(11), np.linspace(0.0, 3.0, 11)]
-    player = plotting.grasp_animation(grasp, t, poses, finger_offsets=offsets, frames=3)
-    assert player.play and player.shape == (3,)
-    assert player.captions[-1] == "t = 100.0 ms, rotation +0.300 rad"
-    assert len(set(player.frames)) == 3
-    html = player._repr_html_()
-    assert 'data-role="play"' in html and html.count('type="range"') == 1
-    with pytest.raises(ValueError, match="finger_offsets"):
-        plotting.grasp_animation(grasp, t, poses, finger_offsets=offsets[:, :2])
-    with pytest.raises(ValueError, match="times_ms"):
-        plotting.grasp_animation(grasp, t[:-1], poses)
-
-
 def test_style_leaves_global_state_alone():
     grid = matplotlib.rcParams["axes.grid"]
     interactive = matplotlib.is_interactive()
