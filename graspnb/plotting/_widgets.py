@@ -555,8 +555,11 @@ def grasp_animation(grasp: Grasp, times_ms, poses, finger_offsets=None, frames: 
     Returns
     -------
     FramePlayer
-        Captioned per frame with the time and the rotation.
+        Captioned per frame with the time and the rotation; the slider, the
+        picture's title and the caption show the same time, to 0.1 ms.
     """
+    if not isinstance(grasp, Grasp):
+        raise ValueError(f"grasp must be a graspnb.Grasp, got {type(grasp).__name__}")
     poses = _poses(poses)
     times = np.asarray(times_ms, dtype=float)
     if times.shape != (len(poses),) or not np.all(np.isfinite(times)):
@@ -571,19 +574,21 @@ def grasp_animation(grasp: Grasp, times_ms, poses, finger_offsets=None, frames: 
     if not (isinstance(frame_ms, int) and frame_ms > 0):
         raise ValueError(f"frame_ms must be a positive int, got {frame_ms!r}")
     picks = np.linspace(0, len(poses) - 1, frames).round().astype(int)
+    # One text per frame for its time, so the three readouts never disagree.
+    stamps = [f"{times[i]:.1f}" for i in picks]
     images, captions = [], []
     with style():
-        for i in picks:
+        for i, stamp in zip(picks, stamps, strict=True):
             fig, ax = figure(height=4.6, width=4.0)
             offsets = None if finger_offsets is None else finger_offsets[i]
             plot_grasp(grasp, ax=ax, show_lines=False, labels=True, pose=poses[i],
                        finger_offsets=offsets, forces=False)
             ax.set_xlim(*xlim)
             ax.set_ylim(*ylim)
-            ax.set_title(f"$t$ = {times[i]:.0f} ms")
+            ax.set_title(f"$t$ = {stamp} ms")
             fig.tight_layout()
             images.append(_frame(fig))
-            captions.append(f"t = {times[i]:.1f} ms, rotation {poses[i, 2]:+.3f} rad")
-    slider = {"name": "<i>t</i> [ms]", "values": [f"{times[i]:.0f}" for i in picks]}
+            captions.append(f"t = {stamp} ms, rotation {poses[i, 2]:+.3f} rad")
+    slider = {"name": "<i>t</i> [ms]", "values": stamps}
     return FramePlayer(tuple(images), (frames,), (slider,), tuple(captions), play=True,
                        frame_ms=frame_ms, title="animation of the grasp")

@@ -2,7 +2,9 @@
 
 import math
 import re
+from unittest import mock
 
+import matplotlib.axes
 import matplotlib.pyplot as plt
 import numpy as np
 import pytest
@@ -164,3 +166,25 @@ def test_grasp_animation_plays_the_record_with_moving_fingers():
         plotting.grasp_animation(grasp, t, poses, finger_offsets=offsets[:, :2])
     with pytest.raises(ValueError, match="times_ms"):
         plotting.grasp_animation(grasp, t[:-1], poses)
+    with pytest.raises(ValueError, match="grasp"):
+        plotting.grasp_animation(None, t, poses)
+
+
+def test_grasp_animation_shows_one_time_in_its_slider_title_and_caption():
+    # 12.56 ms once read "13" on the slider, "t = 13 ms" in the title, "12.6 ms" below.
+    t = np.array([0.0, 12.56, 25.04, 37.55])
+    poses = np.c_[np.zeros(4), np.zeros(4), np.linspace(0.0, 0.1, 4)]
+    titles = []
+    original = matplotlib.axes.Axes.set_title
+
+    def record(ax, label, *args, **kwargs):
+        titles.append(label)
+        return original(ax, label, *args, **kwargs)
+
+    with mock.patch.object(matplotlib.axes.Axes, "set_title", record):
+        player = plotting.grasp_animation(paper.fig1_grasp("ffp"), t, poses, frames=4)
+    readouts = player.sliders[0]["values"]
+    assert readouts == ["0.0", "12.6", "25.0", "37.5"]  # Python rounds 37.55 (a binary 37.549…)
+    for readout, title, caption in zip(readouts, titles, player.captions, strict=True):
+        assert title == f"$t$ = {readout} ms"
+        assert caption.startswith(f"t = {readout} ms,")
