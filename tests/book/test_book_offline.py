@@ -474,17 +474,39 @@ SLIDE = """
 (() => {
   const player = document.querySelector('.graspnb-player');
   const img = player.querySelector('img');
-  const before = [img.src, player.querySelector('.graspnb-caption').textContent];
-  const moved = [];
-  for (const input of player.querySelectorAll('input[type=range]')) {
-    input.value = String(Number(input.max));
+  const layer = player.querySelector('[data-role=layer]');
+  const picture = () => img.src + (layer ? layer.innerHTML : '');
+  const caption = () => player.querySelector('.graspnb-caption').textContent;
+  const inputs = [...player.querySelectorAll('input[type=range]')];
+  const readout = input => player.querySelector(
+    'output[data-axis="' + input.dataset.axis + '"]').textContent;
+  const set = (input, value) => {
+    input.value = String(value);
     input.dispatchEvent(new Event('input', {bubbles: true}));
-    const readout = player.querySelector('output[data-axis="' + input.dataset.axis + '"]');
-    moved.push([img.src, player.querySelector('.graspnb-caption').textContent,
-                readout.textContent]);
+  };
+  const before = [picture(), caption()];
+  // Every stop of every slider (the others at 0), with its readout and caption.
+  const starts = inputs.map(input => input.value);
+  inputs.forEach(input => set(input, 0));
+  const stops = inputs.map(input => {
+    const seen = [];
+    for (let v = 0; v <= Number(input.max); v++) {
+      set(input, v);
+      seen.push([readout(input), caption()]);
+    }
+    set(input, 0);
+    return seen;
+  });
+  inputs.forEach((input, k) => set(input, starts[k]));
+  const moved = [];
+  for (const input of inputs) {
+    set(input, Number(input.max));
+    moved.push([picture(), caption(), readout(input)]);
   }
-  return JSON.stringify({before, moved, sliders: moved.length,
-                         shown: img.getBoundingClientRect().width, natural: img.naturalWidth});
+  const svg = layer && layer.ownerSVGElement;
+  return JSON.stringify({before, moved, stops, sliders: moved.length,
+                         shown: img.getBoundingClientRect().width, natural: img.naturalWidth,
+                         layer: svg ? svg.getBoundingClientRect().width : null});
 })()
 """
 
@@ -494,13 +516,23 @@ def test_interactive_figure_responds_to_its_sliders(html_dir, browser, width):
     _open(browser, _page(html_dir, "01_introduction").as_uri(), width)
     json.loads(_evaluate(browser, LAYOUT_PROBE))  # wait until the page is typeset
     result = json.loads(_evaluate(browser, SLIDE))
-    assert result["sliders"] == 2  # r and the tip radius
+    assert result["sliders"] == 2  # the tip radius, then r
     seen = [result["before"][0]] + [m[0] for m in result["moved"]]
     assert len(set(seen)) == len(seen), "moving a slider did not change the picture"
     captions = [result["before"][1]] + [m[1] for m in result["moved"]]
     assert len(set(captions)) == len(captions)
     assert result["moved"][-1][2] == "100"  # the r slider's readout at its end [mm]
+    radii, r_stops = result["stops"]
+    assert len(radii) >= 7
+    r = [float(value) for value, _ in r_stops]
+    steps = [b - a for a, b in zip(r[:-1], r[1:], strict=True)]
+    assert r[0] == 0 and max(steps) <= 1 + 1e-9 and min(steps) >= 0.1 - 1e-9
+    # With the pointed tip, r* = 60.07 mm falls between two stops 0.1 mm apart.
+    verdicts = dict(r_stops)
+    assert ": unstable," in verdicts["60"] and ": stable," in verdicts["60.1"]
+    assert len({caption for _, caption in r_stops}) == len(r_stops)
     assert 0 < result["shown"] <= result["natural"]
+    assert abs(result["layer"] - result["shown"]) < 1  # the layer lies over the picture
 
 
 PLAY = """
