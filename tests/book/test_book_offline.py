@@ -191,9 +191,26 @@ def test_every_captioned_figure_is_in_the_page(html_dir, notebook):
               if "figure" in c.get("metadata", {}).get("mystnb", {})]
     page = (html_dir / "book" / f"{notebook.stem}.html").read_text()
     for name in wanted:
-        match = re.search(rf'<figure[^>]*id="{name}"[^>]*>\s*<img[^>]*src="([^"]+)"', page)
+        # An image, or a player (the HTML output of its cell) that opens with its image.
+        match = re.search(rf'<figure[^>]*id="{name}"[^>]*>\s*(?:<div class="output text_html">'
+                          rf'(?:(?!</figure>).)*?<div class="graspnb-player"(?:(?!</figure>).)*?)?'
+                          rf'<img[^>]*src="([^"]+)"', page, re.S)
         assert match, f"figure {name} has no image in {notebook.stem}.html"
-        assert (html_dir / "book" / match.group(1)).resolve().is_file()
+        src = match.group(1)
+        assert src.startswith("data:image/png;base64,") or (
+            html_dir / "book" / src).resolve().is_file()
+
+
+PLAYERS = {"01_introduction": "fig-explorer", "05_dynamic_check": "fig-diverging"}
+
+
+@pytest.mark.parametrize("name", PLAYERS)
+def test_each_player_is_shown_once_in_its_numbered_figure(html_dir, name):
+    page = _page(html_dir, name).read_text()
+    assert page.count('<div class="graspnb-player"') == 1
+    figure = re.search(rf'<figure[^>]*id="{PLAYERS[name]}"[^>]*>(.*?)</figure>', page, re.S)
+    assert figure and '<div class="graspnb-player"' in figure.group(1)
+    assert re.search(r'<span class="caption-number">Figure \d+\.\d+ </span>', figure.group(1))
 
 
 def test_markdown_outputs_are_rendered(html_dir):

@@ -2,6 +2,8 @@
 
 import ast
 import json
+import re
+import shutil
 from pathlib import Path
 
 import pytest
@@ -70,14 +72,16 @@ def test_figures_come_from_the_plotting_module(path):
     captioned = [c for c in cells(path, "code")
                  if "figure" in c.get("metadata", {}).get("mystnb", {})]
     for cell in captioned:
-        assert "plotting.png(" in source(cell).strip().splitlines()[-1], source(cell)
+        last = source(cell).strip().splitlines()[-1]
+        # Or a player that a plotting function made in this cell (its output is the figure).
+        player = re.fullmatch(r"\w+", last) and re.search(
+            rf"^{last} = plotting\.(stability_explorer|grasp_animation)\(", source(cell), re.M)
+        assert "plotting.png(" in last or player, source(cell)
 
 
 @pytest.mark.parametrize("path", NOTEBOOKS, ids=lambda p: p.name)
 def test_captions_name_the_papers_figures(path):
     """Book figures are numbered by the book; a caption says "the paper's Fig. N"."""
-    import re
-
     for cell in cells(path, "code"):
         figure = cell.get("metadata", {}).get("mystnb", {}).get("figure")
         if figure:
@@ -91,3 +95,35 @@ def test_captions_name_the_papers_figures(path):
 def test_nothing_points_outside_the_repository(path):
     text = path.read_text()
     assert "GEOMETRY.md" not in text and "../shared" not in text
+
+
+@pytest.mark.parametrize("path", NOTEBOOKS, ids=lambda p: p.name)
+def test_outputs_are_shown_where_they_are_made(path):
+    """No glue: an output glued with display=False shows nowhere in Jupyter, and one pasted
+    as well as displayed would show twice in the book. Captions go in the cell's metadata."""
+    text = "\n".join(source(c) for c in cells(path))
+    assert "glue(" not in text and "{glue" not in text
+
+
+@pytest.mark.slow
+def test_chapter_1_shows_its_explorer_when_run_in_jupyter(tmp_path):
+    """Executed as JupyterLab would (nbclient, in a copy), the explorer is its cell's output."""
+    import nbclient
+    import nbformat
+
+    for folder in ("book", "examples"):  # as the Makefile copies them for nbmake
+        shutil.copytree(BOOK.parent / folder, tmp_path / folder)
+    path = tmp_path / "book" / "01_introduction.ipynb"
+    notebook = nbformat.read(path, as_version=4)
+    nbclient.NotebookClient(notebook, timeout=600, kernel_name="python3",
+                            resources={"metadata": {"path": str(path.parent)}}).execute()
+    shown = [(cell, output) for cell in notebook.cells if cell.cell_type == "code"
+             for output in cell.outputs
+             if 'class="graspnb-player"' in output.get("data", {}).get("text/html", "")]
+    assert len(shown) == 1, "the explorer must be shown once"
+    cell, output = shown[0]
+    assert output.output_type == "execute_result"
+    assert cell.metadata["mystnb"]["figure"]["name"] == "fig-explorer"  # numbered in the book
+    player = output["data"]["text/html"]
+    assert player.count('type="range"') == 2 and "<svg" in player and "<script>" in player
+    assert len(output["data"]["text/plain"]) < 200  # a summary, not the frames
