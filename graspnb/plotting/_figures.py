@@ -144,11 +144,13 @@ def smallest_font_size(fig) -> float:
     return float(min(sizes))
 
 
-def _png_bytes(fig, dpi: int, quantize: bool = False) -> bytes:
+def _png_bytes(fig, dpi: int, quantize: bool = False, tight: bool = True) -> bytes:
+    # tight=False keeps the figure's own pixels, for pictures that others draw over.
     out = io.BytesIO()
+    crop = {"bbox_inches": "tight", "pad_inches": 0.05} if tight else {}
     with style():
         smallest = smallest_font_size(fig)
-        fig.savefig(out, format="png", dpi=dpi, bbox_inches="tight", pad_inches=0.05,
+        fig.savefig(out, format="png", dpi=dpi, **crop,
                     metadata={FONT_KEY: f"{smallest:g}", "graspnb:dpi": str(dpi)})
     data = out.getvalue()
     if quantize:
@@ -164,7 +166,8 @@ def _quantized(data: bytes) -> bytes:
     info = PngImagePlugin.PngInfo()
     for key, value in image.text.items():
         info.add_text(key, value)
-    small = image.convert("RGB").quantize(colors=48, method=Image.Quantize.MEDIANCUT)
+    # Octree keeps the palette's few exact colours (median cut blends them) and is smaller.
+    small = image.convert("RGB").quantize(colors=64, method=Image.Quantize.FASTOCTREE)
     out = io.BytesIO()
     small.save(out, format="PNG", optimize=True, pnginfo=info, dpi=(DPI, DPI))
     return out.getvalue()
