@@ -366,7 +366,7 @@ def test_api_page_documents_the_package_and_chapters_link_to_it(html_dir):
                 "graspnb.model.stability.assess_stability", "graspnb.model.contact.local_stiffness",
                 "graspnb.plotting.stability_explorer", "graspnb.plotting.grasp_animation",
                 "graspnb.dynamics.threshold.simulated_threshold",
-                "graspnb.dynamics.simulation._Model.poses",
+                "graspnb.dynamics.base.Model.poses",
                 "graspnb.formatting.table"):
         assert f'id="{obj}"' in api, obj
     for name in ("01_introduction", "02_contact_model", "03_grasp_stiffness", "04_stability",
