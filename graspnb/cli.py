@@ -462,7 +462,7 @@ def _analyze(args) -> int:
                                        "critical_search": err.result}))
             return 1
     if args.simulate:
-        report["simulation"] = grasp_file.simulate(loaded, report["stable"])
+        report["simulation"] = grasp_file.simulate(loaded, report["stable"], report["status"])
         status = 1 if report["simulation"]["eigenvalue"] is None else 0
     if args.plot is not None:
         report["plot"] = grasp_file.plot(loaded, args.plot)

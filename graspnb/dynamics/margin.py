@@ -24,6 +24,10 @@ from .base import SimulationSettings
 #: The pymunk models :func:`measured_margin` can run.
 METHODS = ("force", "collision")
 
+#: A measured margin decides its sign only when it exceeds this many times its noise (as
+#: the search for r* in :mod:`graspnb.dynamics.threshold` requires at a bracket's ends).
+RESOLVED = 3.0
+
 
 @dataclass(frozen=True)
 class MeasuredMargin:
@@ -33,7 +37,8 @@ class MeasuredMargin:
     ----------
     method : {'force', 'collision'}
     eigenvalue : float  [1/ms²]
-        :math:`\\lambda`: positive is stable.
+        :math:`\\lambda`: positive is stable, where it stands clear of its noise
+        (:attr:`status`).
     margin : float  [N/mm]
         :math:`m\\lambda`, to compare with the static margin.
     noise : float  [N/mm]
@@ -54,8 +59,22 @@ class MeasuredMargin:
     seconds: float
 
     @property
+    def status(self) -> str:
+        """``'stable'`` or ``'unstable'`` where the margin's sign stands clear of
+        ``RESOLVED`` times its noise, else ``'marginal'``: zero to the record's resolution.
+
+        A motion that nothing resists (the slide of a frictionless pinch along its
+        fingers) has a slow-mode eigenvalue of zero; the fit returns a tiny number of
+        either sign within its noise, and that sign says nothing.
+        """
+        if abs(self.margin) <= RESOLVED * self.noise:
+            return "marginal"
+        return "stable" if self.eigenvalue > 0 else "unstable"
+
+    @property
     def stable(self) -> bool:
-        return self.eigenvalue > 0
+        """True only for a resolved positive eigenvalue (:attr:`status` ``'stable'``)."""
+        return self.status == "stable"
 
 
 def settings_for(grasp: Grasp, tangential_stiffness=None) -> SimulationSettings:

@@ -12,7 +12,8 @@ from ._read import GraspFile, GraspFileError
 PLOT_SUFFIXES = (".png", ".svg", ".pdf")
 
 
-def simulate(grasp_file: GraspFile, stable: bool | None = None) -> dict:
+def simulate(grasp_file: GraspFile, stable: bool | None = None,
+             status: str | None = None) -> dict:
     """Confirm the verdict with the pymunk force model.
 
     The model is :class:`graspnb.dynamics.simulation.ForceModel` (or its sticking form),
@@ -21,17 +22,29 @@ def simulate(grasp_file: GraspFile, stable: bool | None = None) -> dict:
     estimated, positive if stable; with the mass matrix chosen there, :math:`m\\lambda` is
     the static ``margin`` [N/mm] measured from the motion.
 
+    The simulated ``status`` is ``'stable'`` or ``'unstable'`` only where the measured
+    margin stands clear of its noise, and ``'marginal'`` otherwise
+    (:attr:`graspnb.dynamics.margin.MeasuredMargin.status`): a motion that nothing
+    resists, such as the slide of a frictionless pinch along its fingers, is marginal,
+    whatever the sign of the tiny eigenvalue that the fit returns.
+
     Parameters
     ----------
     grasp_file : GraspFile
     stable : bool, optional
         The static verdict to compare with (None: no comparison).
+    status : str, optional
+        The static verdict's status (``Stability.status``); compared instead of
+        ``stable`` when given, so that a marginal grasp can be confirmed.
 
     Returns
     -------
     dict
         ``eigenvalue`` [1/ms²] (None when the model cannot run, then ``reason``
-        says why), ``stable``, ``agrees``, ``mass`` [g], ``steps``, ``seconds``.
+        says why), ``status``, ``stable``, ``agrees`` (None where the two cannot be
+        compared: an undetermined static verdict, or a nonzero static margin below the
+        simulation's noise), ``noise`` [N/mm] (of ``mass`` times the eigenvalue),
+        ``mass`` [g], ``steps``, ``seconds``.
     """
     from ..dynamics.margin import measured_margin
 
@@ -51,10 +64,27 @@ def simulate(grasp_file: GraspFile, stable: bool | None = None) -> dict:
                                 if grasp_file.sticks else None)
     except ValueError as err:
         return {"eigenvalue": None, "reason": f"the simulation failed: {err}"}
-    agrees = None if stable is None else found.stable == stable
-    return {"eigenvalue": found.eigenvalue, "stable": found.stable, "agrees": agrees,
+    return {"eigenvalue": found.eigenvalue, "status": found.status, "stable": found.stable,
+            "agrees": _agrees(found.status, stable, status), "noise": found.noise,
             "mass": found.mass, "steps": found.steps, "seconds": found.seconds,
             "unit": "1/ms^2"}
+
+
+def _agrees(simulated: str, stable: bool | None, status: str | None) -> bool | None:
+    """Whether the simulated status confirms the static verdict (None: cannot tell)."""
+    if status is not None:
+        static = "stable" if status == "immobilised" else status
+        if static not in ("stable", "unstable", "marginal"):
+            return None  # undetermined: nothing to confirm
+    elif stable is not None:
+        static = "stable" if stable else "not stable"
+    else:
+        return None
+    if simulated == "marginal" and static != "marginal":
+        return None  # a nonzero margin below the record's noise
+    if static == "not stable":
+        return simulated == "unstable"
+    return simulated == static
 
 
 def plot(grasp_file: GraspFile, path) -> str:

@@ -86,6 +86,13 @@ def _names(numbers) -> str:
     return numbers[0] if len(numbers) == 1 else ", ".join(numbers[:-1]) + " and " + numbers[-1]
 
 
+def _simulated_status(s: dict) -> str:
+    if s.get("status") == "marginal":
+        return (f"marginal: zero within its noise, {_g(s['noise'], 2)} N/mm in mass x "
+                "eigenvalue")
+    return s.get("status", "stable" if s["stable"] else "unstable")
+
+
 def format_critical(c: dict) -> list[str]:
     """Lines of the text report for :func:`graspnb.grasp_file.critical`'s result."""
     lines = [f"critical: {c['text']}"]
@@ -174,7 +181,7 @@ def format_report(report: dict, grasp_file: GraspFile | None = None) -> str:
             agree = {True: "agrees with", False: "DISAGREES with", None: "cannot confirm"}[
                 s["agrees"]]
             lines.append(f"simulation (pymunk force model): slow-mode eigenvalue "
-                         f"{s['eigenvalue']:.6g} 1/ms^2 ({'stable' if s['stable'] else 'unstable'}"
+                         f"{s['eigenvalue']:.6g} 1/ms^2 ({_simulated_status(s)}"
                          f"), {agree} the static verdict; mass x eigenvalue = "
                          f"{s['mass'] * s['eigenvalue']:.6g} N/mm against the margin "
                          f"{_g(report['margin'])}; {s['steps']} steps, {s['seconds']:.2f} s")

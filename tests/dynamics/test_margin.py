@@ -9,8 +9,9 @@ from conftest import EXAMPLES
 from graspnb import Contact, Grasp, assess_stability
 from graspnb.dynamics.collision import CollisionModel
 from graspnb.dynamics.collision_scene import rounded_hull
-from graspnb.dynamics.margin import measured_margin
+from graspnb.dynamics.margin import RESOLVED, MeasuredMargin, measured_margin
 from graspnb.grasp_file import read_grasp_file
+from graspnb.studies import paper
 from graspnb.studies.survey import sample_grasps
 
 
@@ -27,6 +28,21 @@ def test_force_model_measures_the_margin_of_the_ellipse_reversal(ellipse, finger
     found = measured_margin(grasp, "force")
     assert static.stable == found.stable == stable
     assert found.margin == pytest.approx(static.margin, rel=1e-5)
+
+
+def test_a_margin_within_its_noise_is_marginal_whatever_its_sign():
+    """Found: the sign of any eigenvalue was a verdict, so the pointed Fig. 6 pinch, whose
+    slide along the fingers nothing resists, came out stable from a fit of 1e-9 1/ms^2."""
+    pinch = measured_margin(paper.fig6_grasp("p"), "force")
+    assert abs(pinch.margin) <= RESOLVED * pinch.noise
+    assert pinch.status == "marginal" and not pinch.stable
+    assert measured_margin(paper.fig6_grasp("f"), "force").status == "unstable"
+    made = {"method": "force", "eigenvalue": 1e-9, "margin": 1e-9, "mass": 1.0, "steps": 2,
+            "seconds": 0.0}
+    assert MeasuredMargin(**made, noise=1e-9).status == "marginal"
+    assert MeasuredMargin(**made, noise=1e-10).status == "stable"
+    made |= {"eigenvalue": -1e-9, "margin": -1e-9}
+    assert MeasuredMargin(**made, noise=0.0).status == "unstable"  # grew: its sign is certain
 
 
 def locally_round(radius, count=6):

@@ -75,6 +75,23 @@ def test_simulation_confirms_the_verdict(name):
     assert "slow-mode eigenvalue" in text and "agrees with" in text
 
 
+def test_simulation_calls_the_frictionless_pinch_marginal_not_stable():
+    """Found: the pointed pinch of the paper's Fig. 6, which slides freely along its fingers
+    (K has the eigenvalue 0), was called stable by --simulate from a slow-mode eigenvalue of
+    1e-9 1/ms^2 that lies within its own noise, and said to disagree with the static
+    verdict, marginal."""
+    out = run_cli("analyze", EXAMPLES / "fig6_pinch_pointed.toml", "--simulate", "--json")
+    assert out.returncode == 0, out.stderr
+    report = json.loads(out.stdout)
+    simulation = report["simulation"]
+    assert report["status"] == "marginal"
+    assert simulation["stable"] is False and simulation["agrees"] is True
+    assert simulation["status"] == "marginal"
+    assert abs(simulation["mass"] * simulation["eigenvalue"]) <= 3.0 * simulation["noise"]
+    text = grasp_file.format_report(report)
+    assert "(marginal: zero within its noise" in text and "agrees with" in text
+
+
 def test_rigid_contacts_cannot_be_simulated(tmp_path):
     text = fig1_text(stiffness1="inf", stiffness2="inf", stiffness3="inf")
     out = run_cli("analyze", write(tmp_path, text), "--simulate")
