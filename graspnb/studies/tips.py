@@ -105,12 +105,16 @@ def path_radii(t, length: float = AXIS_LENGTH) -> tuple[np.ndarray, np.ndarray]:
 
 @cache
 def symbols():
-    """Symbols of this module: ``rho_A, rho_B, d, kappa_A, kappa_B`` (sympy, real)."""
+    """Symbols of this module: ``rho_A, rho_B, d, K_A, K_B`` (sympy, real).
+
+    ``K_A`` and ``K_B`` are the curvatures of contact 3 (one over ``rho_A`` and
+    ``rho_B``), the symbols of :mod:`graspnb.model.contact`.
+    """
     import sympy as sp
 
     rho_A, rho_B, d = sp.symbols("rho_A rho_B d", real=True)
-    kappa_A, kappa_B = sp.symbols("kappa_A kappa_B", real=True)
-    return rho_A, rho_B, d, kappa_A, kappa_B
+    K_A, K_B = sp.symbols("K_A K_B", real=True)
+    return rho_A, rho_B, d, K_A, K_B
 
 
 def rotational_stiffness_symbolic(finger_radius=None, object_radius=None, distance=None,
@@ -192,7 +196,7 @@ def fig1_determinant_symbolic(tips: str, rigid: bool = False):
     r"""det of the Fig. 1 stiffness with a finite tip 3, as a polynomial in r.
 
     Contacts 1 and 2 are pointed or flat (``tips``, e.g. ``'ff'`` for the paper's
-    Fig. 1), contact 3 has curvatures :math:`(\kappa_A, \kappa_B)`. With ``rigid``
+    Fig. 1), contact 3 has curvatures :math:`(K_A, K_B)`. With ``rigid``
     every contact is a constraint and the one free motion is the rotation about
     O (its reduced stiffness is :math:`K_{\theta\theta}`); otherwise the
     stiffnesses are :math:`k_{n,1}, k_{n,2}, k_{n,3}` of :mod:`graspnb.studies.paper`.
@@ -202,7 +206,7 @@ def fig1_determinant_symbolic(tips: str, rigid: bool = False):
     coefficients : tuple of 3 sympy expressions
         ``(a, b, c)`` with :math:`\det = (a r^2 + b r + c) / D`.
     denominator : sympy expression
-        D, positive wherever :math:`\kappa_A + \kappa_B > 0`.
+        D, positive wherever :math:`K_A + K_B > 0`.
     translational : sympy.Matrix, shape (2, 2) or None
         The translational block of :math:`\mathbf{K}_{tot}` (finite stiffness
         only; it does not depend on r): positive definiteness of
@@ -216,11 +220,11 @@ def fig1_determinant_symbolic(tips: str, rigid: bool = False):
     from . import paper
 
     _check_tips(tips)
-    _, _, _, kappa_A, kappa_B = symbols()
+    _, _, _, K_A, K_B = symbols()
     ks = (0, 0, 0) if rigid else (paper.k1, paper.k2, paper.k3)
     T = [transformation_symbolic(*frame) for frame in paper.FIG1_FRAMES]
     K_i = [tip_stiffness_symbolic(tip, k, F_n0) for tip, k in zip(tips, ks[:2], strict=True)]
-    K_i.append(local_stiffness_symbolic(kappa_A, kappa_B, ks[2], F_n0))
+    K_i.append(local_stiffness_symbolic(K_A, K_B, ks[2], F_n0))
     # Eq. 6, summed as graspnb.model.grasp.grasp_stiffness_symbolic sums it but without simplifying
     # every entry (seconds here); the determinant below is cancelled once instead.
     K = sp.zeros(3, 3)
@@ -268,10 +272,10 @@ def fig1_threshold_radius_symbolic(tips: str, family: str, rigid: bool = False):
 
     if family not in ("face", "vertex"):
         raise ValueError(f"family must be 'face' or 'vertex', got {family!r}")
-    rho_A, rho_B, _, kappa_A, kappa_B = symbols()
+    rho_A, rho_B, _, K_A, K_B = symbols()
     rho = sp.Symbol(str(rho_A if family == "face" else rho_B), positive=True)
     (a, b, c), denominator, _ = fig1_determinant_symbolic(tips, rigid)
-    values = {kappa_A: 1 / rho, kappa_B: 0} if family == "face" else {kappa_A: 0, kappa_B: 1 / rho}
+    values = {K_A: 1 / rho, K_B: 0} if family == "face" else {K_A: 0, K_B: 1 / rho}
     line = sp.together((b * paper.r + c).subs(values) / denominator.subs(values))
     assert sp.simplify(a.subs(values)) == 0  # one radius finite: det is linear in r
     numerator, positive = sp.fraction(sp.factor(line))
@@ -295,8 +299,8 @@ def _determinant_coefficients(tips: str, rigid: bool):
     from . import paper
 
     (a, b, c), denominator, translational = fig1_determinant_symbolic(tips, rigid)
-    _, _, _, kappa_A, kappa_B = symbols()
-    args = (kappa_A, kappa_B, paper.k1, paper.k2, paper.k3, F_n0)
+    _, _, _, K_A, K_B = symbols()
+    args = (K_A, K_B, paper.k1, paper.k2, paper.k3, F_n0)
     block = [0, 0, 0] if translational is None else [translational[0, 0], translational[0, 1],
                                                       translational[1, 1]]
     return sp.lambdify(args, [a, b, c, denominator, *block], modules="numpy")

@@ -18,7 +18,7 @@ from graspnb.model.potential import contact_overlap
 from graspnb.studies import paper, tips
 
 INF = math.inf
-RHO_A, RHO_B, D, KAPPA_A, KAPPA_B = tips.symbols()
+RHO_A, RHO_B, D, K_A3, K_B3 = tips.symbols()  # K_A3, K_B3: the curvatures of contact 3
 
 
 def test_rotational_stiffness_is_the_form_typed_by_hand():
@@ -100,7 +100,7 @@ def test_closed_form_threshold_matches_the_numeric_search(tips_12, family, rigid
 def test_determinant_denominator_is_a_positive_multiple_of_the_curvature_sum(tips_12, rigid):
     """So that the numerator a r^2 + b r + c has the sign of det K wherever K_A + K_B > 0."""
     _, denominator, _ = tips.fig1_determinant_symbolic(tips_12, rigid)
-    ratio = sp.simplify(denominator / (KAPPA_A + KAPPA_B))
+    ratio = sp.simplify(denominator / (K_A3 + K_B3))
     assert ratio.is_number and ratio > 0
 
 
