@@ -149,14 +149,15 @@ def test_constraint_model_needs_pointed_or_flat_tips():
         ConstraintModel(Grasp(contacts))
 
 
-@pytest.mark.parametrize("tip, stable", [("p", True), ("f", False)])
-def test_fig6_two_finger_squeeze(tip, stable):
-    """Fig. 6: pointed tips restore a rotation, flat ones do not (rotation kicked only)."""
+@pytest.mark.parametrize("tip, restores", [("p", True), ("f", False)])
+def test_fig6_two_finger_squeeze(tip, restores):
+    """Fig. 6: pointed tips restore a rotation, flat ones do not (rotation kicked only; the
+    slide along the fingers has no stiffness, so neither pinch is stable as a grasp)."""
     settings = dataclasses.replace(FAST_SETTINGS, kick_direction=(0.0, 0.0, 1.0 / 30.0))
     lam, _ = ForceModel(paper.fig6_grasp(tip), settings).slow_mode_eigenvalue()
-    assert (lam > 0) == stable
+    assert (lam > 0) == restores
     # The model's rotational stiffness is +-2 F a; lambda = K_theta_theta / I.
-    assert lam == pytest.approx((1 if stable else -1) * 2 * 3.0 * 20.0 / 100.0, rel=1e-6)
+    assert lam == pytest.approx((1 if restores else -1) * 2 * 3.0 * 20.0 / 100.0, rel=1e-6)
 
 
 # --- The check holds beyond its defaults: masses, inertia, centre of mass, step ---
