@@ -1,6 +1,8 @@
 # Table of contents: https://jupyterbook.org/en/stable/structure/toc.html
 # Chapters are numbered, so book figures read "Figure 2.1" and never clash with
-# the paper's "Fig. 2"; the reference pages at the end are not numbered.
+# the paper's "Fig. 2"; the reference pages at the end are not numbered. The notation page is
+# one of them: numbered after the introduction, it would renumber every chapter that the text
+# names ("chapter 4"), and a symbol table is looked up, not read in order.
 format: jb-book
 root: book/index
 parts:
@@ -19,5 +21,6 @@ parts:
       - file: book/conclusions
   - caption: Reference
     chapters:
+      - file: book/notation
       - file: book/api
       - file: book/bibliography

@@ -226,7 +226,7 @@ def test_figures_have_their_caption_as_alt_text(html_dir, notebook):
 # --- Freshness, numbering, references -------------------------------------------------
 
 CHAPTERS = [p.stem for p in NOTEBOOKS]
-PAGES = ["index", *CHAPTERS, "conclusions", "api", "bibliography"]
+PAGES = ["index", *CHAPTERS, "conclusions", "notation", "api", "bibliography"]
 
 
 def _page(html_dir, name):

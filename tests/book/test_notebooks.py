@@ -91,3 +91,37 @@ def test_captions_name_the_papers_figures(path):
 def test_nothing_points_outside_the_repository(path):
     text = path.read_text()
     assert "GEOMETRY.md" not in text and "../shared" not in text
+
+
+# --- One notation (book/notation.md) ------------------------------------------------------
+
+NOTATION = BOOK / "notation.md"
+
+
+def test_notation_page_is_in_the_toc():
+    assert NOTATION.is_file() and "book/notation" in TOC
+
+
+def _heading_slugs(path):
+    """The anchors MyST gives a notebook's headings (``myst_heading_anchors``)."""
+    import re
+
+    from myst_parser.mdit_to_docutils.base import default_slugify
+
+    return {default_slugify(m.group(1)) for c in cells(path, "markdown")
+            for m in re.finditer(r"^#{1,3} (.+)$", source(c), re.M)}
+
+
+def test_notation_page_links_to_headings_that_exist():
+    import re
+
+    links = re.findall(r"\]\(([\w.]+\.ipynb)#([\w-]+)\)", NOTATION.read_text())
+    assert len(links) >= 10
+    for name, anchor in links:
+        assert anchor in _heading_slugs(BOOK / name), (name, anchor)
+
+
+@pytest.mark.parametrize("path", NOTEBOOKS, ids=lambda p: p.name)
+def test_curvatures_are_K_A_and_K_B(path):
+    """The notation page's symbols: no chapter writes a curvature as kappa."""
+    assert "\\kappa" not in path.read_text()
