@@ -27,9 +27,9 @@ The model, and what it assumes:
 
 The energy of the finger's springs is
 
-.. math:: V = -F_{n0}\,a_y + \tfrac12\left(k_t a_x^2 + k_n a_y^2 + k_r a_\theta^2\right),
+.. math:: V = -F_{n0}\,\xi_y + \tfrac12\left(k_t \xi_x^2 + k_n \xi_y^2 + k_r \xi_\theta^2\right),
 
-with :math:`(a_x, a_y, a_\theta)` the finger's motion that keeps the contact rolling
+with :math:`(\xi_x, \xi_y, \xi_\theta)` the finger's motion that keeps the contact rolling
 while the object moves by :math:`(\Delta x_i, \Delta y_i, \Delta\theta_i)`. The local
 stiffness :math:`\mathbf{K}_i` is the paper's: the change of the wrench on the object
 at the fixed point :math:`O_i`, :math:`\Delta F = -\mathbf{K}_i\,\Delta q` (Eq. 4),
@@ -62,7 +62,7 @@ FRICTIONS = ("none", "stick")
 #: Names of this module's sympy symbols: the finger's tangential and rotational stiffness
 #: [N/mm, N mm/rad] and its motion (translation of its point O_i along x_i, y_i, and its
 #: rotation); ``from graspnb.model.friction import k_t`` makes them on first use.
-SYMBOLS = ("k_t", "k_r", "a_x", "a_y", "a_theta")
+SYMBOLS = ("k_t", "k_r", "xi_x", "xi_y", "xi_theta")
 
 
 @cache
@@ -76,7 +76,7 @@ def _sympy():
 
     names = {name: contact.symbols()[name] for name in contact.SYMBOLS}
     names |= dict(zip(("k_t", "k_r"), sp.symbols("k_t k_r", positive=True), strict=True))
-    names |= dict(zip(("a_x", "a_y", "a_theta"), sp.symbols("a_x a_y a_theta", real=True),
+    names |= dict(zip(("xi_x", "xi_y", "xi_theta"), sp.symbols("xi_x xi_y xi_theta", real=True),
                       strict=True))
     names["_Q"] = (names["dx_i"], names["dy_i"], names["dtheta_i"])
     return sp, types.SimpleNamespace(**names)
@@ -127,10 +127,10 @@ def contact_pose_symbolic(arc_finger=None, arc_object=None, finger_curvature=Non
 
 
 def finger_energy(tangential=None, normal=None, rotational=None, preload=None):
-    r""":math:`V = -F_{n0} a_y + (k_t a_x^2 + k_n a_y^2 + k_r a_\theta^2)/2` [N mm].
+    r""":math:`V = -F_{n0} \xi_y + (k_t \xi_x^2 + k_n \xi_y^2 + k_r \xi_\theta^2)/2` [N mm].
 
-    The finger pushes the object along :math:`+y_i` with :math:`F_{n0} - k_n a_y`
-    (Eq. 1 with :math:`\Delta w = -a_y`).
+    The finger pushes the object along :math:`+y_i` with :math:`F_{n0} - k_n \xi_y`
+    (Eq. 1 with :math:`\Delta w = -\xi_y`).
     """
     sp, S = _sympy()
     tangential = S.k_t if tangential is None else tangential
@@ -138,13 +138,13 @@ def finger_energy(tangential=None, normal=None, rotational=None, preload=None):
     rotational = S.k_r if rotational is None else rotational
     preload = S.F_n0 if preload is None else preload
 
-    return (-preload * S.a_y
-            + (tangential * S.a_x**2 + normal * S.a_y**2 + rotational * S.a_theta**2) / 2)
+    return (-preload * S.xi_y
+            + (tangential * S.xi_x**2 + normal * S.xi_y**2 + rotational * S.xi_theta**2) / 2)
 
 
 def finger_motion_symbolic(arc_finger=None, arc_object=None, finger_curvature=None,
                            object_curvature=None):
-    r"""The finger's motion :math:`(a_x, a_y, a_\theta)` that keeps the contact at arcs u_A, u_B.
+    r"""The finger's motion :math:`(\xi_x, \xi_y, \xi_\theta)` keeping the contact at arcs u_A, u_B.
 
     The object's pose :math:`(\Delta x_i, \Delta y_i, \Delta\theta_i)` (a point X at
     :math:`R(\Delta\theta_i)X + \Delta d`) is the finger's pose composed with
@@ -192,7 +192,7 @@ def _sticking_generic():
     sp, S = _sympy()
     ka, kb = sp.symbols("k_a k_b", positive=True)  # generic convex case, limits below
     motion = finger_motion_symbolic(S.du_A, -S.du_A, ka, kb)  # rolling: u_B = -u_A
-    V = finger_energy().subs({S.a_x: motion[0], S.a_y: motion[1], S.a_theta: motion[2]})
+    V = finger_energy().subs({S.xi_x: motion[0], S.xi_y: motion[1], S.xi_theta: motion[2]})
     gradient, H = _derivatives(V, [*S._Q, S.du_A])
     # The rolling arc takes its equilibrium value (gradient zero there): condense it out.
     A, b, c = H[:3, :3], H[:3, 3], H[3, 3]
@@ -279,7 +279,7 @@ def rolling_stiffness_symbolic():
 def sliding_stiffness_symbolic():
     r"""The same energy with the slip left free and the finger held in x and theta: Eq. 5.
 
-    With :math:`a_x = a_\theta = 0` (:math:`k_t, k_r \to \infty`) and both arcs
+    With :math:`\xi_x = \xi_\theta = 0` (:math:`k_t, k_r \to \infty`) and both arcs
     :math:`u_A, u_B` free (a frictionless contact, :math:`\mu \to 0`), the two
     arcs follow from the object's motion (implicit functions, to first order, which
     is all the Hessian needs because V does not change with the arcs at rest), and
@@ -291,12 +291,12 @@ def sliding_stiffness_symbolic():
     ka, kb = sp.symbols("k_a k_b", positive=True)
     u = [S.du_A, S.du_B]
     motion = finger_motion_symbolic(S.du_A, S.du_B, ka, kb)
-    V = finger_energy().subs({S.a_x: 0, S.a_theta: 0, S.a_y: motion[1]})
+    V = finger_energy().subs({S.xi_x: 0, S.xi_theta: 0, S.xi_y: motion[1]})
     variables = [*S._Q, *u]
     gradient, H = _derivatives(V, variables)
     if any(sp.simplify(g) != 0 for g in gradient[3:]):  # pragma: no cover - a derivation bug
         raise RuntimeError("V must be stationary in the arcs at rest")
-    # S.a_x = S.a_theta = 0 fixes the arcs: du = U dq with U = -C_u^-1 C_q.
+    # S.xi_x = S.xi_theta = 0 fixes the arcs: du = U dq with U = -C_u^-1 C_q.
     C = sp.Matrix([[sp.diff(c, v) for v in variables] for c in (motion[0], motion[2])]).subs(
         dict.fromkeys(variables, 0))
     U = -C[:, 3:].inv() * C[:, :3]

@@ -267,19 +267,19 @@ def plot_box_threshold(tangential, radius, ax=None, simulated=None, half_width=N
     Parameters
     ----------
     tangential, radius : array_like  [N/mm], [mm]
-        The model's :math:`R^*(k_t)`; stable above the line.
-    simulated : sequence of (k_t, R*), optional
+        The model's :math:`\rho_A^*(k_t)`; stable above the line.
+    simulated : sequence of (k_t, rho_A*), optional
         Thresholds found from simulated motion, drawn as markers.
     half_width : float, optional  [mm]
-        Drawn as the line R = w (the rule without tangential stiffness).
+        Drawn as the line rho_A = a (the rule without tangential stiffness).
     """
     ax = _axes(ax)
     k, R = np.asarray(tangential, float), np.asarray(radius, float)
-    ax.plot(k, R, color=STABLE_COLOUR, label="model: $R^* = w - k_t w^2 / F_{n0}$")
+    ax.plot(k, R, color=STABLE_COLOUR, label="model: $\\rho_A^* = a - k_t a^2 / F_{n0}$")
     ax.fill_between(k, 0.0, np.maximum(R, 0.0), facecolor="none", hatch=UNSTABLE_HATCH,
                     edgecolor=UNSTABLE_COLOUR, lw=0, label="not restoring")
     if half_width is not None:
-        ax.axhline(half_width, color="black", ls=":", lw=1, label="$R = w$")
+        ax.axhline(half_width, color="black", ls=":", lw=1, label="$\\rho_A = a$")
     if simulated:
         points = np.asarray(simulated, float)
         ax.plot(points[:, 0], points[:, 1], ls="none", marker="o", ms=6, mfc="white",
@@ -288,6 +288,6 @@ def plot_box_threshold(tangential, radius, ax=None, simulated=None, half_width=N
     top = max(float(np.nanmax(R)), half_width or 0.0)
     ax.set_ylim(0.0, 1.9 * top)
     ax.set_xlabel("tangential stiffness $k_t$ [N/mm]")
-    ax.set_ylabel("threshold tip radius $R^*$ [mm]")
+    ax.set_ylabel("threshold tip radius $\\rho_A^*$ [mm]")
     ax.legend(loc="upper right")
     return ax

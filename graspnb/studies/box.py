@@ -2,8 +2,8 @@ r"""Two round finger tips squeezing a box (Kao and Cutkosky 1989), and preload s
 
 The anchor of chapter 8 (contacts that stick): with tips that stick (the contact of
 :mod:`graspnb.model.friction`) the box grasp is restoring for tip radii
-:math:`R > R^* = w - k_t w^2 / F_{n0}`, of which Kao and Cutkosky's frictionless
-:math:`R > w` is the case :math:`k_t = 0`. And, for any sticking grasp, the factor on
+:math:`\rho_A > \rho_A^* = a - k_t a^2 / F_{n0}`, of which Kao and Cutkosky's frictionless
+:math:`\rho_A > a` is the case :math:`k_t = 0`. And, for any sticking grasp, the factor on
 all preloads at which it changes stability (:func:`critical_preload_scale`): with the
 springs fixed, the preloads' part of :math:`\mathbf{K}_{tot}` grows with them.
 """
@@ -20,23 +20,24 @@ from ..model.grasp import Contact, Grasp, grasp_stiffness_symbolic, transformati
 from ..model.search import Evaluation, search
 from ..model.stability import assess_many
 
-#: Symbols of the box: the tips' radius R and the box's half-width w [mm].
-R_tip, w_box = sp.symbols("R w", positive=True)
+#: Symbols of the box: the tips' radius rho_A and the box's half-width a [mm] (the book's
+#: notation; Kao and Cutkosky write R and w).
+R_tip, w_box = sp.symbols("rho_A a", positive=True)
 
 
 def box_grasp(tip_radius: float, half_width: float = 20.0, normal: float = 30.0,
               preload: float = 3.0):
-    """Two round finger tips of radius R squeezing a box of half-width w on its flat faces.
+    """Two round finger tips of radius rho_A squeezing a box of half-width a on its flat faces.
 
-    The tips touch the faces at ``(-w, 0)`` and ``(w, 0)`` and push along ``+x`` and
+    The tips touch the faces at ``(-a, 0)`` and ``(a, 0)`` and push along ``+x`` and
     ``-x`` (the box's centre is O). ``tip_radius = 0`` is a pointed tip.
 
     Parameters
     ----------
     tip_radius : float  [mm]
-        R >= 0.
+        rho_A >= 0.
     half_width : float  [mm]
-        w > 0.
+        a > 0.
     normal : float  [N/mm]
         :math:`k_n > 0`, or ``inf``.
     preload : float  [N]
@@ -56,9 +57,9 @@ def box_grasp(tip_radius: float, half_width: float = 20.0, normal: float = 30.0,
 
 
 def box_stiffness_symbolic(friction: str = "stick", rotational=sp.oo):
-    r""":math:`\mathbf{K}_{tot}` (Eq. 6) of :func:`box_grasp` with round tips, radius ``R``.
+    r""":math:`\mathbf{K}_{tot}` (Eq. 6) of :func:`box_grasp` with round tips, radius ``rho_A``.
 
-    The two frames are :math:`(\Phi, d_x, d_y) = (\pm\pi/2, 0, w)`; ``friction`` is
+    The two frames are :math:`(\Phi, d_x, d_y) = (\pm\pi/2, 0, a)`; ``friction`` is
     ``'stick'`` (this module's contact, :math:`k_t` and ``rotational``) or ``'none'``
     (Eq. 5).
     """
@@ -73,16 +74,16 @@ def box_stiffness_symbolic(friction: str = "stick", rotational=sp.oo):
 
 
 def box_threshold_symbolic(rotational=sp.oo):
-    r"""Tip radius above which the sticking box grasp is restoring: :math:`R > R^*`.
+    r"""Tip radius above which the sticking box grasp is restoring: :math:`\rho_A > \rho_A^*`.
 
     :math:`\mathbf{K}_{tot}` of :func:`box_stiffness_symbolic` decouples into the
     squeeze (x) and the sideways motion and rotation (y, theta); the latter block's
-    determinant is linear in the rotational entry, which grows with R. Solved for R.
+    determinant is linear in the rotational entry, which grows with rho_A. Solved for rho_A.
 
     Returns
     -------
     sympy expression  [mm]
-        :math:`R^*` in :math:`w, k_t, F_{n0}` (and :math:`k_r` if finite).
+        :math:`\rho_A^*` in :math:`a, k_t, F_{n0}` (and :math:`k_r` if finite).
     """
     K = box_stiffness_symbolic("stick", rotational)
     if K[0, 1] != 0 or K[0, 2] != 0:  # pragma: no cover - a derivation bug
