@@ -103,12 +103,13 @@ def test_notation_page_is_in_the_toc():
 
 
 def _heading_slugs(path):
-    """The anchors MyST gives a notebook's headings (``myst_heading_anchors``)."""
+    """The anchors MyST gives a notebook's headings (``myst_heading_anchors``): the slug of
+    the heading's text without its math, which MyST leaves out."""
     import re
 
     from myst_parser.mdit_to_docutils.base import default_slugify
 
-    return {default_slugify(m.group(1)) for c in cells(path, "markdown")
+    return {default_slugify(re.sub(r"\$[^$]*\$", "", m.group(1))) for c in cells(path, "markdown")
             for m in re.finditer(r"^#{1,3} (.+)$", source(c), re.M)}
 
 
