@@ -262,13 +262,13 @@ def plot_paired_curvature(result, ax=None, legend: bool = True, minimum: int = 3
 
 
 def plot_box_threshold(tangential, radius, ax=None, simulated=None, half_width=None):
-    """The box pinch's threshold tip radius against the tangential stiffness.
+    r"""The box pinch's threshold tip radius against the tangential stiffness.
 
     Parameters
     ----------
     tangential, radius : array_like  [N/mm], [mm]
         The model's :math:`\rho_A^*(k_t)`; stable above the line.
-    simulated : sequence of (k_t, rho_A*), optional
+    simulated : sequence of (k_t, rho_A*) pairs, optional
         Thresholds found from simulated motion, drawn as markers.
     half_width : float, optional  [mm]
         Drawn as the line rho_A = a (the rule without tangential stiffness).
