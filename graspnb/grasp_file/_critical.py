@@ -104,6 +104,11 @@ def _check_bracket(grasp_file: GraspFile, field: str, bracket):
     return lo, hi
 
 
+#: Largest offset [mm] that the verdict can be computed for: beyond it the squares of the
+#: positions (the rotational terms, the contacts' RMS distance) overflow float64.
+MAX_OFFSET = 1e150
+
+
 class _Family:
     """The file's grasp with one field of one contact set to many values, in batches."""
 
@@ -118,7 +123,7 @@ class _Family:
             return inside_model(ka, kb)
         if self.field == "stiffness":
             return x >= 0
-        return np.isfinite(x)
+        return np.abs(x) <= MAX_OFFSET
 
     def _curvatures(self, x):
         j = self.index
@@ -133,6 +138,9 @@ class _Family:
     def why_excluded(self, x: float) -> str:
         if self.field == "stiffness":
             return "a stiffness must be >= 0"
+        if self.field == "offset":
+            return (f"beyond {MAX_OFFSET:g} mm the squares of the positions overflow float64, "
+                    "so no verdict can be computed")
         ka, kb = self._curvatures(np.array([x]))
         return why_outside(ka[0], kb[0]) or "outside the model"
 

@@ -136,6 +136,20 @@ def test_a_huge_bracket_still_finds_the_change():
     assert found["value"] == pytest.approx(10.0667, abs=1e-3)
 
 
+def test_a_huge_offset_bracket_excludes_what_float64_cannot_evaluate():
+    """Found: offsets of +-1e300 overflowed the squares of the positions (RuntimeWarnings, which
+    the test configuration turns into errors) and gave a false end of the stable set at -1.6e154."""
+    found = grasp_file.critical(grasp_file.read_grasp_file(FIG1_R50), "contact.3.offset",
+                                bracket=(-1e300, 1e300))
+    assert found["value"] == pytest.approx(-10.0667, abs=1e-3)
+    limit = _critical.MAX_OFFSET
+    assert found["stable_set"] == [[pytest.approx(-limit, rel=1e-12), pytest.approx(-10.0667,
+                                                                                     abs=1e-3)]]
+    assert found["excluded"] == [[-1e300, pytest.approx(-limit, rel=1e-12)],
+                                 [pytest.approx(limit, rel=1e-12), 1e300]]
+    assert all("overflow float64" in why for why in found["excluded_reason"])
+
+
 def test_the_default_range_scales_with_the_grasp(tmp_path):
     """Found: the Fig. 1 file in micrometres said 'stable throughout'; its r* = 10066.7 um
     fell outside the fixed default bracket of +-1e4."""
