@@ -1,0 +1,638 @@
+r"""Spatial frictionless contacts and grasps: the Howard–Kumar model in six dimensions.
+
+A finger presses a rigid object at a point; near it both surfaces are quadrics given
+by their curvature tensors in the tangent plane (Howard and Kumar 1996; the contact
+kinematics of Montana 1988). The local frame :math:`O_i` is fixed to the finger at the
+contact point, its :math:`z_i` axis the finger's surface normal, the direction in which
+the finger pushes the object; :math:`x_i, y_i` span the tangent plane. Motions and
+wrenches are ordered :math:`(\Delta x, \Delta y, \Delta z, \Delta\phi_x, \Delta\phi_y,
+\Delta\phi_z)` and :math:`(F_x, F_y, F_z, M_x, M_y, M_z)`, rotations as small rotation
+vectors, moments about :math:`O_i` (locally) or about O (globally).
+
+Curvatures. A surface's curvature tensor :math:`\mathbf{C}` (2 x 2, symmetric [1/mm])
+has the principal radii :math:`\rho_1, \rho_2` [mm] along the unit direction of
+:math:`\rho_1`'s principal axis and the one perpendicular to it; as in the plane, 0 is
+sharp (an edge along the other axis, or a point when both are 0), ``inf`` flat, negative
+concave. The finger's surface is :math:`z = -\tfrac12 u^T \mathbf{C}_A u`, the object's
+:math:`z = \tfrac12 v^T \mathbf{C}_B v` (both positive when convex). The contact is
+inside the model when the relative curvature :math:`\mathbf{C}_A + \mathbf{C}_B` is
+positive definite (sharp directions count as infinitely curved): the generalisation of
+:math:`K_A + K_B > 0`.
+
+Local stiffness (:func:`local_stiffness_symbolic`, derived from that geometry). With
+:math:`\mathbf{C} = \mathbf{C}_A + \mathbf{C}_B`, :math:`\mathbf{J} = [[0, -1], [1, 0]]`
+and tangent blocks ``t = (x, y)``, ``r = (phi_x, phi_y)``:
+
+.. math::
+    \mathbf{K}_{tt} = -F_{n0} \mathbf{C}_A \mathbf{C}^{-1} \mathbf{C}_B, \quad
+    \mathbf{K}_{tr} = F_{n0} \mathbf{C}_A \mathbf{C}^{-1} \mathbf{J}, \quad
+    \mathbf{K}_{rt} = F_{n0} \mathbf{J} \mathbf{C}^{-1} \mathbf{C}_B, \quad
+    \mathbf{K}_{rr} = -F_{n0} \mathbf{J} \mathbf{C}^{-1} \mathbf{J}, \quad
+    K_{zz} = k_n,
+
+and nothing else (a frictionless contact resists no twist about its normal). The contact
+point moves on the finger by :math:`u = \mathbf{C}^{-1} (\mathbf{C}_B \Delta t -
+\mathbf{J} \Delta\phi_t)`, the force turns with the finger's normal,
+:math:`\Delta F_t = F_{n0} \mathbf{C}_A u`, and its moment about :math:`O_i` is
+:math:`\Delta M_t = -F_{n0} \mathbf{J} u`. For one principal direction in the plane of
+the paper this is Eq. 5 (see :func:`from_planar`).
+
+Preload (geometric) terms. :math:`\mathbf{K}_i - \mathbf{K}_i^T` is
+:math:`F_{n0} [\mathbf{n}]_\times` in both tangent/rotation blocks, and the grasp's
+
+.. math::
+    \mathbf{K}_{tot} - \mathbf{K}_{tot}^T =
+    \begin{bmatrix} 0 & [\mathbf{F}]_\times \\ [\mathbf{F}]_\times & [\mathbf{M}_O]_\times
+    \end{bmatrix}
+
+with :math:`(\mathbf{F}, \mathbf{M}_O)` the net preload wrench about O: K_tot is
+symmetric exactly when the preloads balance, force and moment. (In the plane the
+moment part falls in the out-of-plane rotations, which is why there only the net force
+shows.) Only then is K_tot the Hessian of a potential and a stiffness.
+
+The numeric form, :func:`local_stiffness_array`, solves the same first-order contact
+kinematics as a linear system in homogeneous curvatures :math:`(\sin\psi, \cos\psi)`,
+:math:`\tan\psi = 1/\rho`, so that sharp (:math:`\rho = 0`) and flat
+(:math:`\rho = \infty`) directions are exact, not limits of large numbers.
+
+Units: mm, N, rad; stiffness entries [N/mm, N, N mm].
+"""
+
+from __future__ import annotations
+
+import dataclasses
+import math
+from dataclasses import dataclass
+from functools import cache
+
+import numpy as np
+
+from .. import _validate
+
+#: Motion (and wrench) coordinates of the 6 x 6 matrices, in order.
+COORDINATES = ("x", "y", "z", "phi_x", "phi_y", "phi_z")
+#: Indices of the planar coordinates (x, y, phi_z) in :data:`COORDINATES`.
+PLANAR = (0, 1, 5)
+_J = np.array([[0.0, -1.0], [1.0, 0.0]])
+
+
+# ---------------------------------------------------------------------------------------
+# The derivation (sympy, imported on first use)
+
+
+@cache
+def symbols() -> dict:
+    """The spatial contact model's sympy symbols by name.
+
+    ``C_A``, ``C_B``: symmetric 2 x 2 curvature tensors [1/mm] of finger and object with
+    entries ``a11, a12, a22`` and ``b11, b12, b22``; ``k_n`` [N/mm]; ``F_n0`` [N].
+    """
+    import sympy as sp
+
+    a11, a12, a22, b11, b12, b22 = sp.symbols("a_11 a_12 a_22 b_11 b_12 b_22", real=True)
+    return {"C_A": sp.Matrix([[a11, a12], [a12, a22]]),
+            "C_B": sp.Matrix([[b11, b12], [b12, b22]]),
+            "k_n": sp.Symbol("k_n", positive=True), "F_n0": sp.Symbol("F_n0", positive=True)}
+
+
+def _cross_matrix(v):
+    import sympy as sp
+
+    return sp.Matrix([[0, -v[2], v[1]], [v[2], 0, -v[0]], [-v[1], v[0], 0]])
+
+
+def rotation_symbolic(rotation_vector):
+    r"""A rotation matrix whose first-order part is the rotation vector (Cayley form).
+
+    :math:`\mathbf{R} = (\mathbf{I} - [\phi/2]_\times)^{-1} (\mathbf{I} + [\phi/2]_\times)`:
+    an exact rotation, rational in :math:`\phi`, with :math:`\partial\mathbf{R}/\partial\phi_k
+    = [e_k]_\times` at :math:`\phi = 0`.
+    """
+    import sympy as sp
+
+    half = _cross_matrix([sp.sympify(c) / 2 for c in rotation_vector])
+    return (sp.eye(3) - half).inv() * (sp.eye(3) + half)
+
+
+def contact_conditions_symbolic():
+    r"""The exact contact conditions of two quadric surfaces, and the wrench on the object.
+
+    Finger surface :math:`p_A(u) = (u, -\tfrac12 u^T \mathbf{C}_A u)`, fixed; object
+    surface :math:`p_B(v) = (v, \tfrac12 v^T \mathbf{C}_B v)` in the object's frame, moved
+    by the translation :math:`\delta` and rotation :math:`\mathbf{R}(\phi)` about
+    :math:`O_i`. The contact points (u, v) are where the unit normals are opposite, and
+    the overlap w is their distance along the finger's normal:
+
+    .. math:: n_A(u) + \mathbf{R} n_B(v) = 0 \ (x, y), \quad
+              \mathbf{R} p_B(v) + \delta - p_A(u) + w\, n_A(u) = 0 .
+
+    The finger's force on the object is :math:`(F_{n0} + k_n w)\, n_A(u)` at
+    :math:`p_A(u)`; its moment is taken about :math:`O_i`.
+
+    Returns
+    -------
+    conditions : sympy.Matrix, shape (5, 1)
+    unknowns : sympy.Matrix, shape (5, 1)
+        :math:`(u_1, u_2, v_1, v_2, w)`.
+    motion : sympy.Matrix, shape (6, 1)
+        :math:`(\delta_x, \delta_y, \delta_z, \phi_x, \phi_y, \phi_z)`.
+    wrench : sympy.Matrix, shape (6, 1)
+        Force and moment about :math:`O_i` as functions of the unknowns [N, N mm].
+    """
+    import sympy as sp
+
+    S = symbols()
+    u = sp.Matrix(sp.symbols("u_1 u_2", real=True))
+    v = sp.Matrix(sp.symbols("v_1 v_2", real=True))
+    w = sp.Symbol("w", real=True)
+    motion = sp.Matrix(sp.symbols("delta_x delta_y delta_z phi_x phi_y phi_z", real=True))
+    p_A = sp.Matrix([u[0], u[1], -(u.T * S["C_A"] * u)[0] / 2])
+    N_A = sp.Matrix([*(S["C_A"] * u), 1])  # outward: up, into the object
+    n_A = N_A / sp.sqrt(N_A.dot(N_A))
+    p_B = sp.Matrix([v[0], v[1], (v.T * S["C_B"] * v)[0] / 2])
+    N_B = sp.Matrix([*(S["C_B"] * v), -1])  # outward: down, into the finger
+    R = rotation_symbolic(motion[3:, 0])
+    n_B = R * N_B / sp.sqrt(N_B.dot(N_B))
+    position = R * p_B + motion[:3, 0] - p_A + w * n_A
+    conditions = sp.Matrix([n_A[0] + n_B[0], n_A[1] + n_B[1], *position])
+    force = (S["F_n0"] + S["k_n"] * w) * n_A
+    wrench = sp.Matrix([*force, *p_A.cross(force)])
+    return conditions, sp.Matrix([*u, *v, w]), motion, wrench
+
+
+@cache
+def _local_stiffness_generic():
+    """Implicit differentiation of the contact conditions at rest: K = -dW/dq."""
+    import sympy as sp
+
+    conditions, unknowns, motion, wrench = contact_conditions_symbolic()
+    at_rest = dict.fromkeys([*unknowns, *motion], 0)
+    G_z = conditions.jacobian(unknowns).subs(at_rest)
+    G_q = conditions.jacobian(motion).subs(at_rest)
+    dz_dq = -G_z.LUsolve(G_q)
+    dW = wrench.jacobian(unknowns).subs(at_rest) * dz_dq + wrench.jacobian(motion).subs(at_rest)
+    return (-dW).applyfunc(lambda e: sp.factor(sp.simplify(e)))
+
+
+def local_stiffness_symbolic(finger_curvature=None, object_curvature=None, stiffness=None,
+                             preload=None):
+    r"""Local tangent stiffness :math:`\mathbf{K}_i` (6 x 6) of one spatial contact.
+
+    .. math:: \Delta W_i = -\mathbf{K}_i\, \Delta q_i
+
+    with :math:`\Delta q_i` the object's motion at :math:`O_i` and :math:`W_i` the
+    finger's wrench on it about :math:`O_i`, both in the local frame. Derived by implicit
+    differentiation of :func:`contact_conditions_symbolic`.
+
+    Parameters
+    ----------
+    finger_curvature, object_curvature : sympy.Matrix, shape (2, 2)  [1/mm]
+        Symmetric curvature tensors in the local tangent frame, finite, with a
+        positive definite sum; default: the symbols of :func:`symbols`.
+    stiffness : sympy expression  [N/mm]
+    preload : sympy expression  [N]
+
+    Returns
+    -------
+    sympy.Matrix, shape (6, 6)  [N/mm, N, N mm]
+    """
+    import sympy as sp
+
+    S = symbols()
+    K = _local_stiffness_generic()
+    values = {}
+    for name, given in (("C_A", finger_curvature), ("C_B", object_curvature)):
+        if given is not None:
+            given = sp.Matrix(given)
+            if given.shape != (2, 2) or sp.simplify(given - given.T) != sp.zeros(2, 2):
+                raise ValueError(f"{'finger' if name == 'C_A' else 'object'}_curvature must be "
+                                 f"a symmetric 2 x 2 matrix [1/mm], got {given.tolist()}")
+            values |= dict(zip((S[name][0, 0], S[name][0, 1], S[name][1, 1]),
+                               (given[0, 0], given[0, 1], given[1, 1]), strict=True))
+    if stiffness is not None:
+        values[S["k_n"]] = stiffness
+    if preload is not None:
+        values[S["F_n0"]] = preload
+    return K.subs(values).applyfunc(sp.simplify) if values else K
+
+
+# ---------------------------------------------------------------------------------------
+# Numbers
+
+
+def _homogeneous(radius):
+    """``(sin psi, cos psi)`` with ``tan psi = 1 / radius``: exact for 0 (sharp) and inf (flat)."""
+    r = np.asarray(radius, dtype=float)
+    flat = np.isinf(r)
+    finite = np.where(flat, 0.0, r)
+    norm = np.hypot(1.0, finite)
+    return np.where(flat, 0.0, 1.0 / norm), np.where(flat, 1.0, finite / norm)
+
+
+def _tensor_pair(radii, axis):
+    """``(A, B)`` with ``A u = B g`` for the normal tilt g at tangent position u; shape (..., 2, 2).
+
+    ``radii`` (..., 2) along ``axis`` (..., 2, a unit tangent vector) and the axis turned
+    +90 degrees; ``A = C``, ``B = I`` up to a positive factor per principal direction.
+    """
+    a, b = _homogeneous(radii)
+    e1 = np.asarray(axis, dtype=float)
+    e2 = e1 @ _J.T
+    Q = np.stack([e1, e2], axis=-1)  # columns: principal directions
+    QT = np.swapaxes(Q, -1, -2)
+    return (Q * a[..., None, :]) @ QT, (Q * b[..., None, :]) @ QT
+
+
+def contact_kinematics_array(finger_radii, finger_axis, object_radii, object_axis):
+    r"""First-order motion of the contact point and the finger's normal, for arrays.
+
+    Solves :math:`\mathbf{C}_A u = g`, :math:`\mathbf{C}_B (u - \Delta t) = -g -
+    \mathbf{J}\Delta\phi_t` (the object's point and normal moved with the object) with
+    each curvature in homogeneous form, so that sharp and flat directions are exact.
+
+    Parameters
+    ----------
+    finger_radii, object_radii : array_like, shape (..., 2)  [mm]
+        Principal radii, signed; 0 sharp, ``inf`` flat.
+    finger_axis, object_axis : array_like, shape (..., 2)
+        Unit direction of the first radius in the local tangent frame.
+
+    Returns
+    -------
+    numpy.ndarray, shape (..., 4, 4)
+        Rows :math:`(u_1, u_2, g_1, g_2)` [mm, mm, 1, 1], columns
+        :math:`(\Delta x, \Delta y, \Delta\phi_x, \Delta\phi_y)` [mm, mm, rad, rad].
+    """
+    A_A, B_A = _tensor_pair(finger_radii, finger_axis)
+    A_B, B_B = _tensor_pair(object_radii, object_axis)
+    shape = np.broadcast_shapes(A_A.shape, A_B.shape)
+    A_A, B_A, A_B, B_B = (np.broadcast_to(m, shape) for m in (A_A, B_A, A_B, B_B))
+    M = np.concatenate([np.concatenate([A_A, -B_A], axis=-1),
+                        np.concatenate([A_B, B_B], axis=-1)], axis=-2)
+    zero = np.zeros(shape)
+    rhs = np.concatenate([np.concatenate([zero, zero], axis=-1),
+                          np.concatenate([A_B, -B_B @ _J], axis=-1)], axis=-2)
+    return np.linalg.solve(M, rhs)
+
+
+def relative_compliance_array(finger_radii, finger_axis, object_radii, object_axis):
+    r""":math:`(\mathbf{C}_A + \mathbf{C}_B)^{-1}` [mm], shape (..., 2, 2); 0 along sharp directions.
+
+    Positive semi-definite and finite exactly when the contact is inside the model
+    (the system of :func:`contact_kinematics_array` is then regular).
+    """
+    X = contact_kinematics_array(finger_radii, finger_axis, object_radii, object_axis)
+    return X[..., 0:2, 2:4] @ _J  # u = -C^{-1} J dphi_t
+
+
+def local_stiffness_array(finger_radii, finger_axis, object_radii, object_axis, stiffness,
+                          preload) -> np.ndarray:
+    r"""Numeric :math:`\mathbf{K}_i` (6 x 6) for arrays of contacts (no validation).
+
+    Parameters
+    ----------
+    finger_radii, object_radii : array_like, shape S + (2,)  [mm]
+    finger_axis, object_axis : array_like, shape S + (2,)
+        As in :func:`contact_kinematics_array`.
+    stiffness : array_like, shape S  [N/mm]
+        ``inf`` puts ``inf`` in entry (2, 2); pass 0 to leave a rigid contact's out.
+    preload : array_like, shape S  [N]
+
+    Returns
+    -------
+    numpy.ndarray, shape S + (6, 6)  [N/mm, N, N mm], local frame, order :data:`COORDINATES`
+    """
+    X = contact_kinematics_array(finger_radii, finger_axis, object_radii, object_axis)
+    k = np.asarray(stiffness, dtype=float)
+    f = np.asarray(preload, dtype=float)
+    shape = np.broadcast_shapes(X.shape[:-2], k.shape, f.shape)
+    X = np.broadcast_to(X, shape + (4, 4))
+    f = np.broadcast_to(f, shape)[..., None]
+    moment = _J @ X[..., 0:2, :]
+    K = np.zeros(shape + (6, 6))
+    for column, q in enumerate((0, 1, 3, 4)):  # dx, dy, dphi_x, dphi_y
+        K[..., 0:2, q] = -f * X[..., 2:4, column]  # dF_t = F_n0 g
+        K[..., 3:5, q] = f * moment[..., column]  # dM_t = -F_n0 J u
+    K[..., 2, 2] = np.broadcast_to(k, shape)
+    return K
+
+
+# ---------------------------------------------------------------------------------------
+# Frames and assembly
+
+
+def tangent_frame(direction) -> np.ndarray:
+    r"""Local frames :math:`[x_i, y_i, z_i]` (columns) with :math:`z_i` the unit normal.
+
+    :math:`x_i` is the coordinate axis least aligned with the normal, made
+    perpendicular to it; :math:`y_i = z_i \times x_i`. K_tot does not depend on this
+    choice (a test turns the tangents).
+
+    Parameters
+    ----------
+    direction : array_like, shape (..., 3)
+        Unit normals (the finger's force directions).
+
+    Returns
+    -------
+    numpy.ndarray, shape (..., 3, 3)
+    """
+    n = np.asarray(direction, dtype=float)
+    pick = np.argmin(np.abs(n), axis=-1)
+    e = np.eye(3)[pick]
+    x = e - np.sum(e * n, axis=-1, keepdims=True) * n
+    x = x / np.linalg.norm(x, axis=-1, keepdims=True)
+    return np.stack([x, np.cross(n, x), n], axis=-1)
+
+
+def _cross_array(p):
+    zero = np.zeros(p.shape[:-1])
+    x, y, z = p[..., 0], p[..., 1], p[..., 2]
+    return np.stack([np.stack([zero, -z, y], -1), np.stack([z, zero, -x], -1),
+                     np.stack([-y, x, zero], -1)], -2)
+
+
+def transformation_array(position, frame) -> np.ndarray:
+    r"""Spatial :math:`\mathbf{T}_i` (6 x 6): the object's motion about O to its motion at :math:`O_i`.
+
+    .. math::
+        \mathbf{T}_i = \begin{bmatrix} \mathbf{R}_i^T & -\mathbf{R}_i^T [p_i]_\times \\
+        0 & \mathbf{R}_i^T \end{bmatrix}
+
+    (:math:`\Delta t_i = \mathbf{R}_i^T (\Delta t + \Delta\phi \times p_i)`,
+    :math:`\Delta\phi_i = \mathbf{R}_i^T \Delta\phi`); the spatial form of Eq. 7.
+
+    Parameters
+    ----------
+    position : array_like, shape (..., 3)  [mm]
+    frame : array_like, shape (..., 3, 3)
+        Columns :math:`x_i, y_i, z_i` in frame O (:func:`tangent_frame`).
+    """
+    p = np.asarray(position, dtype=float)
+    RT = np.swapaxes(np.asarray(frame, dtype=float), -1, -2)
+    T = np.zeros(RT.shape[:-2] + (6, 6))
+    T[..., :3, :3] = RT
+    T[..., :3, 3:] = -RT @ _cross_array(p)
+    T[..., 3:, 3:] = RT
+    return T
+
+
+def _local_axis(axis, frame):
+    """A 3-D principal direction as a unit 2-vector in the tangent frame."""
+    a = np.einsum("...k,...kj->...j", axis, frame[..., :, :2])
+    return a / np.linalg.norm(a, axis=-1, keepdims=True)
+
+
+def _first_bad(mask) -> tuple:
+    return tuple(int(i) for i in np.argwhere(mask)[0])
+
+
+@dataclass(frozen=True, eq=False)
+class SpatialGraspArray:
+    """Many spatial grasps with the same number of contacts; fields indexed ``[grasp, contact]``.
+
+    Parameters
+    ----------
+    position : array_like, shape (m, n, 3)  [mm]
+        Contact points in frame O.
+    direction : array_like, shape (m, n, 3)
+        Directions of the fingers' forces on the object (inward normals); normalised.
+    finger_radii, object_radii : array_like, shape (m, n, 2)  [mm]
+        Principal radii of finger and object at the contact: signed (concave
+        negative), 0 sharp, ``inf`` flat.
+    finger_axis, object_axis : array_like, shape (m, n, 3), optional
+        Direction of the first radius's principal axis; its part in the tangent plane
+        is used. Default: the local :math:`x_i` of :func:`tangent_frame` (needed only
+        where the two radii differ).
+    stiffness : array_like, shape (m, n)  [N/mm]
+        :math:`k_n \\ge 0`, ``inf`` for a rigid contact.
+    preload : array_like, shape (m, n)  [N]
+        :math:`F_{n0} \\ge 0`, finite.
+    equilibrium_tolerance : float
+        Relative tolerance of :meth:`in_equilibrium`.
+    """
+
+    position: np.ndarray
+    direction: np.ndarray
+    finger_radii: np.ndarray
+    object_radii: np.ndarray
+    stiffness: np.ndarray
+    preload: np.ndarray
+    finger_axis: np.ndarray | None = None
+    object_axis: np.ndarray | None = None
+    equilibrium_tolerance: float = 1e-9
+
+    def __post_init__(self):
+        from .curvature import checked_radii
+
+        position = _validate.real_array(self.position, "position")
+        if not np.all(np.isfinite(position)):
+            raise ValueError("position must be finite [mm]")
+        if position.ndim != 3 or position.shape[-1] != 3 or 0 in position.shape[:2]:
+            raise ValueError("position must have shape (m, n, 3) with m, n >= 1, got "
+                             f"{position.shape}")
+        shape = position.shape[:2]
+        fields = {"position": position}
+        for name in ("direction", "finger_axis", "object_axis"):
+            value = getattr(self, name)
+            if value is None:
+                continue
+            v = _validate.real_array(value, name, shape + (3,))
+            if not np.all(np.isfinite(v)):
+                raise ValueError(f"{name}{list(_first_bad(~np.isfinite(v).all(-1)))} must be "
+                                 "3 finite numbers")
+            length = np.linalg.norm(v, axis=-1)
+            if not np.all(length > 0):
+                raise ValueError(f"{name}{list(_first_bad(~(length > 0)))} must be a non-zero "
+                                 "vector")
+            fields[name] = v / length[..., None]
+        frame = tangent_frame(fields["direction"])
+        for name in ("finger_radii", "object_radii"):
+            r = checked_radii(getattr(self, name), name)
+            if r.shape != shape + (2,):
+                raise ValueError(f"{name} must have shape {shape + (2,)}, got {r.shape}")
+            fields[name] = r
+            axis_name = name.replace("radii", "axis")
+            if axis_name in fields:
+                v = fields[axis_name]
+                tangential = np.linalg.norm(
+                    v - np.sum(v * fields["direction"], -1, keepdims=True) * fields["direction"],
+                    axis=-1)
+                bad = (tangential < 1e-6) & (r[..., 0] != r[..., 1])
+                if bad.any():
+                    raise ValueError(f"{axis_name}{list(_first_bad(bad))} must not be parallel "
+                                     "to the contact normal (it is a direction in the tangent "
+                                     "plane)")
+            else:
+                fields[axis_name] = frame[..., :, 0]
+        k = _validate.real_array(self.stiffness, "stiffness", shape, allow_nan=True)
+        bad = np.isnan(k) | ~(k >= 0)
+        if bad.any():
+            i = _first_bad(bad)
+            raise ValueError(f"stiffness{list(i)} must be >= 0 [N/mm] or inf, got {k[i]}")
+        f = _validate.real_array(self.preload, "preload", shape, allow_nan=True)
+        bad = ~np.isfinite(f) | ~(f >= 0)
+        if bad.any():
+            i = _first_bad(bad)
+            raise ValueError(f"preload{list(i)} must be finite and >= 0 [N], got {f[i]}")
+        fields |= {"stiffness": k, "preload": f}
+        tolerance = _validate.real(self.equilibrium_tolerance, "equilibrium_tolerance",
+                                   minimum=0.0)
+        for name, array in fields.items():
+            array.setflags(write=False)
+            object.__setattr__(self, name, array)
+        object.__setattr__(self, "equilibrium_tolerance", tolerance)
+        self._check_pairs()
+
+    def _check_pairs(self):
+        """Every contact inside the model: a regular kinematics, PSD relative compliance."""
+        args = self._local_geometry()
+        A_A, B_A = _tensor_pair(*args[:2])
+        A_B, B_B = _tensor_pair(*args[2:])
+        M = np.concatenate([np.concatenate([A_A, -B_A], -1), np.concatenate([A_B, B_B], -1)],
+                           -2)
+        regular = np.linalg.cond(M) < 1e12
+        if regular.all():
+            compliance = relative_compliance_array(*args)
+            sym = (compliance + np.swapaxes(compliance, -1, -2)) / 2
+            eig = np.linalg.eigvalsh(sym)
+            scale = np.maximum(np.abs(eig).max(axis=-1), 1e-300)
+            regular = eig.min(axis=-1) >= -1e-9 * scale
+        if not regular.all():
+            i = _first_bad(~regular)
+            raise ValueError(
+                f"contact {list(i)} is outside the model: finger_radii "
+                f"{self.finger_radii[i].tolist()} and object_radii "
+                f"{self.object_radii[i].tolist()} mm must have a positive definite relative "
+                "curvature (not flat on flat, not sharp on sharp in one direction, no concave "
+                "surface round a tighter convex one)")
+
+    def _local_geometry(self):
+        frame = self.frames()
+        return (self.finger_radii, _local_axis(self.finger_axis, frame), self.object_radii,
+                _local_axis(self.object_axis, frame))
+
+    def __len__(self):
+        return self.position.shape[0]
+
+    @property
+    def n_contacts(self) -> int:
+        return self.position.shape[1]
+
+    @property
+    def rigid(self) -> np.ndarray:
+        """Shape (m, n): contacts with infinite stiffness (constraints)."""
+        return np.isinf(self.stiffness)
+
+    def replace(self, **fields) -> SpatialGraspArray:
+        """A copy with some fields replaced (validated again)."""
+        shape = self.position.shape[:2]
+        for name in ("stiffness", "preload"):
+            if name in fields:
+                fields[name] = np.broadcast_to(np.asarray(fields[name], dtype=float), shape)
+        return dataclasses.replace(self, **fields)
+
+    def frames(self) -> np.ndarray:
+        """Local frames, shape (m, n, 3, 3) (:func:`tangent_frame`)."""
+        return tangent_frame(self.direction)
+
+    def transformations(self) -> np.ndarray:
+        """:math:`\\mathbf{T}_i` (:func:`transformation_array`), shape (m, n, 6, 6)."""
+        return transformation_array(self.position, self.frames())
+
+    def local_stiffnesses(self, rigid_as_zero: bool = False) -> np.ndarray:
+        """:math:`\\mathbf{K}_i` in the local frames, shape (m, n, 6, 6)."""
+        k = np.where(self.rigid, 0.0, self.stiffness) if rigid_as_zero else self.stiffness
+        return local_stiffness_array(*self._local_geometry(), k, self.preload)
+
+    def net_wrench(self) -> np.ndarray:
+        """Net preload wrench ``(F, M_O)`` [N, N mm] on the object about O, shape (m, 6)."""
+        force = self.preload[..., None] * self.direction
+        return np.concatenate([force.sum(axis=1),
+                               np.cross(self.position, force).sum(axis=1)], axis=-1)
+
+    def equilibrium_residual(self) -> np.ndarray:
+        """``max(|F|, |M_c| / L) / sum(F_n0)``, shape (m,): frame- and unit-free.
+
+        M_c is the net moment about the contacts' centroid, L their RMS distance from it.
+        """
+        centroid = self.position.mean(axis=1, keepdims=True)
+        arm = self.position - centroid
+        length = np.sqrt(np.mean(np.sum(arm**2, axis=-1), axis=1))
+        length = np.where(length > 0, length, 1.0)
+        force = self.preload[..., None] * self.direction
+        moment = np.linalg.norm(np.cross(arm, force).sum(axis=1), axis=-1)
+        residual = np.maximum(np.linalg.norm(force.sum(axis=1), axis=-1), moment / length)
+        total = self.preload.sum(axis=1)
+        return np.where(total > 0, residual / np.where(total > 0, total, 1.0), 0.0)
+
+    def in_equilibrium(self) -> np.ndarray:
+        """Shape (m,): the preloads balance to ``equilibrium_tolerance``."""
+        return self.equilibrium_residual() <= self.equilibrium_tolerance
+
+    def stiffness_matrices(self, require_equilibrium: bool = True,
+                           rigid_as_zero: bool = False) -> np.ndarray:
+        r""":math:`\mathbf{K}_{tot} = \sum_i \mathbf{T}_i^T \mathbf{K}_i \mathbf{T}_i`, shape (m, 6, 6).
+
+        About O, order :data:`COORDINATES`, [N/mm, N, N mm]. Without equilibrium
+        (``require_equilibrium=False``) the sum is returned as it is: then it is not
+        symmetric (see the module notes).
+        """
+        if self.rigid.any() and not rigid_as_zero:
+            raise ValueError(f"contacts {list(_first_bad(self.rigid))} are rigid (stiffness="
+                             "inf), so K_tot is not finite; pass rigid_as_zero=True and use "
+                             "constraint_rows()")
+        if require_equilibrium and not self.in_equilibrium().all():
+            i = int(np.flatnonzero(~self.in_equilibrium())[0])
+            raise ValueError(f"grasp {i} is not in equilibrium (relative residual "
+                             f"{self.equilibrium_residual()[i]:.2e} > equilibrium_tolerance "
+                             f"{self.equilibrium_tolerance:g}), so K_tot is not a stiffness")
+        T = self.transformations()
+        K = self.local_stiffnesses(rigid_as_zero=True)
+        return (np.swapaxes(T, -1, -2) @ K @ T).sum(axis=1)
+
+    def constraint_rows(self) -> np.ndarray:
+        """Rows of all contacts' first-order no-indentation constraints, shape (m, n, 6).
+
+        :math:`\\Delta z_i = 0`, the third row of :math:`\\mathbf{T}_i`; a rigid contact's
+        row is a constraint (select them with :attr:`rigid`).
+        """
+        return self.transformations()[..., 2, :]
+
+
+def from_planar(grasps, finger_out_of_plane_radius=0.0, object_out_of_plane_radius=np.inf,
+                ) -> SpatialGraspArray:
+    r"""Planar grasps embedded in space: contacts in the plane z = 0, normals in it.
+
+    In the plane each surface keeps its planar radius along the in-plane tangent; out of
+    the plane it has the radius given here. By default the finger is a thin plate
+    (sharp across the plane, radius 0) and the object a prism (flat across it, ``inf``),
+    which is inside the model for every planar contact. The planar block
+    ``K_tot[PLANAR][:, PLANAR]`` is Eq. 6 exactly for *any* out-of-plane radii with a
+    positive out-of-plane relative curvature: one principal axis of each surface lies
+    in the plane, so the relative curvature is diagonal and the planar motions
+    (:math:`\Delta x_i`, :math:`\Delta z_i`, the turn about the plane's normal) do not
+    couple to the others.
+
+    Parameters
+    ----------
+    grasps : graspnb.Grasp or graspnb.GraspArray
+    finger_out_of_plane_radius, object_out_of_plane_radius : array_like  [mm]
+        Broadcast to (m, n).
+    """
+    from .curvature import radius_from_curvature
+    from .grasp import Grasp
+
+    array = grasps.as_array() if isinstance(grasps, Grasp) else grasps
+    shape = array.preload.shape
+    zero = np.zeros(shape + (1,))
+    position = np.concatenate([array.position, zero], axis=-1)
+    direction = np.concatenate([array.direction, zero], axis=-1)
+    tangent = np.stack([array.direction[..., 1], -array.direction[..., 0],
+                        np.zeros(shape)], axis=-1)
+    out_f = np.broadcast_to(np.asarray(finger_out_of_plane_radius, dtype=float), shape)
+    out_o = np.broadcast_to(np.asarray(object_out_of_plane_radius, dtype=float), shape)
+    finger = np.stack([radius_from_curvature(array.finger_curvature), out_f], axis=-1)
+    obj = np.stack([radius_from_curvature(array.object_curvature), out_o], axis=-1)
+    return SpatialGraspArray(position, direction, finger, obj, array.stiffness, array.preload,
+                             tangent, tangent, array.equilibrium_tolerance)
