@@ -61,7 +61,6 @@ Units: mm, N, rad; stiffness entries [N/mm, N, N mm].
 from __future__ import annotations
 
 import dataclasses
-import math
 from dataclasses import dataclass
 from functools import cache
 
@@ -276,7 +275,7 @@ def contact_kinematics_array(finger_radii, finger_axis, object_radii, object_axi
 
 
 def relative_compliance_array(finger_radii, finger_axis, object_radii, object_axis):
-    r""":math:`(\mathbf{C}_A + \mathbf{C}_B)^{-1}` [mm], shape (..., 2, 2); 0 along sharp directions.
+    r""":math:`(\mathbf{C}_A + \mathbf{C}_B)^{-1}` [mm], shape (..., 2, 2); 0 where sharp.
 
     Positive semi-definite and finite exactly when the contact is inside the model
     (the system of :func:`contact_kinematics_array` is then regular).
@@ -353,7 +352,7 @@ def _cross_array(p):
 
 
 def transformation_array(position, frame) -> np.ndarray:
-    r"""Spatial :math:`\mathbf{T}_i` (6 x 6): the object's motion about O to its motion at :math:`O_i`.
+    r"""Spatial :math:`\mathbf{T}_i` (6 x 6): motion about O to motion at :math:`O_i`.
 
     .. math::
         \mathbf{T}_i = \begin{bmatrix} \mathbf{R}_i^T & -\mathbf{R}_i^T [p_i]_\times \\
@@ -572,7 +571,7 @@ class SpatialGraspArray:
 
     def stiffness_matrices(self, require_equilibrium: bool = True,
                            rigid_as_zero: bool = False) -> np.ndarray:
-        r""":math:`\mathbf{K}_{tot} = \sum_i \mathbf{T}_i^T \mathbf{K}_i \mathbf{T}_i`, shape (m, 6, 6).
+        r""":math:`\mathbf{K}_{tot} = \sum_i \mathbf{T}_i^T \mathbf{K}_i \mathbf{T}_i` (m, 6, 6).
 
         About O, order :data:`COORDINATES`, [N/mm, N, N mm]. Without equilibrium
         (``require_equilibrium=False``) the sum is returned as it is: then it is not
