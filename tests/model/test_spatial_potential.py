@@ -258,7 +258,8 @@ def _grasps(seed, count):
     for i in range(count):
         sphere = i % 3 == 2
         layouts = LAYOUTS["sphere" if sphere else "ellipsoid"]
-        out.append(random_grasp(rng, layouts[i % len(layouts)], sphere))
+        turn = i // 3 if sphere else i - i // 3  # each kind walks through its layouts
+        out.append(random_grasp(rng, layouts[turn % len(layouts)], sphere))
     return out
 
 
