@@ -24,11 +24,13 @@ Local stiffness (:func:`local_stiffness_symbolic`, derived from that geometry). 
 and tangent blocks ``t = (x, y)``, ``r = (phi_x, phi_y)``:
 
 .. math::
-    \mathbf{K}_{tt} = -F_{n0} \mathbf{C}_A \mathbf{C}^{-1} \mathbf{C}_B, \quad
-    \mathbf{K}_{tr} = F_{n0} \mathbf{C}_A \mathbf{C}^{-1} \mathbf{J}, \quad
-    \mathbf{K}_{rt} = F_{n0} \mathbf{J} \mathbf{C}^{-1} \mathbf{C}_B, \quad
-    \mathbf{K}_{rr} = -F_{n0} \mathbf{J} \mathbf{C}^{-1} \mathbf{J}, \quad
-    K_{zz} = k_n,
+    \begin{aligned}
+    \mathbf{K}_{tt} &= -F_{n0} \mathbf{C}_A \mathbf{C}^{-1} \mathbf{C}_B, \\
+    \mathbf{K}_{tr} &= F_{n0} \mathbf{C}_A \mathbf{C}^{-1} \mathbf{J}, \\
+    \mathbf{K}_{rt} &= F_{n0} \mathbf{J} \mathbf{C}^{-1} \mathbf{C}_B, \\
+    \mathbf{K}_{rr} &= -F_{n0} \mathbf{J} \mathbf{C}^{-1} \mathbf{J}, \\
+    K_{zz} &= k_n,
+    \end{aligned}
 
 and nothing else (a frictionless contact resists no twist about its normal). The contact
 point moves on the finger by :math:`u = \mathbf{C}^{-1} (\mathbf{C}_B \Delta t -

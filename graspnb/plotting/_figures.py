@@ -50,7 +50,7 @@ OUTSIDE_HATCH = ".."
 
 #: Width of a book figure [inch]. At ``DPI`` it is 500 px: shown at its
 #: natural size in the 1280 px layout (column about 690 px) and shrunk to about
-#: 370 px on a 400 px phone, where 11 pt text is still 11 CSS px.
+#: 355 px on a 400 px phone, where 11.5 pt text is still 11 CSS px.
 COLUMN_WIDTH = 5.0
 
 
@@ -59,7 +59,7 @@ DPI = 100
 
 
 #: Smallest font size any book figure uses [pt].
-SMALLEST_FONT = 11.0
+SMALLEST_FONT = 11.5
 
 
 #: Key of the PNG text chunk that records a figure's smallest font size [pt].

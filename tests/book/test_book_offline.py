@@ -234,7 +234,9 @@ def test_figures_have_their_caption_as_alt_text(html_dir, notebook):
     """A screen reader reads a figure's caption, not its image's file name (_ext/figure_alt)."""
     page = (html_dir / "book" / f"{notebook.stem}.html").read_text()
     figures = re.findall(r'<figure[^>]*>(.*?)</figure>', page, flags=re.S)
-    assert figures, notebook.stem
+    captioned = [c for c in json.loads(notebook.read_text())["cells"]
+                 if "figure" in c.get("metadata", {}).get("mystnb", {})]
+    assert len(figures) >= len(captioned), notebook.stem
     for figure in figures:
         for alt in re.findall(r'<img[^>]*\balt="([^"]*)"', figure):
             assert len(alt) > 20 and not alt.endswith((".png", ".gif", ".svg")), alt[:80]
@@ -271,9 +273,12 @@ def test_titles_are_plain_text(html_dir):
     assert len(pages) >= len(PAGES) + len(GENERATED)
     for page in pages:
         text = page.read_text()
+        if "<title>" not in text:  # the root index.html, a redirect to book/index.html
+            assert 'http-equiv="Refresh"' in text or 'http-equiv="refresh"' in text, page
+            continue
         title = unescape(re.search(r"<title>(.*?)</title>", text, flags=re.S).group(1))
         assert not LATEX.search(title), f"{page.name}: {title}"
-        nav = re.search(r'<nav class="bd-docs-nav.*?</nav>', text, flags=re.S)
+        nav = re.search(r'<nav class="[^"]*\bbd-docs-nav\b.*?</nav>', text, flags=re.S)
         assert nav, page.name
         links = [unescape(re.sub(r"<[^>]+>", "", a)) for a in
                  re.findall(r"<a [^>]*>(.*?)</a>", nav.group(0), flags=re.S)]
@@ -282,7 +287,10 @@ def test_titles_are_plain_text(html_dir):
         assert raw == [], f"{page.name}: {raw}"
     index = (html_dir / "searchindex.js").read_text()
     index = json.loads(index[index.index("(") + 1:index.rindex(")")])
-    titles = index["titles"] + list(index["alltitles"])  # pages, then every section
+    # Pages, then every section (table captions, also indexed, are captions, not titles).
+    sections = [t for t, where in index["alltitles"].items()
+                if not all((anchor or "").startswith(("tab-", "fig-")) for _, anchor in where)]
+    titles = index["titles"] + sections
     assert len(titles) > len(PAGES)
     raw = [t for t in titles if LATEX.search(t)]
     assert raw == [], raw
@@ -330,10 +338,21 @@ def test_equation_references_resolve_to_the_paper_numbers(html_dir):
         assert "paper-eq-" not in re.sub(r'(id|href)="[^"]*"', "", prose)
 
 
+def _chapter_numbers():
+    """Each numbered page's chapter number, in the order of _toc.yml (the Reference part,
+    at its end, is not numbered)."""
+    toc = (ROOT / "_toc.yml").read_text().split("caption: Reference")[0]
+    files = re.findall(r"- file: book/(\S+)", toc)  # the root page is not among them
+    return {name: k for k, name in enumerate(files, start=1)}
+
+
+CHAPTER_NUMBERS = _chapter_numbers()
+
+
 def test_figures_and_tables_are_numbered_by_chapter_and_referenced(html_dir):
     pages = _all_pages(html_dir)
     for name in CHAPTERS:
-        chapter = int(name[:2])
+        chapter = CHAPTER_NUMBERS[name]
         numbers = re.findall(r'<span class="caption-number">(Figure|Table) ([\d.]+)', pages[name])
         assert numbers, name
         assert all(n.startswith(f"{chapter}.") for _, n in numbers), (name, numbers)
@@ -533,15 +552,19 @@ def test_figure_text_is_at_least_11_css_px(html_dir, browser, name, width):
 HIDDEN = """
 (() => {
   const inputs = [...document.querySelectorAll('main div.cell_input')];
-  const shown = inputs.filter(i => i.getBoundingClientRect().height > 0);
+  // A closed <details> keeps its content's layout boxes (content-visibility: hidden), so
+  // ask the browser whether the code is rendered, not how large its box is.
+  const shown = inputs.filter(i => i.checkVisibility());
+  const closed = [...document.querySelectorAll('main details.above-input')].filter(t => !t.open);
   const loose = inputs.filter(i => !i.closest('details'));
   const toggles = [...document.querySelectorAll('main details.above-input')];
   const outputs = [...document.querySelectorAll('main div.cell_output')]
     .filter(o => o.getBoundingClientRect().height > 0);
   toggles.forEach(t => { t.open = true; });
-  const opened = inputs.filter(i => i.getBoundingClientRect().height > 0).length;
+  const opened = inputs.filter(i => i.checkVisibility()).length;
   return JSON.stringify({inputs: inputs.length, shown: shown.length, loose: loose.length,
-                         toggles: toggles.length, outputs: outputs.length, opened});
+                         toggles: toggles.length, closed: closed.length,
+                         outputs: outputs.length, opened});
 })()
 """
 
@@ -554,8 +577,8 @@ def test_code_is_hidden_until_asked_for(html_dir, browser, name):
     page = json.loads(_evaluate(browser, HIDDEN))
     assert page["inputs"] >= 3 and page["outputs"] >= 1, page
     assert page["shown"] == 0 and page["loose"] == 0, page
-    assert page["toggles"] == page["inputs"] == page["opened"], page
-    text = _page(html_dir, name).read_text()
+    assert page["toggles"] == page["closed"] == page["inputs"] == page["opened"], page
+    text = re.sub(r"\s+", " ", _page(html_dir, name).read_text())
     # ... and one visible sentence says what the hidden checks assert.
     assert "Its checks run whenever the book is built or tested, and assert" in text
 
