@@ -81,6 +81,17 @@ def _clean(values, scale):
             for v in values]
 
 
+def _clean_matrix(matrix):
+    """Rounding noise of a stiffness matrix shown as 0: an entry below 1e-12 of the smaller of
+    its row's and its column's largest finite entry. (One scale for the whole matrix would
+    hide a spring's 45 N/mm beside a tip radius of 1e100 mm, whose turn stiffness is 3e100.)"""
+    finite = [[abs(v) if math.isfinite(v) else 0.0 for v in row] for row in matrix]
+    rows = [max(row) for row in finite]
+    columns = [max(column) for column in zip(*finite, strict=True)]
+    return [[_clean([v], min(rows[p], columns[q]))[0] for q, v in enumerate(row)]
+            for p, row in enumerate(matrix)]
+
+
 def _names(numbers) -> str:
     numbers = [str(i) for i in numbers]
     return numbers[0] if len(numbers) == 1 else ", ".join(numbers[:-1]) + " and " + numbers[-1]
@@ -134,9 +145,10 @@ def format_report(report: dict, grasp_file: GraspFile | None = None) -> str:
         " are constraints, their k left out)" if report["rigid_contacts"] else ""
     lines.append(f"stiffness matrix about O, order x, y, theta [N/mm, N, N mm]{note}:")
     matrix = report["stiffness_matrix"]
-    scale = max(abs(v) for row in matrix for v in row)
-    for row in matrix:
-        lines.append("  " + "  ".join(f"{v + 0.0:>12.6g}" for v in _clean(row, scale)))
+    # Rotational stiffnesses are cleaned against the largest finite entry (inf sets no scale).
+    scale = max((abs(v) for row in matrix for v in row if math.isfinite(v)), default=0.0)
+    for row in _clean_matrix(matrix):
+        lines.append("  " + "  ".join(f"{v + 0.0:>12.6g}" for v in row))
     lines.append("per contact: rotational stiffness about O [N mm/rad] = preload term + spring "
                  "term; share of the least stable motion [N/mm] (its energy along that motion, "
                  "the same in every frame; the shares sum to the margin)")

@@ -23,7 +23,7 @@ import math
 
 import numpy as np
 
-from .grasp import GraspArray
+from .grasp import GraspArray, congruence
 
 
 def contributions(array: GraspArray, verdict) -> list[dict]:
@@ -54,7 +54,7 @@ def contributions(array: GraspArray, verdict) -> list[dict]:
     rows, shares = [], []
     size = float(np.max(np.abs(array.position[0]))) or 1.0
     for Ti, Gi, ki in zip(T, G, k, strict=True):
-        preload_part = float((Ti.T @ Gi @ Ti)[2, 2])
+        preload_part = float(congruence(Ti, Gi)[2, 2])
         spring_part = 0.0
         for axis in range(3):  # displacement along each spring per unit rotation about O
             arm = float(Ti[axis, 2])
@@ -69,7 +69,8 @@ def contributions(array: GraspArray, verdict) -> list[dict]:
         if mode is not None:  # a rigid contact does not move along its normal in the mode
             spring = sum(0.0 if math.isinf(ka) else float(ka * (Ti[a] @ mode) ** 2)
                          for a, ka in enumerate(ki))
-            shares.append((float(mode @ Ti.T @ Gi @ Ti @ mode), spring))
+            motion = (Ti @ mode)[:, None]  # the contact's motion in its frame
+            shares.append((float(congruence(motion, Gi)[0, 0]), spring))
     full = None
     if mode is not None:
         # Unloaded contacts can separate; when the verdict left them out, so do their shares.

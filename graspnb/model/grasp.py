@@ -245,6 +245,26 @@ def _checked(position, direction, finger_curvature, object_curvature, stiffness,
     return position, direction, finger_curvature, object_curvature, stiffness, preload
 
 
+def congruence(T, K) -> np.ndarray:
+    """``T^T K T`` over the last two axes, with exact zeros kept as zeros.
+
+    An entry of ``K`` beyond float64 (a tip radius near 1e308 mm gives a rotational
+    stiffness F_n0 * rho that overflows to inf) must not turn the exact zeros of ``T``
+    into NaN: the congruence then sums only the products of nonzero factors.
+    """
+    T, K = np.asarray(T, dtype=float), np.asarray(K, dtype=float)
+    if np.isfinite(K).all():
+        return np.swapaxes(T, -1, -2) @ K @ T
+    Ta = T[..., :, None, :, None]  # T[a, p]
+    Tb = T[..., None, :, None, :]  # T[b, q]
+    Kab = K[..., :, :, None, None]
+    with np.errstate(invalid="ignore", over="ignore"):
+        terms = Ta * Kab * Tb
+    terms = np.where((Ta == 0) | (Kab == 0) | (Tb == 0), 0.0, terms)
+    with np.errstate(invalid="ignore"):
+        return terms.sum(axis=(-4, -3))
+
+
 @dataclass(frozen=True, eq=False)
 class GraspArray:
     """Many grasps with the same number of contacts, as arrays (the batch form of :class:`Grasp`).
@@ -477,7 +497,7 @@ class GraspArray:
         if require_equilibrium:
             self.check_equilibrium()
         T = self.transformations(about)
-        return (np.swapaxes(T, -1, -2) @ self.local_stiffnesses(rigid_as_zero=True) @ T).sum(axis=1)
+        return congruence(T, self.local_stiffnesses(rigid_as_zero=True)).sum(axis=1)
 
 
 class Grasp:

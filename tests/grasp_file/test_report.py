@@ -170,3 +170,24 @@ def test_a_share_is_the_energy_along_the_motion_as_a_rigid_motion():
 
         second = (energy(h) - 2 * energy(0.0) + energy(-h)) / h**2
         assert second == pytest.approx(share, rel=1e-5)
+
+
+@pytest.mark.parametrize("radius", ["1e100", "1e308"])
+def test_a_huge_tip_radius_keeps_the_springs_in_the_report(radius):
+    """Found: with tip 3's radius 1e308 the report's matrix came out of inf * 0 as NaN (with
+    RuntimeWarnings, which the test configuration turns into errors), and with 1e100 the one
+    noise floor for the whole matrix printed the springs' 45 N/mm as 0."""
+    text = (EXAMPLES / "fig1_ffp_r50.toml").read_text()
+    assert text.count("finger_radius = 0.0") == 1
+    loaded = grasp_file.parse_grasp(text.replace("finger_radius = 0.0",
+                                                 f"finger_radius = {radius}"))
+    report = grasp_file.analyze(loaded)
+    K = np.array(report["stiffness_matrix"])
+    assert not np.isnan(K).any() and K[2, 2] == pytest.approx(3.0 * float(radius))
+    np.testing.assert_allclose(K[:2, :2], [[45.0, 0.0], [0.0, 45.0]], rtol=1e-6, atol=1e-9)
+    assert K[0, 2] == pytest.approx(-3.00031, abs=1e-5)
+    assert K[2, 0] == pytest.approx(-3.00031, abs=1e-5)
+    lines = grasp_file.format_report(report, loaded).splitlines()
+    at = lines.index(next(line for line in lines if line.startswith("stiffness matrix")))
+    assert lines[at + 1].split()[0] == "45" and lines[at + 2].split()[1] == "45"
+    assert report["stable"] and report["margin"] == pytest.approx(45.0, rel=1e-3)
