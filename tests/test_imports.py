@@ -22,8 +22,9 @@ def modules_after(code: str) -> set:
 @pytest.mark.parametrize("code", [
     "import graspnb",
     "import graspnb.grasp_file, graspnb.studies.survey, graspnb.model.friction",
-    "from graspnb.model import spatial; from graspnb.studies import paper; "
-    "spatial.from_planar(paper.fig1_grasp('ffp')).stiffness_matrices()",
+    "from graspnb.model import spatial; from graspnb.grasp_file import read_grasp_file; "
+    f"spatial.from_planar(read_grasp_file({str(EXAMPLES / 'fig1_ffp_r50.toml')!r}).grasp)"
+    ".stiffness_matrices()",
     f"from graspnb import cli; cli.main(['analyze', {str(EXAMPLES / 'fig1_ffp_r50.toml')!r}])",
     f"from graspnb import cli; cli.main(['analyze', {str(EXAMPLES / 'fig1_ffp_r50.toml')!r},"
     " '--critical', 'contact.3.finger_radius'])",
