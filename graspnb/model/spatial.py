@@ -124,8 +124,11 @@ def contact_conditions_symbolic():
     :math:`O_i`. The contact points (u, v) are where the unit normals are opposite, and
     the overlap w is their distance along the finger's normal:
 
-    .. math:: n_A(u) + \mathbf{R} n_B(v) = 0 \ (x, y), \quad
-              \mathbf{R} p_B(v) + \delta - p_A(u) + w\, n_A(u) = 0 .
+    .. math::
+        \begin{aligned}
+        n_A(u) + \mathbf{R} n_B(v) &= 0 \quad (x, y), \\
+        \mathbf{R} p_B(v) + \delta - p_A(u) + w\, n_A(u) &= 0 .
+        \end{aligned}
 
     The finger's force on the object is :math:`(F_{n0} + k_n w)\, n_A(u)` at
     :math:`p_A(u)`; its moment is taken about :math:`O_i`.

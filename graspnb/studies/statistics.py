@@ -82,8 +82,8 @@ def _upper_tail(k: int, n: int, p: float) -> float:
 def clopper_pearson(successes, trials, level: float = 0.95) -> tuple[float, float]:
     """Exact two-sided interval of a binomial proportion (Clopper and Pearson 1934).
 
-    The bounds solve :math:`P(X \\ge k \\mid p_{low}) = P(X \\le k \\mid p_{high}) =
-    (1 - level)/2`, found by bisection to 1e-12.
+    The bounds solve :math:`P(X \\ge k \\mid p_{low}) = (1 - level)/2` and
+    :math:`P(X \\le k \\mid p_{high}) = (1 - level)/2`, found by bisection to 1e-12.
     """
     n = _validate.count(trials, "trials", 1)
     k = _validate.count(successes, "successes", 0)
