@@ -6,8 +6,10 @@ Take P as the origin and contact i at distance :math:`s_i` from it along its for
 Eqs. 5–7 give (:func:`limit_case_stiffness_symbolic`)
 
 .. math::
+    \begin{gathered}
     \mathbf{K}_{tot} = \begin{bmatrix} \sum_i k_i n_i n_i^T & 0 \\ 0 & K_P \end{bmatrix},
-    \qquad K_P = \sum_i \sigma_i F_{n0,i}\, s_i,
+    \\ K_P = \sum_i \sigma_i F_{n0,i}\, s_i,
+    \end{gathered}
 
 with :math:`\sigma_i = +1` for a sharp tip on a face and :math:`-1` for a flat finger on
 a vertex. The rotation decouples because the preloads balance
