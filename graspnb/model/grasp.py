@@ -245,6 +245,15 @@ def _checked(position, direction, finger_curvature, object_curvature, stiffness,
     return position, direction, finger_curvature, object_curvature, stiffness, preload
 
 
+def centroid_and_length(position) -> tuple:
+    """Centroid of contact points, shape (m, d), and their RMS distance from it, shape (m,)
+    [mm] (1 mm where all coincide), for points of any dimension d, shape (m, n, d)."""
+    position = np.asarray(position, dtype=float)
+    centroid = position.mean(axis=1)
+    length = np.sqrt(np.mean(np.sum((position - centroid[:, None]) ** 2, axis=-1), axis=1))
+    return centroid, np.where(length > 0, length, 1.0)
+
+
 def congruence(T, K) -> np.ndarray:
     """``T^T K T`` over the last two axes, with exact zeros kept as zeros.
 
@@ -377,10 +386,7 @@ class GraspArray:
             a motion ``(dx, dy, length * dtheta)`` about the centroid is the RMS
             displacement of the contact points.
         """
-        centroid = self.position.mean(axis=1)
-        length = np.sqrt(np.mean(np.sum((self.position - centroid[:, None]) ** 2, axis=-1),
-                                 axis=1))
-        return centroid, np.where(length > 0, length, 1.0)
+        return centroid_and_length(self.position)
 
     def net_wrench(self) -> np.ndarray:
         """Net preload wrench ``(F_x, F_y, M_O)`` [N, N, N mm] about O, shape (m, 3)."""

@@ -69,6 +69,7 @@ from functools import cache
 import numpy as np
 
 from .. import _validate
+from .grasp import _first_bad, centroid_and_length, congruence
 
 #: Motion (and wrench) coordinates of the 6 x 6 matrices, in order.
 COORDINATES = ("x", "y", "z", "phi_x", "phi_y", "phi_z")
@@ -387,10 +388,6 @@ def _local_axis(axis, frame):
     return a / np.linalg.norm(a, axis=-1, keepdims=True)
 
 
-def _first_bad(mask) -> tuple:
-    return tuple(int(i) for i in np.argwhere(mask)[0])
-
-
 @dataclass(frozen=True, eq=False)
 class SpatialGraspArray:
     """Many spatial grasps with the same number of contacts; fields indexed ``[grasp, contact]``.
@@ -560,10 +557,8 @@ class SpatialGraspArray:
 
         M_c is the net moment about the contacts' centroid, L their RMS distance from it.
         """
-        centroid = self.position.mean(axis=1, keepdims=True)
-        arm = self.position - centroid
-        length = np.sqrt(np.mean(np.sum(arm**2, axis=-1), axis=1))
-        length = np.where(length > 0, length, 1.0)
+        centroid, length = centroid_and_length(self.position)
+        arm = self.position - centroid[:, None]
         force = self.preload[..., None] * self.direction
         moment = np.linalg.norm(np.cross(arm, force).sum(axis=1), axis=-1)
         residual = np.maximum(np.linalg.norm(force.sum(axis=1), axis=-1), moment / length)
@@ -591,9 +586,8 @@ class SpatialGraspArray:
             raise ValueError(f"grasp {i} is not in equilibrium (relative residual "
                              f"{self.equilibrium_residual()[i]:.2e} > equilibrium_tolerance "
                              f"{self.equilibrium_tolerance:g}), so K_tot is not a stiffness")
-        T = self.transformations()
-        K = self.local_stiffnesses(rigid_as_zero=True)
-        return (np.swapaxes(T, -1, -2) @ K @ T).sum(axis=1)
+        return congruence(self.transformations(),
+                          self.local_stiffnesses(rigid_as_zero=True)).sum(axis=1)
 
     def constraint_rows(self) -> np.ndarray:
         """Rows of all contacts' first-order no-indentation constraints, shape (m, n, 6).
