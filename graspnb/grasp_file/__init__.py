@@ -71,13 +71,14 @@ from ._read import (
     read_grasp_file,
 )
 from ._report import analyze, format_critical, format_report
+from ._spatial import SPATIAL_FIELDS, SpatialGraspFile
 
 __all__ = [
     "CRITICAL_FIELDS", "DEFAULT_EQUILIBRIUM_TOLERANCE", "FIELDS", "FRICTION_FIELDS",
-    "MAX_CONTACTS", "OUTLINES", "PLOT_SUFFIXES", "TOP_LEVEL", "UNITS", "CriticalNotFound",
-    "GraspFile", "GraspFileError", "Outline", "analyze", "balance", "corrected_text",
-    "critical", "default_bracket", "estimate_seconds", "format_critical", "format_report",
-    "parse_grasp", "plot", "read_grasp_file", "simulate",
+    "MAX_CONTACTS", "OUTLINES", "PLOT_SUFFIXES", "SPATIAL_FIELDS", "TOP_LEVEL", "UNITS",
+    "CriticalNotFound", "GraspFile", "GraspFileError", "Outline", "SpatialGraspFile",
+    "analyze", "balance", "corrected_text", "critical", "default_bracket", "estimate_seconds",
+    "format_critical", "format_report", "parse_grasp", "plot", "read_grasp_file", "simulate",
 ]
 
 # Each object is documented, and referred to, where users import it from: here.

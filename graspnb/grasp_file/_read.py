@@ -138,6 +138,9 @@ class GraspFile:
     outline: Outline | None = None
     text: str = ""
 
+    #: Planar (see :class:`graspnb.grasp_file.SpatialGraspFile` for spatial files).
+    spatial = False
+
     @property
     def sticks(self) -> bool:
         """Whether any contact sticks."""
@@ -321,8 +324,12 @@ def _syntax_error(path, err, text):
 
 
 def parse_grasp(text: str, path="<string>", equilibrium_tolerance=None,
-                require_equilibrium: bool = True) -> GraspFile:
+                require_equilibrium: bool = True):
     """Check the text of a grasp file and build its grasp.
+
+    A file whose points have three components is spatial
+    (:mod:`graspnb.grasp_file._spatial`); then the result is a ``SpatialGraspFile``,
+    otherwise a :class:`GraspFile`.
 
     Parameters
     ----------
@@ -374,6 +381,14 @@ def parse_grasp(text: str, path="<string>", equilibrium_tolerance=None,
                              "analysed (a --critical search evaluates about 2000 variants of "
                              "the grasp); split the grasp or use graspnb.GraspArray in Python",
                              field="contact")
+    from ._spatial import dimension, parse_spatial
+
+    if dimension(tables, path) == 3:
+        if "outline" in data:
+            raise GraspFileError(path, "is for planar files only (a polygon, circle or ellipse "
+                                 "in the plane); remove it from this spatial file",
+                                 field="outline")
+        return parse_spatial(tables, path, name, tolerance, text, require_equilibrium)
     outline = _outline(data.get("outline"), path)
     parsed = [_contact(table, path, i) for i, table in enumerate(tables, start=1)]
     grasp = Grasp([c for c, _, _, _ in parsed], tolerance)
@@ -402,9 +417,10 @@ def parse_grasp(text: str, path="<string>", equilibrium_tolerance=None,
                      tuple(f[2] for f in friction) if sticking else (), outline, text)
 
 
-def read_grasp_file(path, equilibrium_tolerance=None,
-                    require_equilibrium: bool = True) -> GraspFile:
+def read_grasp_file(path, equilibrium_tolerance=None, require_equilibrium: bool = True):
     """Read and check a grasp file (see :mod:`graspnb.grasp_file` for the format).
+
+    Returns a :class:`GraspFile`, or a ``SpatialGraspFile`` for a spatial file.
 
     Raises
     ------

@@ -290,6 +290,39 @@ def relative_compliance_array(finger_radii, finger_axis, object_radii, object_ax
     return X[..., 0:2, 2:4] @ _J  # u = -C^{-1} J dphi_t
 
 
+def inside_model_array(finger_radii, finger_axis, object_radii, object_axis) -> np.ndarray:
+    r"""Which contacts are inside the model, shape (...): no error for those that are not.
+
+    Inside: the system of :func:`contact_kinematics_array` is regular and the relative
+    compliance :math:`(\mathbf{C}_A + \mathbf{C}_B)^{-1}` positive semi-definite.
+
+    Parameters
+    ----------
+    finger_radii, object_radii : array_like, shape (..., 2)  [mm]
+    finger_axis, object_axis : array_like, shape (..., 2)
+        As in :func:`contact_kinematics_array` (local tangent frame).
+    """
+    A_A, B_A = _tensor_pair(finger_radii, finger_axis)
+    A_B, B_B = _tensor_pair(object_radii, object_axis)
+    shape = np.broadcast_shapes(A_A.shape, A_B.shape)
+    A_A, B_A, A_B, B_B = (np.broadcast_to(m, shape) for m in (A_A, B_A, A_B, B_B))
+    M = np.concatenate([np.concatenate([A_A, -B_A], -1), np.concatenate([A_B, B_B], -1)], -2)
+    regular = np.linalg.cond(M) < 1e12
+    if not regular.any():
+        return regular
+    # Only the regular systems are solved (a singular one would raise).
+    safe = tuple(np.where(regular[..., None], np.asarray(v, dtype=float), fill) for v, fill in (
+        (np.broadcast_to(finger_radii, shape[:-1]), 1.0),
+        (np.broadcast_to(finger_axis, shape[:-1]), np.array([1.0, 0.0])),
+        (np.broadcast_to(object_radii, shape[:-1]), 1.0),
+        (np.broadcast_to(object_axis, shape[:-1]), np.array([1.0, 0.0]))))
+    compliance = relative_compliance_array(*safe)
+    sym = (compliance + np.swapaxes(compliance, -1, -2)) / 2
+    eig = np.linalg.eigvalsh(sym)
+    scale = np.maximum(np.abs(eig).max(axis=-1), 1e-300)
+    return regular & (eig.min(axis=-1) >= -1e-9 * scale)
+
+
 def local_stiffness_array(finger_radii, finger_axis, object_radii, object_axis, stiffness,
                           preload) -> np.ndarray:
     r"""Numeric :math:`\mathbf{K}_i` (6 x 6) for arrays of contacts (no validation).
@@ -486,19 +519,8 @@ class SpatialGraspArray:
         self._check_pairs()
 
     def _check_pairs(self):
-        """Every contact inside the model: a regular kinematics, PSD relative compliance."""
-        args = self._local_geometry()
-        A_A, B_A = _tensor_pair(*args[:2])
-        A_B, B_B = _tensor_pair(*args[2:])
-        M = np.concatenate([np.concatenate([A_A, -B_A], -1), np.concatenate([A_B, B_B], -1)],
-                           -2)
-        regular = np.linalg.cond(M) < 1e12
-        if regular.all():
-            compliance = relative_compliance_array(*args)
-            sym = (compliance + np.swapaxes(compliance, -1, -2)) / 2
-            eig = np.linalg.eigvalsh(sym)
-            scale = np.maximum(np.abs(eig).max(axis=-1), 1e-300)
-            regular = eig.min(axis=-1) >= -1e-9 * scale
+        """Every contact inside the model (:func:`inside_model_array`)."""
+        regular = inside_model_array(*self._local_geometry())
         if not regular.all():
             i = _first_bad(~regular)
             raise ValueError(
@@ -507,6 +529,14 @@ class SpatialGraspArray:
                 f"{self.object_radii[i].tolist()} mm must have a positive definite relative "
                 "curvature (not flat on flat, not sharp on sharp in one direction, no concave "
                 "surface round a tighter convex one)")
+
+    def local_geometry(self):
+        """``(finger_radii, finger_axis, object_radii, object_axis)`` in the local frames.
+
+        The axes as unit 2-vectors in each contact's tangent frame (:meth:`frames`), the
+        arguments of :func:`contact_kinematics_array` and :func:`inside_model_array`.
+        """
+        return self._local_geometry()
 
     def _local_geometry(self):
         frame = self.frames()

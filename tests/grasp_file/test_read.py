@@ -20,7 +20,10 @@ def test_every_example_is_covered():
 @pytest.mark.parametrize("path", sorted(EXAMPLES.glob("*.toml")), ids=lambda p: p.stem)
 def test_every_example_reads(path):
     loaded = grasp_file.read_grasp_file(path)
-    assert len(loaded.grasp) >= 2 and loaded.grasp.in_equilibrium()
+    if loaded.spatial:  # tests/grasp_file/test_spatial_files.py checks these further
+        assert loaded.n_contacts >= 2 and loaded.grasps.in_equilibrium().all()
+    else:
+        assert len(loaded.grasp) >= 2 and loaded.grasp.in_equilibrium()
 
 
 def test_the_fig1_text_of_these_tests_is_a_valid_grasp():
