@@ -216,7 +216,7 @@ def _pair_words(ra: float, rb: float) -> str | None:
     if ka == 0 and kb == 0:
         return "flat on flat"
     if not ka + kb > 0:
-        return "a concave surface round a tighter (or equal) convex one"
+        return "a convex surface in a tighter (or as tight) concave one"
     return None
 
 
