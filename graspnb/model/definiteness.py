@@ -88,7 +88,7 @@ _STIFF_RATIO = 1e8
 
 
 @dataclass(frozen=True, eq=False)
-class _Terms:
+class Terms:
     """The stiffness of every grasp about its contacts' centroid, as the verdict takes it.
 
     ``b`` holds rows (one per spring) of the displacement along the spring per unit
@@ -107,10 +107,13 @@ class _Terms:
     A_G: np.ndarray  # (m, 3, 3)
     gamma: np.ndarray  # (m,)
     spring_norm: np.ndarray  # (m,)
+    #: In space, the rotation vector per unit of the rotation coordinates, (m, 3, 3);
+    #: None in the plane (there it is 1 / length).
+    turn: np.ndarray | None = None
 
 
 @dataclass(frozen=True, eq=False)
-class _Verdicts:
+class Verdicts:
     """The second-order test of every grasp (the fields of :class:`StabilityArray`)."""
 
     status: np.ndarray
@@ -122,7 +125,7 @@ class _Verdicts:
     modes: np.ndarray
 
 
-def _terms(grasps: GraspArray, active, shared=None) -> _Terms:
+def _terms(grasps: GraspArray, active, shared=None) -> Terms:
     """Springs and the rest of every contact, about the centroid.
 
     Step 1 of :func:`graspnb.model.stability.assess_many`. ``shared`` (a dict, see
@@ -155,7 +158,30 @@ def _terms(grasps: GraspArray, active, shared=None) -> _Terms:
     gamma = (20 * n + 10) * _EPS * far * np.max(cancel, axis=1)
     soft = np.where(np.isinf(k) | stiff, 0.0, np.abs(k))
     spring_norm = 10 * _EPS * far * np.sqrt(np.sum(soft * np.sum(b**2, axis=-1), axis=1))
-    return _Terms(centroid, length, T, b, k, stiff, G, A_G, gamma, spring_norm)
+    return Terms(centroid, length, T, b, k, stiff, G, A_G, gamma, spring_norm)
+
+
+def stiff_terms(mags, fixed) -> np.ndarray:
+    """Which terms are far stiffer than all the rest, shape (m, s) of bool.
+
+    ``mags`` (m, s) are the terms' magnitudes, ``fixed`` (m,) the largest of the terms
+    that cannot be split off. A term is stiff when it and every term above it is
+    :data:`_STIFF_RATIO` times the next one (or ``fixed``), or more.
+    """
+    m = mags.shape[0]
+    stiff = np.zeros(mags.shape, dtype=bool)
+    if mags.shape[1] > 1:
+        order = np.argsort(-mags, axis=1)
+        M = np.take_along_axis(mags, order, axis=1)
+        rest = np.maximum(np.concatenate([M[:, 1:], np.zeros((m, 1))], axis=1), fixed[:, None])
+        split = (M > _STIFF_RATIO * rest) & (M > 0)
+        # The lowest valid split: every term above it is stiff.
+        last = np.where(split.any(axis=1), M.shape[1] - 1 - np.argmax(split[:, ::-1], axis=1),
+                        -1)
+        ranks = np.empty_like(order)
+        np.put_along_axis(ranks, order, np.arange(M.shape[1])[None, :], axis=1)
+        stiff = ranks <= last[:, None]
+    return stiff
 
 
 def _split_stiff(T, G_local, b, k):
@@ -189,18 +215,7 @@ def _split_stiff(T, G_local, b, k):
                                  * np.sum(rows[..., 1, :] ** 2, axis=-1)), axis=1)
     mags = np.concatenate([spring_mag, geometric_mag.reshape(m, -1)], axis=1)
     overflow = np.isinf(diagonal).reshape(m, -1)
-    stiff = np.zeros(mags.shape, dtype=bool)
-    if mags.shape[1] > 1:
-        order = np.argsort(-mags, axis=1)
-        M = np.take_along_axis(mags, order, axis=1)
-        rest = np.maximum(np.concatenate([M[:, 1:], np.zeros((m, 1))], axis=1), fixed[:, None])
-        split = (M > _STIFF_RATIO * rest) & (M > 0)
-        # The lowest valid split: every term above it is stiff.
-        last = np.where(split.any(axis=1), M.shape[1] - 1 - np.argmax(split[:, ::-1], axis=1),
-                        -1)
-        ranks = np.empty_like(order)
-        np.put_along_axis(ranks, order, np.arange(M.shape[1])[None, :], axis=1)
-        stiff = ranks <= last[:, None]
+    stiff = stiff_terms(mags, fixed)
     stiff |= np.concatenate([np.zeros(spring_mag.shape, dtype=bool), overflow], axis=1)
     n_springs = k.shape[1]
     geometric_stiff = stiff[:, n_springs:].reshape(diagonal.shape)
@@ -217,33 +232,33 @@ def _split_stiff(T, G_local, b, k):
     return G_local, b, k, stiff
 
 
-def _free_motions(terms: _Terms, equilibrium_tolerance: float):
+def _free_motions(terms: Terms, equilibrium_tolerance: float):
     """First-order degrees of freedom left by the constraints.
 
     Step 2 of :func:`graspnb.model.stability.assess_many`. Rigid springs are first-order
-    constraints ``b . q = 0``. Returns ``dof`` (m,) and a basis ``V`` (m, 3, 3) with the
-    free motions first.
+    constraints ``b . q = 0``. Returns ``dof`` (m,) and a basis ``V`` (m, d, d) with the
+    free motions first (d = 3 in the plane, 6 in space).
     """
     b, k = terms.b, terms.k
-    m = b.shape[0]
+    m, _, d = b.shape
     rigid = np.isinf(k)
     C = np.where(rigid[..., None], b, 0.0)
-    if C.shape[1] < 3:
-        C = np.concatenate([C, np.zeros((m, 3 - C.shape[1], 3))], axis=1)
-    dof = np.full(m, 3)
-    V = np.broadcast_to(np.eye(3), (m, 3, 3)).copy()
+    if C.shape[1] < d:
+        C = np.concatenate([C, np.zeros((m, d - C.shape[1], d))], axis=1)
+    dof = np.full(m, d)
+    V = np.broadcast_to(np.eye(d), (m, d, d)).copy()
     constrained = np.flatnonzero(rigid.any(axis=1))  # most grasps of a survey have none
     if constrained.size:
         _, sv, Vt = np.linalg.svd(C[constrained])
         top = sv[:, 0]
         rank_tol = max(100 * _EPS, 10.0 * np.sqrt(C.shape[1]) * equilibrium_tolerance)
-        dof[constrained] = 3 - np.sum(sv > rank_tol * top[:, None], axis=1)
+        dof[constrained] = d - np.sum(sv > rank_tol * top[:, None], axis=1)
         V[constrained] = np.swapaxes(Vt, 1, 2)[:, :, ::-1]
     return dof, V
 
 
-def _reduced(terms: _Terms, g, Y, shared=None):
-    """Stiffness on the free motions ``Y`` (3, f) of grasps ``g`` (step 3).
+def _reduced(terms: Terms, g, Y, shared=None):
+    """Stiffness on the free motions ``Y`` (d, f) of grasps ``g`` (step 3).
 
     Returns the basis W (columns: motions about the centroid, orthonormal), the
     stiffness K in it [N/mm], the magnitudes A of the terms summed into K, the
@@ -302,7 +317,7 @@ def _reduced(terms: _Terms, g, Y, shared=None):
     return W, K, A, S, skew, stiff_columns
 
 
-def _decide(terms: _Terms, g, K, A, S, skew, stiff_columns):
+def _decide(terms: Terms, g, K, A, S, skew, stiff_columns):
     """The sign of the smallest eigenvalue and its rounding bound (step 4).
 
     Returns the smallest eigenvalue of the equilibrated D K D (``relative_margin``)
@@ -339,7 +354,7 @@ def _decide(terms: _Terms, g, K, A, S, skew, stiff_columns):
     return hat[:, 0], bound + _frobenius(dd * skew)
 
 
-def _spectrum(terms: _Terms, g, K, W):
+def _spectrum(terms: Terms, g, K, W):
     """Eigenvalues [N/mm] of K and its modes about O (step 5)."""
     w, vectors = np.linalg.eigh(K)
     # LAPACK loses the small eigenvalues of a graded matrix (soft among very stiff
@@ -349,38 +364,54 @@ def _spectrum(terms: _Terms, g, K, W):
     if graded.any():
         w[graded], vectors[graded] = _jacobi_eigh(K[graded])
     modes_c = W @ vectors
-    # An eigenvector's sign is arbitrary: turn each mode so that it rotates positively
-    # (or, for a translation, moves along its largest component), and drop -0.
-    largest = np.take_along_axis(modes_c, np.argmax(np.abs(modes_c[:, :2]), axis=1)[:, None],
-                                 axis=1)[:, 0]
-    lead = np.where(np.abs(modes_c[:, 2]) > 1e-9, modes_c[:, 2], largest)
+    # Motions (translations, L * rotations) about the centroid: (dx, dy, L dtheta) in the
+    # plane, (dx, dy, dz, L dphi) in space.
+    d = modes_c.shape[1]
+    move, turn = (slice(0, 2), slice(2, 3)) if d == 3 else (slice(0, 3), slice(3, 6))
+    # An eigenvector's sign is arbitrary: turn each mode so that its largest rotation (or,
+    # for a translation, its largest component) is positive, and drop -0.
+    rot = modes_c[:, turn]
+    big = np.take_along_axis(rot, np.argmax(np.abs(rot), axis=1)[:, None], axis=1)[:, 0]
+    largest = np.take_along_axis(modes_c[:, move], np.argmax(np.abs(modes_c[:, move]),
+                                                             axis=1)[:, None], axis=1)[:, 0]
+    lead = np.where(np.abs(big) > 1e-9, big, largest)
     modes_c = modes_c * np.where(lead < 0, -1.0, 1.0)[:, None, :] + 0.0
-    # Back to motions about O: dtheta = (L dtheta) / L; O moves by dtheta x (O - c).
+    # Back to motions about O: the rotation is (L phi) / L; O moves by phi x (O - c).
     centroid, length = terms.centroid[g], terms.length[g]
-    theta = modes_c[:, 2] / length[:, None]
-    modes = np.stack([modes_c[:, 0] + theta * centroid[:, 1:2],
-                      modes_c[:, 1] - theta * centroid[:, 0:1], theta], axis=1) + 0.0
+    phi = (modes_c[:, turn] / length[:, None, None] if terms.turn is None
+           else terms.turn[g] @ modes_c[:, turn])
+    if d == 3:
+        shift = np.stack([phi[:, 0] * centroid[:, 1:2], -phi[:, 0] * centroid[:, 0:1]], axis=1)
+    else:
+        shift = -np.cross(phi, centroid[:, :, None], axis=1)
+    modes = np.concatenate([modes_c[:, move] + shift, phi], axis=1) + 0.0
     return w, modes
 
 
 def definiteness(grasps: GraspArray, active, spectrum: bool = True,
-                  shared=None) -> _Verdicts:
+                  shared=None) -> Verdicts:
     """Second-order test of every grasp with only the contacts where ``active`` (m, n).
 
     See :func:`graspnb.model.stability.assess_many` for the method; each step is a
     function above. Without
     ``spectrum`` the eigenvalues and modes are left ``nan`` (the verdict alone).
     """
-    m = len(grasps)
-    terms = _terms(grasps, active, shared)
-    dof, V = _free_motions(terms, grasps.equilibrium_tolerance)
+    return decide(_terms(grasps, active, shared), grasps.equilibrium_tolerance, spectrum,
+                  shared)
+
+
+def decide(terms: Terms, equilibrium_tolerance: float, spectrum: bool = True,
+           shared=None) -> Verdicts:
+    """Steps 2 to 5 on the terms of a batch of grasps, planar (d = 3) or spatial (d = 6)."""
+    m, _, d = terms.b.shape
+    dof, V = _free_motions(terms, equilibrium_tolerance)
     status = np.full(m, "immobilised", dtype=object)
     margin = np.full(m, np.inf)
     low = np.full(m, np.inf)
     tolerance = np.zeros(m)
-    values = np.full((m, 3), np.nan)
-    modes = np.full((m, 3, 3), np.nan)
-    for f in (1, 2, 3):
+    values = np.full((m, d), np.nan)
+    modes = np.full((m, d, d), np.nan)
+    for f in range(1, d + 1):
         g = np.flatnonzero(dof == f)
         if g.size == 0:
             continue
@@ -394,4 +425,4 @@ def definiteness(grasps: GraspArray, active, spectrum: bool = True,
             margin[g] = np.nan
         status[g] = np.select([low[g] > tolerance[g], low[g] < -tolerance[g]],
                               ["stable", "unstable"], "marginal")
-    return _Verdicts(status.astype(str), dof, margin, low, tolerance, values, modes)
+    return Verdicts(status.astype(str), dof, margin, low, tolerance, values, modes)

@@ -487,7 +487,7 @@ class SpatialGraspArray:
 
     def _check_pairs(self):
         """Every contact inside the model: a regular kinematics, PSD relative compliance."""
-        args = self._local_geometry()
+        args = self.local_geometry()
         A_A, B_A = _tensor_pair(*args[:2])
         A_B, B_B = _tensor_pair(*args[2:])
         M = np.concatenate([np.concatenate([A_A, -B_A], -1), np.concatenate([A_B, B_B], -1)],
@@ -508,7 +508,11 @@ class SpatialGraspArray:
                 "curvature (not flat on flat, not sharp on sharp in one direction, no concave "
                 "surface round a tighter convex one)")
 
-    def _local_geometry(self):
+    def local_geometry(self):
+        """``(finger_radii, finger_axis, object_radii, object_axis)``, axes in the local frames.
+
+        The arguments of :func:`local_stiffness_array` and :func:`contact_kinematics_array`.
+        """
         frame = self.frames()
         return (self.finger_radii, _local_axis(self.finger_axis, frame), self.object_radii,
                 _local_axis(self.object_axis, frame))
@@ -544,7 +548,7 @@ class SpatialGraspArray:
     def local_stiffnesses(self, rigid_as_zero: bool = False) -> np.ndarray:
         """:math:`\\mathbf{K}_i` in the local frames, shape (m, n, 6, 6)."""
         k = np.where(self.rigid, 0.0, self.stiffness) if rigid_as_zero else self.stiffness
-        return local_stiffness_array(*self._local_geometry(), k, self.preload)
+        return local_stiffness_array(*self.local_geometry(), k, self.preload)
 
     def net_wrench(self) -> np.ndarray:
         """Net preload wrench ``(F, M_O)`` [N, N mm] on the object about O, shape (m, 6)."""

@@ -78,11 +78,13 @@ class StabilityArray:
         of the grasp; ``margin`` is.
     tolerance : numpy.ndarray, shape (m,)
         Rounding bound on ``relative_margin``: within it the verdict is ``marginal``.
-    eigenvalues : numpy.ndarray, shape (m, 3)  [N/mm]
-        Ascending, ``nan`` past ``dof``.
-    modes : numpy.ndarray, shape (m, 3, 3)
-        Matching motions ``(dx [mm], dy [mm], dtheta [rad])`` about O as columns,
-        each of 1 mm RMS contact displacement, ``nan`` past ``dof``.
+    eigenvalues : numpy.ndarray, shape (m, d)  [N/mm]
+        Ascending, ``nan`` past ``dof``; d = 3 for planar grasps, 6 for spatial ones
+        (:func:`graspnb.model.spatial_stability.assess_spatial`).
+    modes : numpy.ndarray, shape (m, d, d)
+        Matching motions about O as columns, each of 1 mm RMS contact displacement,
+        ``nan`` past ``dof``: ``(dx [mm], dy [mm], dtheta [rad])`` in the plane,
+        ``(dx, dy, dz [mm], phi_x, phi_y, phi_z [rad])`` in space.
     unloaded : numpy.ndarray of bool, shape (m, n)
         Contacts with zero preload (free to separate).
     """
@@ -186,17 +188,28 @@ def assess_variants(variants, spectrum: bool = True) -> list:
 
 def _assess(grasps: GraspArray, spectrum: bool, shared) -> StabilityArray:
     grasps.check_equilibrium()
-    v = definiteness(grasps, np.ones(grasps.preload.shape, dtype=bool), spectrum, shared)
+    return combine_unloaded(lambda active, first: definiteness(
+        grasps, active, spectrum, shared if first else None), grasps.preload)
+
+
+def combine_unloaded(run, preload) -> StabilityArray:
+    """The verdicts with every contact, and without the unloaded ones where that decides.
+
+    Step 4 of :func:`assess_many`, for planar and spatial grasps alike. ``run(active,
+    first)`` returns :class:`graspnb.model.definiteness.Verdicts` with the contacts where
+    ``active`` (m, n); ``first`` is True for the call with every contact.
+    """
+    v = run(np.ones(preload.shape, dtype=bool), True)
     status, dof, margin, low, tol = v.status, v.dof, v.margin, v.relative_margin, v.tolerance
     values, modes = v.eigenvalues, v.modes
-    unloaded = grasps.preload == 0
+    unloaded = preload == 0
     some = unloaded.any(axis=1)
     if some.any():
-        without = definiteness(grasps, ~unloaded, spectrum)
+        without = run(~unloaded, False)
         holds = np.isin(without.status, ("stable", "immobilised"))
         single = unloaded.sum(axis=1) == 1
         fails = status == "unstable"
-        # Leaving them out is exact with one unloaded contact (see the docstring).
+        # Leaving them out is exact with one unloaded contact (see assess_many).
         use = some & (holds | (single & ~fails))
         status = np.where(use, without.status, status)
         status = np.where(some & ~use & ~fails, "undetermined", status)
@@ -282,13 +295,15 @@ class Stability:
         dof, status = int(v.dof[i]), str(v.status[i])
         unloaded = tuple(int(j) for j in np.flatnonzero(v.unloaded[i]))
         modes, eigenvalues = v.modes[i][:, :dof], v.eigenvalues[i][:dof]
-        reason = _reason(status, dof, float(v.margin[i]), modes[:, 0] if dof else None,
+        reason = reason_text(status, dof, float(v.margin[i]), modes[:, 0] if dof else None,
                          unloaded, rigid)
         return cls(bool(v.stable[i]), status, reason, eigenvalues, modes, dof,
                    float(v.relative_margin[i]), float(v.tolerance[i]), unloaded)
 
 
-def _reason(status, dof, margin, mode, unloaded, n_rigid):
+def reason_text(status, dof, margin, mode, unloaded, n_rigid,
+                motion: str = "(dx, dy, dtheta)") -> str:
+    """The one-line reason of a verdict (``unloaded``: contact indices from 0)."""
     mode = (np.round(mode, 6) + 0.0).tolist() if mode is not None else None  # no -0.0
     names = ", ".join(str(i + 1) for i in unloaded)  # people count contacts from 1
     free = (f"unloaded contact(s) {names} (zero preload, free to separate) left out; "
@@ -301,7 +316,7 @@ def _reason(status, dof, margin, mode, unloaded, n_rigid):
                 "per mm of RMS contact motion)")
     if status == "unstable":
         return (f"{free}not positive definite: stiffness {margin:.6g} N/mm < 0 along the "
-                f"motion (dx, dy, dtheta) = {mode} about O")
+                f"motion {motion} = {mode} about O")
     if status == "marginal":
         return (f"{free}marginal: K is singular to rounding (smallest stiffness {margin:.3g} "
                 f"N/mm, within what rounding can decide) along the motion {mode}")

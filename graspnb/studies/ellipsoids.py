@@ -186,15 +186,20 @@ def antipodal_pairs(rng, semi_axes, rotation, tries: int = 8):
         p3 = u * scale[:, None]
         m3 = _couple(Ak, p3)
         # w1 m1 + w2 m2 = -m3 in the plane of m1, m2 (least squares: m3 is in it).
-        M = np.stack([m1, m2], axis=-1)
-        Mt = np.swapaxes(M, 1, 2)
-        w12 = np.linalg.solve(Mt @ M, Mt @ -m3[..., None])[..., 0]
+        # The 2 x 2 normal equations by Cramer's rule: a sphere's couples all vanish.
+        g11, g12, g22 = (np.sum(u * v, -1) for u, v in ((m1, m1), (m1, m2), (m2, m2)))
+        r1, r2 = -np.sum(m1 * m3, -1), -np.sum(m2 * m3, -1)
+        det = g11 * g22 - g12**2
+        with np.errstate(divide="ignore", invalid="ignore"):
+            w12 = np.stack([(r1 * g22 - r2 * g12) / det, (g11 * r2 - g12 * r1) / det], -1)
+        ok &= np.abs(det) > 1e-12 * np.maximum(g11 * g22, np.finfo(float).tiny)
         w = np.concatenate([w12, np.ones((todo.size, 1))], axis=1)
-        residual = np.linalg.norm(np.einsum("mij,mj->mi", np.stack([m1, m2, m3], -1), w),
-                                  axis=-1) / np.max(np.linalg.norm(
-                                      np.stack([m1, m2, m3], 1), axis=-1), axis=1)
-        good = ok & np.all(w > 0, axis=1) & (residual < 1e-9) & (np.min(w, axis=1) > 1e-3 * np.max(
-            w, axis=1))
+        with np.errstate(invalid="ignore"):
+            residual = np.linalg.norm(np.einsum("mij,mj->mi", np.stack([m1, m2, m3], -1), w),
+                                      axis=-1) / np.max(np.linalg.norm(
+                                          np.stack([m1, m2, m3], 1), axis=-1), axis=1)
+            good = ok & np.all(w > 0, axis=1) & (residual < 1e-9) & (
+                np.min(w, axis=1) > 1e-3 * np.max(w, axis=1))
         hit = todo[good]
         P[hit] = np.stack([p12[good, 0], p12[good, 1], p3[good]], axis=1)
         W[hit] = w[good] / np.max(w[good], axis=1, keepdims=True)
@@ -215,7 +220,7 @@ def ellipsoid_grasp(semi_axes, rotation, centre, points, finger_radii, stiffness
         As in :func:`surface_point`, shape (m, ...).
     points : array_like, shape (m, n, 3)  [mm]
         Contact points on the surfaces, frame O.
-    finger_radii : array_like, shape (m, n, 2) or (m, n)  [mm]
+    finger_radii : array_like, shape (m, n, 2), or broadcast to (m, n)  [mm]
         The tips' principal radii (one number: a sphere, 0 pointed, ``inf`` flat).
     stiffness, preload : array_like, shape (m, n)  [N/mm], [N]
     finger_direction : array_like, shape (m, n, 3), optional
@@ -223,7 +228,8 @@ def ellipsoid_grasp(semi_axes, rotation, centre, points, finger_radii, stiffness
     """
     normal, radii, direction = surface_geometry(semi_axes, rotation, centre, points)
     r = np.asarray(finger_radii, dtype=float)
-    if r.shape == normal.shape[:-1]:
+    if r.shape != normal.shape[:-1] + (2,):
+        r = np.broadcast_to(r, normal.shape[:-1])
         r = np.stack([r, r], axis=-1)
     return SpatialGraspArray(points, normal, r, radii, np.broadcast_to(stiffness, r.shape[:-1]),
                              np.broadcast_to(preload, r.shape[:-1]),
