@@ -520,7 +520,7 @@ class SpatialGraspArray:
 
     def _check_pairs(self):
         """Every contact inside the model (:func:`inside_model_array`)."""
-        regular = inside_model_array(*self._local_geometry())
+        regular = inside_model_array(*self.local_geometry())
         if not regular.all():
             i = _first_bad(~regular)
             raise ValueError(
@@ -531,14 +531,11 @@ class SpatialGraspArray:
                 "surface round a tighter convex one)")
 
     def local_geometry(self):
-        """``(finger_radii, finger_axis, object_radii, object_axis)`` in the local frames.
+        """``(finger_radii, finger_axis, object_radii, object_axis)``, axes in the local frames.
 
-        The axes as unit 2-vectors in each contact's tangent frame (:meth:`frames`), the
-        arguments of :func:`contact_kinematics_array` and :func:`inside_model_array`.
+        The arguments of :func:`local_stiffness_array`, :func:`contact_kinematics_array` and
+        :func:`inside_model_array`.
         """
-        return self._local_geometry()
-
-    def _local_geometry(self):
         frame = self.frames()
         return (self.finger_radii, _local_axis(self.finger_axis, frame), self.object_radii,
                 _local_axis(self.object_axis, frame))
@@ -574,7 +571,7 @@ class SpatialGraspArray:
     def local_stiffnesses(self, rigid_as_zero: bool = False) -> np.ndarray:
         """:math:`\\mathbf{K}_i` in the local frames, shape (m, n, 6, 6)."""
         k = np.where(self.rigid, 0.0, self.stiffness) if rigid_as_zero else self.stiffness
-        return local_stiffness_array(*self._local_geometry(), k, self.preload)
+        return local_stiffness_array(*self.local_geometry(), k, self.preload)
 
     def net_wrench(self) -> np.ndarray:
         """Net preload wrench ``(F, M_O)`` [N, N mm] on the object about O, shape (m, 6)."""
