@@ -176,17 +176,21 @@ def _tolerance(text: str) -> float:
 def _analyze_parser(sub):
     analyze = sub.add_parser(
         "analyze", help="stability of a grasp written in a TOML file",
-        description="The verdict of a planar grasp written in a TOML file, any number of "
-                    "contacts: its margin, its least stable motion, its stiffness matrix and "
-                    "each contact's share; optionally where the verdict changes as one field "
-                    "varies, a drawing, and a check by simulation.")
+        description="The verdict of a grasp written in a TOML file, planar or spatial (points "
+                    "of 3 components), any number of contacts: its margin, its least stable "
+                    "motion, its stiffness matrix (3 x 3, or 6 x 6 in space) and, in the "
+                    "plane, each contact's share; optionally where the verdict changes as one "
+                    "field varies, and in the plane a drawing and a check by simulation.")
     analyze.add_argument("file", metavar="GRASP.toml",
                          help="one [[contact]] table per contact (see README)")
     analyze.add_argument("--json", action="store_true", help="print JSON")
     analyze.add_argument("--critical", metavar="contact.N.FIELD",
                          help="find where the verdict changes as one field of contact N varies: "
                               "finger_radius, object_radius, stiffness or offset (along the "
-                              "normal); a preload cannot change alone (see balance)")
+                              "normal); in a spatial file also finger_radii.1, finger_radii.2, "
+                              "object_radii.1, object_radii.2 (one principal radius; "
+                              "finger_radius and object_radius there make the surface a "
+                              "sphere); a preload cannot change alone (see balance)")
     analyze.add_argument("--bracket", nargs=2, type=_bound, metavar=("LO", "HI"),
                          help="with --critical: the range searched, in the field's unit "
                               "(radii and stiffness may use inf; default: every radius, "
@@ -462,6 +466,14 @@ def _analyze(args) -> int:
     if args.bracket is not None and args.critical is None:
         raise ValueError("--bracket needs --critical contact.N.FIELD")
     loaded = grasp_file.read_grasp_file(args.file, args.equilibrium_tolerance)
+    if loaded.spatial:  # refused before any work
+        for option, asked, why in (
+                ("--plot", args.plot is not None, "draws planar grasps only"),
+                ("--simulate", args.simulate, "runs the planar pymunk model only (a spatial "
+                 "simulation is not available yet)")):
+            if asked:
+                raise grasp_file.GraspFileError(args.file, f"{why}; this file is spatial "
+                                                "(its points have 3 components)", field=option)
     if args.plot is not None:  # refuse a bad path before any work
         from ._writing import output_path
 

@@ -14,7 +14,7 @@ import numpy as np
 
 from ..errors import NoAnswer
 from ..model.curvature import curvature_from_radius, inside_model, why_outside
-from ..model.grasp import GraspArray
+from ..model.grasp import GraspArray, centroid_and_length
 from ..model.search import Evaluation, search
 from ..model.stability import assess_many
 from ._read import GraspFile, GraspFileError
@@ -24,7 +24,8 @@ from ._read import GraspFile, GraspFileError
 #: finger pushes), so the preload stays on its line and the grasp in equilibrium.
 CRITICAL_FIELDS = ("finger_radius", "object_radius", "stiffness", "preload", "offset")
 UNITS = {"finger_radius": "mm", "object_radius": "mm", "stiffness": "N/mm", "preload": "N",
-         "offset": "mm"}
+         "offset": "mm", "finger_radii.1": "mm", "finger_radii.2": "mm", "object_radii.1": "mm",
+         "object_radii.2": "mm"}
 #: Contact entries (grasps times contacts) evaluated in one batch: bounds the memory of a
 #: search on a large file to about 200 MB.
 BATCH_CONTACTS = 100_000
@@ -33,6 +34,9 @@ MAX_SECONDS = 300.0
 #: Measured cost of one contact of one variant in a batch verdict [s] (about 2 us on this
 #: project's 2-core machine; benchmarks/RESULTS.md), for the estimate above.
 SECONDS_PER_CONTACT = 2e-6
+#: A spatial contact's cost in a batch verdict, relative to a planar one (measured: about
+#: 10 us a contact on the same machine).
+SPATIAL_COST = 5.0
 #: Variants a search evaluates, about: the grid and the bisection rounds.
 VARIANTS = 2500
 
@@ -71,16 +75,22 @@ def parameter(grasp_file: GraspFile, text: str):
     return number - 1, field
 
 
-def _length(grasp_file: GraspFile) -> float:
-    _, length = grasp_file.grasp.as_array().reference()
-    return float(length[0])
+def _length(grasp_file) -> float:
+    """The contacts' RMS distance from their centroid [mm]."""
+    position = grasp_file.grasps.position if grasp_file.spatial else \
+        grasp_file.grasp.as_array().position
+    return float(centroid_and_length(position)[1][0])
+
+
+def _n_contacts(grasp_file) -> int:
+    return grasp_file.n_contacts if grasp_file.spatial else len(grasp_file.grasp)
 
 
 def default_bracket(grasp_file: GraspFile, field: str) -> tuple:
     """The range searched when none is given: every radius (flat included), every
     stiffness from 0 to rigid, offsets of 10 times the contacts' RMS distance from
     their centroid either way."""
-    if field in ("finger_radius", "object_radius"):
+    if field.startswith(("finger_radi", "object_radi")):
         return (-math.inf, math.inf)
     if field == "stiffness":
         return (0.0, math.inf)
@@ -223,7 +233,8 @@ def _inside(interval) -> float:
 
 def estimate_seconds(grasp_file: GraspFile) -> float:
     """About how long a search on this file takes [s] (for refusing one up front)."""
-    return VARIANTS * len(grasp_file.grasp) * SECONDS_PER_CONTACT
+    per_contact = SECONDS_PER_CONTACT * (SPATIAL_COST if grasp_file.spatial else 1.0)
+    return VARIANTS * _n_contacts(grasp_file) * per_contact
 
 
 def critical(grasp_file: GraspFile, text: str, bracket=None, xtol: float = 1e-12) -> dict:
@@ -233,7 +244,9 @@ def critical(grasp_file: GraspFile, text: str, bracket=None, xtol: float = 1e-12
     ----------
     grasp_file : GraspFile
     text : str
-        ``contact.N.FIELD``: N counts from 1, FIELD is one of ``CRITICAL_FIELDS``.
+        ``contact.N.FIELD``: N counts from 1, FIELD is one of ``CRITICAL_FIELDS`` (a
+        spatial file: ``SPATIAL_CRITICAL_FIELDS``, where ``finger_radii.1`` is the first
+        principal radius, and ``finger_radius`` makes the tip a sphere of that radius).
     bracket : (float, float), optional
         Range searched, in the field's unit (radii and stiffness may have infinite
         ends). Default: :func:`default_bracket`.
@@ -258,16 +271,21 @@ def critical(grasp_file: GraspFile, text: str, bracket=None, xtol: float = 1e-12
     CriticalNotFound
         No change of verdict in the bracket (its ``result`` holds the dict above).
     """
-    index, field = parameter(grasp_file, text)
+    if grasp_file.spatial:
+        from ._spatial_critical import SpatialFamily, spatial_parameter
+
+        index, field = spatial_parameter(grasp_file, text)
+    else:
+        index, field = parameter(grasp_file, text)
     lo, hi = (default_bracket(grasp_file, field) if bracket is None
               else _check_bracket(grasp_file, field, bracket))
     seconds = estimate_seconds(grasp_file)
     if seconds > MAX_SECONDS:
-        raise GraspFileError(grasp_file.path, f"a search on {len(grasp_file.grasp)} contacts "
+        raise GraspFileError(grasp_file.path, f"a search on {_n_contacts(grasp_file)} contacts "
                              f"would take about {seconds:.0f} s (about {VARIANTS} variants of "
                              f"the grasp), more than the {MAX_SECONDS:.0f} s allowed",
                              field="--critical")
-    family = _Family(grasp_file, index, field)
+    family = (SpatialFamily if grasp_file.spatial else _Family)(grasp_file, index, field)
     # A file's variants are one cheap batch: a dense grid (32 ratios per decade, 7.5 %
     # apart) costs little and misses fewer close pairs of changes.
     found = search(family, (lo, hi), scale=family.scale(), special=family.special(),

@@ -35,7 +35,14 @@ def analyze(grasp_file: GraspFile) -> dict:
     points by 1 mm RMS), ``contributions`` (:func:`graspnb.model.contributions.contributions`),
     ``sticking_contacts`` (those with ``friction = "stick"``), ``outline``
     (the outline's kind, or None) and ``units``. Contacts are numbered from 1.
+
+    A spatial file (``SpatialGraspFile``) gets the same keys in six coordinates
+    (:func:`graspnb.grasp_file._spatial_report.analyze_spatial`).
     """
+    if grasp_file.spatial:
+        from ._spatial_report import analyze_spatial
+
+        return analyze_spatial(grasp_file)
     grasp = grasp_file.grasp
     verdict = grasp_file.verdict()
     array = grasp_file.with_friction(grasp.as_array())
@@ -121,6 +128,10 @@ def format_report(report: dict, grasp_file: GraspFile | None = None) -> str:
 
     Numbers below 1e-12 of their row's largest are printed as 0 (the JSON keeps them).
     """
+    if report.get("spatial"):
+        from ._spatial_report import format_spatial_report
+
+        return format_spatial_report(report, grasp_file)
     lines = [f"{report['file']}" + (f" ({report['name']})" if report.get("name") else "")
              + f": {report['contacts']} contacts"]
     verdict = report["status"].upper()
