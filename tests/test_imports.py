@@ -32,6 +32,8 @@ def modules_after(code: str) -> set:
     f"from graspnb import cli; cli.main(['analyze', {str(EXAMPLES / 'fig1_ffp_r50.toml')!r}])",
     f"from graspnb import cli; cli.main(['analyze', {str(EXAMPLES / 'fig1_ffp_r50.toml')!r},"
     " '--critical', 'contact.3.finger_radius'])",
+    f"from graspnb import cli; cli.main(['analyze', {str(EXAMPLES / 'ellipsoid_six_flat.toml')!r},"
+    " '--critical', 'contact.1.finger_radius'])",
     "from graspnb import cli; cli.main(['survey', '--samples', '2000', '--workers', '1'])",
     "from graspnb import cli; cli.main(['survey', '--samples', '2000', '--workers', '1', "
     "'--friction', 'stick'])",

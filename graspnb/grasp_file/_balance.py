@@ -63,6 +63,11 @@ def balance(grasp_file: GraspFile, contact: int | None = None, preload: float | 
     GraspFileError
         When no positive preloads balance (the message says why), or for bad options.
     """
+    if grasp_file.spatial:
+        raise GraspFileError(grasp_file.path, "balances planar files only; this file is spatial "
+                             "(its points have 3 components): set its preloads so that the net "
+                             "force and moment vanish (the analyze error gives the net wrench)",
+                             field="balance")
     contacts = grasp_file.grasp.contacts
     n = len(contacts)
     if (contact is None) != (preload is None):

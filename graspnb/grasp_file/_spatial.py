@@ -50,6 +50,8 @@ REQUIRED = ("point", "normal", "stiffness", "preload")
 #: Largest cosine between a principal direction and the normal: numbers typed with six
 #: digits are tangent to about 1e-6.
 TANGENT_TOLERANCE = 1e-5
+#: Smallest radius other than 0 [mm]: below it the verdict's squares overflow float64.
+TINY_RADIUS = 1e-150
 
 
 @dataclass(frozen=True, eq=False)
@@ -131,6 +133,9 @@ def _radius(value, path, number, field, accepted):
     if math.isnan(rho) or rho == -math.inf:
         raise GraspFileError(path, f"must be {accepted}, got {rho} (a flat surface is inf)",
                              number, field)
+    if 0 < abs(rho) < TINY_RADIUS:
+        raise GraspFileError(path, f"{rho:g} mm is below {TINY_RADIUS:g} mm, where the verdict "
+                             "overflows float64; write 0 for sharp", number, field)
     return rho
 
 
@@ -243,6 +248,8 @@ def why_outside(finger_radii, finger_axis, object_radii, object_axis) -> str:
             return (f"{what} {where} (finger radius {a:g}, object radius {b:g} mm there), "
                     "which is outside the model: the relative curvature must be positive in "
                     "every direction")
+        return ("the contact's kinematics is singular to rounding (a radius that is tiny or "
+                "huge beside the others: write 0 for sharp, inf for flat)")
     return ("the relative curvature of finger and object is not positive definite, which is "
             "outside the model")
 

@@ -164,6 +164,8 @@ BAD = {
         2, "finger and object radii", "sharp on sharp along one principal direction"),
     "a sphere in a tighter cup": (sphere_text(finger2="finger_radius = -20.0"), 2,
                                   "finger and object radii", "tighter"),
+    "a tiny radius": (sphere_text(object2="object_radius = 1e-200"), 2, "object_radius",
+                      "write 0 for sharp"),
     "typo": (sphere_text(object1="object_raduis = 25.0"), 1, "object_raduis",
              "did you mean 'object_radius'"),
     "friction": (sphere_text(finger1='finger_radius = 5.0\nfriction = "stick"'), 1, "friction",
@@ -212,3 +214,133 @@ def test_equal_radii_need_no_direction_and_are_one_radius():
 def test_planar_files_stay_planar():
     loaded = example("fig1_ffp_r50")
     assert not loaded.spatial and len(loaded.grasp) == 3
+
+
+# --- The report ---------------------------------------------------------------------------
+
+#: The verdict each example's first comment states (checked against the model below).
+STATES = {"ellipsoid_six_pointed": "unstable", "ellipsoid_six_flat": "stable",
+          "ellipsoid_four_flat": "marginal", "sphere_six_fingers": "marginal",
+          "fig1_ffp_spatial_r70": "stable"}
+
+
+@pytest.mark.parametrize("name", SPATIAL_EXAMPLES)
+def test_each_example_gives_the_verdict_its_comment_states(name):
+    from graspnb.model.spatial_stability import assess_spatial
+
+    loaded = example(name)
+    report = grasp_file.analyze(loaded)
+    found = assess_spatial(loaded.grasps)
+    assert report["status"] == found.status[0] == STATES[name]
+    assert ("NOT stable" in header(name)) == (not report["stable"])
+    assert report["dof"] == 6 and report["margin"] == found.margin[0]
+    np.testing.assert_array_equal(report["stiffness_matrix"],
+                                  loaded.grasps.stiffness_matrices(rigid_as_zero=True)[0])
+    np.testing.assert_array_equal(report["net_wrench"], loaded.grasps.net_wrench()[0])
+    np.testing.assert_array_equal(report["least_stable_motion"], found.modes[0][:, 0])
+
+
+def test_the_sphere_is_free_to_turn_about_its_centre():
+    """Three eigenvalues at rounding level, all rotations; the translations held."""
+    report = grasp_file.analyze(example("sphere_six_fingers"))
+    values = np.array(report["eigenvalues"])
+    assert np.sum(np.abs(values) < 1e-9 * values.max()) == 3
+    mode = np.array(report["least_stable_motion"])
+    assert np.allclose(mode[:3], 0.0) and np.linalg.norm(mode[3:]) > 0
+
+
+def test_the_command_line_report_and_json(tmp_path):
+    import json
+
+    path = EXAMPLES / "ellipsoid_six_pointed.toml"
+    out = run_cli("analyze", path)
+    assert out.returncode == 0, out.stderr
+    assert "verdict: UNSTABLE (not stable)" in out.stdout
+    assert "stiffness matrix about O, order x, y, z, phi_x, phi_y, phi_z" in out.stdout
+    assert "phi_y = " in out.stdout and "M_z = " in out.stdout
+    out = run_cli("analyze", path, "--json")
+    data = json.loads(out.stdout)
+    assert out.returncode == 0 and data["spatial"] and np.shape(data["stiffness_matrix"]) == (6, 6)
+    assert data["reason"] == grasp_file.analyze(example("ellipsoid_six_pointed"))["reason"]
+
+
+@pytest.mark.parametrize("option", [["--plot", "out.png"], ["--simulate"]])
+def test_plot_and_simulate_refuse_a_spatial_file_in_one_line(tmp_path, option):
+    if option[0] == "--plot":
+        option = ["--plot", tmp_path / "out.png"]
+    out = run_cli("analyze", EXAMPLES / "sphere_six_fingers.toml", *option)
+    assert out.returncode == 2 and out.stdout == "" and out.stderr.count("\n") == 1
+    assert option[0] in out.stderr and "spatial" in out.stderr
+    assert not (tmp_path / "out.png").exists()
+
+
+# --- --critical through the one search ------------------------------------------------------
+
+
+def scan(loaded, index, values, field):
+    """Verdict codes of the file's grasp with one field of contact ``index`` set to ``values``,
+    each built and judged on its own (no search)."""
+    from graspnb.model.search import verdict_codes
+    from graspnb.model.spatial_stability import assess_spatial
+
+    codes = []
+    for x in values:
+        g = loaded.grasps
+        finger, position = np.array(g.finger_radii), np.array(g.position)
+        if field == "finger_radius":
+            finger[0, index] = x
+        else:
+            position[0, index] += x * g.direction[0, index]
+        one = SpatialGraspArray(position, g.direction, finger, g.object_radii, g.stiffness,
+                                g.preload, g.finger_axis, g.object_axis, g.equilibrium_tolerance)
+        codes.append(int(verdict_codes(assess_spatial(one).status)[0]))
+    return np.array(codes)
+
+
+@pytest.mark.parametrize("name, text, lo, hi", [
+    ("ellipsoid_six_flat", "contact.1.finger_radius", 0.0, 20.0),
+    ("fig1_ffp_spatial_r70", "contact.3.offset", 0.0, 20.0),
+])
+def test_critical_agrees_with_a_dense_scan_of_the_verdict(name, text, lo, hi):
+    loaded = example(name)
+    found = grasp_file.critical(loaded, text, (lo, hi))
+    assert len(found["changes"]) == 1
+    values = np.linspace(lo, hi, 397)  # no grid point on a change: no marginal verdict
+    codes = scan(loaded, int(text.split(".")[1]) - 1, values, text.split(".")[2])
+    flips = np.flatnonzero(np.diff(codes) != 0)
+    assert flips.size == 1
+    assert values[flips[0]] <= found["value"] <= values[flips[0] + 1]
+    stable_above = codes[-1] == 1
+    assert found["stable_when"] == (">" if stable_above else "<")
+
+
+def test_critical_offset_of_the_fig1_spatial_example_is_the_papers_threshold():
+    """Contact 3 at r = 70 - s; in its plane the grasp is the paper's: r* = 60 + 4 F/(6 k)."""
+    found = grasp_file.critical(example("fig1_ffp_spatial_r70"), "contact.3.offset")
+    assert 70.0 - found["value"] == pytest.approx(60.0 + 4 * 3.0 / (6 * 30.0), abs=1e-4)
+    assert found["stable_when"] == "<"
+
+
+def test_critical_one_principal_radius_excludes_values_outside_the_model():
+    found = grasp_file.critical(example("ellipsoid_six_flat"), "contact.5.object_radii.2")
+    assert found["excluded"] and all(found["excluded_reason"])
+    assert found["changes"]
+
+
+@pytest.mark.parametrize("text, phrase", [
+    ("contact.1.object_radii.3", "one of finger_radius, finger_radii.1"),
+    ("contact.1.object_radii", "did you mean"),
+    ("contact.9.stiffness", "does not exist"),
+    ("contact.1.preload", "unbalances"),
+    ("contact.one.stiffness", "must be contact.N.FIELD"),
+])
+def test_critical_refuses_a_bad_field_in_one_line(text, phrase):
+    out = run_cli("analyze", EXAMPLES / "ellipsoid_six_flat.toml", "--critical", text)
+    assert out.returncode == 2 and out.stderr.count("\n") == 1 and phrase in out.stderr
+
+
+def test_balance_refuses_a_spatial_file_in_one_line(tmp_path):
+    path = write(tmp_path, BAD["unbalanced"][0])
+    out = run_cli("balance", path, "--output", tmp_path / "new.toml")
+    assert out.returncode == 2 and out.stderr.count("\n") == 1 and "planar files only" in out.stderr
+    assert not (tmp_path / "new.toml").exists()
