@@ -24,6 +24,9 @@ Three optional fields make a contact stick and roll without slipping
 (required with it; ``inf`` is rigid) and ``rotational_stiffness`` [N mm/rad]
 (default ``inf``: a tip that does not turn). Without them a contact is frictionless.
 
+A file whose points have three components is spatial (``_spatial``: one radius or two
+principal radii with a direction per surface; the verdict in six degrees of freedom).
+
 An optional ``[outline]`` table gives the object's shape, for drawing and to check
 that every contact point lies on it (within 1e-3 of its size)::
 
