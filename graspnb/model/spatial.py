@@ -242,10 +242,24 @@ def _tensor_pair(radii, axis):
     """
     a, b = _homogeneous(radii)
     e1 = np.asarray(axis, dtype=float)
-    e2 = e1 @ _J.T
-    Q = np.stack([e1, e2], axis=-1)  # columns: principal directions
-    QT = np.swapaxes(Q, -1, -2)
-    return (Q * a[..., None, :]) @ QT, (Q * b[..., None, :]) @ QT
+    e2 = np.stack([-e1[..., 1], e1[..., 0]], axis=-1)
+    o1, o2 = e1[..., :, None] * e1[..., None, :], e2[..., :, None] * e2[..., None, :]
+    return (a[..., 0, None, None] * o1 + a[..., 1, None, None] * o2,
+            b[..., 0, None, None] * o1 + b[..., 1, None, None] * o2)
+
+
+def _system(finger_radii, finger_axis, object_radii, object_axis):
+    """The linear system ``M X = rhs`` of :func:`contact_kinematics_array`."""
+    A_A, B_A = _tensor_pair(finger_radii, finger_axis)
+    A_B, B_B = _tensor_pair(object_radii, object_axis)
+    shape = np.broadcast_shapes(A_A.shape, A_B.shape)
+    A_A, B_A, A_B, B_B = (np.broadcast_to(m, shape) for m in (A_A, B_A, A_B, B_B))
+    M = np.concatenate([np.concatenate([A_A, -B_A], axis=-1),
+                        np.concatenate([A_B, B_B], axis=-1)], axis=-2)
+    zero = np.zeros(shape)
+    rhs = np.concatenate([np.concatenate([zero, zero], axis=-1),
+                          np.concatenate([A_B, -B_B @ _J], axis=-1)], axis=-2)
+    return M, rhs
 
 
 def contact_kinematics_array(finger_radii, finger_axis, object_radii, object_axis):
@@ -268,15 +282,7 @@ def contact_kinematics_array(finger_radii, finger_axis, object_radii, object_axi
         Rows :math:`(u_1, u_2, g_1, g_2)` [mm, mm, 1, 1], columns
         :math:`(\Delta x, \Delta y, \Delta\phi_x, \Delta\phi_y)` [mm, mm, rad, rad].
     """
-    A_A, B_A = _tensor_pair(finger_radii, finger_axis)
-    A_B, B_B = _tensor_pair(object_radii, object_axis)
-    shape = np.broadcast_shapes(A_A.shape, A_B.shape)
-    A_A, B_A, A_B, B_B = (np.broadcast_to(m, shape) for m in (A_A, B_A, A_B, B_B))
-    M = np.concatenate([np.concatenate([A_A, -B_A], axis=-1),
-                        np.concatenate([A_B, B_B], axis=-1)], axis=-2)
-    zero = np.zeros(shape)
-    rhs = np.concatenate([np.concatenate([zero, zero], axis=-1),
-                          np.concatenate([A_B, -B_B @ _J], axis=-1)], axis=-2)
+    M, rhs = _system(finger_radii, finger_axis, object_radii, object_axis)
     return np.linalg.solve(M, rhs)
 
 
@@ -308,6 +314,11 @@ def local_stiffness_array(finger_radii, finger_axis, object_radii, object_axis, 
     numpy.ndarray, shape S + (6, 6)  [N/mm, N, N mm], local frame, order :data:`COORDINATES`
     """
     X = contact_kinematics_array(finger_radii, finger_axis, object_radii, object_axis)
+    return stiffness_from_kinematics(X, stiffness, preload)
+
+
+def stiffness_from_kinematics(X, stiffness, preload) -> np.ndarray:
+    """:func:`local_stiffness_array` from the solved kinematics X (..., 4, 4)."""
     k = np.asarray(stiffness, dtype=float)
     f = np.asarray(preload, dtype=float)
     shape = np.broadcast_shapes(X.shape[:-2], k.shape, f.shape)
@@ -483,22 +494,25 @@ class SpatialGraspArray:
             array.setflags(write=False)
             object.__setattr__(self, name, array)
         object.__setattr__(self, "equilibrium_tolerance", tolerance)
+        object.__setattr__(self, "_frames", frame)
         self._check_pairs()
 
     def _check_pairs(self):
         """Every contact inside the model: a regular kinematics, PSD relative compliance."""
-        args = self.local_geometry()
-        A_A, B_A = _tensor_pair(*args[:2])
-        A_B, B_B = _tensor_pair(*args[2:])
-        M = np.concatenate([np.concatenate([A_A, -B_A], -1), np.concatenate([A_B, B_B], -1)],
-                           -2)
-        regular = np.linalg.cond(M) < 1e12
+        M, rhs = _system(*self.local_geometry())
+        # Regular: |det M| against the product of its rows' norms (Hadamard's bound),
+        # cheaper than a condition number and as scale-free (each row is a unit pair).
+        rows = np.prod(np.linalg.norm(M, axis=-1), axis=-1)
+        regular = np.abs(np.linalg.det(M)) > 1e-12 * rows
+        X = np.full(M.shape, np.nan)
+        X[regular] = np.linalg.solve(M[regular], rhs[regular])
         if regular.all():
-            compliance = relative_compliance_array(*args)
-            sym = (compliance + np.swapaxes(compliance, -1, -2)) / 2
-            eig = np.linalg.eigvalsh(sym)
-            scale = np.maximum(np.abs(eig).max(axis=-1), 1e-300)
-            regular = eig.min(axis=-1) >= -1e-9 * scale
+            compliance = X[..., 0:2, 2:4] @ _J
+            a, d = compliance[..., 0, 0], compliance[..., 1, 1]
+            b = 0.5 * (compliance[..., 0, 1] + compliance[..., 1, 0])
+            half = np.hypot(0.5 * (a - d), b)
+            low, high = 0.5 * (a + d) - half, 0.5 * (a + d) + half
+            regular = low >= -1e-9 * np.maximum(np.maximum(np.abs(low), np.abs(high)), 1e-300)
         if not regular.all():
             i = _first_bad(~regular)
             raise ValueError(
@@ -507,6 +521,16 @@ class SpatialGraspArray:
                 f"{self.object_radii[i].tolist()} mm must have a positive definite relative "
                 "curvature (not flat on flat, not sharp on sharp in one direction, no concave "
                 "surface round a tighter convex one)")
+        X.setflags(write=False)
+        object.__setattr__(self, "_kinematics", X)
+
+    def kinematics(self) -> np.ndarray:
+        """:func:`contact_kinematics_array` of every contact, shape (m, n, 4, 4) (computed once)."""
+        return self._kinematics
+
+    def relative_compliance(self) -> np.ndarray:
+        """:func:`relative_compliance_array` of every contact, shape (m, n, 2, 2) [mm]."""
+        return self._kinematics[..., 0:2, 2:4] @ _J
 
     def local_geometry(self):
         """``(finger_radii, finger_axis, object_radii, object_axis)``, axes in the local frames.
@@ -539,7 +563,7 @@ class SpatialGraspArray:
 
     def frames(self) -> np.ndarray:
         """Local frames, shape (m, n, 3, 3) (:func:`tangent_frame`)."""
-        return tangent_frame(self.direction)
+        return self._frames
 
     def transformations(self) -> np.ndarray:
         """:math:`\\mathbf{T}_i` (:func:`transformation_array`), shape (m, n, 6, 6)."""
@@ -548,7 +572,7 @@ class SpatialGraspArray:
     def local_stiffnesses(self, rigid_as_zero: bool = False) -> np.ndarray:
         """:math:`\\mathbf{K}_i` in the local frames, shape (m, n, 6, 6)."""
         k = np.where(self.rigid, 0.0, self.stiffness) if rigid_as_zero else self.stiffness
-        return local_stiffness_array(*self.local_geometry(), k, self.preload)
+        return stiffness_from_kinematics(self._kinematics, k, self.preload)
 
     def net_wrench(self) -> np.ndarray:
         """Net preload wrench ``(F, M_O)`` [N, N mm] on the object about O, shape (m, 6)."""

@@ -32,8 +32,7 @@ from .definiteness import Terms, decide, stiff_terms
 from .grasp import centroid_and_length, congruence
 from .spatial import (
     SpatialGraspArray,
-    local_stiffness_array,
-    relative_compliance_array,
+    stiffness_from_kinematics,
     transformation_array,
 )
 from .stability import StabilityArray, combine_unloaded, reason_text
@@ -48,8 +47,9 @@ def _conditioning(grasps: SpatialGraspArray):
     with np.errstate(divide="ignore"):
         curv = (np.max(np.abs(1.0 / grasps.finger_radii), axis=-1)
                 + np.max(np.abs(1.0 / grasps.object_radii), axis=-1))
-    compliance = relative_compliance_array(*grasps.local_geometry())
-    softest = np.linalg.eigvalsh(0.5 * (compliance + np.swapaxes(compliance, -1, -2)))[..., -1]
+    c = grasps.relative_compliance()
+    a, d = c[..., 0, 0], c[..., 1, 1]
+    softest = 0.5 * (a + d) + np.hypot(0.5 * (a - d), 0.5 * (c[..., 0, 1] + c[..., 1, 0]))
     with np.errstate(invalid="ignore", over="ignore"):
         cancel = curv * softest
     cancel = np.where(np.isfinite(cancel) & (cancel > 1.0), cancel, 1.0)
@@ -85,7 +85,7 @@ def spatial_terms(grasps: SpatialGraspArray, active) -> Terms:
     T = transformation_array(grasps.position - centroid[:, None], grasps.frames())
     T[..., 3:] = T[..., 3:] @ turn[:, None]
     preload = np.where(active, grasps.preload, 0.0)
-    G_local = local_stiffness_array(*grasps.local_geometry(), 0.0, preload)
+    G_local = stiffness_from_kinematics(grasps.kinematics(), 0.0, preload)
     b = T[..., 2, :]
     k = np.where(active, grasps.stiffness, 0.0)
     # A bound on the terms' magnitudes that holds in every frame: |R| <= 1 entrywise.

@@ -26,7 +26,7 @@ from __future__ import annotations
 import numpy as np
 
 from .. import _validate
-from ..model.spatial import SpatialGraspArray
+from ..model.spatial import SpatialGraspArray, tangent_frame
 
 
 def _shape(semi_axes, rotation, centre):
@@ -96,12 +96,21 @@ def surface_geometry(semi_axes, rotation, centre, point):
     gradient = (A @ x[..., None])[..., 0]
     size = np.linalg.norm(gradient, axis=-1, keepdims=True)
     outward = gradient / size
-    P = np.eye(3) - outward[..., :, None] * outward[..., None, :]
-    curvature = P @ A @ P / size[..., None]
-    values, vectors = np.linalg.eigh(curvature)
-    # The normal is the eigenvector of eigenvalue 0 (index 0: the others are positive).
-    radii = 1.0 / values[..., :0:-1]
-    return -outward, radii, vectors[..., :, 2]
+    # The shape operator in a tangent basis (x, y): a 2 x 2 symmetric matrix.
+    frame = tangent_frame(outward)
+    x, y = frame[..., 0], frame[..., 1]
+    Ax, Ay = (A @ x[..., None])[..., 0], (A @ y[..., None])[..., 0]
+    s = size[..., 0]
+    a, b, d = (np.sum(x * Ax, -1) / s, np.sum(x * Ay, -1) / s, np.sum(y * Ay, -1) / s)
+    half = np.hypot(0.5 * (a - d), b)
+    high, low = 0.5 * (a + d) + half, 0.5 * (a + d) - half
+    # The eigenvector of the larger curvature (the smaller radius), stably from either row.
+    first = np.abs(a - low) >= np.abs(d - low)
+    u = np.where(first[..., None], np.stack([a - low, b], -1), np.stack([b, d - low], -1))
+    norm = np.linalg.norm(u, axis=-1, keepdims=True)
+    u = np.where(norm > 0, u / np.where(norm > 0, norm, 1.0), np.array([1.0, 0.0]))
+    direction = u[..., 0:1] * x + u[..., 1:2] * y
+    return -outward, np.stack([1.0 / high, 1.0 / low], axis=-1), direction
 
 
 def axis_grasp(semi_axes, rotation=None, centre=None):

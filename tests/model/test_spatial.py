@@ -194,3 +194,26 @@ def test_bad_input_names_the_argument():
         SpatialGraspArray(**ok).stiffness_matrices()
     with pytest.raises(ValueError, match="rigid"):
         SpatialGraspArray(**(ok | dict(stiffness=[[np.inf]]))).stiffness_matrices(False)
+
+
+def test_on_a_convex_surface_a_flatter_tip_is_stiffer_in_every_direction():
+    """K(flatter tip) - K(rounder tip) is symmetric and positive semi-definite (convex object).
+
+    The difference leaves the preload's asymmetric part alone, so at the same points and
+    preloads a grasp stable with pointed tips is stable with flat ones (the survey's
+    pointed-only count is 0 for this reason).
+    """
+    rng = np.random.default_rng(21)
+    worst = np.inf
+    for _ in range(300):
+        rb = rng.uniform(1.0, 50.0, 2)
+        eb, ea = (v / np.linalg.norm(v) for v in rng.normal(size=(2, 2)))
+        rounder, flatter = np.sort(rng.uniform(0.0, 60.0, 2))
+        pairs = (([np.inf] * 2, [0.0] * 2), ([flatter] * 2, [rounder] * 2),
+                 ([np.inf] * 2, rng.uniform(0.0, 60.0, 2)))
+        for a, b in pairs:
+            D = (spatial.local_stiffness_array(np.array(a), ea, rb, eb, 30.0, 3.0)
+                 - spatial.local_stiffness_array(np.array(b), ea, rb, eb, 30.0, 3.0))
+            np.testing.assert_allclose(D, D.T, atol=1e-12)
+            worst = min(worst, np.linalg.eigvalsh(D).min() / np.abs(D).max())
+    assert worst > -1e-12
