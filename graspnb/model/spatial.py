@@ -508,6 +508,8 @@ class SpatialGraspArray:
                     raise ValueError(f"{axis_name}{list(_first_bad(bad))} must not be parallel "
                                      "to the contact normal (it is a direction in the tangent "
                                      "plane)")
+                # Equal radii: any tangent is principal, so a parallel one is replaced.
+                fields[axis_name] = np.where((tangential < 1e-6)[..., None], frame[..., :, 0], v)
             else:
                 fields[axis_name] = frame[..., :, 0]
         k = _validate.real_array(self.stiffness, "stiffness", shape, allow_nan=True)

@@ -217,3 +217,17 @@ def test_on_a_convex_surface_a_flatter_tip_is_stiffer_in_every_direction():
             np.testing.assert_allclose(D, D.T, atol=1e-12)
             worst = min(worst, np.linalg.eigvalsh(D).min() / np.abs(D).max())
     assert worst > -1e-12
+
+
+def test_a_direction_along_the_normal_is_ignored_where_the_radii_are_equal():
+    """Found: a sphere tip's direction along its normal made its kinematics NaN."""
+    normal = np.array([[[0.0, 1.0, 0.0], [0.0, -1.0, 0.0]]])
+    args = dict(position=[[[0.0, -10.0, 0.0], [0.0, 10.0, 0.0]]], direction=normal,
+                finger_radii=[[[5.0, 5.0]] * 2], object_radii=[[[20.0, 30.0]] * 2],
+                stiffness=[[30.0, 30.0]], preload=[[3.0, 3.0]],
+                object_axis=[[[1.0, 0.0, 0.0]] * 2])
+    along = SpatialGraspArray(**args, finger_axis=normal)
+    default = SpatialGraspArray(**args)
+    np.testing.assert_array_equal(along.stiffness_matrices(), default.stiffness_matrices())
+    with pytest.raises(ValueError, match="must not be parallel"):
+        SpatialGraspArray(**(args | {"finger_radii": [[[5.0, 6.0]] * 2]}), finger_axis=normal)

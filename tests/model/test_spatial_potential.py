@@ -1,31 +1,16 @@
 """An independent check of the spatial K_tot: the exact potential of an ellipsoid on springs.
 
-Nothing here comes from graspnb's spatial model except the class under test, which is
-only fed data. Each finger slides along a fixed axis (the contact normal at rest) on a
-spring with preload; for a pose of the object its compression ``s`` comes from the
-exact geometry of the moved ellipsoid:
-
-* point tip: where the finger's axis meets the ellipsoid (a quadratic);
-* sphere tip of radius r: where the axis meets the offset surface at distance r
-  (the closest point of the ellipsoid to the tip's centre, by Newton in mpmath);
-* flat tip: the ellipsoid's support function along the finger's normal.
-
-``V(q) = sum_i F_n0,i s_i + k_i s_i^2 / 2`` (the convention of
-``graspnb.model.potential``); measured along the axis instead of the common normal,
-``s`` agrees with the overlap of the paper's fixed fingers to second order, so at an
-equilibrium the Hessian of V (central differences in 40-digit mpmath) is K_tot.
+The potential (``graspnb.studies.ellipsoid_potential``: each finger's compression from the
+exact geometry of the moved ellipsoid, its Hessian at 40 digits) uses nothing of graspnb's
+spatial contact model; nor do the grasps below, made from their own geometry (their
+points, normals and curvatures). The model under test is only fed the data.
 """
 
-import mpmath as mp
 import numpy as np
 import pytest
 
 from graspnb.model.spatial import SpatialGraspArray
-
-DIGITS = 40
-STEP = mp.mpf("1e-12")
-TIPS = ("point", "sphere", "flat")
-
+from graspnb.studies.ellipsoid_potential import TIPS, HeldEllipsoid
 
 # --- geometry at rest (floats) ------------------------------------------------------
 
@@ -142,111 +127,20 @@ def spatial_model(g, stiffness=None):
         equilibrium_tolerance=1e-9 * n)
 
 
-# --- the exact potential (mpmath) ----------------------------------------------------
+# --- the exact potential: graspnb.studies.ellipsoid_potential --------------------------
 
 
-def _vec(v):
-    return mp.matrix([mp.mpf(float(x)) for x in v])
-
-
-def rotation(phi):
-    """exp([phi]x), Rodrigues' formula."""
-    angle = mp.sqrt(sum(c**2 for c in phi))
-    K = mp.matrix([[0, -phi[2], phi[1]], [phi[2], 0, -phi[0]], [-phi[1], phi[0], 0]])
-    if angle == 0:
-        return mp.eye(3)
-    return mp.eye(3) + mp.sin(angle) / angle * K + (1 - mp.cos(angle)) / angle**2 * K * K
-
-
-def _dot(a, b):
-    return sum(a[i] * b[i] for i in range(3))
-
-
-def compressions(g, pose):
-    """Each spring's compression s_i [mm] at the object pose (translation, rotation vector)."""
-    axes, Q, centre = g["ellipsoid"]
-    t, phi = pose[:3], pose[3:]
-    R = rotation(phi)
-    Qm = mp.matrix(Q.tolist())
-    A = R * Qm * mp.diag([1 / mp.mpf(float(a)) ** 2 for a in axes]) * Qm.T * R.T
-    A_inv = R * Qm * mp.diag([mp.mpf(float(a)) ** 2 for a in axes]) * Qm.T * R.T
-    c = R * _vec(centre) + mp.matrix(t)
-    out = []
-    for p, n, tip, r in zip(g["points"], g["normals"], g["tips"], g["tip_radius"], strict=True):
-        p, n = _vec(p), _vec(n)
-        if tip == "flat":  # support function along -n, minus its value at rest
-            out.append(-_dot(n, c) + mp.sqrt(_dot(n, A_inv * n)) + _dot(n, p))
-        elif tip == "point":  # the outer root of (p - s n - c)^T A (p - s n - c) = 1
-            d = p - c
-            a2, a1, a0 = _dot(n, A * n), _dot(n, A * d), _dot(d, A * d) - 1
-            out.append((a1 + mp.sqrt(a1**2 - a2 * a0)) / a2)
-        else:
-            out.append(_sphere_compression(A, c, p, n, mp.mpf(float(r))))
-    return out
-
-
-def _sphere_compression(A, c, p, n, r):
-    """s with dist(p - (r + s) n, ellipsoid) = r, by Newton on (mu, s).
-
-    The closest point of the ellipsoid to the tip's centre z is x = (I + mu A)^-1 z with
-    x^T A x = 1, and its distance is mu |A x|.
-    """
-    x0 = p - c
-    mu, s = r / mp.sqrt(_dot(A * x0, A * x0)), mp.mpf(0)
-    for _ in range(50):
-        M = mp.eye(3) + mu * A
-        x = mp.lu_solve(M, p - (r + s) * n - c)
-        Ax = A * x
-        residual = mp.matrix([_dot(x, Ax) - 1, mu**2 * _dot(Ax, Ax) - r**2])
-        dx_dmu, dx_ds = -mp.lu_solve(M, Ax), -mp.lu_solve(M, n)
-        AAx = A * Ax
-        jacobian = mp.matrix([[2 * _dot(Ax, dx_dmu), 2 * _dot(Ax, dx_ds)],
-                              [2 * mu * _dot(Ax, Ax) + 2 * mu**2 * _dot(AAx, dx_dmu),
-                               2 * mu**2 * _dot(AAx, dx_ds)]])
-        step = mp.lu_solve(jacobian, residual)
-        mu, s = mu - step[0], s - step[1]
-        if abs(step[1]) < mp.mpf(10) ** (-DIGITS + 2) * r:
-            return s
-    raise RuntimeError("sphere tip: Newton did not converge")  # pragma: no cover
-
-
-def potential(g, pose, stiffness):
-    return sum(f * s + k * s**2 / 2 for f, k, s in zip(
-        (mp.mpf(float(v)) for v in g["preload"]), (mp.mpf(float(v)) for v in stiffness),
-        compressions(g, pose), strict=True))
+def held(g):
+    return HeldEllipsoid(*g["ellipsoid"], g["points"], g["normals"], tuple(g["tips"]),
+                         g["tip_radius"], g["stiffness"], g["preload"])
 
 
 def hessian(g):
-    """Central-difference Hessian of V at pose 0, 40 digits, step 1e-12."""
-    with mp.workdps(DIGITS):
-        h = STEP
-
-        def V(*steps):
-            pose = [mp.mpf(0)] * 6
-            for i, sign in steps:
-                pose[i] += sign * h
-            return potential(g, pose, g["stiffness"])
-
-        V0 = V()
-        H = np.zeros((6, 6))
-        for i in range(6):
-            H[i, i] = float((V((i, 1)) - 2 * V0 + V((i, -1))) / h**2)
-            for j in range(i):
-                H[i, j] = H[j, i] = float((V((i, 1), (j, 1)) - V((i, 1), (j, -1))
-                                           - V((i, -1), (j, 1)) + V((i, -1), (j, -1))) / (4 * h**2))
-        return H
+    return held(g).hessian()
 
 
 def gradient_of_compressions(g):
-    """d s_i / d q at pose 0, shape (n, 6), by central differences (40 digits)."""
-    with mp.workdps(DIGITS):
-        rows = np.zeros((len(g["points"]), 6))
-        for j in range(6):
-            plus, minus = [mp.mpf(0)] * 6, [mp.mpf(0)] * 6
-            plus[j], minus[j] = STEP, -STEP
-            rows[:, j] = [float((a - b) / (2 * STEP)) for a, b in zip(
-                compressions(g, plus), compressions(g, minus), strict=True)]
-        return rows
+    return held(g).compression_gradient()
 
 
 # --- the tests -----------------------------------------------------------------------
