@@ -18,6 +18,7 @@ parts:
       - file: book/07_general_claims
       - file: book/08_contacts_that_stick
       - file: book/09_collision_check
+      - file: book/10_beyond_the_plane
       - file: book/conclusions
   - caption: Appendix
     numbered: true
