@@ -50,8 +50,6 @@ REQUIRED = ("point", "normal", "stiffness", "preload")
 #: Largest cosine between a principal direction and the normal: numbers typed with six
 #: digits are tangent to about 1e-6.
 TANGENT_TOLERANCE = 1e-5
-#: Smallest radius other than 0 [mm]: below it the verdict's squares overflow float64.
-TINY_RADIUS = 1e-150
 
 
 @dataclass(frozen=True, eq=False)
@@ -133,9 +131,6 @@ def _radius(value, path, number, field, accepted):
     if math.isnan(rho) or rho == -math.inf:
         raise GraspFileError(path, f"must be {accepted}, got {rho} (a flat surface is inf)",
                              number, field)
-    if 0 < abs(rho) < TINY_RADIUS:
-        raise GraspFileError(path, f"{rho:g} mm is below {TINY_RADIUS:g} mm, where the verdict "
-                             "overflows float64; write 0 for sharp", number, field)
     return rho
 
 

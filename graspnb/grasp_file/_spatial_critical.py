@@ -18,7 +18,7 @@ from ..model.spatial import SpatialGraspArray, inside_model_array
 from ..model.spatial_stability import assess_spatial
 from ._critical import MAX_OFFSET, _Family, _length
 from ._read import GraspFileError
-from ._spatial import TINY_RADIUS, SpatialGraspFile, why_outside
+from ._spatial import SpatialGraspFile, why_outside
 
 #: Fields of ``--critical contact.N.FIELD`` for a spatial file. ``finger_radius`` sets both
 #: of the tip's radii (a sphere), ``finger_radii.1`` the first alone (its direction kept);
@@ -85,8 +85,7 @@ class SpatialFamily(_Family):
         if self._radius:
             finger, obj = self._radii(x)
             _, fa, _, oa = self.local
-            tiny = (np.abs(x) < TINY_RADIUS) & (x != 0)
-            return inside_model_array(finger, fa, obj, oa) & ~np.isnan(x) & ~tiny
+            return inside_model_array(finger, fa, obj, oa) & ~np.isnan(x)
         if self.field == "stiffness":
             return x >= 0
         return np.abs(x) <= MAX_OFFSET
@@ -94,9 +93,6 @@ class SpatialFamily(_Family):
     def why_excluded(self, x: float) -> str:
         if not self._radius:
             return super().why_excluded(x)
-        if 0 < abs(x) < TINY_RADIUS:
-            return (f"a radius below {TINY_RADIUS:g} mm (but not 0) overflows float64 in the "
-                    "verdict")
         finger, obj = self._radii(np.array([x]))
         _, fa, _, oa = self.local
         return why_outside(finger[0], fa, obj[0], oa)

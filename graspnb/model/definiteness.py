@@ -84,7 +84,7 @@ def _jacobi_eigh(K, sweeps: int = 8):
 
 #: A spring (or a preload term along one axis of a contact) this many times stiffer than
 #: everything else is handled as its exact limit plus the rest (see :func:`_split_stiff`).
-_STIFF_RATIO = 1e8
+STIFF_RATIO = 1e8
 
 
 @dataclass(frozen=True, eq=False)
@@ -166,7 +166,7 @@ def stiff_terms(mags, fixed) -> np.ndarray:
 
     ``mags`` (m, s) are the terms' magnitudes, ``fixed`` (m,) the largest of the terms
     that cannot be split off. A term is stiff when it and every term above it is
-    :data:`_STIFF_RATIO` times the next one (or ``fixed``), or more.
+    :data:`STIFF_RATIO` times the next one (or ``fixed``), or more.
     """
     m = mags.shape[0]
     stiff = np.zeros(mags.shape, dtype=bool)
@@ -174,7 +174,7 @@ def stiff_terms(mags, fixed) -> np.ndarray:
         order = np.argsort(-mags, axis=1)
         M = np.take_along_axis(mags, order, axis=1)
         rest = np.maximum(np.concatenate([M[:, 1:], np.zeros((m, 1))], axis=1), fixed[:, None])
-        split = (M > _STIFF_RATIO * rest) & (M > 0)
+        split = (M > STIFF_RATIO * rest) & (M > 0)
         # The lowest valid split: every term above it is stiff.
         last = np.where(split.any(axis=1), M.shape[1] - 1 - np.argmax(split[:, ::-1], axis=1),
                         -1)
@@ -190,7 +190,7 @@ def _split_stiff(T, G_local, b, k):
     A spring of stiffness 1e100 among ones of 30 N/mm, or the turn of a tip of radius
     1e30 mm (its preload term :math:`F_{n0}/(K_A + K_B)` about the contact), cannot be
     summed with the rest in floating point: the soft motions lose every digit. Such a
-    term (``_STIFF_RATIO`` times every other term, or more) is kept as a spring of its
+    term (``STIFF_RATIO`` times every other term, or more) is kept as a spring of its
     own, signed, along its row; the verdict then works in a basis split into the motions
     it does not touch (exactly, so its size never meets the rest) and those it does. As
     its stiffness grows, the verdict and the margin tend to those of the constraint. An

@@ -18,17 +18,16 @@ in :mod:`graspnb.model.definiteness`), fed the spatial terms:
 3. The sign of the smallest eigenvalue of the equilibrated matrix against its rounding
    bound; margins in N/mm per mm of RMS contact motion; unloaded contacts as in the plane.
 
-A spring :data:`graspnb.model.definiteness._STIFF_RATIO` times stiffer than every other
-term is resolved apart, as in the plane; a preload term that large (a tip far flatter
-than the rest of the contact) is not, so such contacts cost digits (the tolerance
-grows with the relative curvature's conditioning).
+A spring or a preload term :data:`graspnb.model.definiteness.STIFF_RATIO` times stiffer
+than every other term is resolved apart, as in the plane (:func:`_split_stiff`): as it grows,
+the verdict and the margin tend to those of the constraint it becomes.
 """
 
 from __future__ import annotations
 
 import numpy as np
 
-from .definiteness import Terms, decide, stiff_terms
+from .definiteness import STIFF_RATIO, Terms, decide, stiff_terms
 from .grasp import centroid_and_length, congruence
 from .spatial import (
     SpatialGraspArray,
@@ -77,6 +76,50 @@ def _turn_scale(arms, length):
     return turn, 1.0 / np.sqrt(j[:, 0])
 
 
+def _split_stiff(T, G_local, b, k, spring_mag):
+    r"""Springs and preload terms far stiffer than the rest, taken out as exact limits.
+
+    As in the plane (:mod:`graspnb.model.definiteness`), but a contact's
+    preload terms are its symmetric part's eigen-pairs :math:`(w_j, v_j)` (a flat finger on
+    a nearly flat face rolls with stiffness :math:`F_{n0}\rho_B`, unbounded as
+    :math:`\rho_B \to \infty`); one that is
+    :data:`graspnb.model.definiteness.STIFF_RATIO` times every other term is
+    moved to a signed spring along its row :math:`v_j^T \mathbf{T}_i`. Only grasps with
+    such a term pay for the eigen-decompositions.
+    """
+    m, n = spring_mag.shape
+    rows_size = np.sum(T**2, axis=-1)  # (m, n, 6): each local coordinate's row
+    rough = np.max(np.abs(G_local) * np.sqrt(rows_size[..., :, None] * rows_size[..., None, :]),
+                   axis=(-2, -1))
+    every = np.concatenate([spring_mag, rough], axis=1)
+    top = np.max(every, axis=1)
+    second = np.sort(every, axis=1)[:, -2] if every.shape[1] > 1 else np.zeros(m)
+    maybe = np.flatnonzero(top > STIFF_RATIO * 1e-2 * second)
+    stiff = np.zeros((m, n), dtype=bool)
+    if maybe.size == 0:
+        return G_local, b, k, stiff_terms(spring_mag, np.max(rough, axis=1)) & ~np.isinf(k)
+    G_local = G_local.copy()
+    g = G_local[maybe]
+    w, V = np.linalg.eigh(0.5 * (g + np.swapaxes(g, -1, -2)))  # (p, n, 6), (p, n, 6, 6)
+    rows = np.swapaxes(V, -1, -2) @ T[maybe]  # row j: v_j^T T_i
+    geometric_mag = np.abs(w) * np.sum(rows**2, axis=-1)
+    mags = np.concatenate([spring_mag[maybe], geometric_mag.reshape(maybe.size, -1)], axis=1)
+    asymmetric = np.max(np.abs(g - np.swapaxes(g, -1, -2)), axis=(1, 2, 3))
+    marks = stiff_terms(mags, asymmetric)
+    springs, geometric = marks[:, :n], marks[:, n:].reshape(w.shape)
+    removed = np.einsum("pnj,pnij,pnkj->pnik", np.where(geometric, w, 0.0), V, V)
+    G_local[maybe] = g - removed
+    extra_rows = np.zeros((m, n * 6, T.shape[-1]))
+    extra_k = np.zeros((m, n * 6))
+    extra_rows[maybe] = np.where(geometric[..., None], rows, 0.0).reshape(maybe.size, n * 6, -1)
+    extra_k[maybe] = np.where(geometric, w, 0.0).reshape(maybe.size, -1)
+    stiff[maybe] = springs
+    stiff_all = np.concatenate([stiff & ~np.isinf(k), np.zeros((m, n * 6), dtype=bool)], axis=1)
+    stiff_all[maybe, n:] = geometric.reshape(maybe.size, -1)
+    return (G_local, np.concatenate([b, extra_rows], axis=1),
+            np.concatenate([k, extra_k], axis=1), stiff_all)
+
+
 def spatial_terms(grasps: SpatialGraspArray, active) -> Terms:
     """Springs and the rest of every contact, about the centroid (step 1 in space)."""
     m, n = grasps.preload.shape
@@ -88,6 +131,9 @@ def spatial_terms(grasps: SpatialGraspArray, active) -> Terms:
     G_local = stiffness_from_kinematics(grasps.kinematics(), 0.0, preload)
     b = T[..., 2, :]
     k = np.where(active, grasps.stiffness, 0.0)
+    size = np.sum(b**2, axis=-1)
+    spring_mag = np.where(np.isinf(k), 0.0, k) * size
+    G_local, b, k, stiff = _split_stiff(T, G_local, b, k, spring_mag)
     # A bound on the terms' magnitudes that holds in every frame: |R| <= 1 entrywise.
     T_bar = np.abs(T)
     T_bar[..., :3, :3] = 1.0
@@ -95,8 +141,6 @@ def spatial_terms(grasps: SpatialGraspArray, active) -> Terms:
     A_G = congruence(T_bar, np.abs(G_local)).sum(axis=1)
     G = congruence(T, G_local).sum(axis=1)
     size = np.sum(b**2, axis=-1)
-    spring_mag = np.where(np.isinf(k), 0.0, k) * size
-    stiff = stiff_terms(spring_mag, np.max(np.abs(A_G), axis=(1, 2))) & ~np.isinf(k)
     far = 1.0 + np.max(np.linalg.norm(grasps.position, axis=-1), axis=1) / length
     gamma = (20 * n + 10) * _EPS * far * _conditioning(grasps)
     soft = np.where(np.isinf(k) | stiff, 0.0, np.abs(k))

@@ -164,8 +164,6 @@ BAD = {
         2, "finger and object radii", "sharp on sharp along one principal direction"),
     "a sphere in a tighter cup": (sphere_text(finger2="finger_radius = -20.0"), 2,
                                   "finger and object radii", "tighter"),
-    "a tiny radius": (sphere_text(object2="object_radius = 1e-200"), 2, "object_radius",
-                      "write 0 for sharp"),
     "typo": (sphere_text(object1="object_raduis = 25.0"), 1, "object_raduis",
              "did you mean 'object_radius'"),
     "friction": (sphere_text(finger1='finger_radius = 5.0\nfriction = "stick"'), 1, "friction",
@@ -344,3 +342,14 @@ def test_balance_refuses_a_spatial_file_in_one_line(tmp_path):
     out = run_cli("balance", path, "--output", tmp_path / "new.toml")
     assert out.returncode == 2 and out.stderr.count("\n") == 1 and "planar files only" in out.stderr
     assert not (tmp_path / "new.toml").exists()
+
+
+@pytest.mark.parametrize("tiny", [1e-300, 1e-200, 1e-100])
+def test_a_tiny_radius_is_the_sharp_limit(tiny):
+    """A radius near the smallest float is read and judged like 0 (homogeneous curvatures)."""
+    sharp = grasp_file.analyze(grasp_file.parse_grasp(
+        sphere_text(object2="object_radius = 0.0"), "a.toml"))
+    near = grasp_file.analyze(grasp_file.parse_grasp(
+        sphere_text(object2=f"object_radius = {tiny!r}"), "b.toml"))
+    assert near["status"] == sharp["status"]
+    np.testing.assert_allclose(near["stiffness_matrix"], sharp["stiffness_matrix"], atol=1e-12)
