@@ -340,63 +340,10 @@ class Model:
             If the motion diverges through a mode that flips sign every step.
         """
         s = self.settings
-        dt, order = s.time_step, 2 * self.dof + s.extra_poles
-        skip = round(s.settle / dt)
-        # The fitted window and its first half must each hold a pencil.
-        needed = skip + 2 * max(100, 3 * order)
-        if s.steps < needed:
-            raise RecordTooShort(
-                f"the record is too short: {s.steps} steps of {dt:g} ms span "
-                f"{s.steps * dt:g} ms, but the fit leaves out the first {s.settle:g} ms "
-                f"(settle) and needs {needed - skip} steps after it; use steps >= {needed} "
-                "(or a larger time_step, below the stiffness limit)")
-        plus, minus = self.record(+1.0), self.record(-1.0)
-        n = min(len(plus), len(minus))
-        response = 0.5 * (plus[:n] - minus[:n])  # odd part: the linear response
-        used = len(plus) + len(minus) - 2
-        if n <= s.steps:  # cut short: a mode diverged fast, and dominates the record
-            a, b, c = response[-3:, np.argmax(np.abs(response[-1]))]
-            if a * b < 0.0 and b * c < 0.0 and abs(a) < abs(b) < abs(c):
-                raise StepTooLarge(
-                    "the motion diverges through a mode that flips sign every step: "
-                    f"time_step {dt:g} ms is too large for the stiffness")
-            try:  # fewer poles if the record is short: the growing mode dominates it
-                poles = matrix_pencil_poles(response, min(order, max(2, n // 3)))
-            except ValueError:
-                raise RecordTooShort(
-                    f"the motion grew past growth_limit {s.growth_limit:g} mm within {n - 1} "
-                    "steps, too few to fit; use a larger growth_limit or a smaller kick or "
-                    "time_step") from None
-            z = poles[np.argmax(np.abs(poles))]
-            if abs(z) > 1.0 and z.real < 0.0:
-                raise StepTooLarge(
-                    f"the motion diverges through a mode that flips sign every step (pole "
-                    f"{z:.3g}): time_step {dt:g} ms is too large for the stiffness")
-            try:
-                value = growing_mode_eigenvalue(poles, dt)
-            except ValueError as err:
-                raise RecordTooShort(
-                    f"{err}, although the motion grew past growth_limit {s.growth_limit:g} mm "
-                    f"after {n - 1} steps: the kick times the record's duration is too close "
-                    "to growth_limit; use a larger growth_limit or a smaller kick") from None
-            return SlowMode(value, 0.0, used, True)
-        whole, *halves = matrix_pencil_poles_and_halves(response[skip:], order)
-        try:
-            # A conservative system stepped by symplectic Euler: modes are pairs z, 1/z.
-            z1, z2 = slow_mode_poles(whole, reciprocal=True)
-        except ValueError as err:
-            raise RecordTooShort(
-                f"{err}: the record does not show the slow mode of a conservative system; "
-                f"it is too short (or coarse) to resolve it; use more steps") from None
-        value = pair_eigenvalue(z1, z2, dt)
-        # The same pair fitted to each half of the window: how far it moves.
-        noise = 0.0
-        for poles in halves:
-            i = np.argmin(np.abs(poles - z1))
-            w1, rest = poles[i], np.delete(poles, i)
-            w2 = rest[np.argmin(np.abs(rest - z2))]
-            noise = max(noise, abs(value - pair_eigenvalue(w1, w2, dt)))
-        return SlowMode(value, noise, used, False)
+        order = 2 * self.dof + s.extra_poles
+        check_record_length(s.steps, s.time_step, s.settle, order)
+        return slow_mode_from_records(self.record(+1.0), self.record(-1.0), s.steps,
+                                      s.time_step, order, s.settle, s.growth_limit)
 
     def _object_body(self, space):
         s = self.settings
@@ -422,6 +369,132 @@ class Model:
                          for c in self.settings.kick_direction)
         body.velocity = (vx, vy)
         body.angular_velocity = omega
+
+
+
+def check_record_length(steps: int, dt: float, settle: float, order: int):
+    """RecordTooShort unless a record of ``steps`` holds a pencil of ``order`` after ``settle``."""
+    skip = round(settle / dt)
+    # The fitted window and its first half must each hold a pencil.
+    needed = skip + 2 * max(100, 3 * order)
+    if steps < needed:
+        raise RecordTooShort(
+            f"the record is too short: {steps} steps of {dt:g} ms span "
+            f"{steps * dt:g} ms, but the fit leaves out the first {settle:g} ms "
+            f"(settle) and needs {needed - skip} steps after it; use steps >= {needed} "
+            "(or a larger time_step, below the stiffness limit)")
+
+
+def _decimated(response, every: int):
+    """Means over blocks of ``every`` samples: the same poles, to the power ``every``.
+
+    A block mean is a linear filter, so each term :math:`c z^n` stays one, and keeping
+    every ``every``-th sample turns z into :math:`z^{every}`. Its zeros sit exactly at
+    the frequencies that would alias to z = 1, so fast modes do not pass for slow ones.
+    """
+    if every == 1:
+        return response
+    n = (len(response) // every) * every
+    return response[:n].reshape(n // every, every, -1).mean(axis=1)
+
+
+def slow_mode_from_records(plus, minus, steps: int, dt: float, order: int, settle: float,
+                           growth_limit: float, decimation: int = 1) -> SlowMode:
+    """The slow mode's eigenvalue from a + and a - kicked record (rows: samples).
+
+    Shared by every model (pymunk's and MuJoCo's): the odd part of the two records is
+    the linear response; a record shorter than ``steps + 1`` rows was cut short at
+    ``growth_limit`` [mm] by a growing mode. ``order`` poles are fitted after
+    ``settle`` [ms]; ``dt`` [ms] is the step. With ``decimation`` k > 1 the fit sees
+    means over blocks of k steps (:func:`_decimated`), so that a pencil spans k times
+    longer; its poles are :math:`z^k`, and the slow pair's k-th roots (principal: slow
+    poles turn by far less than pi/k per step) give the same identity.
+    """
+    skip = round(settle / dt)
+    n = min(len(plus), len(minus))
+    response = 0.5 * (plus[:n] - minus[:n])  # odd part: the linear response
+    if decimation != 1:
+        return _slow_mode_decimated(response[skip:], n <= steps, dt, order, decimation,
+                                    len(plus) + len(minus) - 2)
+    used = len(plus) + len(minus) - 2
+    if n <= steps:  # cut short: a mode diverged fast, and dominates the record
+        a, b, c = response[-3:, np.argmax(np.abs(response[-1]))]
+        if a * b < 0.0 and b * c < 0.0 and abs(a) < abs(b) < abs(c):
+            raise StepTooLarge(
+                "the motion diverges through a mode that flips sign every step: "
+                f"time_step {dt:g} ms is too large for the stiffness")
+        try:  # fewer poles if the record is short: the growing mode dominates it
+            poles = matrix_pencil_poles(response, min(order, max(2, n // 3)))
+        except ValueError:
+            raise RecordTooShort(
+                f"the motion grew past growth_limit {growth_limit:g} mm within {n - 1} "
+                "steps, too few to fit; use a larger growth_limit or a smaller kick or "
+                "time_step") from None
+        z = poles[np.argmax(np.abs(poles))]
+        if abs(z) > 1.0 and z.real < 0.0:
+            raise StepTooLarge(
+                f"the motion diverges through a mode that flips sign every step (pole "
+                f"{z:.3g}): time_step {dt:g} ms is too large for the stiffness")
+        try:
+            value = growing_mode_eigenvalue(poles, dt)
+        except ValueError as err:
+            raise RecordTooShort(
+                f"{err}, although the motion grew past growth_limit {growth_limit:g} mm "
+                f"after {n - 1} steps: the kick times the record's duration is too close "
+                "to growth_limit; use a larger growth_limit or a smaller kick") from None
+        return SlowMode(value, 0.0, used, True)
+    whole, *halves = matrix_pencil_poles_and_halves(response[skip:], order)
+    try:
+        # A conservative system stepped by symplectic Euler: modes are pairs z, 1/z.
+        z1, z2 = slow_mode_poles(whole, reciprocal=True)
+    except ValueError as err:
+        raise RecordTooShort(
+            f"{err}: the record does not show the slow mode of a conservative system; "
+            f"it is too short (or coarse) to resolve it; use more steps") from None
+    value = pair_eigenvalue(z1, z2, dt)
+    # The same pair fitted to each half of the window: how far it moves.
+    noise = 0.0
+    for poles in halves:
+        i = np.argmin(np.abs(poles - z1))
+        w1, rest = poles[i], np.delete(poles, i)
+        w2 = rest[np.argmin(np.abs(rest - z2))]
+        noise = max(noise, abs(value - pair_eigenvalue(w1, w2, dt)))
+    return SlowMode(value, noise, used, False)
+
+
+
+def _slow_mode_decimated(response, grew: bool, dt: float, order: int, every: int,
+                         used: int) -> SlowMode:
+    y = _decimated(response, every)
+    if grew and len(y) < 2 * max(100, 3 * order):
+        # Too short for the full fit: the growing mode dominates it, step by step.
+        try:
+            poles = matrix_pencil_poles(response, min(order, max(2, len(response) // 3)))
+            value = growing_mode_eigenvalue(poles, dt)
+        except ValueError:
+            raise RecordTooShort(
+                f"the motion grew past growth_limit within {len(response) - 1} steps, too "
+                "few to fit; use a smaller kick") from None
+        return SlowMode(value, 0.0, used, True)
+    whole, *halves = matrix_pencil_poles_and_halves(y, order)
+    try:
+        w1, w2 = slow_mode_poles(whole, reciprocal=True)
+    except ValueError as err:
+        raise RecordTooShort(
+            f"{err}: the record does not show the slow mode of a conservative system; "
+            "it is too short (or coarse) to resolve it; use more steps") from None
+
+    def value(a, b):
+        return pair_eigenvalue(complex(a) ** (1.0 / every), complex(b) ** (1.0 / every), dt)
+
+    lam = value(w1, w2)
+    noise = 0.0
+    for poles in halves:
+        i = np.argmin(np.abs(poles - w1))
+        v1, rest = poles[i], np.delete(poles, i)
+        v2 = rest[np.argmin(np.abs(rest - w2))]
+        noise = max(noise, abs(lam - value(v1, v2)))
+    return SlowMode(lam, 0.0 if grew else noise, used, grew)
 
 
 def degrees_of_freedom(grasp: Grasp) -> int:
