@@ -61,8 +61,9 @@ from .base import (
 
 #: MuJoCo's largest impedance (mjMAXIMP).
 MAX_IMPEDANCE = 0.9999
-#: Steps per second of one record on this project's machine (6 fingers), for estimates.
-STEPS_PER_SECOND = 1.0e5
+#: Steps per second, both records counted, measured on this project's (shared, 2-core)
+#: machine with 6 fingers (benchmarks/spatial_mujoco.py), for the up-front estimates.
+STEPS_PER_SECOND = 1.2e4
 
 
 def _rotation(value, name):
@@ -190,7 +191,7 @@ class SpatialSettings:
     """
 
     time_step: float = 0.02
-    steps: int = 5000
+    steps: int = 8000
     kick: float = 1e-4
     kick_direction: tuple = (0.6, -0.5, 0.4, 0.7, 0.3, -0.55)
     coordinates: tuple = COORDINATES
@@ -200,7 +201,7 @@ class SpatialSettings:
     centre_of_mass: tuple = (0.0, 0.0, 0.0)
     slider_mass: float = 0.1
     contact_stiffness: float = 1e3
-    impedance: float = MAX_IMPEDANCE
+    impedance: float = 0.99
     pointed_radius: float = 0.5
     margin_fraction: float = 0.9
     flat_margin: float = 1.0
@@ -456,14 +457,14 @@ class SpatialModel:
         The scene is built with every contact just touching, where MuJoCo's soft contact
         does not yet act; it carries the preload once it penetrates by a small depth
         (the softness). Starting from the sliders pushed in by the one-contact estimate
-        of that depth, Newton steps on the accelerations (finite differences over
+        of that depth, Newton steps on the net generalized forces (differences over
         ``mj_forward``) find the rest pose.
 
         Returns
         -------
         qpos : numpy.ndarray, shape (nq,)
-        residual : float  [mm/ms²]
-            Largest acceleration left at it.
+        residual : float  [N, N mm]
+            Largest generalized force left at it.
         """
         if getattr(self, "_equilibrium", None) is not None:
             return self._equilibrium
@@ -475,29 +476,38 @@ class SpatialModel:
             data.qpos[m.jnt_qposadr[j]] = 2.0 * softness * push + 1e-12
         nv = m.nv
 
-        def acceleration(qpos):
+        def force(qpos):  # M qacc: the net generalized force, whatever the masses
             data.qpos[:] = qpos
             data.qvel[:] = 0.0
             mujoco.mj_forward(m, data)
-            return data.qacc.copy()
+            out = np.empty(nv)
+            mujoco.mj_mulM(m, data, out, data.qacc)
+            return out
 
         qpos = data.qpos.copy()
-        a = acceleration(qpos)
+        a = force(qpos)
+        total = float(np.sum(self.grasp.preload))
         # Steps far below the depth, so that no contact lets go in the differences.
-        h = 1e-3 * softness * max(1.0, float(np.abs(a).max()))
-        for _ in range(20):
+        h = 1e-3 * softness * max(1.0, float(np.abs(a).max()) / s.slider_mass)
+        for _ in range(40):
+            if np.abs(a).max() < 1e-12 * total:
+                break
             J = np.empty((nv, nv))
             for k in range(nv):
                 trial = qpos.copy()
                 mujoco.mj_integratePos(m, trial, np.eye(nv)[k] * h, 1.0)
-                J[:, k] = (acceleration(trial) - a) / h
+                J[:, k] = (force(trial) - a) / h
             step = np.linalg.lstsq(J, -a, rcond=None)[0]
-            mujoco.mj_integratePos(m, qpos, step, 1.0)
-            new = acceleration(qpos)
-            if not np.abs(new).max() < np.abs(a).max():
-                a = new
+            for _ in range(30):  # halve the step until the force drops (no contact lets go)
+                trial = qpos.copy()
+                mujoco.mj_integratePos(m, trial, step, 1.0)
+                new = force(trial)
+                if np.abs(new).max() < np.abs(a).max():
+                    break
+                step = step / 2
+            else:
                 break
-            a = new
+            qpos, a = trial, new
         self._equilibrium = (qpos, float(np.abs(a).max()))
         return self._equilibrium
 

@@ -69,7 +69,10 @@ def simulated_threshold(make_model: Callable[[float], Model], bracket=(-100.0, 1
     Parameters
     ----------
     make_model : callable
-        ``r [mm] -> ConstraintModel or ForceModel``.
+        ``r [mm] -> model``: a ConstraintModel, ForceModel, ... or a
+        :class:`~graspnb.dynamics.spatial.SpatialModel` (anything with ``settings``
+        holding ``steps``, ``time_step`` and ``settle``, and ``slow_mode_estimate()``);
+        r may be any parameter, in any unit (the messages say mm).
     bracket : (float, float)  [mm]
         Must hold exactly one change of sign of the eigenvalue.
     xtol : float  [mm]
@@ -113,11 +116,13 @@ def simulated_threshold(make_model: Callable[[float], Model], bracket=(-100.0, 1
     history = []
     first = make_model(lo)
     budget = 2.0 * first.settings.steps * max_evaluations
+    # A model may say how fast it runs (MuJoCo's do); pymunk's run at STEPS_PER_SECOND.
+    rate = getattr(first, "steps_per_second", STEPS_PER_SECOND)
     if budget > max_steps:
         raise RunTooLong(
             f"the search could take {budget:.3g} steps ({max_evaluations} evaluations of two "
             f"records of {first.settings.steps} steps of {first.settings.time_step:g} ms), "
-            f"about {budget / STEPS_PER_SECOND:.3g} s, more than max_steps = {max_steps:.3g}; "
+            f"about {budget / rate:.3g} s, more than max_steps = {max_steps:.3g}; "
             "use a larger time step or a shorter record")
 
     def lam(r):

@@ -1,0 +1,162 @@
+"""The MuJoCo check of spatial grasps against the model's K_tot (the comparison lives here)."""
+
+import dataclasses
+
+import numpy as np
+import pytest
+
+from graspnb.dynamics.base import RunTooLong, StepTooLarge
+from graspnb.dynamics.spatial import (
+    Box,
+    Ellipsoid,
+    SpatialModel,
+    SpatialSettings,
+    inertia_tensor,
+    scene_xml,
+)
+from graspnb.dynamics.threshold import simulated_threshold
+from graspnb.studies import ellipsoids
+
+SEMI = (20.0, 15.0, 12.0)
+PRELOAD = (1.0, 1.0, 1.5, 1.5, 1.5, 1.5)
+SETTINGS = SpatialSettings()
+
+
+def axis_grasp(r, semi=SEMI, others=50.0, k=20.0, preload=PRELOAD):
+    """Six sphere tips at the axis ends; the pair on the long axis has radius r [mm]."""
+    semi = np.asarray(semi, dtype=float)
+    points, _ = ellipsoids.axis_grasp(semi)
+    radii = np.array([r, r] + [others] * 4)
+    grasp = ellipsoids.ellipsoid_grasp(semi[None], np.eye(3)[None], np.zeros((1, 3)),
+                                       points[None], radii[None], np.full((1, 6), k),
+                                       np.asarray(preload, dtype=float)[None])
+    return grasp, Ellipsoid(tuple(semi))
+
+
+def mass_matrix(grasp, s):
+    """The inertia the object's pose sees: the body about O, plus the sliders that follow it."""
+    c = np.asarray(s.centre_of_mass, dtype=float)
+    C = np.array([[0, -c[2], c[1]], [c[2], 0, -c[0]], [-c[1], c[0], 0]])
+    M = np.zeros((6, 6))
+    M[:3, :3] = s.object_mass * np.eye(3)
+    M[:3, 3:], M[3:, :3] = -s.object_mass * C, s.object_mass * C
+    M[3:, 3:] = inertia_tensor(s.object_inertia) - s.object_mass * C @ C
+    for row, rigid in zip(grasp.constraint_rows()[0], grasp.rigid[0], strict=True):
+        if not rigid:  # a slider along the normal moves by the contact's compression
+            M += s.slider_mass * np.outer(row, row)
+    return M
+
+
+def model_eigenvalue(grasp, s):
+    """Smallest lambda of K_tot v = lambda M v [1/ms^2]."""
+    K = grasp.stiffness_matrices()[0]
+    L_inv = np.linalg.inv(np.linalg.cholesky(mass_matrix(grasp, s)))
+    A = L_inv @ K @ L_inv.T
+    return np.linalg.eigvalsh(0.5 * (A + A.T))[0]
+
+
+def model_threshold(make, lo, hi):
+    """Bisection on the sign of K_tot's smallest eigenvalue."""
+    f_lo = np.linalg.eigvalsh(make(lo)[0].stiffness_matrices()[0])[0]
+    for _ in range(60):
+        mid = 0.5 * (lo + hi)
+        f = np.linalg.eigvalsh(make(mid)[0].stiffness_matrices()[0])[0]
+        if np.sign(f) == np.sign(f_lo):
+            lo, f_lo = mid, f
+        else:
+            hi = mid
+    return 0.5 * (lo + hi)
+
+
+def test_rest_pose_is_an_equilibrium():
+    """The soft contacts carry the preloads at a rest pose a softness away from the model's."""
+    model = SpatialModel(*axis_grasp(12.0))
+    qpos, residual = model.equilibrium()
+    assert residual < 1e-8  # N, N mm
+    assert np.abs(qpos[:3]).max() < 1e-9  # mm: the object stays where the model has it
+    # Each slider moved in by the contacts' penetration, about (1 - d) a0 / (d k) = 1e-4 mm.
+    assert np.all(np.abs(qpos[7:]) < 1e-3)
+    drift = np.abs(model.record(0.0)).max()
+    assert drift < 1e-6  # mm over 160 ms, unkicked
+
+
+@pytest.mark.parametrize("changes, tolerance", [
+    ({}, 2e-3),
+    ({"object_mass": 5.0}, 2e-3),
+    ({"slider_mass": 0.3}, 2e-3),
+    ({"object_inertia": (300.0, 200.0, 500.0)}, 1e-2),
+    ({"centre_of_mass": (0.0, 0.0, 0.5)}, 1e-2),
+])
+def test_identified_eigenvalue_is_the_generalised_eigenvalue(changes, tolerance):
+    """lambda from the simulated pose alone against K_tot v = lambda M v (measured 4e-4-6e-3)."""
+    s = dataclasses.replace(SETTINGS, **changes)
+    grasp, shape = axis_grasp(12.0)
+    found = SpatialModel(grasp, shape, s).slow_mode_estimate()
+    expected = model_eigenvalue(grasp, s)
+    assert not found.grew
+    assert abs(found.eigenvalue / expected - 1.0) < tolerance
+
+
+def test_the_sign_of_the_slow_mode_follows_the_model():
+    grasp, shape = axis_grasp(5.0)
+    assert model_eigenvalue(grasp, SETTINGS) < 0
+    assert SpatialModel(grasp, shape).slow_mode_estimate().eigenvalue < 0
+
+
+@pytest.mark.slow
+def test_threshold_of_the_long_axis_pair_tip_radius():
+    """r* of the long-axis pair's tip radius: measured 7.611 mm, model 7.684 mm (-0.95 %)."""
+    expected = model_threshold(axis_grasp, 2.0, 20.0)
+    found = simulated_threshold(lambda r: SpatialModel(*axis_grasp(r)), bracket=(6.0, 10.0),
+                                xtol=1e-4, max_uncertainty=1e-2)
+    assert found.relation == ">"
+    assert abs(found.r_star - expected) < 0.1
+    assert found.seconds < 30.0
+
+
+def test_scene_has_a_body_per_sprung_finger_and_a_fixed_rigid_one():
+    grasp, shape = axis_grasp(12.0)
+    stiffness = np.array(grasp.stiffness)
+    stiffness[0, 0] = np.inf
+    xml = scene_xml(grasp.replace(stiffness=stiffness), shape)
+    assert 'name="slide0"' not in xml and 'name="slide1"' in xml
+    assert xml.count('type="slide"') == 5
+    assert 'condim="1"' in xml
+
+
+def test_box_object_scene_compiles():
+    grasp, _ = axis_grasp(12.0)
+    model = SpatialModel(grasp, Box((20.0, 15.0, 12.0)))
+    assert model.model.ngeom == 7
+
+
+@pytest.mark.parametrize("make, match", [
+    (lambda g, sh: SpatialModel(g, "sphere"), "shape must be an Ellipsoid or a Box"),
+    (lambda g, sh: SpatialModel(g, sh, "fast"), "settings must be a SpatialSettings"),
+    (lambda g, sh: SpatialModel(g.replace(finger_radii=np.broadcast_to([5.0, 6.0], (1, 6, 2))),
+                                sh), "two equal radii"),
+    (lambda g, sh: SpatialModel(g.replace(stiffness=0.0), sh), "stiffness must be > 0"),
+    (lambda g, sh: Ellipsoid((1.0, -2.0, 3.0)), "semi_axes"),
+    (lambda g, sh: Ellipsoid((1.0, 2.0, 3.0), rotation=2 * np.eye(3)), "rotation"),
+    (lambda g, sh: SpatialSettings(impedance=1.0), "impedance"),
+    (lambda g, sh: SpatialSettings(coordinates=("x", "q")), "coordinates"),
+    (lambda g, sh: SpatialSettings(integrator="Verlet"), "integrator"),
+    (lambda g, sh: SpatialSettings(object_inertia=(1.0, 2.0)), "object_inertia"),
+    (lambda g, sh: SpatialSettings(margin_fraction=1.0), "margin_fraction"),
+    (lambda g, sh: SpatialSettings(steps=10), "steps"),
+])
+def test_bad_input(make, match):
+    grasp, shape = axis_grasp(12.0)
+    with pytest.raises(ValueError, match=match):
+        make(grasp, shape)
+
+
+def test_step_too_large_and_run_too_long_are_refused_up_front():
+    grasp, shape = axis_grasp(12.0)
+    with pytest.raises(StepTooLarge, match="use time_step <"):
+        SpatialModel(grasp, shape, SpatialSettings(time_step=0.1))
+    with pytest.raises(RunTooLong, match="max_steps"):
+        SpatialModel(grasp, shape, SpatialSettings(steps=10_000, max_steps=1e4))
+    with pytest.raises(RunTooLong, match="about"):
+        simulated_threshold(lambda r: SpatialModel(*axis_grasp(r)), bracket=(6.0, 10.0),
+                            max_steps=1e5)
