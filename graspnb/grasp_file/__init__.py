@@ -24,6 +24,9 @@ Three optional fields make a contact stick and roll without slipping
 (required with it; ``inf`` is rigid) and ``rotational_stiffness`` [N mm/rad]
 (default ``inf``: a tip that does not turn). Without them a contact is frictionless.
 
+A file whose points have three components is spatial (``_spatial``: one radius or two
+principal radii with a direction per surface; the verdict in six degrees of freedom).
+
 An optional ``[outline]`` table gives the object's shape, for drawing and to check
 that every contact point lies on it (within 1e-3 of its size)::
 
@@ -71,13 +74,14 @@ from ._read import (
     read_grasp_file,
 )
 from ._report import analyze, format_critical, format_report
+from ._spatial import SPATIAL_FIELDS, SpatialGraspFile
 
 __all__ = [
     "CRITICAL_FIELDS", "DEFAULT_EQUILIBRIUM_TOLERANCE", "FIELDS", "FRICTION_FIELDS",
-    "MAX_CONTACTS", "OUTLINES", "PLOT_SUFFIXES", "TOP_LEVEL", "UNITS", "CriticalNotFound",
-    "GraspFile", "GraspFileError", "Outline", "analyze", "balance", "corrected_text",
-    "critical", "default_bracket", "estimate_seconds", "format_critical", "format_report",
-    "parse_grasp", "plot", "read_grasp_file", "simulate",
+    "MAX_CONTACTS", "OUTLINES", "PLOT_SUFFIXES", "SPATIAL_FIELDS", "TOP_LEVEL", "UNITS",
+    "CriticalNotFound", "GraspFile", "GraspFileError", "Outline", "SpatialGraspFile",
+    "analyze", "balance", "corrected_text", "critical", "default_bracket", "estimate_seconds",
+    "format_critical", "format_report", "parse_grasp", "plot", "read_grasp_file", "simulate",
 ]
 
 # Each object is documented, and referred to, where users import it from: here.

@@ -26,7 +26,7 @@ from __future__ import annotations
 import numpy as np
 
 from .. import _validate
-from ..model.spatial import SpatialGraspArray
+from ..model.spatial import SpatialGraspArray, tangent_frame
 
 
 def _shape(semi_axes, rotation, centre):
@@ -96,12 +96,21 @@ def surface_geometry(semi_axes, rotation, centre, point):
     gradient = (A @ x[..., None])[..., 0]
     size = np.linalg.norm(gradient, axis=-1, keepdims=True)
     outward = gradient / size
-    P = np.eye(3) - outward[..., :, None] * outward[..., None, :]
-    curvature = P @ A @ P / size[..., None]
-    values, vectors = np.linalg.eigh(curvature)
-    # The normal is the eigenvector of eigenvalue 0 (index 0: the others are positive).
-    radii = 1.0 / values[..., :0:-1]
-    return -outward, radii, vectors[..., :, 2]
+    # The shape operator in a tangent basis (x, y): a 2 x 2 symmetric matrix.
+    frame = tangent_frame(outward)
+    x, y = frame[..., 0], frame[..., 1]
+    Ax, Ay = (A @ x[..., None])[..., 0], (A @ y[..., None])[..., 0]
+    s = size[..., 0]
+    a, b, d = (np.sum(x * Ax, -1) / s, np.sum(x * Ay, -1) / s, np.sum(y * Ay, -1) / s)
+    half = np.hypot(0.5 * (a - d), b)
+    high, low = 0.5 * (a + d) + half, 0.5 * (a + d) - half
+    # The eigenvector of the larger curvature (the smaller radius), stably from either row.
+    first = np.abs(a - low) >= np.abs(d - low)
+    u = np.where(first[..., None], np.stack([a - low, b], -1), np.stack([b, d - low], -1))
+    norm = np.linalg.norm(u, axis=-1, keepdims=True)
+    u = np.where(norm > 0, u / np.where(norm > 0, norm, 1.0), np.array([1.0, 0.0]))
+    direction = u[..., 0:1] * x + u[..., 1:2] * y
+    return -outward, np.stack([1.0 / high, 1.0 / low], axis=-1), direction
 
 
 def axis_grasp(semi_axes, rotation=None, centre=None):
@@ -186,15 +195,20 @@ def antipodal_pairs(rng, semi_axes, rotation, tries: int = 8):
         p3 = u * scale[:, None]
         m3 = _couple(Ak, p3)
         # w1 m1 + w2 m2 = -m3 in the plane of m1, m2 (least squares: m3 is in it).
-        M = np.stack([m1, m2], axis=-1)
-        Mt = np.swapaxes(M, 1, 2)
-        w12 = np.linalg.solve(Mt @ M, Mt @ -m3[..., None])[..., 0]
+        # The 2 x 2 normal equations by Cramer's rule: a sphere's couples all vanish.
+        g11, g12, g22 = (np.sum(u * v, -1) for u, v in ((m1, m1), (m1, m2), (m2, m2)))
+        r1, r2 = -np.sum(m1 * m3, -1), -np.sum(m2 * m3, -1)
+        det = g11 * g22 - g12**2
+        with np.errstate(divide="ignore", invalid="ignore"):
+            w12 = np.stack([(r1 * g22 - r2 * g12) / det, (g11 * r2 - g12 * r1) / det], -1)
+        ok &= np.abs(det) > 1e-12 * np.maximum(g11 * g22, np.finfo(float).tiny)
         w = np.concatenate([w12, np.ones((todo.size, 1))], axis=1)
-        residual = np.linalg.norm(np.einsum("mij,mj->mi", np.stack([m1, m2, m3], -1), w),
-                                  axis=-1) / np.max(np.linalg.norm(
-                                      np.stack([m1, m2, m3], 1), axis=-1), axis=1)
-        good = ok & np.all(w > 0, axis=1) & (residual < 1e-9) & (np.min(w, axis=1) > 1e-3 * np.max(
-            w, axis=1))
+        with np.errstate(invalid="ignore"):
+            residual = np.linalg.norm(np.einsum("mij,mj->mi", np.stack([m1, m2, m3], -1), w),
+                                      axis=-1) / np.max(np.linalg.norm(
+                                          np.stack([m1, m2, m3], 1), axis=-1), axis=1)
+            good = ok & np.all(w > 0, axis=1) & (residual < 1e-9) & (
+                np.min(w, axis=1) > 1e-3 * np.max(w, axis=1))
         hit = todo[good]
         P[hit] = np.stack([p12[good, 0], p12[good, 1], p3[good]], axis=1)
         W[hit] = w[good] / np.max(w[good], axis=1, keepdims=True)
@@ -215,7 +229,7 @@ def ellipsoid_grasp(semi_axes, rotation, centre, points, finger_radii, stiffness
         As in :func:`surface_point`, shape (m, ...).
     points : array_like, shape (m, n, 3)  [mm]
         Contact points on the surfaces, frame O.
-    finger_radii : array_like, shape (m, n, 2) or (m, n)  [mm]
+    finger_radii : array_like, shape (m, n, 2), or broadcast to (m, n)  [mm]
         The tips' principal radii (one number: a sphere, 0 pointed, ``inf`` flat).
     stiffness, preload : array_like, shape (m, n)  [N/mm], [N]
     finger_direction : array_like, shape (m, n, 3), optional
@@ -223,7 +237,8 @@ def ellipsoid_grasp(semi_axes, rotation, centre, points, finger_radii, stiffness
     """
     normal, radii, direction = surface_geometry(semi_axes, rotation, centre, points)
     r = np.asarray(finger_radii, dtype=float)
-    if r.shape == normal.shape[:-1]:
+    if r.shape != normal.shape[:-1] + (2,):
+        r = np.broadcast_to(r, normal.shape[:-1])
         r = np.stack([r, r], axis=-1)
     return SpatialGraspArray(points, normal, r, radii, np.broadcast_to(stiffness, r.shape[:-1]),
                              np.broadcast_to(preload, r.shape[:-1]),
