@@ -64,6 +64,10 @@ MAX_IMPEDANCE = 0.9999
 #: Steps per second, both records counted, measured on this project's (shared, 2-core)
 #: machine with 6 fingers (benchmarks/spatial_mujoco.py), for the up-front estimates.
 STEPS_PER_SECOND = 1.2e4
+#: The slow mode is resolved (its poles paired) if it turns by at least this [rad] in a
+#: record's fitted window: measured, the axis grasp's pair failed at 0.9 rad and was
+#: paired at 2.3 rad (tests/dynamics/test_spatial.py).
+RESOLVED_TURN = 1.6
 
 
 def _rotation(value, name):
@@ -177,6 +181,11 @@ class SpatialSettings:
         MuJoCo's; only 'Euler' gives :math:`(1-z_1)(1-z_2) = \\lambda\\,\\Delta t^2`.
     solver_tolerance, ccd_tolerance : float
         MuJoCo's constraint solver and convex collider tolerances.
+    native_ccd : bool
+        Use MuJoCo's native convex collider (its default) instead of libccd. Off: the
+        native one's contact normal of a sphere on an ellipsoid is off by about 1e-8
+        whatever the pose (noise that swamps the slow mode's small torques), libccd's
+        by about 1e-7 of the rotation (measured in tests/dynamics/test_spatial.py).
     growth_limit : float  [mm]
         A record stops once a channel moves more than this (the motion stays linear).
     extra_poles : int
@@ -209,6 +218,7 @@ class SpatialSettings:
     integrator: str = "Euler"
     solver_tolerance: float = 1e-15
     ccd_tolerance: float = 1e-15
+    native_ccd: bool = False
     growth_limit: float = 0.01
     extra_poles: int = 8
     settle: float = 0.0
@@ -320,7 +330,9 @@ def scene_xml(grasp: SpatialGraspArray, shape, settings: SpatialSettings = DEFAU
         '<mujoco model="spatial grasp">',
         f'  <option timestep="{s.time_step!r}" gravity="0 0 0" integrator="{s.integrator}" '
         f'tolerance="{s.solver_tolerance!r}" iterations="200" ls_tolerance="1e-12" '
-        f'ccd_tolerance="{s.ccd_tolerance!r}" ccd_iterations="500" jacobian="dense"/>',
+        f'ccd_tolerance="{s.ccd_tolerance!r}" ccd_iterations="500" jacobian="dense">',
+        f'    <flag nativeccd="{"enable" if s.native_ccd else "disable"}"/>',
+        '  </option>',
         f'  <default>{default}</default>',
         '  <worldbody>',
         '    <body name="object" pos="0 0 0">',
@@ -428,6 +440,16 @@ class SpatialModel:
                 f"steps (about {2 * settings.steps / self.steps_per_second:.3g} s), more than "
                 f"max_steps = {settings.max_steps:.3g}")
         self._check_time_step()
+
+    @property
+    def resolution(self) -> float:
+        r"""Smallest :math:`|\lambda|` [1/ms²] the records resolve: ``(RESOLVED_TURN / T)²``.
+
+        T [ms] is the fitted window; for :func:`~graspnb.dynamics.threshold.resolved_threshold`.
+        """
+        s = self.settings
+        window = s.steps * s.time_step - s.settle
+        return (RESOLVED_TURN / window) ** 2
 
     def fastest_rate(self) -> float:
         r"""Upper bound [rad/ms] on the angular frequency of the stiffest modes.

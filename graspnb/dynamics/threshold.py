@@ -182,3 +182,115 @@ def simulated_threshold(make_model: Callable[[float], Model], bracket=(-100.0, 1
             "resolve it; use more steps")
     return SimulatedThreshold(float(r_new), relation, float(uncertainty), steps,
                               time.perf_counter() - start, history)
+
+
+def resolved_threshold(make_model: Callable[[float], Model], bracket, resolution: float,
+                       max_evaluations: int = 12, max_uncertainty: float = 1e-2,
+                       max_steps: float = MAX_STEPS) -> SimulatedThreshold:
+    r"""r* from eigenvalues that the records resolve: never evaluated at r* itself.
+
+    A record of fixed length T resolves a slow mode only if it turns by about a radian
+    in T: near r*, :math:`|\lambda| \lesssim (1/T)^2`, the fit cannot pair the slow
+    poles and may report the next mode instead (a silent error). So each new point is
+    placed beside the secant's root, where the predicted :math:`|\lambda|` is twice
+    ``resolution``, on the side that shrinks the bracket most; once the bracket's
+    ends are that close, r* is the straight line's zero between them. An eigenvalue
+    outside the range of the bracket's ends (:math:`\lambda(r)` is monotonic there) is
+    a misidentified mode and is refused.
+
+    Parameters
+    ----------
+    make_model : callable
+        ``r [mm] -> model`` as for :func:`simulated_threshold`.
+    bracket : (float, float)  [mm]
+    resolution : float  [1/ms²]
+        The smallest :math:`|\lambda|` the records resolve (``model.resolution`` for
+        :class:`~graspnb.dynamics.spatial.SpatialModel`).
+    max_evaluations : int
+    max_uncertainty : float  [mm]
+    max_steps : float
+
+    Returns
+    -------
+    SimulatedThreshold
+        ``uncertainty`` [mm]: the larger of the ends' noise over the slope and the
+        distance between the straight line's zero and the parabola's through the
+        last three points (the curvature of :math:`\lambda(r)`).
+
+    Raises
+    ------
+    RunTooLong, ThresholdOutsideBracket, RecordTooShort, NotConverged
+        As :func:`simulated_threshold`; RecordTooShort also for a misidentified mode.
+    """
+    if not callable(make_model):
+        raise ValueError(f"make_model must be a callable r -> model, got {make_model!r}")
+    lo, hi = _validate.bracket(bracket)
+    resolution = _validate.real(resolution, "resolution", minimum=0.0, strict=True)
+    max_uncertainty = _validate.real(max_uncertainty, "max_uncertainty", minimum=0.0,
+                                     strict=True, allow_inf=True)
+    _validate.count(max_evaluations, "max_evaluations", minimum=3)
+    max_steps = _validate.real(max_steps, "max_steps", minimum=0.0, strict=True, allow_inf=True)
+    start = time.perf_counter()
+    first = make_model(lo)
+    budget = 2.0 * first.settings.steps * max_evaluations
+    rate = getattr(first, "steps_per_second", STEPS_PER_SECOND)
+    if budget > max_steps:
+        raise RunTooLong(f"the search could take {budget:.3g} steps, about {budget / rate:.3g} "
+                         f"s, more than max_steps = {max_steps:.3g}")
+    steps, history = 0, []
+
+    def lam(r, model=None):
+        nonlocal steps
+        found = (make_model(r) if model is None else model).slow_mode_estimate()
+        steps += found.steps
+        history.append((r, found.eigenvalue, found.noise))
+        return found.eigenvalue, found.noise
+
+    (f_lo, n_lo), (f_hi, n_hi) = lam(lo, first), lam(hi)
+    for r, f, noise in ((lo, f_lo, n_lo), (hi, f_hi, n_hi)):
+        if not abs(f) > max(3.0 * noise, resolution):
+            raise RecordTooShort(f"at r = {r:g} mm (an end of the bracket) the eigenvalue "
+                                 f"{f:.3g} 1/ms^2 is not resolved (noise {noise:.2g}, "
+                                 f"resolution {resolution:.2g}): move the end away from r*")
+    if np.sign(f_lo) == np.sign(f_hi):
+        raise ThresholdOutsideBracket(
+            f"the simulated eigenvalue has the same sign at both ends of bracket {(lo, hi)} "
+            f"({f_lo:.3g}, {f_hi:.3g} 1/ms^2): r* is outside it; give a bracket around r*")
+    relation = ">" if f_hi > 0 else "<"
+    while True:
+        slope = (f_hi - f_lo) / (hi - lo)
+        root = lo - f_lo / slope
+        offset = 2.0 * resolution / abs(slope)
+        if hi - lo <= 3.0 * offset:
+            break
+        # lambda(r) is curved: far from r* the line's root may be off by a tenth.
+        offset = max(offset, 0.1 * (hi - lo))
+        if len(history) >= max_evaluations:
+            raise NotConverged(f"the bracket ({lo:.8g}, {hi:.8g}) mm did not close to 3 x "
+                               f"{offset:.3g} mm in {max_evaluations} evaluations")
+        # Beside the root, inside the bracket, on the side of the farther end.
+        r = root - offset if root - lo > hi - root else root + offset
+        r = min(max(r, lo + 0.25 * offset), hi - 0.25 * offset)
+        f, noise = lam(r)
+        if not min(f_lo, f_hi) < f < max(f_lo, f_hi):
+            raise RecordTooShort(
+                f"at r = {r:.8g} mm the eigenvalue {f:.4g} 1/ms^2 is outside the range of the "
+                f"bracket's ends ({f_lo:.4g}, {f_hi:.4g}): the fit took another mode for the "
+                "slow one; use longer records (a larger resolution)")
+        if np.sign(f) == np.sign(f_lo):
+            lo, f_lo, n_lo = r, f, noise
+        else:
+            hi, f_hi, n_hi = r, f, noise
+    r_star = lo - f_lo * (hi - lo) / (f_hi - f_lo)
+    points = np.array(history[-3:])[:, :2]
+    curvature = 0.0
+    if len(history) >= 3 and len(set(points[:, 0])) == 3:
+        c = np.polyfit(points[:, 0] - r_star, points[:, 1], 2)
+        roots = np.roots(c).real
+        curvature = float(np.min(np.abs(roots)))
+    uncertainty = max(max(n_lo, n_hi) / abs(slope), curvature)
+    if not uncertainty <= max_uncertainty:
+        raise RecordTooShort(f"r* = {r_star:.10g} mm is uncertain by {uncertainty:.2g} mm, more "
+                             f"than max_uncertainty = {max_uncertainty:g} mm")
+    return SimulatedThreshold(float(r_star), relation, float(uncertainty), steps,
+                              time.perf_counter() - start, history)
