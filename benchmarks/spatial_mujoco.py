@@ -1,7 +1,7 @@
 """Time one MuJoCo threshold of a spatial grasp: median of a few runs.
 
 The grasp: an ellipsoid (20, 15, 12) mm held by six sphere tips at its axis ends; r*
-is the critical tip radius of the long-axis pair (model: 7.684 mm). Run with
+is the critical tip radius of the long-axis pair (model: 7.683721 mm). Run with
 ``PYTHONPATH=. python benchmarks/spatial_mujoco.py``.
 """
 
@@ -11,7 +11,7 @@ import time
 import numpy as np
 
 from graspnb.dynamics.spatial import Ellipsoid, SpatialModel
-from graspnb.dynamics.threshold import simulated_threshold
+from graspnb.dynamics.threshold import resolved_threshold
 from graspnb.studies import ellipsoids
 
 SEMI = np.array([20.0, 15.0, 12.0])
@@ -30,7 +30,7 @@ def main(repeats: int = 3):
     seconds, found = [], None
     for _ in range(repeats):
         start = time.perf_counter()
-        found = simulated_threshold(make, bracket=(6.0, 10.0), xtol=1e-4, max_uncertainty=1e-2)
+        found = resolved_threshold(make, (7.0, 8.0), make(7.0).resolution)
         seconds.append(time.perf_counter() - start)
     print(f"r* = {found.r_star:.5f} mm (+- {found.uncertainty:.1e}), "
           f"{len(found.evaluations)} evaluations, {found.steps} steps; "

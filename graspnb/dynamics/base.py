@@ -477,6 +477,21 @@ def _slow_mode_decimated(response, grew: bool, dt: float, order: int, every: int
                 "few to fit; use a smaller kick") from None
         return SlowMode(value, 0.0, used, True)
     whole, *halves = matrix_pencil_poles_and_halves(y, order)
+    if grew:
+        # A mode grew past growth_limit: lambda < 0 for certain, and the growing pole is
+        # the record's strongest; its decaying partner 1/z is too faint to pair. Fitting
+        # artefacts are real poles farther from 1, so take the nearest.
+        def growing(poles):
+            real = poles[np.abs(poles.imag) < 1e-9 * np.abs(poles)].real
+            real = real[real > 1.0]
+            if real.size == 0:
+                raise ValueError("no growing pole")
+            zg = float(np.min(real)) ** (1.0 / every)
+            return (1.0 - zg) * (1.0 - 1.0 / zg) / dt**2
+        try:
+            return SlowMode(growing(whole), 0.0, used, True)
+        except ValueError:
+            pass
     try:
         w1, w2 = slow_mode_poles(whole, reciprocal=True)
     except ValueError as err:

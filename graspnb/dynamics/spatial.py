@@ -201,7 +201,7 @@ class SpatialSettings:
 
     time_step: float = 0.02
     steps: int = 8000
-    kick: float = 1e-4
+    kick: float = 1e-5
     kick_direction: tuple = (0.6, -0.5, 0.4, 0.7, 0.3, -0.55)
     coordinates: tuple = COORDINATES
     rotation_scale: float = 20.0

@@ -14,7 +14,7 @@ from graspnb.dynamics.spatial import (
     inertia_tensor,
     scene_xml,
 )
-from graspnb.dynamics.threshold import simulated_threshold
+from graspnb.dynamics.threshold import resolved_threshold, simulated_threshold
 from graspnb.studies import ellipsoids
 
 SEMI = (20.0, 15.0, 12.0)
@@ -27,6 +27,18 @@ def axis_grasp(r, semi=SEMI, others=50.0, k=20.0, preload=PRELOAD):
     semi = np.asarray(semi, dtype=float)
     points, _ = ellipsoids.axis_grasp(semi)
     radii = np.array([r, r] + [others] * 4)
+    grasp = ellipsoids.ellipsoid_grasp(semi[None], np.eye(3)[None], np.zeros((1, 3)),
+                                       points[None], radii[None], np.full((1, 6), k),
+                                       np.asarray(preload, dtype=float)[None])
+    return grasp, Ellipsoid(tuple(semi))
+
+
+def pair_grasp(r, semi=SEMI, pair=0, others=50.0, k=20.0, preload=PRELOAD):
+    """Six sphere tips at the axis ends; the pair on axis ``pair`` has radius r [mm]."""
+    semi = np.asarray(semi, dtype=float)
+    points, _ = ellipsoids.axis_grasp(semi)
+    radii = np.full(6, others)
+    radii[2 * pair:2 * pair + 2] = r
     grasp = ellipsoids.ellipsoid_grasp(semi[None], np.eye(3)[None], np.zeros((1, 3)),
                                        points[None], radii[None], np.full((1, 6), k),
                                        np.asarray(preload, dtype=float)[None])
@@ -103,15 +115,58 @@ def test_the_sign_of_the_slow_mode_follows_the_model():
     assert SpatialModel(grasp, shape).slow_mode_estimate().eigenvalue < 0
 
 
-@pytest.mark.slow
-def test_threshold_of_the_long_axis_pair_tip_radius():
-    """r* of the long-axis pair's tip radius: measured 7.611 mm, model 7.684 mm (-0.95 %)."""
-    expected = model_threshold(axis_grasp, 2.0, 20.0)
-    found = simulated_threshold(lambda r: SpatialModel(*axis_grasp(r)), bracket=(6.0, 10.0),
-                                xtol=1e-4, max_uncertainty=1e-2)
+def mujoco_threshold(make, bracket, settings=SETTINGS):
+    found = resolved_threshold(lambda r: SpatialModel(*make(r), settings), bracket,
+                               SpatialModel(*make(bracket[0]), settings).resolution)
     assert found.relation == ">"
-    assert abs(found.r_star - expected) < 0.1
-    assert found.seconds < 30.0
+    return found
+
+
+# r* of the long-axis pair's tip radius [mm]: measured +0.7e-6 to +5e-6 of the model's
+# (7.683748 vs 7.683721 for the first); with MuJoCo's native collider it was -0.95 %
+# and moved with the masses (its contact normal is off by ~1e-8 whatever the pose).
+GRASPS = {
+    "long pair of (20, 15, 12)": (lambda r: pair_grasp(r), (7.0, 8.0)),
+    "long pair of (25, 12, 10)": (lambda r: pair_grasp(r, (25.0, 12.0, 10.0)), (16.0, 17.6)),
+    "long pair of (18, 14, 11)": (lambda r: pair_grasp(r, (18.0, 14.0, 11.0)), None),
+    "long pair of (22, 16, 10)": (lambda r: pair_grasp(r, (22.0, 16.0, 10.0)), None),
+    "long pair, others 80 mm": (lambda r: pair_grasp(r, others=80.0), None),
+}
+
+
+def _bracket(make, bracket):
+    if bracket is not None:
+        return bracket
+    r = model_threshold(make, 0.5, 49.0)  # only to place a bracket around it
+    return (0.92 * r, 1.04 * r)
+
+
+@pytest.mark.slow
+@pytest.mark.parametrize("name", list(GRASPS))
+def test_threshold_of_a_pair_tip_radius(name):
+    make, bracket = GRASPS[name]
+    expected = model_threshold(make, 0.5, 49.0)
+    found = mujoco_threshold(make, _bracket(make, bracket))
+    print(f"{name}: MuJoCo {found.r_star:.6f} model {expected:.6f} mm, "
+          f"{found.r_star / expected - 1:+.2e}, {found.seconds:.1f} s")
+    assert abs(found.r_star / expected - 1.0) < 1e-4
+    assert found.uncertainty < 1e-3 * expected
+
+
+@pytest.mark.slow
+@pytest.mark.parametrize("changes", [
+    {"object_mass": 5.0, "object_inertia": (300.0, 200.0, 500.0)},
+    {"object_mass": 0.5, "object_inertia": (60.0, 90.0, 40.0, 5.0, -3.0, 2.0)},
+    {"centre_of_mass": (0.5, -0.3, 0.4)},
+    {"time_step": 0.01, "steps": 16000, "decimation": 50},
+])
+def test_threshold_does_not_depend_on_masses_or_step(changes):
+    """The threshold is static: the masses, centre of mass and step must not move it."""
+    expected = model_threshold(pair_grasp, 2.0, 20.0)
+    found = mujoco_threshold(pair_grasp, (7.0, 8.0), dataclasses.replace(SETTINGS, **changes))
+    print(f"{changes}: MuJoCo {found.r_star:.6f} model {expected:.6f} mm, "
+          f"{found.r_star / expected - 1:+.2e}")
+    assert abs(found.r_star / expected - 1.0) < 1e-4
 
 
 def test_scene_has_a_body_per_sprung_finger_and_a_fixed_rigid_one():
@@ -160,3 +215,6 @@ def test_step_too_large_and_run_too_long_are_refused_up_front():
     with pytest.raises(RunTooLong, match="about"):
         simulated_threshold(lambda r: SpatialModel(*axis_grasp(r)), bracket=(6.0, 10.0),
                             max_steps=1e5)
+    with pytest.raises(RunTooLong, match="about"):
+        resolved_threshold(lambda r: SpatialModel(*axis_grasp(r)), (7.0, 8.0), 1e-4,
+                           max_steps=1e5)
