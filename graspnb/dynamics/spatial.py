@@ -30,11 +30,19 @@ damping is implicit, so every damping here is 0. Then each mode's poles obey
 :math:`(1 - z_1)(1 - z_2) = \lambda\,\Delta t^2` exactly (:mod:`.identification`), for
 any time step below the stability limit.
 
+Collider. MuJoCo 3.3's native convex collider reports the normal of a sphere on an
+ellipsoid off by about 1e-8 whatever the pose; the slow mode's torques are that small
+for the kicks here, and it moved r* by -0.95 % (with the masses). libccd's error is
+about 1e-7 of the rotation, so it is used (``native_ccd=False``).
+
 The slow mode. The object is kicked by a velocity along ``kick_direction``, ± kicked
 records of its pose (translation [mm] and rotation vector times ``rotation_scale``
 [mm], or the coordinates chosen) are fitted with the matrix pencil, and the pair of
 poles nearest 1 gives :math:`\lambda`, the slow mode's eigenvalue of stiffness over
-inertia [1/ms²]. Nothing here evaluates the model's stiffness.
+inertia [1/ms²]. Near r* it is resolved only if it turns by about a radian in a record
+(:attr:`SpatialModel.resolution`): search r* with
+:func:`graspnb.dynamics.threshold.resolved_threshold`. Nothing here evaluates the
+model's stiffness.
 
 Units: mm, ms, g, N (1 g mm/ms² = 1 N); inertia g mm².
 """
@@ -62,8 +70,8 @@ from .base import (
 #: MuJoCo's largest impedance (mjMAXIMP).
 MAX_IMPEDANCE = 0.9999
 #: Steps per second, both records counted, measured on this project's (shared, 2-core)
-#: machine with 6 fingers (benchmarks/spatial_mujoco.py), for the up-front estimates.
-STEPS_PER_SECOND = 1.2e4
+#: machine with 6 fingers (benchmarks/spatial_mujoco.py: 2.78e4), for the up-front estimates.
+STEPS_PER_SECOND = 2.8e4
 #: The slow mode is resolved (its poles paired) if it turns by at least this [rad] in a
 #: record's fitted window: measured, the axis grasp's pair failed at 0.9 rad and was
 #: paired at 2.3 rad (tests/dynamics/test_spatial.py).

@@ -218,3 +218,38 @@ def test_step_too_large_and_run_too_long_are_refused_up_front():
     with pytest.raises(RunTooLong, match="about"):
         resolved_threshold(lambda r: SpatialModel(*axis_grasp(r)), (7.0, 8.0), 1e-4,
                            max_steps=1e5)
+
+
+def _closest_on_ellipsoid(c, semi, R):
+    """The exact closest point [mm] of an ellipsoid about 0 (axes R's columns) to c."""
+    cb, a2, t = R.T @ c, np.asarray(semi) ** 2, 0.0
+    for _ in range(100):  # Newton on the Lagrange multiplier t
+        x = cb * a2 / (a2 + t)
+        t -= (np.sum(x ** 2 / a2) - 1.0) / np.sum(-2.0 * cb ** 2 * a2 / (a2 + t) ** 3)
+    return R @ (cb * a2 / (a2 + t))
+
+
+@pytest.mark.parametrize("native, limit", [(False, 1e-10), (True, 1e-6)])
+def test_contact_normals_after_a_small_rotation(native, limit):
+    """libccd's normal is exact to ~1e-11 after 2e-5 rad; the native one is off by ~1e-8."""
+    import mujoco
+    grasp, shape = axis_grasp(12.0)
+    model = SpatialModel(grasp, shape, dataclasses.replace(SETTINGS, native_ccd=native))
+    m, data = model.model, mujoco.MjData(model.model)
+    qpos = model.equilibrium()[0].copy()
+    mujoco.mj_integratePos(m, qpos, np.r_[0, 0, 0, 1e-5, 2e-5, -1e-5, np.zeros(m.nv - 6)], 1.0)
+    data.qpos[:] = qpos
+    mujoco.mj_forward(m, data)
+    R = data.xmat[1].reshape(3, 3)
+    errors = []
+    for c in data.contact[:data.ncon]:
+        tip = c.geom[1] if c.geom[0] == 0 else c.geom[0]
+        centre = data.geom_xpos[tip]
+        exact = centre - _closest_on_ellipsoid(centre - data.xpos[1], shape.semi_axes, R)
+        exact /= np.linalg.norm(exact)
+        errors.append(min(np.linalg.norm(c.frame[:3] - exact), np.linalg.norm(c.frame[:3] + exact)))
+    assert data.ncon == 6
+    if native:
+        assert max(errors) > 1e-10  # documents why libccd is used: fails if native improves
+    else:
+        assert max(errors) < limit
