@@ -243,8 +243,8 @@ def why_outside(finger_radii, finger_axis, object_radii, object_axis) -> str:
             return (f"{what} {where} (finger radius {a:g}, object radius {b:g} mm there), "
                     "which is outside the model: the relative curvature must be positive in "
                     "every direction")
-        return ("the contact's kinematics is singular to rounding (a radius that is tiny or "
-                "huge beside the others: write 0 for sharp, inf for flat)")
+        return ("the contact's kinematics is singular to rounding: a radius about 1e300 times "
+                "the others or more, past what float64 resolves (write inf for flat)")
     return ("the relative curvature of finger and object is not positive definite, which is "
             "outside the model")
 

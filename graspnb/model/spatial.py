@@ -234,40 +234,62 @@ def _homogeneous(radius):
     return np.where(flat, 0.0, 1.0 / norm), np.where(flat, 1.0, finite / norm)
 
 
-def _tensor_pair(radii, axis):
-    """``(A, B)`` with ``A u = B g`` for the normal tilt g at tangent position u; shape (..., 2, 2).
+def _surface_forms(radii, axis):
+    """A surface's curvature in homogeneous form: ``(N, M, d, beta)``.
 
-    ``radii`` (..., 2) along ``axis`` (..., 2, a unit tangent vector) and the axis turned
-    +90 degrees; ``A = C``, ``B = I`` up to a positive factor per principal direction.
+    With ``(a_j, b_j)`` the homogeneous curvature of principal direction j (``a/b`` the
+    curvature) and ``o_j`` its projector: ``M = a_1 b_2 o_1 + a_2 b_1 o_2`` (C times
+    ``beta = b_1 b_2``), ``N = a_2 b_1 o_1 + a_1 b_2 o_2`` (adj(C) times beta), and
+    ``d = a_1 a_2`` (det(C) times beta): all finite, for sharp and flat directions too.
     """
     a, b = _homogeneous(radii)
     e1 = np.asarray(axis, dtype=float)
     e2 = np.stack([-e1[..., 1], e1[..., 0]], axis=-1)
     o1, o2 = e1[..., :, None] * e1[..., None, :], e2[..., :, None] * e2[..., None, :]
-    return (a[..., 0, None, None] * o1 + a[..., 1, None, None] * o2,
-            b[..., 0, None, None] * o1 + b[..., 1, None, None] * o2)
+    a1, a2, b1, b2 = (x[..., None, None] for x in (a[..., 0], a[..., 1], b[..., 0], b[..., 1]))
+    return (a2 * b1 * o1 + a1 * b2 * o2, a1 * b2 * o1 + a2 * b1 * o2, a[..., 0] * a[..., 1],
+            b[..., 0] * b[..., 1])
 
 
-def _system(finger_radii, finger_axis, object_radii, object_axis):
-    """The linear system ``M X = rhs`` of :func:`contact_kinematics_array`."""
-    A_A, B_A = _tensor_pair(finger_radii, finger_axis)
-    A_B, B_B = _tensor_pair(object_radii, object_axis)
-    shape = np.broadcast_shapes(A_A.shape, A_B.shape)
-    A_A, B_A, A_B, B_B = (np.broadcast_to(m, shape) for m in (A_A, B_A, A_B, B_B))
-    M = np.concatenate([np.concatenate([A_A, -B_A], axis=-1),
-                        np.concatenate([A_B, B_B], axis=-1)], axis=-2)
-    zero = np.zeros(shape)
-    rhs = np.concatenate([np.concatenate([zero, zero], axis=-1),
-                          np.concatenate([A_B, -B_B @ _J], axis=-1)], axis=-2)
-    return M, rhs
+def _closed_form(finger_radii, finger_axis, object_radii, object_axis):
+    r"""``(X, den, scale)``: the kinematics of :func:`contact_kinematics_array` in closed form.
+
+    With :math:`\mathbf{P} = (\mathbf{C}_A + \mathbf{C}_B)^{-1}` and the forms of
+    :func:`_surface_forms` (adj is linear on 2 x 2 matrices, and
+    :math:`\det(\mathbf{C}_A + \mathbf{C}_B) = \det\mathbf{C}_A + \det\mathbf{C}_B +
+    \mathrm{tr}(\mathrm{adj}\,\mathbf{C}_A\,\mathbf{C}_B)`), every block is a ratio of
+    finite terms over ``den`` (the determinant times both betas): a convex pair sums only
+    non-negative terms, so a radius near 0 or near infinity costs no digits (a solve of
+    the 4 x 4 system would lose them all past radii of about 1e12 mm).
+    """
+    N_A, M_A, d_A, beta_A = _surface_forms(finger_radii, finger_axis)
+    N_B, M_B, d_B, beta_B = _surface_forms(object_radii, object_axis)
+    cross = np.sum(N_A * M_B, axis=(-2, -1))  # tr(N_A M_B): both symmetric
+    den = d_A * beta_B + d_B * beta_A + cross
+    scale = np.abs(d_A * beta_B) + np.abs(d_B * beta_A) + np.sum(np.abs(N_A) * np.abs(M_B),
+                                                                  axis=(-2, -1))
+    eye = np.eye(2)
+    with np.errstate(divide="ignore", invalid="ignore", over="ignore"):
+        # Divided, not multiplied by 1/den: a subnormal den has no finite reciprocal.
+        den_ = den[..., None, None]
+        P = (beta_B[..., None, None] * N_A + beta_A[..., None, None] * N_B) / den_
+        PC_B = (N_A @ M_B + (beta_A * d_B)[..., None, None] * eye) / den_
+        C_AP = (M_A @ N_B + (beta_B * d_A)[..., None, None] * eye) / den_
+        C_APC_B = (d_A[..., None, None] * M_B + d_B[..., None, None] * M_A) / den_
+        X = np.concatenate([np.concatenate([PC_B, -P @ _J], axis=-1),
+                            np.concatenate([C_APC_B, -C_AP @ _J], axis=-1)], axis=-2)
+    return X, den, scale
 
 
 def contact_kinematics_array(finger_radii, finger_axis, object_radii, object_axis):
     r"""First-order motion of the contact point and the finger's normal, for arrays.
 
-    Solves :math:`\mathbf{C}_A u = g`, :math:`\mathbf{C}_B (u - \Delta t) = -g -
-    \mathbf{J}\Delta\phi_t` (the object's point and normal moved with the object) with
-    each curvature in homogeneous form, so that sharp and flat directions are exact.
+    The solution of :math:`\mathbf{C}_A u = g`, :math:`\mathbf{C}_B (u - \Delta t) = -g -
+    \mathbf{J}\Delta\phi_t` (the object's point and normal moved with the object):
+    :math:`u = \mathbf{P}(\mathbf{C}_B\Delta t - \mathbf{J}\Delta\phi_t)`,
+    :math:`g = \mathbf{C}_A u`, with :math:`\mathbf{P} = (\mathbf{C}_A +
+    \mathbf{C}_B)^{-1}`, in a closed form exact for sharp and flat directions
+    (``_closed_form``). ``nan`` outside the model (a singular relative curvature).
 
     Parameters
     ----------
@@ -282,36 +304,46 @@ def contact_kinematics_array(finger_radii, finger_axis, object_radii, object_axi
         Rows :math:`(u_1, u_2, g_1, g_2)` [mm, mm, 1, 1], columns
         :math:`(\Delta x, \Delta y, \Delta\phi_x, \Delta\phi_y)` [mm, mm, rad, rad].
     """
-    M, rhs = _system(finger_radii, finger_axis, object_radii, object_axis)
-    return np.linalg.solve(M, rhs)
+    return _inside_and_kinematics(finger_radii, finger_axis, object_radii, object_axis)[1]
 
 
 def relative_compliance_array(finger_radii, finger_axis, object_radii, object_axis):
     r""":math:`(\mathbf{C}_A + \mathbf{C}_B)^{-1}` [mm], shape (..., 2, 2); 0 where sharp.
 
-    Positive semi-definite and finite exactly when the contact is inside the model
-    (the system of :func:`contact_kinematics_array` is then regular).
+    Positive semi-definite and finite exactly when the contact is inside the model.
     """
     X = contact_kinematics_array(finger_radii, finger_axis, object_radii, object_axis)
     return X[..., 0:2, 2:4] @ _J  # u = -C^{-1} J dphi_t
 
 
+_TINY_DEN = 1e4 * np.finfo(float).tiny
+
+
 def _inside_and_kinematics(finger_radii, finger_axis, object_radii, object_axis):
-    """``(inside, X)``: which contacts are inside the model, and their kinematics (nan outside)."""
-    M, rhs = _system(finger_radii, finger_axis, object_radii, object_axis)
-    # Regular: |det M| against the product of its rows' norms (Hadamard's bound),
-    # cheaper than a condition number and as scale-free (each row is a unit pair).
-    rows = np.prod(np.linalg.norm(M, axis=-1), axis=-1)
-    regular = np.abs(np.linalg.det(M)) > 1e-12 * rows
-    X = np.full(M.shape, np.nan)
-    X[regular] = np.linalg.solve(M[regular], rhs[regular])
+    """``(inside, X, cancellation, det)``: inside the model, the kinematics (nan outside), the
+    terms' magnitude over the determinant of the relative curvature (1 for a convex pair; large
+    for a concave surface round a convex one of nearly the same curvature), and the relative
+    compliance's determinant, exactly (it cancels in X's entries when one radius is huge)."""
+    X, den, scale = _closed_form(finger_radii, finger_axis, object_radii, object_axis)
+    beta_A = np.prod(_homogeneous(finger_radii)[1], axis=-1)
+    beta_B = np.prod(_homogeneous(object_radii)[1], axis=-1)
+    # Regular: the determinant is not lost to cancellation (exactly 0 for flat on flat, or
+    # sharp on sharp, along a direction; near 0 only for a concave surface round a convex
+    # one of almost the same curvature).
+    # Regular also needs den well above the smallest normal float: below it, the blocks'
+    # ratios overflow or lose their digits (radii past about 1e300 mm beside 1 mm).
+    regular = (np.abs(den) > 1e-12 * scale) & (np.abs(den) > _TINY_DEN)
+    X = np.where(regular[..., None, None], X, np.nan)
+    cancellation = np.where(regular, scale / np.where(regular, np.abs(den), 1.0), np.inf)
+    with np.errstate(divide="ignore", invalid="ignore", over="ignore"):
+        det = np.where(regular, beta_A * beta_B / np.where(regular, den, 1.0), np.nan)
     compliance = np.where(regular[..., None, None], X, 0.0)[..., 0:2, 2:4] @ _J
     a, d = compliance[..., 0, 0], compliance[..., 1, 1]
     b = 0.5 * (compliance[..., 0, 1] + compliance[..., 1, 0])
     half = np.hypot(0.5 * (a - d), b)
     low, high = 0.5 * (a + d) - half, 0.5 * (a + d) + half
     psd = low >= -1e-9 * np.maximum(np.maximum(np.abs(low), np.abs(high)), 1e-300)
-    return regular & psd, X
+    return regular & psd, X, cancellation, det
 
 
 def inside_model_array(finger_radii, finger_axis, object_radii, object_axis) -> np.ndarray:
@@ -359,9 +391,12 @@ def stiffness_from_kinematics(X, stiffness, preload) -> np.ndarray:
     f = np.broadcast_to(f, shape)[..., None]
     moment = _J @ X[..., 0:2, :]
     K = np.zeros(shape + (6, 6))
-    for column, q in enumerate((0, 1, 3, 4)):  # dx, dy, dphi_x, dphi_y
-        K[..., 0:2, q] = -f * X[..., 2:4, column]  # dF_t = F_n0 g
-        K[..., 3:5, q] = f * moment[..., column]  # dM_t = -F_n0 J u
+    # A rolling term past the largest float is inf: the constraint it tends to (the
+    # verdict takes it out as such, graspnb.model.spatial_stability._split_stiff).
+    with np.errstate(over="ignore"):
+        for column, q in enumerate((0, 1, 3, 4)):  # dx, dy, dphi_x, dphi_y
+            K[..., 0:2, q] = -f * X[..., 2:4, column]  # dF_t = F_n0 g
+            K[..., 3:5, q] = f * moment[..., column]  # dM_t = -F_n0 J u
     K[..., 2, 2] = np.broadcast_to(k, shape)
     return K
 
@@ -534,7 +569,7 @@ class SpatialGraspArray:
 
     def _check_pairs(self):
         """Every contact inside the model (:func:`inside_model_array`)."""
-        regular, X = _inside_and_kinematics(*self.local_geometry())
+        regular, X, cancellation, det = _inside_and_kinematics(*self.local_geometry())
         if not regular.all():
             i = _first_bad(~regular)
             raise ValueError(
@@ -542,13 +577,28 @@ class SpatialGraspArray:
                 f"{self.finger_radii[i].tolist()} and object_radii "
                 f"{self.object_radii[i].tolist()} mm must have a positive definite relative "
                 "curvature (not flat on flat, not sharp on sharp in one direction, no concave "
-                "surface round a tighter convex one)")
+                "surface round a tighter convex one), and no radius about 1e300 times the "
+                "others or more (past float64)")
         X.setflags(write=False)
         object.__setattr__(self, "_kinematics", X)
+        object.__setattr__(self, "_cancellation", cancellation)
+        object.__setattr__(self, "_compliance_det", det)
 
     def kinematics(self) -> np.ndarray:
         """:func:`contact_kinematics_array` of every contact, shape (m, n, 4, 4) (computed once)."""
         return self._kinematics
+
+    def cancellation(self) -> np.ndarray:
+        """Shape (m, n): how much the relative curvature's determinant cancels (1: none).
+
+        The magnitude of the terms summed into it over its value: the factor by which a
+        concave surface round a convex one of nearly its curvature loses digits.
+        """
+        return self._cancellation
+
+    def relative_compliance_det(self) -> np.ndarray:
+        """Shape (m, n): det of :meth:`relative_compliance` [mm^2], without cancellation."""
+        return self._compliance_det
 
     def relative_compliance(self) -> np.ndarray:
         """:func:`relative_compliance_array` of every contact, shape (m, n, 2, 2) [mm]."""

@@ -27,7 +27,7 @@ from __future__ import annotations
 
 import numpy as np
 
-from .definiteness import STIFF_RATIO, Terms, decide, stiff_terms
+from .definiteness import Terms, decide, stiff_terms
 from .grasp import centroid_and_length, congruence
 from .spatial import (
     SpatialGraspArray,
@@ -37,22 +37,14 @@ from .spatial import (
 from .stability import StabilityArray, combine_unloaded, reason_text
 
 _EPS = np.finfo(float).eps
+_J = np.array([[0.0, -1.0], [1.0, 0.0]])
 #: How a spatial mode is printed in a reason.
 MOTION = "(dx, dy, dz, phi_x, phi_y, phi_z)"
 
 
 def _conditioning(grasps: SpatialGraspArray):
     """Per grasp: digits lost where the two curvatures nearly cancel (concave on convex)."""
-    with np.errstate(divide="ignore"):
-        curv = (np.max(np.abs(1.0 / grasps.finger_radii), axis=-1)
-                + np.max(np.abs(1.0 / grasps.object_radii), axis=-1))
-    c = grasps.relative_compliance()
-    a, d = c[..., 0, 0], c[..., 1, 1]
-    softest = 0.5 * (a + d) + np.hypot(0.5 * (a - d), 0.5 * (c[..., 0, 1] + c[..., 1, 0]))
-    with np.errstate(invalid="ignore", over="ignore"):
-        cancel = curv * softest
-    cancel = np.where(np.isfinite(cancel) & (cancel > 1.0), cancel, 1.0)
-    return np.max(cancel, axis=1)
+    return np.max(grasps.cancellation(), axis=1)
 
 
 #: A turn about a line through every contact moves none of them; its unit is this
@@ -76,48 +68,61 @@ def _turn_scale(arms, length):
     return turn, 1.0 / np.sqrt(j[:, 0])
 
 
-def _split_stiff(T, G_local, b, k, spring_mag):
-    r"""Springs and preload terms far stiffer than the rest, taken out as exact limits.
+def _split_stiff(grasps, T, G_local, b, k, spring_mag, preload):
+    r"""Springs and rolling terms far stiffer than the rest, taken out as exact limits.
 
-    As in the plane (:mod:`graspnb.model.definiteness`), but a contact's
-    preload terms are its symmetric part's eigen-pairs :math:`(w_j, v_j)` (a flat finger on
-    a nearly flat face rolls with stiffness :math:`F_{n0}\rho_B`, unbounded as
-    :math:`\rho_B \to \infty`); one that is
-    :data:`graspnb.model.definiteness.STIFF_RATIO` times every other term is
-    moved to a signed spring along its row :math:`v_j^T \mathbf{T}_i`. Only grasps with
-    such a term pay for the eigen-decompositions.
+    As in the plane (:mod:`graspnb.model.definiteness`). Of a contact's preload terms only
+    the rolling block :math:`\mathbf{K}_{rr} = F_{n0}\mathbf{J}\mathbf{P}\mathbf{J}^T`
+    (:math:`\mathbf{P}` the relative compliance) is unbounded: a flat finger on a nearly
+    flat face rolls with stiffness :math:`F_{n0}
+ho_B`. With :math:`\mathbf{P}`'s
+    eigenvalues :math:`p_1 \ge p_2` (:math:`p_2 = \det\mathbf{P}/p_1`, exactly) and
+    directions :math:`q_1, q_2`, a term :math:`F_{n0} p_1` that is
+    :data:`graspnb.model.definiteness.STIFF_RATIO` times every other term becomes a signed
+    spring along its row :math:`(0, \mathbf{J}q_1, 0)^T\mathbf{T}_i`, and the block keeps
+    :math:`F_{n0} p_2 (\mathbf{J}q_2)(\mathbf{J}q_2)^T`, so the two never meet in a sum.
     """
     m, n = spring_mag.shape
-    rows_size = np.sum(T**2, axis=-1)  # (m, n, 6): each local coordinate's row
-    rough = np.max(np.abs(G_local) * np.sqrt(rows_size[..., :, None] * rows_size[..., None, :]),
+    P = grasps.relative_compliance()
+    a, d = P[..., 0, 0], P[..., 1, 1]
+    c = 0.5 * (P[..., 0, 1] + P[..., 1, 0])
+    # Halves first: entries near the largest float must not overflow in a sum.
+    diff = 0.5 * a - 0.5 * d
+    half = np.hypot(diff, c)
+    p1 = 0.5 * a + 0.5 * d + half
+    # The eigenvector of p1 from whichever row is the larger (stable for any split).
+    first = np.abs(diff + half) >= np.abs(half - diff)
+    q = np.where(first[..., None], np.stack([diff + half, c], -1),
+                 np.stack([c, half - diff], -1))
+    norm = np.hypot(q[..., 0], q[..., 1])[..., None]  # no squares: entries may be huge
+    q = np.where(norm > 0, q / np.where(norm > 0, norm, 1.0), np.array([1.0, 0.0]))
+    Jq1 = q @ _J.T
+    Jq2 = np.stack([-Jq1[..., 1], Jq1[..., 0]], axis=-1)
+    local_row = np.zeros((m, n, 6))
+    local_row[..., 3:5] = Jq1
+    row = np.einsum("mnk,mnkj->mnj", local_row, T)
+    with np.errstate(over="ignore"):
+        weight = preload * p1  # inf past the largest float: then that roll is a constraint
+    overflow = np.isinf(weight)
+    geometric_mag = np.where(overflow, 0.0, np.abs(weight)) * np.sum(row**2, axis=-1)
+    rows_size = np.sum(T**2, axis=-1)
+    rest = G_local.copy()
+    rest[..., 3:5, 3:5] = 0.0
+    rough = np.max(np.abs(rest) * np.sqrt(rows_size[..., :, None] * rows_size[..., None, :]),
                    axis=(-2, -1))
-    every = np.concatenate([spring_mag, rough], axis=1)
-    top = np.max(every, axis=1)
-    second = np.sort(every, axis=1)[:, -2] if every.shape[1] > 1 else np.zeros(m)
-    maybe = np.flatnonzero(top > STIFF_RATIO * 1e-2 * second)
-    stiff = np.zeros((m, n), dtype=bool)
-    if maybe.size == 0:
-        return G_local, b, k, stiff_terms(spring_mag, np.max(rough, axis=1)) & ~np.isinf(k)
+    mags = np.concatenate([spring_mag, geometric_mag], axis=1)
+    marks = stiff_terms(mags, np.max(rough, axis=1))
+    springs, geometric = marks[:, :n] & ~np.isinf(k), marks[:, n:] | overflow
+    if not geometric.any():
+        return G_local, b, k, springs
+    with np.errstate(invalid="ignore", divide="ignore"):
+        p2 = np.where(p1 > 0, grasps.relative_compliance_det() / np.where(p1 > 0, p1, 1.0), 0.0)
+    kept = (preload * p2)[..., None, None] * Jq2[..., :, None] * Jq2[..., None, :]
     G_local = G_local.copy()
-    g = G_local[maybe]
-    w, V = np.linalg.eigh(0.5 * (g + np.swapaxes(g, -1, -2)))  # (p, n, 6), (p, n, 6, 6)
-    rows = np.swapaxes(V, -1, -2) @ T[maybe]  # row j: v_j^T T_i
-    geometric_mag = np.abs(w) * np.sum(rows**2, axis=-1)
-    mags = np.concatenate([spring_mag[maybe], geometric_mag.reshape(maybe.size, -1)], axis=1)
-    asymmetric = np.max(np.abs(g - np.swapaxes(g, -1, -2)), axis=(1, 2, 3))
-    marks = stiff_terms(mags, asymmetric)
-    springs, geometric = marks[:, :n], marks[:, n:].reshape(w.shape)
-    removed = np.einsum("pnj,pnij,pnkj->pnik", np.where(geometric, w, 0.0), V, V)
-    G_local[maybe] = g - removed
-    extra_rows = np.zeros((m, n * 6, T.shape[-1]))
-    extra_k = np.zeros((m, n * 6))
-    extra_rows[maybe] = np.where(geometric[..., None], rows, 0.0).reshape(maybe.size, n * 6, -1)
-    extra_k[maybe] = np.where(geometric, w, 0.0).reshape(maybe.size, -1)
-    stiff[maybe] = springs
-    stiff_all = np.concatenate([stiff & ~np.isinf(k), np.zeros((m, n * 6), dtype=bool)], axis=1)
-    stiff_all[maybe, n:] = geometric.reshape(maybe.size, -1)
-    return (G_local, np.concatenate([b, extra_rows], axis=1),
-            np.concatenate([k, extra_k], axis=1), stiff_all)
+    G_local[..., 3:5, 3:5] = np.where(geometric[..., None, None], kept, G_local[..., 3:5, 3:5])
+    return (G_local, np.concatenate([b, np.where(geometric[..., None], row, 0.0)], axis=1),
+            np.concatenate([k, np.where(geometric, weight, 0.0)], axis=1),
+            np.concatenate([springs, geometric & ~overflow], axis=1))
 
 
 def spatial_terms(grasps: SpatialGraspArray, active) -> Terms:
@@ -133,7 +138,7 @@ def spatial_terms(grasps: SpatialGraspArray, active) -> Terms:
     k = np.where(active, grasps.stiffness, 0.0)
     size = np.sum(b**2, axis=-1)
     spring_mag = np.where(np.isinf(k), 0.0, k) * size
-    G_local, b, k, stiff = _split_stiff(T, G_local, b, k, spring_mag)
+    G_local, b, k, stiff = _split_stiff(grasps, T, G_local, b, k, spring_mag, preload)
     # A bound on the terms' magnitudes that holds in every frame: |R| <= 1 entrywise.
     T_bar = np.abs(T)
     T_bar[..., :3, :3] = 1.0

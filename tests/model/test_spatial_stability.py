@@ -214,3 +214,25 @@ def test_the_reason_names_the_spatial_motion():
     i = int(np.flatnonzero(v.status == "unstable")[0])
     text = spatial_reason(v, i, 0)
     assert "(dx, dy, dz, phi_x, phi_y, phi_z)" in text and "not positive definite" in text
+
+
+def test_a_flat_finger_on_a_nearly_flat_face_tends_to_its_limit():
+    """Found: past radii of about 1e12 mm the 4 x 4 solve lost every digit (marginal, then
+    'unstable' with margins of -1e81); the closed form and the split keep the limit."""
+    points, _ = ellipsoids.axis_grasp(np.array([[40.0, 30.0, 20.0]]))
+    base = ellipsoids.ellipsoid_grasp([[40.0, 30.0, 20.0]], [np.eye(3)], [[0.0] * 3], points,
+                                      np.inf, 30.0, 3.0)
+    reference = assess_spatial(base)
+    assert reference.status[0] == "stable"
+    for radius in 10.0 ** np.arange(4, 301, 8):
+        for j in (0, 1):
+            radii = base.object_radii.copy()
+            radii[0, 4, j] = radius
+            v = assess_spatial(base.replace(object_radii=radii))
+            assert v.status[0] == "stable", radius
+            # A face that flat holds its roll rigidly: the margin is the other motions'.
+            assert v.margin[0] <= reference.margin[0] * 1.5
+    with pytest.raises(ValueError, match="past float64"):
+        radii = base.object_radii.copy()
+        radii[0, 4, 1] = 1e305
+        base.replace(object_radii=radii)
