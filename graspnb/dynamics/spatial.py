@@ -74,7 +74,7 @@ MAX_IMPEDANCE = 0.9999
 STEPS_PER_SECOND = 2.8e4
 #: The slow mode is resolved (its poles paired) if it turns by at least this [rad] in a
 #: record's fitted window: measured, the axis grasp's pair failed at 0.9 rad and was
-#: paired at 2.3 rad (tests/dynamics/test_spatial.py).
+#: paired at 2.3 rad (tests/dynamics/test_spatial_mujoco.py).
 RESOLVED_TURN = 1.6
 
 
@@ -193,7 +193,7 @@ class SpatialSettings:
         Use MuJoCo's native convex collider (its default) instead of libccd. Off: the
         native one's contact normal of a sphere on an ellipsoid is off by about 1e-8
         whatever the pose (noise that swamps the slow mode's small torques), libccd's
-        by about 1e-7 of the rotation (measured in tests/dynamics/test_spatial.py).
+        by about 1e-7 of the rotation (measured in tests/dynamics/test_spatial_mujoco.py).
     growth_limit : float  [mm]
         A record stops once a channel moves more than this (the motion stays linear).
     extra_poles : int
