@@ -194,7 +194,8 @@ def resolved_threshold(make_model: Callable[[float], Model], bracket, resolution
     poles and may report the next mode instead (a silent error). So each new point is
     placed beside the secant's root, where the predicted :math:`|\lambda|` is twice
     ``resolution``, on the side that shrinks the bracket most; once the bracket's
-    ends are that close, r* is the straight line's zero between them. An eigenvalue
+    ends are that close, r* is the zero of the parabola through them and the nearest
+    other point. An eigenvalue
     outside the range of the bracket's ends (:math:`\lambda(r)` is monotonic there) is
     a misidentified mode and is refused.
 
@@ -213,9 +214,10 @@ def resolved_threshold(make_model: Callable[[float], Model], bracket, resolution
     Returns
     -------
     SimulatedThreshold
-        ``uncertainty`` [mm]: the larger of the ends' noise over the slope and the
-        distance between the straight line's zero and the parabola's through the
-        last three points (the curvature of :math:`\lambda(r)`).
+        ``r_star``: the zero of the parabola through the last bracket's ends and the
+        nearest other point (of the straight line if there is none). ``uncertainty``
+        [mm]: the larger of the ends' noise over the slope and the distance between
+        the parabola's zero and the line's (the curvature of :math:`\lambda(r)`).
 
     Raises
     ------
@@ -281,13 +283,20 @@ def resolved_threshold(make_model: Callable[[float], Model], bracket, resolution
             lo, f_lo, n_lo = r, f, noise
         else:
             hi, f_hi, n_hi = r, f, noise
-    r_star = lo - f_lo * (hi - lo) / (f_hi - f_lo)
-    points = np.array(history[-3:])[:, :2]
-    curvature = 0.0
-    if len(history) >= 3 and len(set(points[:, 0])) == 3:
-        c = np.polyfit(points[:, 0] - r_star, points[:, 1], 2)
-        roots = np.roots(c).real
-        curvature = float(np.min(np.abs(roots)))
+    line = lo - f_lo * (hi - lo) / (f_hi - f_lo)
+    # lambda(r) is curved across the last bracket (its ends stand 2 x resolution off zero):
+    # r* is the root of the parabola through its ends and the nearest other point.
+    others = [(r, f) for r, f, _ in history if r not in (lo, hi)]
+    r_star, curvature = line, 0.0
+    if others:
+        third = min(others, key=lambda p: abs(p[0] - line))
+        points = np.array([(lo, f_lo), (hi, f_hi), third])
+        roots = np.roots(np.polyfit(points[:, 0] - line, points[:, 1], 2))
+        roots = line + roots[np.isreal(roots)].real
+        inside = roots[(roots > lo) & (roots < hi)]
+        if inside.size:
+            r_star = float(inside[np.argmin(np.abs(inside - line))])
+            curvature = abs(r_star - line)  # a bound on what the curvature moved
     uncertainty = max(max(n_lo, n_hi) / abs(slope), curvature)
     if not uncertainty <= max_uncertainty:
         raise RecordTooShort(f"r* = {r_star:.10g} mm is uncertain by {uncertainty:.2g} mm, more "

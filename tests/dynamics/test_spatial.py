@@ -115,22 +115,45 @@ def test_the_sign_of_the_slow_mode_follows_the_model():
     assert SpatialModel(grasp, shape).slow_mode_estimate().eigenvalue < 0
 
 
-def mujoco_threshold(make, bracket, settings=SETTINGS):
+def mujoco_threshold(make, bracket, settings=SETTINGS, relation=">"):
     found = resolved_threshold(lambda r: SpatialModel(*make(r), settings), bracket,
                                SpatialModel(*make(bracket[0]), settings).resolution)
-    assert found.relation == ">"
+    assert found.relation == relation
     return found
 
 
-# r* of the long-axis pair's tip radius [mm]: measured +0.7e-6 to +5e-6 of the model's
-# (7.683748 vs 7.683721 for the first); with MuJoCo's native collider it was -0.95 %
-# and moved with the masses (its contact normal is off by ~1e-8 whatever the pose).
+# r* of the long-axis pair's tip radius [mm]: measured within 5e-6 of the model's
+# (7.683748 vs 7.683721 for the first, from the line between the last bracket's ends);
+# with MuJoCo's native collider it was -0.95 % and moved with the masses (its contact
+# normal is off by ~1e-8 whatever the pose).
 GRASPS = {
     "long pair of (20, 15, 12)": (lambda r: pair_grasp(r), (7.0, 8.0)),
     "long pair of (25, 12, 10)": (lambda r: pair_grasp(r, (25.0, 12.0, 10.0)), (16.0, 17.6)),
     "long pair of (18, 14, 11)": (lambda r: pair_grasp(r, (18.0, 14.0, 11.0)), None),
     "long pair of (22, 16, 10)": (lambda r: pair_grasp(r, (22.0, 16.0, 10.0)), None),
     "long pair, others 80 mm": (lambda r: pair_grasp(r, others=80.0), None),
+}
+LONG_RECORDS = dataclasses.replace(SETTINGS, steps=16000)
+#: Thresholds of other kinds: (make, model bisection bracket, placement factors around the
+#: model's r* (only to place the bracket), settings, relation). Measured errors in the
+#: report of the test's print; the line between the last bracket's ends was off by up to
+#: 9e-5 for the middle and short pairs (lambda(r) curved), the parabola by ~1e-6.
+OTHER_KINDS = {
+    # The middle and short axes' pairs: their radius, the long pair at 50 mm.
+    "middle pair's radius": (lambda r: pair_grasp(r, pair=1), (0.5, 49.0), (0.92, 1.04),
+                             SETTINGS, ">"),
+    "short pair's radius": (lambda r: pair_grasp(r, pair=2), (0.5, 49.0), (0.92, 1.04),
+                            SETTINGS, ">"),
+    # Unequal preloads: the long pair's 0.7 N against 1 N. A rotation at 0.004 1/ms^2 lies
+    # next to the slow one: 160 ms records took it for the slow mode at 9.29 mm, 320 ms
+    # records (resolution 2.5e-5) separate them.
+    "long pair's radius, preloads 0.7 and 1 N": (
+        lambda r: pair_grasp(r, preload=(0.7, 0.7, 1.0, 1.0, 1.0, 1.0)), (0.5, 49.0),
+        (0.92, 1.04), LONG_RECORDS, ">"),
+    # The long semi-axis a [mm] with the long pair's tips at 8 mm: stable for a < a*. Below
+    # a* - 0.25 mm another rotation (0.0059 1/ms^2) is the slowest: a narrow bracket.
+    "long semi-axis, tips 8 mm": (lambda a: pair_grasp(8.0, (a, 15.0, 12.0)), (16.0, 30.0),
+                                  (0.99, 1.01), SETTINGS, "<"),
 }
 
 
@@ -147,9 +170,23 @@ def test_threshold_of_a_pair_tip_radius(name):
     make, bracket = GRASPS[name]
     expected = model_threshold(make, 0.5, 49.0)
     found = mujoco_threshold(make, _bracket(make, bracket))
-    print(f"{name}: MuJoCo {found.r_star:.6f} model {expected:.6f} mm, "
+    print(f"{name}: MuJoCo {found.r_star:.7f} model {expected:.7f} mm, "
           f"{found.r_star / expected - 1:+.2e}, {found.seconds:.1f} s")
     assert abs(found.r_star / expected - 1.0) < 1e-4
+    assert found.uncertainty < 1e-3 * expected
+
+
+@pytest.mark.slow
+@pytest.mark.parametrize("name", list(OTHER_KINDS))
+def test_threshold_of_other_kinds(name):
+    """Other pairs, unequal preloads, a semi-axis: MuJoCo's r* against the model's."""
+    make, model_bracket, (lo, hi), settings, relation = OTHER_KINDS[name]
+    expected = model_threshold(make, *model_bracket)
+    found = mujoco_threshold(make, (lo * expected, hi * expected), settings, relation)
+    print(f"{name}: MuJoCo {found.r_star:.7f} model {expected:.7f} mm, "
+          f"{found.r_star / expected - 1:+.2e} (+- {found.uncertainty:.1e} mm), "
+          f"{found.seconds:.1f} s")
+    assert abs(found.r_star / expected - 1.0) < 2e-5
     assert found.uncertainty < 1e-3 * expected
 
 
