@@ -467,13 +467,23 @@ def _analyze(args) -> int:
         raise ValueError("--bracket needs --critical contact.N.FIELD")
     loaded = grasp_file.read_grasp_file(args.file, args.equilibrium_tolerance)
     if loaded.spatial:  # refused before any work
-        for option, asked, why in (
-                ("--plot", args.plot is not None, "draws planar grasps only"),
-                ("--simulate", args.simulate, "runs the planar pymunk model only (a spatial "
-                 "simulation is not available yet)")):
-            if asked:
-                raise grasp_file.GraspFileError(args.file, f"{why}; this file is spatial "
-                                                "(its points have 3 components)", field=option)
+        if args.plot is not None:
+            raise grasp_file.GraspFileError(args.file, "draws planar grasps only; this file is "
+                                            "spatial (its points have 3 components)",
+                                            field="--plot")
+        if args.simulate:
+            from .grasp_file._outputs import MAX_SPATIAL_SECONDS, spatial_settings
+
+            if loaded.ellipsoid is None:
+                raise grasp_file.GraspFileError(
+                    args.file, "needs the whole object: add an [ellipsoid] table (semi_axes, "
+                    "optional axes and centre) to this spatial file", field="--simulate")
+            settings, seconds = spatial_settings(loaded)
+            if seconds > MAX_SPATIAL_SECONDS:
+                raise grasp_file.GraspFileError(
+                    args.file, f"would take about {seconds:.3g} s ({2 * settings.steps} steps "
+                    f"of {settings.time_step:.3g} ms: the springs need the small step), more "
+                    f"than {MAX_SPATIAL_SECONDS:g} s; soften the springs", field="--simulate")
     if args.plot is not None:  # refuse a bad path before any work
         from ._writing import output_path
 

@@ -5,6 +5,8 @@ from __future__ import annotations
 import io
 import math
 
+import numpy as np
+
 from .._writing import output_path, write_atomic
 from ._read import GraspFile, GraspFileError
 
@@ -48,6 +50,8 @@ def simulate(grasp_file: GraspFile, stable: bool | None = None,
     """
     from ..dynamics.margin import measured_margin
 
+    if grasp_file.spatial:
+        return simulate_spatial(grasp_file, stable, status)
     grasp = grasp_file.grasp
     if grasp_file.sticks and not (all(grasp_file.sticking) and all(
             math.isinf(v) for v in grasp_file.rotational_stiffness) and all(
@@ -68,6 +72,100 @@ def simulate(grasp_file: GraspFile, stable: bool | None = None,
             "agrees": _agrees(found.status, stable, status), "noise": found.noise,
             "mass": found.mass, "steps": found.steps, "seconds": found.seconds,
             "unit": "1/ms^2"}
+
+
+#: Longest ``--simulate`` run [s] of a spatial file, by the up-front estimate.
+MAX_SPATIAL_SECONDS = 60.0
+#: The spatial record: its length [ms] (resolution (1.6 / 160)^2 = 1e-4 1/ms^2) and the
+#: step [ms] at most (smaller if the springs need it); object mass [g].
+SPATIAL_RECORD, SPATIAL_STEP, SPATIAL_MASS = 160.0, 0.02, 1.0
+
+
+def spatial_settings(grasp_file):
+    """The MuJoCo settings for a spatial file, and the estimated wall time [s].
+
+    The time step is the default 0.02 ms, or half the stability limit of the stiffest
+    springs; the record keeps 160 ms (so ``resolution`` stays 1e-4 1/ms^2) and the fit
+    samples every 0.5 ms. The object is a solid ellipsoid of 1 g about its centre.
+    """
+    import dataclasses
+
+    from ..dynamics.spatial import DEFAULT_SETTINGS, STEPS_PER_SECOND, SpatialSettings
+
+    e = grasp_file.ellipsoid
+    a, b, c = e.semi_axes
+    Q = np.array(e.axes).T
+    inertia = Q @ np.diag([b * b + c * c, a * a + c * c, a * a + b * b]) @ Q.T * (
+        SPATIAL_MASS / 5.0)
+    k = grasp_file.grasps.stiffness[0]
+    springs = float(np.sum(k[np.isfinite(k)])) / DEFAULT_SETTINGS.slider_mass
+    omega = math.sqrt(DEFAULT_SETTINGS.impedance * DEFAULT_SETTINGS.contact_stiffness + springs)
+    dt = min(SPATIAL_STEP, 1.0 / omega)  # omega dt < 2 is the limit: keep half of it
+    steps = max(200, math.ceil(SPATIAL_RECORD / dt))
+    settings = dataclasses.replace(
+        DEFAULT_SETTINGS, time_step=dt, steps=steps, decimation=max(1, round(0.5 / dt)),
+        object_mass=SPATIAL_MASS, centre_of_mass=e.centre, max_steps=math.inf,
+        object_inertia=tuple(inertia[[0, 1, 2, 0, 0, 1], [0, 1, 2, 1, 2, 2]]))
+    assert isinstance(settings, SpatialSettings)
+    return settings, 2.0 * steps / STEPS_PER_SECOND
+
+
+def simulate_spatial(grasp_file, stable: bool | None = None, status: str | None = None) -> dict:
+    """Confirm a spatial verdict with MuJoCo (:mod:`graspnb.dynamics.spatial`).
+
+    The file's ``[ellipsoid]`` is the object (a free body); each finger is a body on a
+    slide joint along its normal, its spring the contact's stiffness, pushing with the
+    preload. The object is kicked from rest and the slow mode's eigenvalue
+    :math:`\lambda` [1/ms²] of its recorded pose is fitted: ``'stable'`` if it stands
+    above the records' resolution and noise, ``'unstable'`` if below minus that,
+    ``'marginal'`` otherwise. Pointed tips are spheres of radius ``pointed_radius``
+    [mm] in MuJoCo: then ``pointed_verdict`` is the model's status with that tip, for
+    comparison (the report's own verdict is of the pointed tips).
+
+    Returns
+    -------
+    dict
+        As :func:`simulate`, with ``resolution`` [1/ms²] instead of ``mass`` /
+        ``noise`` in N/mm (``noise`` is of the eigenvalue [1/ms²] here), and
+        ``pointed_radius`` / ``pointed_verdict`` where some tip is pointed.
+    """
+    from ..dynamics.base import SimulationError
+    from ..dynamics.spatial import Ellipsoid, SpatialModel, timed_estimate
+    from ..model.spatial_stability import assess_spatial
+
+    grasp = grasp_file.grasps
+    radii = grasp.finger_radii[0]
+    uneven = [i + 1 for i in range(grasp.n_contacts) if radii[i, 0] != radii[i, 1]]
+    if uneven:
+        return {"eigenvalue": None, "reason": f"contacts {uneven} have tips of two radii; "
+                "MuJoCo's tips are spheres (0 pointed, inf flat)"}
+    if np.any(grasp.stiffness[0] == 0):
+        return {"eigenvalue": None, "reason": "a contact has stiffness 0: its finger has no "
+                "spring to push with"}
+    settings, _ = spatial_settings(grasp_file)
+    e = grasp_file.ellipsoid
+    Q = np.array(e.axes).T
+    if np.linalg.det(Q) < 0:  # the same ellipsoid, its third axis reversed
+        Q[:, 2] *= -1.0
+    try:
+        model = SpatialModel(grasp, Ellipsoid(e.semi_axes, Q, e.centre), settings)
+        found, seconds = timed_estimate(model)
+    except (SimulationError, ValueError) as err:
+        return {"eigenvalue": None, "reason": f"the simulation failed: {err}"}
+    bound = max(model.resolution, 3.0 * found.noise)
+    simulated = ("stable" if found.eigenvalue > bound else "unstable"
+                 if found.eigenvalue < -bound else "marginal")
+    out = {"eigenvalue": found.eigenvalue, "status": simulated,
+           "stable": simulated == "stable", "agrees": _agrees(simulated, stable, status),
+           "noise": found.noise, "resolution": model.resolution, "steps": found.steps,
+           "seconds": seconds, "unit": "1/ms^2", "model": "mujoco"}
+    pointed = radii[:, 0] == 0
+    if pointed.any():
+        r = settings.pointed_radius
+        verdict = assess_spatial(grasp.replace(finger_radii=np.where(
+            pointed[None, :, None], r, grasp.finger_radii)))
+        out |= {"pointed_radius": r, "pointed_verdict": str(verdict.status[0])}
+    return out
 
 
 def _agrees(simulated: str, stable: bool | None, status: str | None) -> bool | None:

@@ -45,7 +45,7 @@ OUTLINES = {
                "(optional, of the a axis from x)",
 }
 #: Keys allowed at the top level of a grasp file.
-TOP_LEVEL = ("contact", "name", "equilibrium_tolerance", "outline")
+TOP_LEVEL = ("contact", "name", "equilibrium_tolerance", "outline", "ellipsoid")
 
 
 class GraspFileError(ValueError):
@@ -388,7 +388,11 @@ def parse_grasp(text: str, path="<string>", equilibrium_tolerance=None,
             raise GraspFileError(path, "is for planar files only (a polygon, circle or ellipse "
                                  "in the plane); remove it from this spatial file",
                                  field="outline")
-        return parse_spatial(tables, path, name, tolerance, text, require_equilibrium)
+        return parse_spatial(tables, path, name, tolerance, text, require_equilibrium,
+                             data.get("ellipsoid"))
+    if "ellipsoid" in data:
+        raise GraspFileError(path, "is for spatial files only (the whole object, for "
+                             "--simulate); a planar file gives an [outline]", field="ellipsoid")
     outline = _outline(data.get("outline"), path)
     parsed = [_contact(table, path, i) for i, table in enumerate(tables, start=1)]
     grasp = Grasp([c for c, _, _, _ in parsed], tolerance)

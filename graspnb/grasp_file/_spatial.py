@@ -16,6 +16,17 @@ Either surface is one number (``finger_radius``, ``object_radius``: the same in 
 direction) or two (``finger_radii``, ``object_radii``) with the direction of the first
 (``finger_direction``, ``object_direction``; needed only when the two differ). The
 model is :class:`graspnb.model.spatial.SpatialGraspArray`.
+
+An optional ``[ellipsoid]`` table gives the whole object, for ``analyze --simulate``
+(MuJoCo needs the object, not only its curvatures at the contacts)::
+
+    [ellipsoid]
+    semi_axes = [40.0, 30.0, 20.0]    # [mm]
+    axes = [[1, 0, 0], [0, 1, 0], [0, 0, 1]]  # optional: the semi-axes' directions (rows)
+    centre = [0.0, 0.0, 0.0]          # [mm], optional
+
+Every contact must then lie on it, with its normal and object radii (and direction)
+those of the ellipsoid there, to ``GEOMETRY_TOLERANCE``.
 """
 
 from __future__ import annotations
@@ -50,6 +61,26 @@ REQUIRED = ("point", "normal", "stiffness", "preload")
 #: Largest cosine between a principal direction and the normal: numbers typed with six
 #: digits are tangent to about 1e-6.
 TANGENT_TOLERANCE = 1e-5
+#: The fields of the optional ``[ellipsoid]`` table, with what each accepts.
+ELLIPSOID_FIELDS = {
+    "semi_axes": "3 finite positive numbers [mm]",
+    "axes": "3 rows of 3 numbers, orthonormal: the semi-axes' directions in frame O",
+    "centre": "3 finite numbers [mm], frame O",
+}
+#: Relative tolerance of a contact against the ``[ellipsoid]``: its distance from the
+#: surface (per the largest semi-axis), its normal's angle [rad], its object radii
+#: (relative) and the sine of its object_direction's angle; numbers typed with six
+#: digits meet it.
+GEOMETRY_TOLERANCE = 1e-5
+
+
+@dataclass(frozen=True)
+class EllipsoidTable:
+    """The ``[ellipsoid]`` table: semi-axes [mm], their directions (rows), centre [mm]."""
+
+    semi_axes: tuple
+    axes: tuple
+    centre: tuple
 
 
 @dataclass(frozen=True, eq=False)
@@ -67,6 +98,9 @@ class SpatialGraspFile:
         As written (one radius is written as two equal ones).
     finger_direction, object_direction : tuple of (tuple or None)
         The directions as written (None where the file gives none).
+    ellipsoid : EllipsoidTable or None
+        The object, if the file gives an ``[ellipsoid]`` table (checked against the
+        contacts).
     equilibrium_tolerance : float
         Relative (:meth:`SpatialGraspArray.equilibrium_residual`).
     text : str
@@ -82,6 +116,7 @@ class SpatialGraspFile:
     object_direction: tuple
     equilibrium_tolerance: float
     text: str = ""
+    ellipsoid: EllipsoidTable | None = None
 
     spatial = True
     outline = None
@@ -249,8 +284,113 @@ def why_outside(finger_radii, finger_axis, object_radii, object_axis) -> str:
             "outside the model")
 
 
+def _ellipsoid_vector(value, path, field, positive=False):
+    accepted = ELLIPSOID_FIELDS[field]
+    if not isinstance(value, list) or len(value) != 3:
+        got = f"{len(value)} values" if isinstance(value, list) else f"{_kind(value)} {value!r}"
+        raise GraspFileError(path, f"must be {accepted}; got {got}", field=f"ellipsoid.{field}")
+    numbers = np.array([_number(v, path, None, f"ellipsoid.{field}", accepted) for v in value])
+    if not np.all(np.isfinite(numbers)) or (positive and not np.all(numbers > 0)):
+        raise GraspFileError(path, f"must be {accepted}, got {value!r}",
+                             field=f"ellipsoid.{field}")
+    return numbers
+
+
+def parse_ellipsoid(table, path) -> EllipsoidTable:
+    """Check an ``[ellipsoid]`` table (its fields alone).
+
+    Raises
+    ------
+    GraspFileError
+    """
+    if not isinstance(table, dict):
+        raise GraspFileError(path, f"must be a table with {', '.join(ELLIPSOID_FIELDS)}, got "
+                             f"{_kind(table)}", field="ellipsoid")
+    for key in table:
+        if key not in ELLIPSOID_FIELDS:
+            close = difflib.get_close_matches(key, ELLIPSOID_FIELDS, n=1)
+            hint = f" (did you mean {close[0]!r}?)" if close else ""
+            raise GraspFileError(path, f"unknown field{hint}; [ellipsoid] has the fields "
+                                 f"{', '.join(ELLIPSOID_FIELDS)}", field=f"ellipsoid.{key}")
+    if "semi_axes" not in table:
+        raise GraspFileError(path, f"missing: semi_axes = {ELLIPSOID_FIELDS['semi_axes']}",
+                             field="ellipsoid.semi_axes")
+    semi = _ellipsoid_vector(table["semi_axes"], path, "semi_axes", positive=True)
+    axes = np.eye(3)
+    if "axes" in table:
+        rows = table["axes"]
+        if not isinstance(rows, list) or len(rows) != 3:
+            raise GraspFileError(path, f"must be {ELLIPSOID_FIELDS['axes']}, got {rows!r}",
+                                 field="ellipsoid.axes")
+        axes = np.array([_ellipsoid_vector(r, path, "axes") for r in rows])
+        error = float(np.abs(axes @ axes.T - np.eye(3)).max())
+        if not error <= GEOMETRY_TOLERANCE:
+            raise GraspFileError(path, f"must be {ELLIPSOID_FIELDS['axes']}: A A^T is off the "
+                                 f"identity by {error:.2e} > {GEOMETRY_TOLERANCE:g}",
+                                 field="ellipsoid.axes")
+    centre = _ellipsoid_vector(table.get("centre", [0.0, 0.0, 0.0]), path, "centre")
+    return EllipsoidTable(tuple(map(float, semi)), tuple(tuple(map(float, r)) for r in axes),
+                          tuple(map(float, centre)))
+
+
+def check_on_ellipsoid(ellipsoid: EllipsoidTable, point, normal, object_radii,
+                       object_direction, path):
+    """Refuse a contact whose point, normal or object radii are not the ellipsoid's there.
+
+    Parameters
+    ----------
+    point, normal : array_like, shape (n, 3)
+        [mm]; unit inward normals.
+    object_radii : array_like, shape (n, 2)  [mm]
+    object_direction : sequence of (array or None)
+        As written (None: none given).
+    """
+    from ..studies.ellipsoids import surface_geometry
+
+    semi = np.array(ellipsoid.semi_axes)
+    Q = np.array(ellipsoid.axes).T  # columns: the axes
+    c = np.array(ellipsoid.centre)
+    x = (np.asarray(point) - c) @ Q / semi  # on the unit sphere if on the surface
+    level = np.linalg.norm(x, axis=1)
+    # Distance from the surface along the ray from the centre, per the largest semi-axis.
+    gap = np.abs(1.0 - 1.0 / np.maximum(level, 1e-300)) * np.linalg.norm(
+        np.asarray(point) - c, axis=1) / semi.max()
+    for i in np.flatnonzero(~(gap <= GEOMETRY_TOLERANCE)):
+        raise GraspFileError(path, f"is {gap[i] * semi.max():.3g} mm off the [ellipsoid]'s "
+                             f"surface (> {GEOMETRY_TOLERANCE:g} of its largest semi-axis)",
+                             int(i) + 1, "point")
+    on = c + (x / level[:, None] * semi) @ Q.T
+    n, radii, first = surface_geometry(semi, Q, c, on[None])
+    n, radii, first = n[0], radii[0], first[0]
+    angle = np.arccos(np.clip(np.sum(n * normal, axis=1), -1.0, 1.0))
+    for i in np.flatnonzero(~(angle <= GEOMETRY_TOLERANCE)):
+        raise GraspFileError(path, f"is {angle[i]:.3g} rad from the [ellipsoid]'s inward normal "
+                             f"there {np.round(n[i], 9).tolist()} (> {GEOMETRY_TOLERANCE:g})",
+                             int(i) + 1, "normal")
+    given = np.sort(np.asarray(object_radii, dtype=float), axis=1)
+    relative = np.abs(given / radii - 1.0)
+    for i in np.flatnonzero(~np.all(relative <= GEOMETRY_TOLERANCE, axis=1)):
+        raise GraspFileError(path, f"are {np.asarray(object_radii)[i].tolist()} mm, the "
+                             f"[ellipsoid]'s there are {np.round(radii[i], 9).tolist()} mm "
+                             f"(off by {relative[i].max():.2e} > {GEOMETRY_TOLERANCE:g})",
+                             int(i) + 1, "object_radii")
+    for i, d in enumerate(object_direction):
+        # A direction means something only where the radii differ (an umbilic has none).
+        if d is None or abs(radii[i, 1] / radii[i, 0] - 1.0) < 1e-3:
+            continue
+        written = np.asarray(object_radii)[i]
+        along = first[i] if written[0] <= written[1] else np.cross(n[i], first[i])
+        u = np.asarray(d, dtype=float) / np.linalg.norm(d)
+        sine = float(np.linalg.norm(np.cross(u, along)))
+        if not sine <= GEOMETRY_TOLERANCE:
+            raise GraspFileError(path, f"is {math.degrees(math.asin(min(sine, 1.0))):.3g} "
+                                 "degrees from the [ellipsoid]'s principal direction of the "
+                                 f"first radius there {np.round(along, 9).tolist()}",
+                                 i + 1, "object_direction")
+
+
 def parse_spatial(tables, path, name, tolerance, text,
-                  require_equilibrium: bool = True) -> SpatialGraspFile:
+                  require_equilibrium: bool = True, ellipsoid=None) -> SpatialGraspFile:
     """Check the ``[[contact]]`` tables of a spatial file and build its grasp.
 
     Raises
@@ -272,6 +412,9 @@ def parse_spatial(tables, path, name, tolerance, text,
         axes(2), axes(3))
     finger_radii = np.array([c[2][0] for c in parsed])
     object_radii = np.array([c[3][0] for c in parsed])
+    shape = None if ellipsoid is None else parse_ellipsoid(ellipsoid, path)
+    if shape is not None:
+        check_on_ellipsoid(shape, point, unit, object_radii, object_given, path)
     inside = inside_model_array(finger_radii, finger_local, object_radii, object_local)
     if not inside.all():
         i = int(np.flatnonzero(~inside)[0])
@@ -301,4 +444,5 @@ def parse_spatial(tables, path, name, tolerance, text,
     return SpatialGraspFile(str(path), name, grasps,
                             tuple(tuple(map(float, r)) for r in finger_radii),
                             tuple(tuple(map(float, r)) for r in object_radii),
-                            as_tuple(finger_given), as_tuple(object_given), tolerance, text)
+                            as_tuple(finger_given), as_tuple(object_given), tolerance, text,
+                            shape)

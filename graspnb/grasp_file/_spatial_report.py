@@ -103,4 +103,18 @@ def format_spatial_report(report: dict, grasp_file: SpatialGraspFile | None = No
                          f"  {_g(float(g.preload[0, i]), 4):>7}")
     if report.get("critical"):
         lines += format_critical(report["critical"])
+    if "simulation" in report:
+        s = report["simulation"]
+        if s.get("eigenvalue") is None:
+            lines.append(f"simulation: not run: {s['reason']}")
+        else:
+            agree = {True: "agrees with", False: "DISAGREES with", None: "cannot confirm"}[
+                s["agrees"]]
+            tips = (f"; pointed tips simulated as spheres of {s['pointed_radius']:g} mm, "
+                    f"where the model says {s['pointed_verdict'].upper()}"
+                    if "pointed_radius" in s else "")
+            lines.append(f"simulation (MuJoCo): slow-mode eigenvalue {s['eigenvalue']:.6g} "
+                         f"1/ms^2 ({s['status']}: resolution {s['resolution']:.2g}, noise "
+                         f"{s['noise']:.2g}), {agree} the static verdict{tips}; "
+                         f"{s['steps']} steps, {s['seconds']:.2f} s")
     return "\n".join(lines)

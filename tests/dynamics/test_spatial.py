@@ -290,3 +290,38 @@ def test_contact_normals_after_a_small_rotation(native, limit):
         assert max(errors) > 1e-10  # documents why libccd is used: fails if native improves
     else:
         assert max(errors) < limit
+
+
+def sphere_grasp(radius=25.0, tip=5.0, k=30.0, preload=3.0):
+    """Six sphere tips of radius ``tip`` at the axis ends of a sphere [mm]."""
+    R = np.full(3, radius)
+    points, _ = ellipsoids.axis_grasp(R)
+    grasp = ellipsoids.ellipsoid_grasp(R[None], np.eye(3)[None], np.zeros((1, 3)), points[None],
+                                       np.full((1, 6), tip), np.full((1, 6), k),
+                                       np.full((1, 6), preload))
+    return grasp, Ellipsoid(tuple(R))
+
+
+@pytest.mark.parametrize("axis", range(6))
+def test_sphere_rotations_are_neutral_and_translations_held(axis):
+    """A sphere's three rotations: |lambda| far below the resolution; translations ~ K/M.
+
+    Each motion kicked alone; the model (49.67 1/ms^2 for the translations) only to
+    compare. Measured: rotations |lambda| ~ 1e-15, translations 49.71 from the zero
+    crossings. Translations turn by 3.5 rad per 25-step block, past the fit's Nyquist
+    limit (it gave an alias, 29.1): they are fitted at 5 steps a block.
+    """
+    grasp, shape = sphere_grasp()
+    direction = np.eye(6)[axis]
+    s = dataclasses.replace(SETTINGS, kick_direction=tuple(direction),
+                            decimation=25 if axis >= 3 else 5)
+    model = SpatialModel(grasp, shape, s)
+    found = model.slow_mode_estimate()
+    assert not found.grew
+    if axis >= 3:
+        assert abs(found.eigenvalue) < 1e-3 * model.resolution
+    else:
+        M = mass_matrix(grasp, s)
+        expected = grasp.stiffness_matrices()[0][axis, axis] / M[axis, axis]
+        assert found.eigenvalue > 1e4 * model.resolution
+        assert abs(found.eigenvalue / expected - 1.0) < 3e-3
