@@ -111,7 +111,7 @@ def spatial_settings(grasp_file):
 
 
 def simulate_spatial(grasp_file, stable: bool | None = None, status: str | None = None) -> dict:
-    """Confirm a spatial verdict with MuJoCo (:mod:`graspnb.dynamics.spatial`).
+    r"""Confirm a spatial verdict with MuJoCo (:mod:`graspnb.dynamics.spatial`).
 
     The file's ``[ellipsoid]`` is the object (a free body); each finger is a body on a
     slide joint along its normal, its spring the contact's stiffness, pushing with the

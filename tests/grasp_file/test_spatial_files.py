@@ -262,13 +262,16 @@ def test_the_command_line_report_and_json(tmp_path):
     assert data["reason"] == grasp_file.analyze(example("ellipsoid_six_pointed"))["reason"]
 
 
-@pytest.mark.parametrize("option", [["--plot", "out.png"], ["--simulate"]])
-def test_plot_and_simulate_refuse_a_spatial_file_in_one_line(tmp_path, option):
+@pytest.mark.parametrize("option, file, phrase", [
+    (["--plot", "out.png"], "sphere_six_fingers", "spatial"),
+    (["--simulate"], "fig1_ffp_spatial_r70", "[ellipsoid] table"),
+])
+def test_plot_and_simulate_refuse_a_spatial_file_in_one_line(tmp_path, option, file, phrase):
     if option[0] == "--plot":
         option = ["--plot", tmp_path / "out.png"]
-    out = run_cli("analyze", EXAMPLES / "sphere_six_fingers.toml", *option)
+    out = run_cli("analyze", EXAMPLES / f"{file}.toml", *option)
     assert out.returncode == 2 and out.stdout == "" and out.stderr.count("\n") == 1
-    assert option[0] in out.stderr and "spatial" in out.stderr
+    assert option[0] in out.stderr and phrase in out.stderr
     assert not (tmp_path / "out.png").exists()
 
 

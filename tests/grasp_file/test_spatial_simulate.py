@@ -1,0 +1,93 @@
+"""``analyze --simulate`` on spatial files: the [ellipsoid] table and the MuJoCo check."""
+
+import json
+
+import pytest
+from conftest import EXAMPLES, run_cli, write
+
+from graspnb import grasp_file
+
+SPHERE = (EXAMPLES / "sphere_six_fingers.toml").read_text()
+ELLIPSOID = (EXAMPLES / "ellipsoid_six_flat.toml").read_text()
+TABLE = "[ellipsoid]\nsemi_axes = [25.0, 25.0, 25.0]   # [mm]: a sphere\n"
+ELLIPSOID_TABLE = ELLIPSOID[ELLIPSOID.index("[ellipsoid]"):ELLIPSOID.index("[[contact]]")]
+
+
+def test_the_examples_give_their_ellipsoid():
+    for name in ("ellipsoid_six_pointed", "ellipsoid_six_flat", "ellipsoid_four_flat"):
+        assert grasp_file.read_grasp_file(EXAMPLES / f"{name}.toml").ellipsoid.semi_axes == (
+            40.0, 30.0, 20.0)
+    assert grasp_file.read_grasp_file(EXAMPLES / "sphere_six_fingers.toml").ellipsoid.axes == (
+        (1.0, 0.0, 0.0), (0.0, 1.0, 0.0), (0.0, 0.0, 1.0))
+
+
+@pytest.mark.parametrize("old, new, field, phrase", [
+    (TABLE, TABLE.replace("25.0, 25.0, 25.0", "25.0, -25.0, 25.0"), "ellipsoid.semi_axes",
+     "3 finite positive numbers"),
+    (TABLE, TABLE.replace("25.0, 25.0, 25.0", "25.0, 25.0"), "ellipsoid.semi_axes",
+     "got 2 values"),
+    (TABLE, TABLE + "axes = [[1, 0, 0], [0, 1, 0], [0, 0.1, 1]]\n", "ellipsoid.axes",
+     "orthonormal"),
+    (TABLE, TABLE + "center = [0, 0, 0]\n", "ellipsoid.center", "did you mean 'centre'"),
+    # Off the surface by 1e-3 mm, 4e-5 of 25 mm (the tolerance 1e-5).
+    (TABLE, TABLE + "centre = [0.001, 0.0, 0.0]\n", "contact 1: point", "mm off the"),
+    ("normal = [0.0, -1.0, 0.0]", "normal = [0.001, -1.0, 0.0]", "contact 3: normal",
+     "rad from the [ellipsoid]'s inward normal"),
+    ("object_radius = 25.0\nstiffness = 30.0\npreload = 3.0\n\n[[contact]]\npoint = [0.0, -25.0",
+     "object_radius = 25.01\nstiffness = 30.0\npreload = 3.0\n\n[[contact]]\npoint = [0.0, -25.0",
+     "contact 3: object_radii", "the [ellipsoid]'s there are"),
+])
+def test_a_bad_ellipsoid_table_is_one_line_naming_the_field(tmp_path, old, new, field, phrase):
+    assert old in SPHERE
+    path = write(tmp_path, SPHERE.replace(old, new, 1))
+    with pytest.raises(grasp_file.GraspFileError) as err:
+        grasp_file.read_grasp_file(path)
+    message = str(err.value)
+    assert "\n" not in message and f": {field}:" in message and phrase in message
+
+
+def test_a_wrong_principal_direction_is_refused(tmp_path):
+    text = ELLIPSOID.replace("object_direction = [0.0, 0.0, 1.0]   # tangent along the first "
+                             "radius", "object_direction = [-0.5, 0.866025403784, 0.0]", 1)
+    with pytest.raises(grasp_file.GraspFileError, match="contact 1: object_direction: is 90 "):
+        grasp_file.read_grasp_file(write(tmp_path, text))
+
+
+def test_a_planar_file_refuses_the_table(tmp_path):
+    text = (EXAMPLES / "fig1_ffp_r50.toml").read_text() + "\n" + TABLE
+    with pytest.raises(grasp_file.GraspFileError, match="ellipsoid: is for spatial files only"):
+        grasp_file.read_grasp_file(write(tmp_path, text))
+
+
+def test_a_run_that_would_take_too_long_is_refused_up_front(tmp_path):
+    path = write(tmp_path, SPHERE.replace("stiffness = 30.0", "stiffness = 3e6"))
+    out = run_cli("analyze", path, "--simulate")
+    assert out.returncode == 2 and out.stdout == "" and out.stderr.count("\n") == 1
+    assert "--simulate: would take about" in out.stderr and "soften the springs" in out.stderr
+
+
+@pytest.mark.slow
+@pytest.mark.parametrize("name, status", [
+    ("ellipsoid_six_pointed", "unstable"),  # pointed tips simulated as 0.5 mm spheres
+    ("ellipsoid_six_flat", "stable"),
+    ("sphere_six_fingers", "marginal"),  # three neutral rotations: lambda ~ 1e-16
+    # The slide along the long axis under four flat faces is neutral, but the fit of that
+    # drift reports 0.19 1/ms^2 (0.83 kicked along it alone): a known disagreement.
+    pytest.param("ellipsoid_four_flat", "marginal", marks=pytest.mark.xfail(
+        reason="the fit does not pair a neutral slide under flat box tips", strict=True)),
+])
+def test_simulate_confirms_the_examples_verdicts(name, status):
+    out = run_cli("analyze", EXAMPLES / f"{name}.toml", "--simulate", "--json")
+    assert out.returncode == 0, out.stderr
+    s = json.loads(out.stdout)["simulation"]
+    assert s["model"] == "mujoco" and s["status"] == status and s["agrees"] is True
+    if name == "ellipsoid_six_pointed":
+        assert s["pointed_radius"] == 0.5 and s["pointed_verdict"] == "unstable"
+
+
+@pytest.mark.slow
+def test_simulate_report_says_mujoco_and_the_verdict():
+    out = run_cli("analyze", EXAMPLES / "ellipsoid_six_flat.toml", "--simulate")
+    assert out.returncode == 0
+    line = [x for x in out.stdout.splitlines() if x.startswith("simulation")][0]
+    assert "MuJoCo" in line and "agrees with the static verdict" in line
