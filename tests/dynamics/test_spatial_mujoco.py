@@ -151,9 +151,11 @@ OTHER_KINDS = {
         lambda r: pair_grasp(r, preload=(0.7, 0.7, 1.0, 1.0, 1.0, 1.0)), (0.5, 49.0),
         (0.92, 1.04), LONG_RECORDS, ">"),
     # The long semi-axis a [mm] with the long pair's tips at 8 mm: stable for a < a*. Below
-    # a* - 0.25 mm another rotation (0.0059 1/ms^2) is the slowest: a narrow bracket.
+    # a* - 0.25 mm another rotation (0.0059 1/ms^2) is the slowest: a narrow bracket, and
+    # long records (with the default ones a change of 1e-14 mm in a* made the fit take
+    # the other mode at one point).
     "long semi-axis, tips 8 mm": (lambda a: pair_grasp(8.0, (a, 15.0, 12.0)), (16.0, 30.0),
-                                  (0.99, 1.01), SETTINGS, "<"),
+                                  (0.99, 1.01), LONG_RECORDS, "<"),
 }
 
 
