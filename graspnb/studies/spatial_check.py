@@ -75,7 +75,7 @@ def model_threshold(make_grasp: Callable[[float], SpatialGraspArray], bracket):
     Returns
     -------
     graspnb.model.search.Change
-        ``value`` [the parameter's unit], ``uncertainty``, ``stable_side``.
+        ``value`` [the parameter's unit], ``uncertainty``, ``stable_above``.
     """
     def evaluate(_rows, x):
         x = np.asarray(x, dtype=float)
