@@ -406,7 +406,7 @@ def slow_mode_from_records(plus, minus, steps: int, dt: float, order: int, settl
     the linear response; a record shorter than ``steps + 1`` rows was cut short at
     ``growth_limit`` [mm] by a growing mode. ``order`` poles are fitted after
     ``settle`` [ms]; ``dt`` [ms] is the step. With ``decimation`` k > 1 the fit sees
-    means over blocks of k steps (:func:`_decimated`), so that a pencil spans k times
+    means over blocks of k steps (``_decimated``), so that a pencil spans k times
     longer; its poles are :math:`z^k`, and the slow pair's k-th roots (principal: slow
     poles turn by far less than pi/k per step) give the same identity.
     """

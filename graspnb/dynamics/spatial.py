@@ -162,8 +162,9 @@ class SpatialSettings:
         ``(vx, vy, vz, wx, wy, wz)`` per unit kick [1, 1, 1, 1/mm, 1/mm, 1/mm] (angular
         velocities are these over ``rotation_scale``); generic by default.
     coordinates : tuple of str
-        The object's pose coordinates recorded and fitted (:data:`COORDINATES`); leave
-        out motions that are neutral and not kicked (a sphere's rotations).
+        The object's pose coordinates recorded and fitted
+        (:data:`graspnb.model.spatial.COORDINATES`); leave out motions that are neutral and
+        not kicked (a sphere's rotations).
     rotation_scale : float  [mm]
         The rotation channels are the rotation vector times this.
     object_mass : float  [g]

@@ -328,7 +328,7 @@ def parse_grasp(text: str, path="<string>", equilibrium_tolerance=None,
     """Check the text of a grasp file and build its grasp.
 
     A file whose points have three components is spatial
-    (:mod:`graspnb.grasp_file._spatial`); then the result is a ``SpatialGraspFile``,
+    (``graspnb.grasp_file._spatial``); then the result is a ``SpatialGraspFile``,
     otherwise a :class:`GraspFile`.
 
     Parameters

@@ -37,7 +37,7 @@ def analyze(grasp_file: GraspFile) -> dict:
     (the outline's kind, or None) and ``units``. Contacts are numbered from 1.
 
     A spatial file (``SpatialGraspFile``) gets the same keys in six coordinates
-    (:func:`graspnb.grasp_file._spatial_report.analyze_spatial`).
+    (``graspnb.grasp_file._spatial_report.analyze_spatial``).
     """
     if grasp_file.spatial:
         from ._spatial_report import analyze_spatial

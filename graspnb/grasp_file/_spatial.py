@@ -102,7 +102,7 @@ class SpatialGraspFile:
         The object, if the file gives an ``[ellipsoid]`` table (checked against the
         contacts).
     equilibrium_tolerance : float
-        Relative (:meth:`SpatialGraspArray.equilibrium_residual`).
+        Relative (:meth:`graspnb.model.spatial.SpatialGraspArray.equilibrium_residual`).
     text : str
         The file's text.
     """

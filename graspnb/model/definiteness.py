@@ -114,7 +114,11 @@ class Terms:
 
 @dataclass(frozen=True, eq=False)
 class Verdicts:
-    """The second-order test of every grasp (the fields of :class:`StabilityArray`)."""
+    """The second-order test of every grasp.
+
+    The fields of :class:`graspnb.model.stability.StabilityArray`, before the unloaded
+    contacts are taken into account.
+    """
 
     status: np.ndarray
     dof: np.ndarray

@@ -7,7 +7,7 @@ in :mod:`graspnb.model.definiteness`), fed the spatial terms:
 
 1. Motions about the centroid c of the contact points,
    :math:`(\Delta\mathbf{t}, \mathbf{J}^{1/2}\Delta\boldsymbol{\phi})` with
-   :math:`\mathbf{J}` the second moment of the contacts about c (:func:`_turn_scale`):
+   :math:`\mathbf{J}` the second moment of the contacts about c (``_turn_scale``):
    every entry of K is in N/mm, a motion's norm is the RMS displacement of the contact
    points, and a rigid motion of the grasp or a change of unit acts on K by an orthogonal
    congruence or a scale. (In the plane J is :math:`L^2`, L the contacts' RMS distance
@@ -19,7 +19,7 @@ in :mod:`graspnb.model.definiteness`), fed the spatial terms:
    bound; margins in N/mm per mm of RMS contact motion; unloaded contacts as in the plane.
 
 A spring or a preload term :data:`graspnb.model.definiteness.STIFF_RATIO` times stiffer
-than every other term is resolved apart, as in the plane (:func:`_split_stiff`): as it grows,
+than every other term is resolved apart, as in the plane (``_split_stiff``): as it grows,
 the verdict and the margin tend to those of the constraint it becomes.
 """
 

@@ -16,7 +16,7 @@ Sampling (:func:`sample_geometry`):
 - finger stiffnesses log-uniform in [10, 100] N/mm, independently per finger; preloads the
   pairs' balancing weights scaled so the largest is :data:`PRELOAD`.
 
-Chunks of :data:`CHUNK` grasps run on worker processes (:mod:`graspnb.studies._chunks`);
+Chunks of :data:`CHUNK` grasps run on worker processes (``graspnb.studies._chunks``);
 the numbers depend on the seed and the sample size only.
 """
 
@@ -39,10 +39,12 @@ SIZE = 30.0
 PRELOAD = 5.0
 #: Tip shapes compared, by name: finger radius [mm] (0 pointed, inf flat).
 TIPS = {"pointed": 0.0, "sphere 5 mm": 5.0, "flat": np.inf}
+#: Grasps per chunk (one random stream and one batch of verdicts each).
 CHUNK = 10_000
 #: Seconds per grasp and tip on this project's 2-core machine (benchmarks/RESULTS.md),
 #: for the estimate that refuses a run beyond :data:`MAX_SECONDS`.
 SECONDS_PER_GRASP = 1.5e-5
+#: The longest run allowed [s]; a longer estimate is refused up front.
 MAX_SECONDS = 3600.0
 
 
