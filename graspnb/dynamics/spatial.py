@@ -194,7 +194,7 @@ class SpatialSettings:
         Use MuJoCo's native convex collider (its default) instead of libccd. Off: the
         native one's contact normal of a sphere on an ellipsoid is off by about 1e-8
         whatever the pose (noise that swamps the slow mode's small torques), libccd's
-        by about 1e-7 of the rotation (measured in tests/dynamics/test_spatial_mujoco.py).
+        by about 1e-7 of the rotation (both measured by the MuJoCo tests).
     growth_limit : float  [mm]
         A record stops once a channel moves more than this (the motion stays linear).
     extra_poles : int
