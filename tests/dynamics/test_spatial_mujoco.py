@@ -11,11 +11,11 @@ from graspnb.dynamics.spatial import (
     Ellipsoid,
     SpatialModel,
     SpatialSettings,
-    inertia_tensor,
     scene_xml,
 )
 from graspnb.dynamics.threshold import resolved_threshold, simulated_threshold
 from graspnb.studies import ellipsoids
+from graspnb.studies.spatial_check import mass_matrix, model_eigenvalue
 
 SEMI = (20.0, 15.0, 12.0)
 PRELOAD = (1.0, 1.0, 1.5, 1.5, 1.5, 1.5)
@@ -43,28 +43,6 @@ def pair_grasp(r, semi=SEMI, pair=0, others=50.0, k=20.0, preload=PRELOAD):
                                        points[None], radii[None], np.full((1, 6), k),
                                        np.asarray(preload, dtype=float)[None])
     return grasp, Ellipsoid(tuple(semi))
-
-
-def mass_matrix(grasp, s):
-    """The inertia the object's pose sees: the body about O, plus the sliders that follow it."""
-    c = np.asarray(s.centre_of_mass, dtype=float)
-    C = np.array([[0, -c[2], c[1]], [c[2], 0, -c[0]], [-c[1], c[0], 0]])
-    M = np.zeros((6, 6))
-    M[:3, :3] = s.object_mass * np.eye(3)
-    M[:3, 3:], M[3:, :3] = -s.object_mass * C, s.object_mass * C
-    M[3:, 3:] = inertia_tensor(s.object_inertia) - s.object_mass * C @ C
-    for row, rigid in zip(grasp.constraint_rows()[0], grasp.rigid[0], strict=True):
-        if not rigid:  # a slider along the normal moves by the contact's compression
-            M += s.slider_mass * np.outer(row, row)
-    return M
-
-
-def model_eigenvalue(grasp, s):
-    """Smallest lambda of K_tot v = lambda M v [1/ms^2]."""
-    K = grasp.stiffness_matrices()[0]
-    L_inv = np.linalg.inv(np.linalg.cholesky(mass_matrix(grasp, s)))
-    A = L_inv @ K @ L_inv.T
-    return np.linalg.eigvalsh(0.5 * (A + A.T))[0]
 
 
 def model_threshold(make, lo, hi):
