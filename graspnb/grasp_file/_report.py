@@ -99,6 +99,14 @@ def _clean_matrix(matrix):
             for p, row in enumerate(matrix)]
 
 
+def simulation_line(s: dict, ran) -> str:
+    """The report's line on a simulation: why it did not run, or ``ran(agreement)``."""
+    if s.get("eigenvalue") is None:
+        return f"simulation: not run: {s['reason']}"
+    return ran({True: "agrees with", False: "DISAGREES with", None: "cannot confirm"}[
+        s["agrees"]])
+
+
 def _names(numbers) -> str:
     numbers = [str(i) for i in numbers]
     return numbers[0] if len(numbers) == 1 else ", ".join(numbers[:-1]) + " and " + numbers[-1]
@@ -198,16 +206,12 @@ def format_report(report: dict, grasp_file: GraspFile | None = None) -> str:
         lines += format_critical(report["critical"])
     if "simulation" in report:
         s = report["simulation"]
-        if s.get("eigenvalue") is None:
-            lines.append(f"simulation: not run: {s['reason']}")
-        else:
-            agree = {True: "agrees with", False: "DISAGREES with", None: "cannot confirm"}[
-                s["agrees"]]
-            lines.append(f"simulation (pymunk force model): slow-mode eigenvalue "
-                         f"{s['eigenvalue']:.6g} 1/ms^2 ({_simulated_status(s)}"
-                         f"), {agree} the static verdict; mass x eigenvalue = "
-                         f"{s['mass'] * s['eigenvalue']:.6g} N/mm against the margin "
-                         f"{_g(report['margin'])}; {s['steps']} steps, {s['seconds']:.2f} s")
+        lines.append(simulation_line(s, lambda agree: (
+            f"simulation (pymunk force model): slow-mode eigenvalue "
+            f"{s['eigenvalue']:.6g} 1/ms^2 ({_simulated_status(s)}"
+            f"), {agree} the static verdict; mass x eigenvalue = "
+            f"{s['mass'] * s['eigenvalue']:.6g} N/mm against the margin "
+            f"{_g(report['margin'])}; {s['steps']} steps, {s['seconds']:.2f} s")))
     if grasp_file is not None and grasp_file.outline is None and report.get("plot"):
         lines.append("plot: the file gives no [outline], so only the object's surfaces at the "
                      "contacts are drawn")

@@ -64,7 +64,7 @@ def analyze_spatial(grasp_file: SpatialGraspFile) -> dict:
 def format_spatial_report(report: dict, grasp_file: SpatialGraspFile | None = None) -> str:
     """The readable report of :func:`analyze_spatial` (numbers below 1e-12 of their row's
     largest printed as 0; the JSON keeps them)."""
-    from ._report import _clean, _clean_matrix, _g, format_critical
+    from ._report import _clean, _clean_matrix, _g, format_critical, simulation_line
 
     lines = [f"{report['file']}" + (f" ({report['name']})" if report.get("name") else "")
              + f": {report['contacts']} contacts, spatial"]
@@ -105,16 +105,12 @@ def format_spatial_report(report: dict, grasp_file: SpatialGraspFile | None = No
         lines += format_critical(report["critical"])
     if "simulation" in report:
         s = report["simulation"]
-        if s.get("eigenvalue") is None:
-            lines.append(f"simulation: not run: {s['reason']}")
-        else:
-            agree = {True: "agrees with", False: "DISAGREES with", None: "cannot confirm"}[
-                s["agrees"]]
-            tips = (f"; pointed tips simulated as spheres of {s['pointed_radius']:g} mm, "
-                    f"where the model says {s['pointed_verdict'].upper()}"
-                    if "pointed_radius" in s else "")
-            lines.append(f"simulation (MuJoCo): slow-mode eigenvalue {s['eigenvalue']:.6g} "
-                         f"1/ms^2 ({s['status']}: resolution {s['resolution']:.2g}, noise "
-                         f"{s['noise']:.2g}), {agree} the static verdict{tips}; "
-                         f"{s['steps']} steps, {s['seconds']:.2f} s")
+        tips = (f"; pointed tips simulated as spheres of {s['pointed_radius']:g} mm, "
+                f"where the model says {s['pointed_verdict'].upper()}"
+                if "pointed_radius" in s else "")
+        lines.append(simulation_line(s, lambda agree: (
+            f"simulation (MuJoCo): slow-mode eigenvalue {s['eigenvalue']:.6g} "
+            f"1/ms^2 ({s['status']}: resolution {s['resolution']:.2g}, noise "
+            f"{s['noise']:.2g}), {agree} the static verdict{tips}; "
+            f"{s['steps']} steps, {s['seconds']:.2f} s")))
     return "\n".join(lines)
