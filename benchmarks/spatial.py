@@ -9,7 +9,7 @@ Rows, interleaved round by round so that the machine's load falls on each alike:
 
 - ``spatial_survey`` of 100,000 geometries with one tip shape (sampling included) on 1 and
   2 workers, and with its three tip shapes on 2 workers;
-- the same verdicts one grasp at a time (``assess_spatial`` on arrays of one), timed on
+- the same verdicts one grasp at a time (``assess_many`` on arrays of one), timed on
   ``--loop`` grasps and scaled to 100,000.
 
 Medians and minima over ``--repeat`` rounds.
@@ -25,7 +25,7 @@ import time
 import numpy as np
 
 from graspnb.model.spatial import SpatialGraspArray
-from graspnb.model.spatial_stability import assess_spatial
+from graspnb.model.stability import assess_many
 from graspnb.studies import spatial_survey as ss
 
 SAMPLES = 100_000
@@ -45,7 +45,7 @@ def _loop(n):
     for i in range(n):
         one = SpatialGraspArray(*(getattr(grasps, f)[i:i + 1] for f in FIELDS),
                                 equilibrium_tolerance=1e-8)
-        assess_spatial(one, spectrum=False)
+        assess_many(one, spectrum=False)
     return (time.perf_counter() - start) * SAMPLES / n
 
 

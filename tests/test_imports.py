@@ -26,8 +26,8 @@ def modules_after(code: str) -> set:
     f"spatial.from_planar(read_grasp_file({str(EXAMPLES / 'fig1_ffp_r50.toml')!r}).grasp)"
     ".stiffness_matrices()",
     "import numpy as np; from graspnb.studies import ellipsoids; "
-    "from graspnb.model.spatial_stability import assess_spatial; "
-    "p, _ = ellipsoids.axis_grasp(np.array([[3.0, 2, 1]])); assess_spatial("
+    "from graspnb import assess_many; "
+    "p, _ = ellipsoids.axis_grasp(np.array([[3.0, 2, 1]])); assess_many("
     "ellipsoids.ellipsoid_grasp([[3.0, 2, 1]], [np.eye(3)], [[0.0] * 3], p, 0.0, 30.0, 3.0))",
     f"from graspnb import cli; cli.main(['analyze', {str(EXAMPLES / 'fig1_ffp_r50.toml')!r}])",
     f"from graspnb import cli; cli.main(['analyze', {str(EXAMPLES / 'fig1_ffp_r50.toml')!r},"

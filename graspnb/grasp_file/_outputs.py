@@ -131,7 +131,7 @@ def simulate_spatial(grasp_file, stable: bool | None = None, status: str | None 
     """
     from ..dynamics.base import SimulationError
     from ..dynamics.spatial import Ellipsoid, SpatialModel, timed_estimate
-    from ..model.spatial_stability import assess_spatial
+    from ..model.stability import assess_many
 
     grasp = grasp_file.grasps
     radii = grasp.finger_radii[0]
@@ -162,7 +162,7 @@ def simulate_spatial(grasp_file, stable: bool | None = None, status: str | None 
     pointed = radii[:, 0] == 0
     if pointed.any():
         r = settings.pointed_radius
-        verdict = assess_spatial(grasp.replace(finger_radii=np.where(
+        verdict = assess_many(grasp.replace(finger_radii=np.where(
             pointed[None, :, None], r, grasp.finger_radii)))
         out |= {"pointed_radius": r, "pointed_verdict": str(verdict.status[0])}
     return out

@@ -15,7 +15,7 @@ import re
 import numpy as np
 
 from ..model.spatial import SpatialGraspArray, inside_model_array
-from ..model.spatial_stability import assess_spatial
+from ..model.stability import assess_many
 from ._critical import MAX_OFFSET, _Family, _length
 from ._read import GraspFileError
 from ._spatial import SpatialGraspFile, why_outside
@@ -127,5 +127,5 @@ class SpatialFamily(_Family):
         else:  # offset along the normal: the preload stays on its line
             fields["position"][:, j] = b.position[0, j] + values[:, None] * b.direction[0, j]
         batch = SpatialGraspArray(**fields, equilibrium_tolerance=b.equilibrium_tolerance)
-        return assess_spatial(batch, spectrum=False)
+        return assess_many(batch, spectrum=False)
 

@@ -4,7 +4,7 @@ from __future__ import annotations
 
 import numpy as np
 
-from ..model.spatial_stability import assess_spatial, spatial_reason
+from ..model.stability import Stability, assess_many
 from ._spatial import SpatialGraspFile
 
 SPATIAL_UNITS = {"length": "mm", "force": "N", "angle": "rad",
@@ -18,7 +18,7 @@ SPATIAL_UNITS = {"length": "mm", "force": "N", "angle": "rad",
 
 def verdict(grasp_file: SpatialGraspFile):
     """:func:`graspnb.model.spatial_stability.assess_spatial` of the file's grasp."""
-    return assess_spatial(grasp_file.grasps)
+    return assess_many(grasp_file.grasps)
 
 
 def analyze_spatial(grasp_file: SpatialGraspFile) -> dict:
@@ -43,7 +43,7 @@ def analyze_spatial(grasp_file: SpatialGraspFile) -> dict:
         "contacts": grasps.n_contacts,
         "stable": bool(found.stable[0]),
         "status": str(found.status[0]),
-        "reason": spatial_reason(found, 0, rigid.size),
+        "reason": Stability.from_verdicts(found, 0, rigid.size, grasps.motion_text).reason,
         "dof": dof,
         "margin": float(found.margin[0]),
         "scaled_margin": float(found.relative_margin[0]),

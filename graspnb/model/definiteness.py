@@ -1,12 +1,13 @@
 r"""The numerical test of a verdict: is K_tot positive definite, beyond rounding?
 
-The steps of :func:`graspnb.model.stability.assess_many`, each a function: the contacts'
-terms about the centroid (:func:`_terms`, with terms far stiffer than the rest taken out
-as exact limits, :func:`_split_stiff`), the motions the rigid contacts leave free
-(:func:`_free_motions`), the stiffness on them in a basis adapted to the springs
-(:func:`_reduced`), and the sign of its smallest eigenvalue against a derived rounding
-bound (:func:`_decide`); :func:`_spectrum` adds the eigenvalues and modes.
-:func:`definiteness` runs them on a batch of grasps.
+The steps of :func:`graspnb.model.stability.assess_many`, each a function, the same in
+the plane and in space: the contacts' terms about the centroid (:func:`verdict_terms`,
+with terms far stiffer than the rest taken out as exact limits, :func:`_split_planar` and
+:func:`_split_spatial`), the motions the rigid contacts leave free (:func:`_free_motions`),
+the stiffness on them in a basis adapted to the springs (:func:`_reduced`), and the sign
+of its smallest eigenvalue against a derived rounding bound (:func:`_decide`);
+:func:`_spectrum` adds the eigenvalues and modes. :func:`definiteness` runs them on a
+batch of grasps.
 """
 
 from __future__ import annotations
@@ -15,18 +16,14 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from .grasp import GraspArray
+from .grasp import Grasps, _norm, congruence
 
 _EPS = np.finfo(float).eps
+_J = np.array([[0.0, -1.0], [1.0, 0.0]])
 
 
 def _frobenius(M):
     return np.sqrt(np.sum(M**2, axis=(-2, -1)))
-
-
-def _congruence_sum(T, K):
-    r"""Eq. 6: :math:`\sum_i \mathbf{T}_i^T \mathbf{K}_i \mathbf{T}_i` over axis 1 (contacts)."""
-    return (np.swapaxes(T, -1, -2) @ K @ T).sum(axis=1)
 
 
 def _jacobi_eigh(K, sweeps: int = 8):
@@ -83,7 +80,8 @@ def _jacobi_eigh(K, sweeps: int = 8):
 
 
 #: A spring (or a preload term along one axis of a contact) this many times stiffer than
-#: everything else is handled as its exact limit plus the rest (see :func:`_split_stiff`).
+#: everything else is handled as its exact limit plus the rest (see :func:`_split_planar`
+#: and :func:`_split_spatial`).
 STIFF_RATIO = 1e8
 
 
@@ -129,40 +127,34 @@ class Verdicts:
     modes: np.ndarray
 
 
-def _terms(grasps: GraspArray, active, shared=None) -> Terms:
-    """Springs and the rest of every contact, about the centroid.
+def verdict_terms(grasps: Grasps, active, shared=None) -> Terms:
+    """Springs and the rest of every contact, about the centroid, in the plane or in space.
 
-    Step 1 of :func:`graspnb.model.stability.assess_many`. ``shared`` (a dict, see
-    :func:`graspnb.model.stability.assess_variants`) keeps what depends only on the points.
+    Step 1 of :func:`graspnb.model.stability.assess_many`. The grasp gives its frame
+    (``_verdict_frame``: T about the centroid in coordinates whose norm is the RMS contact
+    motion, and a frame-free bound on T's entries) and its contact terms
+    (``_verdict_springs``); terms far stiffer than the rest are taken out as exact limits
+    (:func:`_split_planar` or :func:`_split_spatial`: the terms that can grow without
+    bound differ). ``shared`` (a dict, see :func:`graspnb.model.stability.assess_variants`)
+    keeps what depends only on the points.
     """
-    m, n = grasps.position.shape[:2]
     shared = {} if shared is None else shared
-    if "T" not in shared:
-        shared["reference"] = grasps.reference()
-        shared["T"] = grasps.transformations("centroid")
-    centroid, length = shared["reference"]
-    T = shared["T"]
-    # Each contact: springs along its local x, y, theta (inf: a constraint) and the
-    # preload-driven part G_i (for Eq. 5, the normal spring k_n e_y e_y^T and the rest).
-    G_local, springs = grasps.contact_terms(active)
-    b = T.reshape(m, 3 * n, 3)
-    k = springs.reshape(m, 3 * n)
-    G_local, b, k, stiff = _split_stiff(T, G_local, b, k)
-    G = _congruence_sum(T, G_local)
-    # Magnitudes of the terms summed; |cos|, |sin| <= 1 keeps the bound the same in any frame.
-    T_bar = np.abs(T)
-    T_bar[..., :2, :2] = 1.0
-    A_G = _congruence_sum(T_bar, np.abs(G_local))
-    # Conditioning of the data: points given far from their centroid, and K_A + K_B
+    if "frame" not in shared:
+        shared["frame"] = grasps._verdict_frame()
+    centroid, length, T, T_bar, turn = shared["frame"]
+    G_local, b, k = grasps._verdict_springs(T, active)
+    split = _split_planar if grasps.dimension == 2 else _split_spatial
+    G_local, b, k, stiff = split(grasps, T, G_local, b, k, active)
+    G = congruence(T, G_local).sum(axis=1)
+    A_G = congruence(T_bar, np.abs(G_local)).sum(axis=1)
+    # Conditioning of the data: points given far from their centroid, and curvatures
     # cancelling on a concave surface, cost digits before any of this starts.
-    far = 1.0 + np.max(np.hypot(*grasps.position.transpose(2, 0, 1)), axis=1) / length
-    ka, kb = grasps.finger_curvature, grasps.object_curvature
-    finite = np.isfinite(ka) & np.isfinite(kb)
-    cancel = np.where(finite, (np.abs(ka) + np.abs(kb)) / np.where(finite, ka + kb, 1.0), 1.0)
-    gamma = (20 * n + 10) * _EPS * far * np.max(cancel, axis=1)
+    n = grasps.n_contacts
+    far = 1.0 + np.max(_norm(grasps.position), axis=1) / length
+    gamma = (20 * n + 10) * _EPS * far * np.max(grasps.cancellation(), axis=1)
     soft = np.where(np.isinf(k) | stiff, 0.0, np.abs(k))
     spring_norm = 10 * _EPS * far * np.sqrt(np.sum(soft * np.sum(b**2, axis=-1), axis=1))
-    return Terms(centroid, length, T, b, k, stiff, G, A_G, gamma, spring_norm)
+    return Terms(centroid, length, T, b, k, stiff, G, A_G, gamma, spring_norm, turn)
 
 
 def stiff_terms(mags, fixed) -> np.ndarray:
@@ -188,8 +180,8 @@ def stiff_terms(mags, fixed) -> np.ndarray:
     return stiff
 
 
-def _split_stiff(T, G_local, b, k):
-    """Take springs and preload terms far stiffer than the rest out of the sum.
+def _split_planar(grasps, T, G_local, b, k, active):
+    """Take springs and preload terms far stiffer than the rest out of the sum (the plane).
 
     A spring of stiffness 1e100 among ones of 30 N/mm, or the turn of a tip of radius
     1e30 mm (its preload term :math:`F_{n0}/(K_A + K_B)` about the contact), cannot be
@@ -234,6 +226,65 @@ def _split_stiff(T, G_local, b, k):
     k = np.concatenate([k, weights.reshape(m, -1)], axis=1)
     stiff = stiff & ~np.isinf(k)
     return G_local, b, k, stiff
+
+
+def _split_spatial(grasps, T, G_local, b, k, active):
+    r"""Springs and rolling terms far stiffer than the rest, taken out as exact limits.
+
+    As in the plane (:func:`_split_planar`). Of a contact's preload terms only
+    the rolling block :math:`\mathbf{K}_{rr} = F_{n0}\mathbf{J}\mathbf{P}\mathbf{J}^T`
+    (:math:`\mathbf{P}` the relative compliance) is unbounded: a flat finger on a nearly
+    flat face rolls with stiffness :math:`F_{n0}
+ho_B`. With :math:`\mathbf{P}`'s
+    eigenvalues :math:`p_1 \ge p_2` (:math:`p_2 = \det\mathbf{P}/p_1`, exactly) and
+    directions :math:`q_1, q_2`, a term :math:`F_{n0} p_1` that is
+    :data:`STIFF_RATIO` times every other term becomes a signed
+    spring along its row :math:`(0, \mathbf{J}q_1, 0)^T\mathbf{T}_i`, and the block keeps
+    :math:`F_{n0} p_2 (\mathbf{J}q_2)(\mathbf{J}q_2)^T`, so the two never meet in a sum.
+    """
+    m, n = k.shape
+    preload = np.where(active, grasps.preload, 0.0)
+    spring_mag = np.where(np.isinf(k), 0.0, k) * np.sum(b**2, axis=-1)
+    P = grasps.relative_compliance()
+    a, d = P[..., 0, 0], P[..., 1, 1]
+    c = 0.5 * (P[..., 0, 1] + P[..., 1, 0])
+    # Halves first: entries near the largest float must not overflow in a sum.
+    diff = 0.5 * a - 0.5 * d
+    half = np.hypot(diff, c)
+    p1 = 0.5 * a + 0.5 * d + half
+    # The eigenvector of p1 from whichever row is the larger (stable for any split).
+    first = np.abs(diff + half) >= np.abs(half - diff)
+    q = np.where(first[..., None], np.stack([diff + half, c], -1),
+                 np.stack([c, half - diff], -1))
+    norm = np.hypot(q[..., 0], q[..., 1])[..., None]  # no squares: entries may be huge
+    q = np.where(norm > 0, q / np.where(norm > 0, norm, 1.0), np.array([1.0, 0.0]))
+    Jq1 = q @ _J.T
+    Jq2 = np.stack([-Jq1[..., 1], Jq1[..., 0]], axis=-1)
+    local_row = np.zeros((m, n, 6))
+    local_row[..., 3:5] = Jq1
+    row = np.einsum("mnk,mnkj->mnj", local_row, T)
+    with np.errstate(over="ignore"):
+        weight = preload * p1  # inf past the largest float: then that roll is a constraint
+    overflow = np.isinf(weight)
+    geometric_mag = np.where(overflow, 0.0, np.abs(weight)) * np.sum(row**2, axis=-1)
+    rows_size = np.sum(T**2, axis=-1)
+    rest = G_local.copy()
+    rest[..., 3:5, 3:5] = 0.0
+    rough = np.max(np.abs(rest) * np.sqrt(rows_size[..., :, None] * rows_size[..., None, :]),
+                   axis=(-2, -1))
+    mags = np.concatenate([spring_mag, geometric_mag], axis=1)
+    marks = stiff_terms(mags, np.max(rough, axis=1))
+    springs, geometric = marks[:, :n] & ~np.isinf(k), marks[:, n:] | overflow
+    if not geometric.any():
+        return G_local, b, k, springs
+    with np.errstate(invalid="ignore", divide="ignore"):
+        p2 = np.where(p1 > 0, grasps.relative_compliance_det() / np.where(p1 > 0, p1, 1.0), 0.0)
+    kept = (preload * p2)[..., None, None] * Jq2[..., :, None] * Jq2[..., None, :]
+    G_local = G_local.copy()
+    G_local[..., 3:5, 3:5] = np.where(geometric[..., None, None], kept, G_local[..., 3:5, 3:5])
+    return (G_local, np.concatenate([b, np.where(geometric[..., None], row, 0.0)], axis=1),
+            np.concatenate([k, np.where(geometric, weight, 0.0)], axis=1),
+            np.concatenate([springs, geometric & ~overflow], axis=1))
 
 
 def _free_motions(terms: Terms, equilibrium_tolerance: float):
@@ -297,7 +348,7 @@ def _reduced(terms: Terms, g, Y, shared=None):
             shared[key] = (g, k, W, S, stiff_part, stiff_bound, stiff_columns)
     else:
         # The stiff rows' range R and null space N within Y: their stiffness is summed
-        # on R only, so it never meets the soft terms on N (see _split_stiff).
+        # on R only, so it never meets the soft terms on N (see _split_planar).
         C = np.where(stiff[..., None], b @ Y, 0.0)
         _, sv, Qt = np.linalg.svd(C)
         W = Y @ np.swapaxes(Qt, 1, 2)
@@ -338,7 +389,7 @@ def _decide(terms: Terms, g, K, A, S, skew, stiff_columns):
     # A motion that nothing resists (free to slide along frictionless fingers) has
     # only rounding in its row; scaling that up to 1 would swamp every other motion,
     # so no scale goes below the working precision of the largest (of the motions that
-    # no stiff term touches: those are resolved apart, see _split_stiff).
+    # no stiff term touches: those are resolved apart, see _split_planar).
     soft_scale = np.where(stiff_columns & ~np.all(stiff_columns, axis=1, keepdims=True), 0.0,
                           scale)
     floor = _EPS * np.max(soft_scale, axis=1, keepdims=True)
@@ -392,7 +443,7 @@ def _spectrum(terms: Terms, g, K, W):
     return w, modes
 
 
-def definiteness(grasps: GraspArray, active, spectrum: bool = True,
+def definiteness(grasps: Grasps, active, spectrum: bool = True,
                   shared=None) -> Verdicts:
     """Second-order test of every grasp with only the contacts where ``active`` (m, n).
 
@@ -400,7 +451,7 @@ def definiteness(grasps: GraspArray, active, spectrum: bool = True,
     function above. Without
     ``spectrum`` the eigenvalues and modes are left ``nan`` (the verdict alone).
     """
-    return decide(_terms(grasps, active, shared), grasps.equilibrium_tolerance, spectrum,
+    return decide(verdict_terms(grasps, active, shared), grasps.equilibrium_tolerance, spectrum,
                   shared)
 
 

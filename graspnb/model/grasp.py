@@ -198,36 +198,31 @@ def _one_contact_is_fine(position, direction, stiffness, preload) -> bool:
             and k >= 0 and math.isfinite(f) and (f == 0 or f >= SMALLEST_PRELOAD))
 
 
-def _checked(position, direction, finger_curvature, object_curvature, stiffness, preload,
-             single: bool = False):
-    """The one set of checks of contact fields, for :class:`Contact` and :class:`GraspArray`.
+def checked_common(position, direction, stiffness, preload, single: bool = False):
+    """The checks every grasp's contacts get, in the plane and in space.
 
-    Arrays of shape (m, n) (and (m, n, 2) for the vectors); returns them checked, the
-    directions normalised. Messages name the field and, for arrays, the first bad
-    entry (``single``: one contact, no index).
+    Arrays of shape (m, n) (and (m, n, d) for the vectors, d = 2 or 3); returns the
+    positions, the directions normalised (by their largest component first, so that huge
+    vectors do not overflow), the stiffnesses and the preloads. Messages name the field
+    and, for arrays, the first bad entry (``single``: one contact, no index).
     """
     def at(i):
         return "" if single else f"[{i}]"
 
-    if single and _one_contact_is_fine(position, direction, stiffness, preload):
-        check_pair(finger_curvature, object_curvature)
-        big = max(abs(float(direction[0, 0, 0])), abs(float(direction[0, 0, 1])))
-        unit = direction / big
-        return (position, unit / math.hypot(*unit[0, 0]), finger_curvature, object_curvature,
-                stiffness, preload)
+    d = position.shape[-1]
     for name, array in (("position", position), ("direction", direction)):
         bad = ~np.all(np.isfinite(array), axis=-1)
         if bad.any():
             i = _first_bad(bad)
-            raise ValueError(f"{name}{at(i)} must be 2 finite numbers, got {array[i].tolist()}")
-    # Normalise by the largest component first, so that huge vectors do not overflow.
+            raise ValueError(f"{name}{at(i)} must be {d} finite numbers, got {array[i].tolist()}")
     big = np.max(np.abs(direction), axis=-1, keepdims=True)
     if not np.all(big > 0):
         raise ValueError(f"direction{at(_first_bad(big[..., 0] == 0))} must be a non-zero "
                          "vector (the line of the contact force)")
     direction = direction / big
-    direction = direction / np.hypot(direction[..., 0], direction[..., 1])[..., None]
-    check_pair(finger_curvature, object_curvature, None if single else at)
+    length = (np.hypot(direction[..., 0], direction[..., 1]) if d == 2
+              else np.sqrt(np.sum(direction**2, axis=-1)))
+    direction = direction / length[..., None]
     bad = np.isnan(stiffness) | ~(stiffness >= 0)
     if bad.any():
         i = _first_bad(bad)
@@ -242,6 +237,24 @@ def _checked(position, direction, finger_curvature, object_curvature, stiffness,
         raise ValueError(f"preload{at(i)} = {preload[i]:g} N underflows: preloads between 0 and "
                          f"{SMALLEST_PRELOAD:g} N lose their digits in float64 (the balance "
                          "could not be checked); give forces in a smaller unit")
+    return position, direction, stiffness, preload
+
+
+def _checked(position, direction, finger_curvature, object_curvature, stiffness, preload,
+             single: bool = False):
+    """The checks of planar contact fields, for :class:`Contact` and :class:`GraspArray`:
+    :func:`checked_common` and the curvature pair (:func:`graspnb.model.curvature.check_pair`).
+    """
+    if single and _one_contact_is_fine(position, direction, stiffness, preload):
+        check_pair(finger_curvature, object_curvature)
+        big = max(abs(float(direction[0, 0, 0])), abs(float(direction[0, 0, 1])))
+        unit = direction / big
+        return (position, unit / math.hypot(*unit[0, 0]), finger_curvature, object_curvature,
+                stiffness, preload)
+    position, direction, stiffness, preload = checked_common(position, direction, stiffness,
+                                                             preload, single)
+    check_pair(finger_curvature, object_curvature,
+               None if single else (lambda i: f"[{i}]"))
     return position, direction, finger_curvature, object_curvature, stiffness, preload
 
 
@@ -274,8 +287,152 @@ def congruence(T, K) -> np.ndarray:
         return terms.sum(axis=(-4, -3))
 
 
+def _norm(v) -> np.ndarray:
+    """Euclidean norm over the last axis, scaled first so that huge entries do not overflow."""
+    v = np.asarray(v, dtype=float)
+    big = np.max(np.abs(v), axis=-1)
+    safe = np.where(big > 0, big, 1.0)
+    return np.where(big > 0, safe * np.sqrt(np.sum((v / safe[..., None]) ** 2, axis=-1)), 0.0)
+
+
+def _moment(arm, force) -> np.ndarray:
+    """Moments of forces about a point: shape (..., 1) in the plane, (..., 3) in space."""
+    if arm.shape[-1] == 2:
+        return (arm[..., 0] * force[..., 1] - arm[..., 1] * force[..., 0])[..., None]
+    return np.cross(arm, force)
+
+
+class Grasps:
+    """Many grasps of one dimension, as arrays: what planar and spatial grasps share.
+
+    :class:`GraspArray` (the plane, the paper's case) and
+    :class:`graspnb.model.spatial.SpatialGraspArray` (space) are its two forms; the
+    dimension is a property (:attr:`dimension`), and everything that does not depend on
+    it lives here: the reference point and length, the net preload wrench, the
+    equilibrium test, K_tot (Eq. 6), and the terms the verdict takes
+    (:func:`graspnb.model.definiteness.verdict_terms`). Every field is indexed
+    ``[grasp, contact]``: ``position`` and ``direction`` (m, n, d) [mm], ``stiffness``
+    (m, n) [N/mm] and ``preload`` (m, n) [N].
+    """
+
+    #: 2 in the plane, 3 in space.
+    dimension: int = 0
+    #: Names of the motion coordinates of the stiffness matrices, in order.
+    coordinates: tuple = ()
+    #: How a motion is printed in a reason, e.g. ``(dx, dy, dtheta)``.
+    motion_text: str = ""
+    #: Index of the normal displacement in a contact's local motion (the row of its spring).
+    normal_axis: int = 0
+
+    def __len__(self):
+        return self.position.shape[0]
+
+    @property
+    def n_contacts(self) -> int:
+        return self.position.shape[1]
+
+    @property
+    def rigid(self) -> np.ndarray:
+        """Shape (m, n): contacts with infinite stiffness (constraints)."""
+        return np.isinf(self.stiffness)
+
+    def reference(self) -> tuple[np.ndarray, np.ndarray]:
+        """The point and length that make every verdict independent of frame and unit.
+
+        Returns
+        -------
+        centroid : numpy.ndarray, shape (m, d)  [mm]
+            Mean of the contact points.
+        length : numpy.ndarray, shape (m,)  [mm]
+            RMS distance of the contact points from it (1 mm where all coincide).
+        """
+        return centroid_and_length(self.position)
+
+    def net_wrench(self) -> np.ndarray:
+        """Net preload wrench on the object about O: ``(F, M_O)`` [N, N mm].
+
+        Shape (m, 3) in the plane, ``(F_x, F_y, M_O)``; (m, 6) in space,
+        ``(F_x, F_y, F_z, M_x, M_y, M_z)``.
+        """
+        force = self.preload[..., None] * self.direction
+        return np.concatenate([force.sum(axis=1), _moment(self.position, force).sum(axis=1)],
+                              axis=-1)
+
+    def equilibrium_residual(self) -> np.ndarray:
+        """Net preload wrench relative to the total preload, shape (m,), dimensionless.
+
+        ``max(|F_net|, |M_net| / L) / sum(F_n0)``, with the moment about the contacts'
+        centroid and L of :meth:`reference`: the same in every frame and unit.
+        """
+        centroid, length = self.reference()
+        force = self.preload[..., None] * self.direction
+        moment = _moment(self.position - centroid[:, None], force).sum(axis=1)
+        net = _norm(force.sum(axis=1))
+        total = self.preload.sum(axis=1)
+        residual = np.maximum(net, _norm(moment) / length)
+        return np.where(total > 0, residual / np.where(total > 0, total, 1.0), 0.0)
+
+    def in_equilibrium(self) -> np.ndarray:
+        """Shape (m,): the preloads balance to ``equilibrium_tolerance``."""
+        return self.equilibrium_residual() <= self.equilibrium_tolerance
+
+    def check_equilibrium(self) -> None:
+        """Raise ``ValueError``, naming the first unbalanced grasp, unless all are in equilibrium.
+
+        Only about an equilibrium is K_tot a stiffness (and symmetric).
+        """
+        balanced = self.in_equilibrium()
+        if not balanced.all():
+            i = int(np.flatnonzero(~balanced)[0])
+            units = "N, N, N mm" if self.dimension == 2 else "N, N, N, N mm, N mm, N mm"
+            raise ValueError(
+                f"{np.sum(~balanced)} of {len(self)} grasps are not in equilibrium (the first "
+                f"is grasp {i}, net wrench {np.round(self.net_wrench()[i], 12).tolist()} "
+                f"{units}, relative residual {self.equilibrium_residual()[i]:.2e} > "
+                f"equilibrium_tolerance {self.equilibrium_tolerance:g}), so K_tot is not a "
+                "stiffness about an equilibrium")
+
+    def stiffness_matrices(self, require_equilibrium: bool = True,
+                           rigid_as_zero: bool = False) -> np.ndarray:
+        r""":math:`\mathbf{K}_{tot} = \sum_i \mathbf{T}_i^T \mathbf{K}_i \mathbf{T}_i`, Eq. 6.
+
+        Parameters
+        ----------
+        require_equilibrium : bool
+            K_tot is the tangent stiffness about an equilibrium only when the preloads
+            balance; otherwise ``ValueError``, unless this is False (then the sum is
+            returned as it is, for study: it is not symmetric).
+        rigid_as_zero : bool
+            Leave out the normal stiffness of rigid contacts (their preload terms stay).
+            Without it a rigid contact raises ``ValueError``.
+
+        Returns
+        -------
+        numpy.ndarray, shape (m, 3, 3) or (m, 6, 6)
+            About O, order :attr:`coordinates`, [N/mm, N, N mm].
+        """
+        self._check_stiffness(require_equilibrium, rigid_as_zero)
+        return congruence(self.transformations(),
+                          self.local_stiffnesses(rigid_as_zero=True)).sum(axis=1)
+
+    def _check_stiffness(self, require_equilibrium: bool, rigid_as_zero: bool) -> None:
+        if self.rigid.any() and not rigid_as_zero:
+            raise ValueError(f"contacts {_first_bad(self.rigid)} are rigid (stiffness=inf), so "
+                             "K_tot is not finite; use graspnb.reduced_stiffness(grasp) (rigid "
+                             "contacts as constraints), or pass rigid_as_zero=True")
+        if require_equilibrium:
+            self.check_equilibrium()
+
+    def normal_rows(self) -> np.ndarray:
+        """Each contact's row of its normal displacement per motion about O, (m, n, 3 or 6).
+
+        A rigid contact's row is a first-order constraint (select them with :attr:`rigid`).
+        """
+        return self.transformations()[..., self.normal_axis, :]
+
+
 @dataclass(frozen=True, eq=False)
-class GraspArray:
+class GraspArray(Grasps):
     """Many grasps with the same number of contacts, as arrays (the batch form of :class:`Grasp`).
 
     Every field is indexed ``[grasp, contact]``; the units and conventions are
@@ -307,6 +464,11 @@ class GraspArray:
     stiffness: np.ndarray
     preload: np.ndarray
     equilibrium_tolerance: float = 1e-9
+
+    dimension = 2
+    coordinates = ("x", "y", "theta")
+    motion_text = "(dx, dy, dtheta)"
+    normal_axis = 1
 
     def __post_init__(self):
         position = _real(self.position, "position")
@@ -345,18 +507,6 @@ class GraspArray:
                        "finger_curvature", "object_curvature", "stiffness", "preload")),
                    equilibrium_tolerance=max(g.equilibrium_tolerance for g in grasps))
 
-    def __len__(self):
-        return self.position.shape[0]
-
-    @property
-    def n_contacts(self) -> int:
-        return self.position.shape[1]
-
-    @property
-    def rigid(self) -> np.ndarray:
-        """Shape (m, n): contacts with infinite stiffness (constraints)."""
-        return np.isinf(self.stiffness)
-
     def grasp(self, index: int) -> Grasp:
         """Grasp ``index`` as a :class:`~graspnb.model.grasp.Grasp`."""
         i = int(index)
@@ -372,62 +522,6 @@ class GraspArray:
             if name in fields:
                 fields[name] = np.broadcast_to(_real(fields[name], name), shape)
         return dataclasses.replace(self, **fields)
-
-    def reference(self) -> tuple[np.ndarray, np.ndarray]:
-        """The point and length that make every verdict independent of frame and unit.
-
-        Returns
-        -------
-        centroid : numpy.ndarray, shape (m, 2)  [mm]
-            Mean of the contact points.
-        length : numpy.ndarray, shape (m,)  [mm]
-            RMS distance of the contact points from it (1 mm where all coincide).
-            With rotations measured as ``length * dtheta``, the Euclidean norm of
-            a motion ``(dx, dy, length * dtheta)`` about the centroid is the RMS
-            displacement of the contact points.
-        """
-        return centroid_and_length(self.position)
-
-    def net_wrench(self) -> np.ndarray:
-        """Net preload wrench ``(F_x, F_y, M_O)`` [N, N, N mm] about O, shape (m, 3)."""
-        force = self.preload[..., None] * self.direction
-        p = self.position
-        moment = p[..., 0] * force[..., 1] - p[..., 1] * force[..., 0]
-        return np.c_[force.sum(axis=1), moment.sum(axis=1)]
-
-    def equilibrium_residual(self) -> np.ndarray:
-        """Net preload wrench relative to the total preload, shape (m,), dimensionless.
-
-        ``max(|F_net|, |M_net| / L) / sum(F_n0)``, with the moment about the
-        centroid and L of :meth:`reference`: the same in every frame and unit.
-        """
-        centroid, length = self.reference()
-        force = self.preload[..., None] * self.direction
-        arm = self.position - centroid[:, None]
-        moment = np.sum(arm[..., 0] * force[..., 1] - arm[..., 1] * force[..., 0], axis=1)
-        net = np.hypot(*force.sum(axis=1).T)
-        total = self.preload.sum(axis=1)
-        residual = np.maximum(net, np.abs(moment) / length)
-        return np.where(total > 0, residual / np.where(total > 0, total, 1.0), 0.0)
-
-    def in_equilibrium(self) -> np.ndarray:
-        """Shape (m,): the preloads balance to ``equilibrium_tolerance``."""
-        return self.equilibrium_residual() <= self.equilibrium_tolerance
-
-    def check_equilibrium(self) -> None:
-        """Raise ``ValueError``, naming the first unbalanced grasp, unless all are in equilibrium.
-
-        Only about an equilibrium is K_tot a stiffness (and symmetric).
-        """
-        balanced = self.in_equilibrium()
-        if not balanced.all():
-            i = int(np.flatnonzero(~balanced)[0])
-            raise ValueError(
-                f"{np.sum(~balanced)} of {len(self)} grasps are not in equilibrium (the first "
-                f"is grasp {i}, net wrench {np.round(self.net_wrench()[i], 12).tolist()} N, N, "
-                f"N mm, relative residual {self.equilibrium_residual()[i]:.2e} > "
-                f"equilibrium_tolerance {self.equilibrium_tolerance:g}), so K_tot is not a "
-                "stiffness about an equilibrium")
 
     def transformations(self, about: str = "O") -> np.ndarray:
         r""":math:`\mathbf{T}_i` of Eq. 7 for every contact, shape (m, n, 3, 3).
@@ -489,21 +583,41 @@ class GraspArray:
 
     def stiffness_matrices(self, require_equilibrium: bool = True, rigid_as_zero: bool = False,
                            about: str = "O") -> np.ndarray:
-        r""":math:`\mathbf{K}_{tot} = \sum_i \mathbf{T}_i^T \mathbf{K}_i \mathbf{T}_i`, Eq. 6.
+        r""":math:`\mathbf{K}_{tot}` of Eq. 6 (see :meth:`Grasps.stiffness_matrices`).
 
-        Returns
-        -------
-        numpy.ndarray, shape (m, 3, 3)
-            About O: [N/mm, N, N mm], order (x, y, theta). About the centroid:
-            [N/mm] throughout (see :meth:`transformations`).
+        ``about``: ``'O'`` [N/mm, N, N mm], order (x, y, theta); ``'centroid'``: [N/mm]
+        throughout (see :meth:`transformations`).
         """
-        if self.rigid.any() and not rigid_as_zero:
-            raise ValueError(f"contacts {_first_bad(self.rigid)} are rigid (stiffness=inf), so "
-                             "K_tot is not finite; use graspnb.reduced_stiffness(grasp) instead")
-        if require_equilibrium:
-            self.check_equilibrium()
         T = self.transformations(about)
+        self._check_stiffness(require_equilibrium, rigid_as_zero)
         return congruence(T, self.local_stiffnesses(rigid_as_zero=True)).sum(axis=1)
+
+    def cancellation(self) -> np.ndarray:
+        """Shape (m, n): digits lost where the two curvatures nearly cancel (1: none).
+
+        :math:`(|K_A| + |K_B|) / (K_A + K_B)`: large for a concave surface round a convex one
+        of nearly its curvature, 1 for a convex pair and for a sharp point.
+        """
+        ka, kb = self.finger_curvature, self.object_curvature
+        finite = np.isfinite(ka) & np.isfinite(kb)
+        return np.where(finite, (np.abs(ka) + np.abs(kb)) / np.where(finite, ka + kb, 1.0), 1.0)
+
+    def _verdict_frame(self):
+        """``(centroid, length, T, T_bar, turn)`` of the verdict (see
+        :func:`graspnb.model.definiteness.verdict_terms`): T about the centroid in
+        (dx, dy, L dtheta), and a bound on its entries that holds in every frame."""
+        centroid, length = self.reference()
+        T = self.transformations("centroid")
+        T_bar = np.abs(T)
+        T_bar[..., :2, :2] = 1.0  # |cos|, |sin| <= 1
+        return centroid, length, T, T_bar, None
+
+    def _verdict_springs(self, T, active):
+        """``(G_local, b, k)``: the preload-driven local terms, and one spring row per local
+        axis of each contact (k = 0 where there is none) in the coordinates of T."""
+        m, n = self.preload.shape
+        G_local, springs = self.contact_terms(active)
+        return G_local, T.reshape(m, 3 * n, 3), springs.reshape(m, 3 * n)
 
 
 class Grasp:

@@ -69,7 +69,7 @@ from functools import cache
 import numpy as np
 
 from .. import _validate
-from .grasp import _first_bad, centroid_and_length, congruence
+from .grasp import Grasps, _first_bad, checked_common
 
 #: Motion (and wrench) coordinates of the 6 x 6 matrices, in order.
 COORDINATES = ("x", "y", "z", "phi_x", "phi_y", "phi_z")
@@ -392,7 +392,7 @@ def stiffness_from_kinematics(X, stiffness, preload) -> np.ndarray:
     moment = _J @ X[..., 0:2, :]
     K = np.zeros(shape + (6, 6))
     # A rolling term past the largest float is inf: the constraint it tends to (the
-    # verdict takes it out as such, graspnb.model.spatial_stability._split_stiff).
+    # verdict takes it out as such, graspnb.model.definiteness._split_spatial).
     with np.errstate(over="ignore"):
         for column, q in enumerate((0, 1, 3, 4)):  # dx, dy, dphi_x, dphi_y
             K[..., 0:2, q] = -f * X[..., 2:4, column]  # dF_t = F_n0 g
@@ -461,6 +461,40 @@ def transformation_array(position, frame) -> np.ndarray:
     return T
 
 
+#: A turn about a line through every contact moves none of them; its unit is this
+#: fraction of L (times the angle) instead.
+DEGENERATE_TURN = 1e-2
+
+
+def turn_scale(arms, length):
+    r"""``J^{-1/2}`` with J the contacts' second moment, and a bound on its entries.
+
+    A motion ``(t, phi)`` about the centroid moves the contacts by
+    :math:`|t|^2 + \phi^T \mathbf{J} \phi` in mean square,
+    :math:`\mathbf{J} = \overline{|a|^2 \mathbf{I} - a a^T}` over the arms a: the
+    coordinates ``(t, J^{1/2} phi)`` have the RMS contact motion as their norm.
+
+    Parameters
+    ----------
+    arms : numpy.ndarray, shape (m, n, 3)  [mm]
+        Contact points relative to their centroid.
+    length : numpy.ndarray, shape (m,)  [mm]
+        Their RMS distance from it.
+
+    Returns
+    -------
+    turn : numpy.ndarray, shape (m, 3, 3)  [1/mm]
+    bound : numpy.ndarray, shape (m,)  [1/mm]
+        The largest entry's bound, ``1 / sqrt(smallest eigenvalue of J)``.
+    """
+    J = np.sum(arms**2, axis=-1).mean(axis=1)[:, None, None] * np.eye(3) - np.einsum(
+        "mni,mnj->mij", arms, arms) / arms.shape[1]
+    j, U = np.linalg.eigh(J)
+    j = np.maximum(j, (DEGENERATE_TURN * length[:, None]) ** 2)
+    turn = (U / np.sqrt(j)[:, None, :]) @ np.swapaxes(U, 1, 2)
+    return turn, 1.0 / np.sqrt(j[:, 0])
+
+
 def _local_axis(axis, frame):
     """A 3-D principal direction as a unit 2-vector in the tangent frame."""
     a = np.einsum("...k,...kj->...j", axis, frame[..., :, :2])
@@ -468,7 +502,7 @@ def _local_axis(axis, frame):
 
 
 @dataclass(frozen=True, eq=False)
-class SpatialGraspArray:
+class SpatialGraspArray(Grasps):
     """Many spatial grasps with the same number of contacts; fields indexed ``[grasp, contact]``.
 
     Parameters
@@ -502,30 +536,39 @@ class SpatialGraspArray:
     object_axis: np.ndarray | None = None
     equilibrium_tolerance: float = 1e-9
 
+    dimension = 3
+    coordinates = COORDINATES
+    motion_text = "(dx, dy, dz, phi_x, phi_y, phi_z)"
+    normal_axis = 2
+
     def __post_init__(self):
         from .curvature import checked_radii
 
-        position = _validate.real_array(self.position, "position")
-        if not np.all(np.isfinite(position)):
-            raise ValueError("position must be finite [mm]")
+        position = _validate.real_array(self.position, "position", allow_nan=True)
         if position.ndim != 3 or position.shape[-1] != 3 or 0 in position.shape[:2]:
             raise ValueError("position must have shape (m, n, 3) with m, n >= 1, got "
                              f"{position.shape}")
         shape = position.shape[:2]
-        fields = {"position": position}
-        for name in ("direction", "finger_axis", "object_axis"):
+        direction = _validate.real_array(self.direction, "direction", shape + (3,),
+                                         allow_nan=True)
+        k = _validate.real_array(self.stiffness, "stiffness", shape, allow_nan=True)
+        f = _validate.real_array(self.preload, "preload", shape, allow_nan=True)
+        position, direction, k, f = checked_common(position, direction, k, f)
+        fields = {"position": position, "direction": direction}
+        for name in ("finger_axis", "object_axis"):
             value = getattr(self, name)
             if value is None:
                 continue
-            v = _validate.real_array(value, name, shape + (3,))
+            v = _validate.real_array(value, name, shape + (3,), allow_nan=True)
             if not np.all(np.isfinite(v)):
                 raise ValueError(f"{name}{list(_first_bad(~np.isfinite(v).all(-1)))} must be "
                                  "3 finite numbers")
-            length = np.linalg.norm(v, axis=-1)
-            if not np.all(length > 0):
-                raise ValueError(f"{name}{list(_first_bad(~(length > 0)))} must be a non-zero "
-                                 "vector")
-            fields[name] = v / length[..., None]
+            big = np.max(np.abs(v), axis=-1, keepdims=True)
+            if not np.all(big > 0):
+                raise ValueError(f"{name}{list(_first_bad(~(big[..., 0] > 0)))} must be a "
+                                 "non-zero vector")
+            v = v / big
+            fields[name] = v / np.linalg.norm(v, axis=-1, keepdims=True)
         frame = tangent_frame(fields["direction"])
         for name in ("finger_radii", "object_radii"):
             r = checked_radii(getattr(self, name), name)
@@ -547,16 +590,6 @@ class SpatialGraspArray:
                 fields[axis_name] = np.where((tangential < 1e-6)[..., None], frame[..., :, 0], v)
             else:
                 fields[axis_name] = frame[..., :, 0]
-        k = _validate.real_array(self.stiffness, "stiffness", shape, allow_nan=True)
-        bad = np.isnan(k) | ~(k >= 0)
-        if bad.any():
-            i = _first_bad(bad)
-            raise ValueError(f"stiffness{list(i)} must be >= 0 [N/mm] or inf, got {k[i]}")
-        f = _validate.real_array(self.preload, "preload", shape, allow_nan=True)
-        bad = ~np.isfinite(f) | ~(f >= 0)
-        if bad.any():
-            i = _first_bad(bad)
-            raise ValueError(f"preload{list(i)} must be finite and >= 0 [N], got {f[i]}")
         fields |= {"stiffness": k, "preload": f}
         tolerance = _validate.real(self.equilibrium_tolerance, "equilibrium_tolerance",
                                    minimum=0.0)
@@ -614,18 +647,6 @@ class SpatialGraspArray:
         return (self.finger_radii, _local_axis(self.finger_axis, frame), self.object_radii,
                 _local_axis(self.object_axis, frame))
 
-    def __len__(self):
-        return self.position.shape[0]
-
-    @property
-    def n_contacts(self) -> int:
-        return self.position.shape[1]
-
-    @property
-    def rigid(self) -> np.ndarray:
-        """Shape (m, n): contacts with infinite stiffness (constraints)."""
-        return np.isinf(self.stiffness)
-
     def replace(self, **fields) -> SpatialGraspArray:
         """A copy with some fields replaced (validated again)."""
         shape = self.position.shape[:2]
@@ -647,57 +668,26 @@ class SpatialGraspArray:
         k = np.where(self.rigid, 0.0, self.stiffness) if rigid_as_zero else self.stiffness
         return stiffness_from_kinematics(self._kinematics, k, self.preload)
 
-    def net_wrench(self) -> np.ndarray:
-        """Net preload wrench ``(F, M_O)`` [N, N mm] on the object about O, shape (m, 6)."""
-        force = self.preload[..., None] * self.direction
-        return np.concatenate([force.sum(axis=1),
-                               np.cross(self.position, force).sum(axis=1)], axis=-1)
+    def _verdict_frame(self):
+        """``(centroid, length, T, T_bar, turn)`` of the verdict (see
+        :func:`graspnb.model.definiteness.verdict_terms`): T about the centroid in the
+        coordinates ``(dt, J^(1/2) dphi)`` (:func:`turn_scale`), and a bound on its
+        entries that holds in every frame (``|R| <= 1`` entrywise)."""
+        centroid, length = self.reference()
+        turn, bound = turn_scale(self.position - centroid[:, None], length)
+        T = transformation_array(self.position - centroid[:, None], self.frames())
+        T[..., 3:] = T[..., 3:] @ turn[:, None]
+        T_bar = np.abs(T)
+        T_bar[..., :3, :3] = 1.0
+        T_bar[..., 3:, 3:] = bound[:, None, None, None]
+        return centroid, length, T, T_bar, turn
 
-    def equilibrium_residual(self) -> np.ndarray:
-        """``max(|F|, |M_c| / L) / sum(F_n0)``, shape (m,): frame- and unit-free.
-
-        M_c is the net moment about the contacts' centroid, L their RMS distance from it.
-        """
-        centroid, length = centroid_and_length(self.position)
-        arm = self.position - centroid[:, None]
-        force = self.preload[..., None] * self.direction
-        moment = np.linalg.norm(np.cross(arm, force).sum(axis=1), axis=-1)
-        residual = np.maximum(np.linalg.norm(force.sum(axis=1), axis=-1), moment / length)
-        total = self.preload.sum(axis=1)
-        return np.where(total > 0, residual / np.where(total > 0, total, 1.0), 0.0)
-
-    def in_equilibrium(self) -> np.ndarray:
-        """Shape (m,): the preloads balance to ``equilibrium_tolerance``."""
-        return self.equilibrium_residual() <= self.equilibrium_tolerance
-
-    def stiffness_matrices(self, require_equilibrium: bool = True,
-                           rigid_as_zero: bool = False) -> np.ndarray:
-        r""":math:`\mathbf{K}_{tot} = \sum_i \mathbf{T}_i^T \mathbf{K}_i \mathbf{T}_i` (m, 6, 6).
-
-        About O, order :data:`COORDINATES`, [N/mm, N, N mm]. Without equilibrium
-        (``require_equilibrium=False``) the sum is returned as it is: then it is not
-        symmetric (see the module notes).
-        """
-        if self.rigid.any() and not rigid_as_zero:
-            raise ValueError(f"contacts {list(_first_bad(self.rigid))} are rigid (stiffness="
-                             "inf), so K_tot is not finite; pass rigid_as_zero=True and use "
-                             "constraint_rows()")
-        if require_equilibrium and not self.in_equilibrium().all():
-            i = int(np.flatnonzero(~self.in_equilibrium())[0])
-            raise ValueError(f"grasp {i} is not in equilibrium (relative residual "
-                             f"{self.equilibrium_residual()[i]:.2e} > equilibrium_tolerance "
-                             f"{self.equilibrium_tolerance:g}), so K_tot is not a stiffness")
-        return congruence(self.transformations(),
-                          self.local_stiffnesses(rigid_as_zero=True)).sum(axis=1)
-
-    def constraint_rows(self) -> np.ndarray:
-        """Rows of all contacts' first-order no-indentation constraints, shape (m, n, 6).
-
-        :math:`\\Delta z_i = 0`, the third row of :math:`\\mathbf{T}_i`; a rigid contact's
-        row is a constraint (select them with :attr:`rigid`).
-        """
-        return self.transformations()[..., 2, :]
-
+    def _verdict_springs(self, T, active):
+        """``(G_local, b, k)``: the preload-driven local terms (:math:`k_n = 0`), and each
+        contact's normal spring as a row in the coordinates of T."""
+        preload = np.where(active, self.preload, 0.0)
+        G_local = stiffness_from_kinematics(self.kinematics(), 0.0, preload)
+        return G_local, T[..., 2, :], np.where(active, self.stiffness, 0.0)
 
 def from_planar(grasps, finger_out_of_plane_radius=0.0, object_out_of_plane_radius=np.inf,
                 ) -> SpatialGraspArray:

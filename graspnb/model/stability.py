@@ -21,7 +21,7 @@ from dataclasses import dataclass
 import numpy as np
 
 from .definiteness import definiteness
-from .grasp import Grasp, GraspArray
+from .grasp import Grasp, GraspArray, Grasps
 
 #: Status of a verdict; ``stable`` is True for the first two.
 STATUSES = ("stable", "immobilised", "unstable", "marginal", "undetermined")
@@ -80,7 +80,7 @@ class StabilityArray:
         Rounding bound on ``relative_margin``: within it the verdict is ``marginal``.
     eigenvalues : numpy.ndarray, shape (m, d)  [N/mm]
         Ascending, ``nan`` past ``dof``; d = 3 for planar grasps, 6 for spatial ones
-        (:func:`graspnb.model.spatial_stability.assess_spatial`).
+        (:class:`graspnb.model.spatial.SpatialGraspArray`).
     modes : numpy.ndarray, shape (m, d, d)
         Matching motions about O as columns, each of 1 mm RMS contact displacement,
         ``nan`` past ``dof``: ``(dx [mm], dy [mm], dtheta [rad])`` in the plane,
@@ -103,8 +103,8 @@ class StabilityArray:
         return self.status.shape[0]
 
 
-def assess_many(grasps: GraspArray) -> StabilityArray:
-    r"""Verdicts on many grasps at once: positive definiteness of K_tot (Eq. 6).
+def assess_many(grasps: Grasps, spectrum: bool = True) -> StabilityArray:
+    r"""Verdicts on many grasps at once, planar or spatial: positive definiteness of K_tot.
 
     The grasp is stable when the tangent stiffness is positive definite on the
     motions its rigid contacts allow. The test is the same in every frame and
@@ -136,18 +136,32 @@ def assess_many(grasps: GraspArray) -> StabilityArray:
        exact; with two or more, a grasp between the two is *undetermined* by
        the linear model.
 
+    In space (:class:`graspnb.model.spatial.SpatialGraspArray`) the steps are the same in
+    six coordinates: translations and :math:`\mathbf{J}^{1/2}` times rotations about the
+    centroid, J the contacts' second moment (:func:`graspnb.model.spatial.turn_scale`),
+    so that a motion's norm is again the RMS displacement of the contacts; each contact
+    is a spring :math:`k_n` along its normal plus its preload-driven part. One code path
+    serves one grasp (an array of one) and many.
+
     Parameters
     ----------
-    grasps : GraspArray
-        All in equilibrium (``ValueError`` otherwise).
+    grasps : GraspArray or SpatialGraspArray (any :class:`graspnb.model.grasp.Grasps`)
+        All in equilibrium, force and moment (``ValueError`` otherwise: only then is
+        K_tot symmetric, the Hessian of a potential).
+    spectrum : bool
+        Compute the eigenvalues, ``margin`` and modes (False: the verdict alone, faster;
+        those fields are ``nan``).
 
     Returns
     -------
     StabilityArray
+        In space ``eigenvalues`` (m, 6) [N/mm] and ``modes`` (m, 6, 6), columns
+        ``(dx, dy, dz [mm], phi_x, phi_y, phi_z [rad])`` about O.
     """
-    if not isinstance(grasps, GraspArray):
-        raise ValueError(f"grasps must be a graspnb.GraspArray, got {type(grasps).__name__}")
-    return _assess(grasps, True, None)
+    if not isinstance(grasps, Grasps):
+        raise ValueError("grasps must be a graspnb.GraspArray or a "
+                         f"graspnb.model.spatial.SpatialGraspArray, got {type(grasps).__name__}")
+    return _assess(grasps, spectrum, None)
 
 
 def assess_variants(variants, spectrum: bool = True) -> list:
@@ -172,21 +186,23 @@ def assess_variants(variants, spectrum: bool = True) -> list:
     list of StabilityArray
     """
     variants = list(variants)
-    if not variants or not all(isinstance(v, GraspArray) for v in variants):
-        raise ValueError("variants must be a non-empty sequence of graspnb.GraspArray")
+    if not variants or not all(isinstance(v, Grasps) for v in variants):
+        raise ValueError("variants must be a non-empty sequence of graspnb.GraspArray or "
+                         "SpatialGraspArray")
     first = variants[0]
     for v in variants[1:]:
         if type(v) is not type(first) or not all(
                 np.array_equal(getattr(v, name), getattr(first, name)) for name in (
-                    "position", "direction", "stiffness", "preload")) or not np.array_equal(
-                v.contact_terms()[1], first.contact_terms()[1]):
+                    "position", "direction", "stiffness", "preload")) or (
+                isinstance(v, GraspArray) and not np.array_equal(
+                    v.contact_terms()[1], first.contact_terms()[1])):
             raise ValueError("variants must share their points, directions, springs and "
                              "preloads, and differ only in curvatures")
     shared = {}
     return [_assess(v, spectrum, shared) for v in variants]
 
 
-def _assess(grasps: GraspArray, spectrum: bool, shared) -> StabilityArray:
+def _assess(grasps: Grasps, spectrum: bool, shared) -> StabilityArray:
     grasps.check_equilibrium()
     return combine_unloaded(lambda active, first: definiteness(
         grasps, active, spectrum, shared if first else None), grasps.preload)
@@ -255,7 +271,7 @@ class Stability:
         Of the stiffness on the free motions, per mm of RMS displacement of the
         contact points; ascending. The same in every frame (and scaled by a
         change of unit as a stiffness is).
-    modes : numpy.ndarray, shape (3, dof)
+    modes : numpy.ndarray, shape (d, dof)
         The matching motions ``(dx [mm], dy [mm], dtheta [rad])`` about O as
         columns, each moving the contact points by 1 mm RMS.
     dof : int
@@ -286,17 +302,19 @@ class Stability:
         return float(self.eigenvalues[0]) if self.eigenvalues.size else math.inf
 
     @classmethod
-    def from_verdicts(cls, verdicts: StabilityArray, index: int, rigid: int) -> Stability:
+    def from_verdicts(cls, verdicts: StabilityArray, index: int, rigid: int,
+                      motion: str = GraspArray.motion_text) -> Stability:
         """Grasp ``index`` of a batch of verdicts, with its reason in words.
 
-        ``rigid`` is the number of its constraints (rigid contacts), named in the reason.
+        ``rigid`` is the number of its constraints (rigid contacts), named in the reason;
+        ``motion`` how a motion is printed (the grasps' ``motion_text``).
         """
         v, i = verdicts, int(index)
         dof, status = int(v.dof[i]), str(v.status[i])
         unloaded = tuple(int(j) for j in np.flatnonzero(v.unloaded[i]))
         modes, eigenvalues = v.modes[i][:, :dof], v.eigenvalues[i][:dof]
         reason = reason_text(status, dof, float(v.margin[i]), modes[:, 0] if dof else None,
-                         unloaded, rigid)
+                             unloaded, rigid, motion)
         return cls(bool(v.stable[i]), status, reason, eigenvalues, modes, dof,
                    float(v.relative_margin[i]), float(v.tolerance[i]), unloaded)
 
@@ -325,20 +343,28 @@ def reason_text(status, dof, margin, mode, unloaded, n_rigid,
             "linear model cannot decide")
 
 
-def assess_stability(grasp: Grasp) -> Stability:
+def assess_stability(grasp) -> Stability:
     """Whether the grasp is stable, and why (positive definiteness of K_tot, Eq. 6).
 
     The same computation as :func:`assess_many`, for one grasp.
 
     Parameters
     ----------
-    grasp : Grasp
+    grasp : Grasp, or a GraspArray or SpatialGraspArray of one grasp
         In equilibrium; otherwise ``ValueError``.
     """
-    if not isinstance(grasp, Grasp):
-        raise ValueError(f"grasp must be a graspnb.Grasp, got {type(grasp).__name__}")
-    rigid = sum(c.rigid for c in grasp.contacts)
-    return Stability.from_verdicts(assess_many(grasp.as_array()), 0, rigid)
+    if isinstance(grasp, Grasp):
+        grasp = grasp.as_array()
+    if not isinstance(grasp, Grasps) or len(grasp) != 1:
+        raise ValueError("grasp must be a graspnb.Grasp, or a GraspArray or SpatialGraspArray "
+                         f"of one grasp, got {_describe(grasp)}")
+    rigid = int(np.sum(grasp.rigid))
+    return Stability.from_verdicts(assess_many(grasp), 0, rigid, grasp.motion_text)
+
+
+def _describe(value) -> str:
+    return (f"a {type(value).__name__} of {len(value)} grasps" if isinstance(value, Grasps)
+            else type(value).__name__)
 
 
 def is_stable(grasp: Grasp) -> bool:

@@ -26,7 +26,7 @@ from ..dynamics.spatial import SpatialModel, SpatialSettings, inertia_tensor
 from ..dynamics.threshold import SimulatedThreshold, resolved_threshold
 from ..model.search import Evaluation, NoSingleChange, search
 from ..model.spatial import SpatialGraspArray
-from ..model.spatial_stability import assess_spatial
+from ..model.stability import assess_many
 
 _FIELDS = ("position", "direction", "finger_radii", "object_radii", "stiffness", "preload",
            "finger_axis", "object_axis")
@@ -46,7 +46,7 @@ def mass_matrix(grasp: SpatialGraspArray, settings: SpatialSettings) -> np.ndarr
     M[:3, :3] = s.object_mass * np.eye(3)
     M[:3, 3:], M[3:, :3] = -s.object_mass * C, s.object_mass * C
     M[3:, 3:] = inertia_tensor(s.object_inertia) - s.object_mass * C @ C
-    for row, rigid in zip(grasp.constraint_rows()[0], grasp.rigid[0], strict=True):
+    for row, rigid in zip(grasp.normal_rows()[0], grasp.rigid[0], strict=True):
         if not rigid:
             M += s.slider_mass * np.outer(row, row)
     return M
@@ -79,7 +79,7 @@ def model_threshold(make_grasp: Callable[[float], SpatialGraspArray], bracket):
     """
     def evaluate(_rows, x):
         x = np.asarray(x, dtype=float)
-        verdicts = assess_spatial(_stack([make_grasp(float(v)) for v in x.ravel()]),
+        verdicts = assess_many(_stack([make_grasp(float(v)) for v in x.ravel()]),
                                   spectrum=False)
         return Evaluation.from_verdicts(verdicts, shape=x.shape)
 

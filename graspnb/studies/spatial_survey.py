@@ -28,7 +28,7 @@ from dataclasses import dataclass
 import numpy as np
 
 from .. import _validate
-from ..model.spatial_stability import assess_spatial
+from ..model.stability import assess_many
 from ._chunks import chunk_sizes, run_chunks, stream
 from .ellipsoids import antipodal_pairs, ellipsoid_grasp
 from .statistics import paired_difference, wilson_interval
@@ -129,7 +129,7 @@ class SpatialSurveyResult:
 
 def _chunk(size: int, seed_sequence, radii: tuple):
     geometry = sample_geometry(np.random.default_rng(seed_sequence), size)
-    return [assess_spatial(geometry.grasps(r), spectrum=False).stable for r in radii]
+    return [assess_many(geometry.grasps(r), spectrum=False).stable for r in radii]
 
 
 def estimate_seconds(samples: int, tips: int = len(TIPS), workers: int = 1) -> float:

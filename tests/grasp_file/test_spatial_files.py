@@ -224,11 +224,11 @@ STATES = {"ellipsoid_six_pointed": "unstable", "ellipsoid_six_flat": "stable",
 
 @pytest.mark.parametrize("name", SPATIAL_EXAMPLES)
 def test_each_example_gives_the_verdict_its_comment_states(name):
-    from graspnb.model.spatial_stability import assess_spatial
+    from graspnb.model.stability import assess_many
 
     loaded = example(name)
     report = grasp_file.analyze(loaded)
-    found = assess_spatial(loaded.grasps)
+    found = assess_many(loaded.grasps)
     assert report["status"] == found.status[0] == STATES[name]
     assert ("NOT stable" in header(name)) == (not report["stable"])
     assert report["dof"] == 6 and report["margin"] == found.margin[0]
@@ -282,7 +282,7 @@ def scan(loaded, index, values, field):
     """Verdict codes of the file's grasp with one field of contact ``index`` set to ``values``,
     each built and judged on its own (no search)."""
     from graspnb.model.search import verdict_codes
-    from graspnb.model.spatial_stability import assess_spatial
+    from graspnb.model.stability import assess_many
 
     codes = []
     for x in values:
@@ -294,7 +294,7 @@ def scan(loaded, index, values, field):
             position[0, index] += x * g.direction[0, index]
         one = SpatialGraspArray(position, g.direction, finger, g.object_radii, g.stiffness,
                                 g.preload, g.finger_axis, g.object_axis, g.equilibrium_tolerance)
-        codes.append(int(verdict_codes(assess_spatial(one).status)[0]))
+        codes.append(int(verdict_codes(assess_many(one).status)[0]))
     return np.array(codes)
 
 

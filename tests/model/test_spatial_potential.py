@@ -180,7 +180,7 @@ def test_K_tot_is_the_hessian_over_many_grasps():
 def test_rigid_contacts_constrain_the_first_order_compression():
     """A rigid finger allows no compression: its row is -ds_i/dq, the same as the potential's."""
     for g in _grasps(7, 3):
-        rows = spatial_model(g).constraint_rows()[0]
+        rows = spatial_model(g).normal_rows()[0]
         np.testing.assert_allclose(rows, -gradient_of_compressions(g), atol=1e-12)
         rigid = np.full(len(g["points"]), np.inf)
         rigid[1:] = g["stiffness"][1:]

@@ -4,8 +4,7 @@ import numpy as np
 import pytest
 
 from graspnb.model.spatial import SpatialGraspArray, from_planar
-from graspnb.model.spatial_stability import assess_spatial, spatial_reason
-from graspnb.model.stability import assess_many
+from graspnb.model.stability import Stability, assess_many
 from graspnb.studies import ellipsoids, paper
 
 
@@ -41,7 +40,7 @@ def _direct_margin(grasps):
     K = grasps.stiffness_matrices(rigid_as_zero=True)
     S = _centroid_coordinates(grasps)
     Kc = np.swapaxes(S, 1, 2) @ K @ S
-    rows = grasps.constraint_rows() @ S
+    rows = grasps.normal_rows() @ S
     out = []
     for i in range(len(grasps)):
         C = rows[i][grasps.rigid[i]]
@@ -52,7 +51,7 @@ def _direct_margin(grasps):
 
 def test_the_margin_is_the_smallest_eigenvalue_on_the_free_motions():
     grasps = _grasps(1)
-    v = assess_spatial(grasps)
+    v = assess_many(grasps)
     direct = _direct_margin(grasps)
     scale = np.max(np.abs(grasps.stiffness_matrices()), axis=(1, 2))
     assert np.all(v.dof == 6)
@@ -64,7 +63,7 @@ def test_the_margin_is_the_smallest_eigenvalue_on_the_free_motions():
 
 def test_modes_are_eigenvectors_about_O_of_one_mm_rms_contact_motion():
     grasps = _grasps(2, m=30)
-    v = assess_spatial(grasps)
+    v = assess_many(grasps)
     K = grasps.stiffness_matrices()
     for i in range(len(grasps)):
         x = v.modes[i][:, 0]
@@ -78,9 +77,9 @@ def test_modes_are_eigenvectors_about_O_of_one_mm_rms_contact_motion():
 
 def test_one_code_path_for_one_grasp_and_many():
     grasps = _grasps(3, m=40)
-    many = assess_spatial(grasps)
+    many = assess_many(grasps)
     for i in range(0, len(grasps), 7):
-        one = assess_spatial(SpatialGraspArray(
+        one = assess_many(SpatialGraspArray(
             grasps.position[i:i + 1], grasps.direction[i:i + 1], grasps.finger_radii[i:i + 1],
             grasps.object_radii[i:i + 1], grasps.stiffness[i:i + 1], grasps.preload[i:i + 1],
             grasps.finger_axis[i:i + 1], grasps.object_axis[i:i + 1]))
@@ -98,13 +97,13 @@ def _moved(grasps, R, shift, unit=1.0):
 
 def test_the_verdict_and_margin_are_the_same_in_every_frame_and_unit():
     grasps = _grasps(4, m=60)
-    v = assess_spatial(grasps)
+    v = assess_many(grasps)
     R = np.linalg.qr(np.random.default_rng(5).normal(size=(3, 3)))[0]
-    turned = assess_spatial(_moved(grasps, R, np.array([500.0, -300.0, 80.0])))
+    turned = assess_many(_moved(grasps, R, np.array([500.0, -300.0, 80.0])))
     assert np.array_equal(turned.status, v.status)
     np.testing.assert_allclose(turned.margin, v.margin, rtol=1e-8, atol=1e-9)
     # Micrometres: the same springs [N/mm] are 1000 times softer per um.
-    micro = assess_spatial(_moved(grasps, np.eye(3), 0.0, unit=1000.0).replace(
+    micro = assess_many(_moved(grasps, np.eye(3), 0.0, unit=1000.0).replace(
         stiffness=grasps.stiffness / 1000.0))
     assert np.array_equal(micro.status, v.status)
     np.testing.assert_allclose(micro.margin * 1000.0, v.margin, rtol=1e-8, atol=1e-9)
@@ -113,13 +112,13 @@ def test_the_verdict_and_margin_are_the_same_in_every_frame_and_unit():
 def test_rigid_contacts_are_constraints():
     grasps = _grasps(6, m=40)
     rigid = grasps.replace(stiffness=np.inf)
-    v = assess_spatial(rigid)
+    v = assess_many(rigid)
     # Each antipodal pair's rows are (n, m) and (-n, m), m = p x n; the balance makes the
     # three couples m dependent: rank 5, one turn left free to first order.
     assert np.all(v.dof == 1)
     np.testing.assert_allclose(v.margin, _direct_margin(rigid), atol=1e-9)
     some = grasps.replace(stiffness=np.where(np.arange(6) < 2, np.inf, 30.0))
-    w = assess_spatial(some)
+    w = assess_many(some)
     assert np.all(w.dof == 4)
     np.testing.assert_allclose(w.margin, _direct_margin(some), atol=1e-9)
 
@@ -138,11 +137,11 @@ def test_four_rigid_antipodal_pairs_immobilise():
     preload = np.repeat(np.abs(w), 2)[None]
     g = ellipsoids.ellipsoid_grasp(axes, R, np.zeros((1, 3)), points, np.zeros((1, 8)),
                                    np.inf, preload)
-    v = assess_spatial(g)
+    v = assess_many(g)
     assert v.status[0] == "immobilised" and v.dof[0] == 0 and v.margin[0] == np.inf
-    assert "immobilised" in spatial_reason(v, 0, 8)
+    assert "immobilised" in Stability.from_verdicts(v, 0, 8, g.motion_text).reason
     # With springs instead, the same grasp has a finite margin, and one pair rigid leaves 4 DOF.
-    soft = assess_spatial(g.replace(stiffness=np.where(np.arange(8) < 2, np.inf, 30.0)))
+    soft = assess_many(g.replace(stiffness=np.where(np.arange(8) < 2, np.inf, 30.0)))
     assert soft.dof[0] == 4 and np.isfinite(soft.margin[0])
 
 
@@ -150,8 +149,8 @@ def test_four_rigid_antipodal_pairs_immobilise():
 def test_a_huge_stiffness_is_the_rigid_limit(huge):
     grasps = _grasps(7, m=60)
     k = np.where(np.arange(6) == 0, np.inf, 30.0)
-    rigid = assess_spatial(grasps.replace(stiffness=k))
-    stiff = assess_spatial(grasps.replace(stiffness=np.where(np.isinf(k), huge, k)))
+    rigid = assess_many(grasps.replace(stiffness=k))
+    stiff = assess_many(grasps.replace(stiffness=np.where(np.isinf(k), huge, k)))
     assert np.array_equal(stiff.status, rigid.status)
     finite = np.isfinite(rigid.margin)
     np.testing.assert_allclose(stiff.margin[finite], rigid.margin[finite], rtol=1e-6, atol=1e-9)
@@ -169,8 +168,8 @@ def test_an_unloaded_contact_is_left_out_where_that_decides():
     axes = np.array([[30.0, 20.0, 12.0]] * 3)
     tips = np.array([[0.0] * 6, [np.inf] * 6, [5.0] * 6])
     preload = np.array([0.0, 0.0, 3.0, 3.0, 3.0, 3.0])
-    v = assess_spatial(_axis_grasps(axes, tips, preload))
-    full = assess_spatial(_axis_grasps(axes, tips, 3.0))
+    v = assess_many(_axis_grasps(axes, tips, preload))
+    full = assess_many(_axis_grasps(axes, tips, 3.0))
     assert np.all(v.unloaded[:, :2]) and not v.unloaded[:, 2:].any()
     # Unloaded, the pair on the long axis stops holding the object along it.
     assert np.all(v.status != "stable") and full.stable.any()
@@ -180,7 +179,7 @@ def test_a_sphere_leaves_its_rotations_free():
     """Every normal of a sphere passes through its centre: its turns meet no spring."""
     m = 6
     R = np.linalg.qr(np.random.default_rng(9).normal(size=(m, 3, 3)))[0]
-    v = assess_spatial(_axis_grasps(np.full((m, 3), 20.0), np.zeros((m, 6)), 3.0, R))
+    v = assess_many(_axis_grasps(np.full((m, 3), 20.0), np.zeros((m, 6)), 3.0, R))
     assert np.all(v.status == "marginal")
     mode = v.modes[:, :, 0]
     assert np.all(np.linalg.norm(mode[:, :3], axis=1) < 1e-9)  # a pure turn
@@ -191,7 +190,7 @@ def test_planar_grasps_keep_their_in_plane_eigenvalues():
     for case in paper.CASES:
         planar = paper.fig1_grasp(case, distance=50.0)
         spatial = from_planar(planar)
-        v = assess_spatial(spatial)
+        v = assess_many(spatial)
         p = assess_many(planar.as_array())
         # The out-of-plane motions are free (no normal leaves the plane): z at least.
         assert v.status[0] in ("marginal", "unstable")
@@ -203,16 +202,16 @@ def test_planar_grasps_keep_their_in_plane_eigenvalues():
 def test_out_of_equilibrium_and_wrong_types_are_refused():
     grasps = _grasps(10, m=5)
     with pytest.raises(ValueError, match="not in equilibrium"):
-        assess_spatial(grasps.replace(preload=grasps.preload * np.r_[1, 1, 1, 1, 1, 2.0]))
+        assess_many(grasps.replace(preload=grasps.preload * np.r_[1, 1, 1, 1, 1, 2.0]))
     with pytest.raises(ValueError, match="SpatialGraspArray"):
-        assess_spatial("grasp")
+        assess_many("grasp")
 
 
 def test_the_reason_names_the_spatial_motion():
     grasps = _grasps(11, m=40)
-    v = assess_spatial(grasps)
+    v = assess_many(grasps)
     i = int(np.flatnonzero(v.status == "unstable")[0])
-    text = spatial_reason(v, i, 0)
+    text = Stability.from_verdicts(v, i, 0, grasps.motion_text).reason
     assert "(dx, dy, dz, phi_x, phi_y, phi_z)" in text and "not positive definite" in text
 
 
@@ -222,13 +221,13 @@ def test_a_flat_finger_on_a_nearly_flat_face_tends_to_its_limit():
     points, _ = ellipsoids.axis_grasp(np.array([[40.0, 30.0, 20.0]]))
     base = ellipsoids.ellipsoid_grasp([[40.0, 30.0, 20.0]], [np.eye(3)], [[0.0] * 3], points,
                                       np.inf, 30.0, 3.0)
-    reference = assess_spatial(base)
+    reference = assess_many(base)
     assert reference.status[0] == "stable"
     for radius in 10.0 ** np.arange(4, 301, 8):
         for j in (0, 1):
             radii = base.object_radii.copy()
             radii[0, 4, j] = radius
-            v = assess_spatial(base.replace(object_radii=radii))
+            v = assess_many(base.replace(object_radii=radii))
             assert v.status[0] == "stable", radius
             # A face that flat holds its roll rigidly: the margin is the other motions'.
             assert v.margin[0] <= reference.margin[0] * 1.5

@@ -4,7 +4,7 @@ import numpy as np
 import pytest
 
 from graspnb.model.spatial import SpatialGraspArray
-from graspnb.model.spatial_stability import assess_spatial
+from graspnb.model.stability import assess_many
 from graspnb.studies import spatial_survey as ss
 
 
@@ -25,10 +25,10 @@ def test_sampled_grasps_balance_and_follow_the_stated_distribution():
 def test_the_batch_is_the_per_grasp_verdict():
     g = ss.sample_geometry(np.random.default_rng(1), 60)
     for r in ss.TIPS.values():
-        batch = assess_spatial(g.grasps(r), spectrum=False)
+        batch = assess_many(g.grasps(r), spectrum=False)
         grasps = g.grasps(r)
         for i in range(len(grasps)):
-            one = assess_spatial(SpatialGraspArray(*(
+            one = assess_many(SpatialGraspArray(*(
                 getattr(grasps, f)[i:i + 1] for f in (
                     "position", "direction", "finger_radii", "object_radii", "stiffness",
                     "preload", "finger_axis", "object_axis")), equilibrium_tolerance=1e-8),
