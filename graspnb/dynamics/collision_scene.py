@@ -16,7 +16,7 @@ import numpy as np
 import pymunk
 
 from .. import _validate
-from ..model.curvature import radius_of
+from ..model.curvature import OBJECT_WORDS, TIP_WORDS, curvature_kind, radius_of
 from ..model.grasp import Contact, Grasp, tangent
 from .base import as_pair
 from .geometry import distance, edges, inside, segment_distance
@@ -171,13 +171,15 @@ class FingerShape:
 
 
 def contact_kinds(contact: Contact, i: int) -> tuple[str, str]:
-    ka, kb = contact.finger_curvature, contact.object_curvature
-    if ka < 0 or kb < 0:
+    """The finger's and the object's kind in words (:func:`graspnb.model.curvature.tip_word`,
+    :data:`~graspnb.model.curvature.OBJECT_WORDS`): convex ones only."""
+    finger, obj = (str(k) for k in curvature_kind([contact.finger_curvature,
+                                                   contact.object_curvature]))
+    if "concave" in (finger, obj):
         raise ValueError(f"grasp.contacts[{i}]: CollisionModel takes convex surfaces only "
-                         f"(pymunk shapes are convex), got K_A = {ka}, K_B = {kb} 1/mm")
-    finger = "flat" if ka == 0 else ("pointed" if math.isinf(ka) else "round")
-    obj = "face" if kb == 0 else ("corner" if math.isinf(kb) else "rounded")
-    return finger, obj
+                         f"(pymunk shapes are convex), got K_A = {contact.finger_curvature}, "
+                         f"K_B = {contact.object_curvature} 1/mm")
+    return TIP_WORDS[finger], OBJECT_WORDS[obj]
 
 
 def finger_shape(contact: Contact, i: int, tip_radius: float, cs: CollisionSettings) -> FingerShape:

@@ -39,6 +39,7 @@ import math
 import numpy as np
 import pymunk
 
+from ..model.curvature import curvature_kind
 from ..model.grasp import Contact, Grasp, tangent
 from ..model.potential import contact_generalized_force
 from .base import (
@@ -57,9 +58,11 @@ _WELDED_MASS = 1e6  # a welded finger's mass over the object's: the solver barel
 
 
 def _tip(contact: Contact) -> str:
-    if math.isinf(contact.finger_curvature) and contact.object_curvature == 0.0:
+    kinds = tuple(str(k) for k in curvature_kind([contact.finger_curvature,
+                                                  contact.object_curvature]))
+    if kinds == ("sharp", "flat"):
         return "p"
-    if contact.finger_curvature == 0.0 and math.isinf(contact.object_curvature):
+    if kinds == ("flat", "sharp"):
         return "f"
     raise ValueError("ConstraintModel takes pointed (K_A = inf, K_B = 0) or flat (K_A = 0, "
                      "K_B = inf) contacts; use ForceModel for finite curvatures, got "

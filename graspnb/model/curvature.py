@@ -18,6 +18,50 @@ import math
 
 import numpy as np
 
+#: What a surface is at a contact, by its signed radius: the one vocabulary.
+SURFACE_KINDS = ("sharp", "convex", "flat", "concave")
+#: The same kinds said of a finger's tip, and of the object's surface.
+TIP_WORDS = {"sharp": "pointed", "convex": "round", "flat": "flat", "concave": "concave"}
+OBJECT_WORDS = {"sharp": "vertex", "convex": "convex", "flat": "face", "concave": "concave"}
+
+
+def surface_kind(radius) -> np.ndarray:
+    """What a surface is, by its signed radius [mm]: one of :data:`SURFACE_KINDS`.
+
+    ``0`` is ``'sharp'`` (a point, an edge, a vertex), ``inf`` is ``'flat'``, a positive
+    radius ``'convex'``, a negative one ``'concave'``. Every part of graspnb that asks what
+    kind of tip or surface a contact has asks this function (its words for a tip or an
+    object: :data:`TIP_WORDS`, :data:`OBJECT_WORDS`).
+
+    Parameters
+    ----------
+    radius : array_like  [mm]
+        Not ``nan`` or ``-inf`` (``ValueError``).
+
+    Returns
+    -------
+    numpy.ndarray of str, the shape of ``radius`` (a 0-d array for a number: ``str()`` it)
+    """
+    rho = checked_radii(radius, "radius")
+    return np.select([rho == 0, np.isinf(rho), rho > 0], ["sharp", "flat", "convex"],
+                     "concave").astype(str)
+
+
+def curvature_kind(curvature) -> np.ndarray:
+    """:func:`surface_kind` of a signed curvature [1/mm] (``inf`` sharp, 0 flat)."""
+    return surface_kind(radius_from_curvature(curvature))
+
+
+def tip_word(radius) -> str:
+    """A finger's tip in words: ``'pointed'``, ``'round'``, ``'flat'`` or ``'concave'``.
+
+    One radius [mm], or a tip's two principal radii: equal ones are that kind (a sphere
+    for ``'round'``), unequal ones are named by both (``'round/flat'``, say, a cylinder).
+    """
+    kinds = [TIP_WORDS[str(k)] for k in np.ravel(surface_kind(radius))]
+    return kinds[0] if len(set(kinds)) == 1 else "/".join(kinds)
+
+
 
 def checked_radii(radius, name: str) -> np.ndarray:
     """Signed radii [mm] as floats: numbers, 0 (sharp) or inf (flat); not nan or -inf."""

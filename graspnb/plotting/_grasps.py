@@ -11,7 +11,7 @@ from matplotlib.patches import Circle, FancyArrowPatch, Polygon
 from matplotlib.transforms import offset_copy
 
 from ..dynamics.geometry import convex_hull
-from ..model.curvature import radius_of
+from ..model.curvature import curvature_kind, radius_of
 from ..model.grasp import Contact, Grasp, tangent
 from ._figures import (
     DPI,
@@ -29,8 +29,14 @@ from ._figures import (
 )
 
 
+def _kinds(contact: Contact) -> tuple[str, str]:
+    """The finger's and the object's :func:`~graspnb.model.curvature.surface_kind`."""
+    finger, obj = curvature_kind([contact.finger_curvature, contact.object_curvature])
+    return str(finger), str(obj)
+
+
 def _is_pointed(contact: Contact) -> bool:
-    return math.isinf(contact.finger_curvature)
+    return _kinds(contact)[0] == "sharp"
 
 
 def object_outline(grasp: Grasp, size: float = 12.0) -> np.ndarray:
@@ -39,7 +45,7 @@ def object_outline(grasp: Grasp, size: float = 12.0) -> np.ndarray:
     points = []
     for c in grasp.contacts:
         p, n, t = c.position, c.direction, tangent(c.direction)
-        if _is_pointed(c) or c.object_curvature == 0:
+        if _is_pointed(c) or _kinds(c)[1] == "flat":
             points += [p + size * t, p - size * t, p + size * t + 0.3 * size * n,
                        p - size * t + 0.3 * size * n]
         else:
@@ -58,9 +64,10 @@ def local_surfaces(grasp: Grasp, size: float = 12.0) -> list:
     for c in grasp.contacts:
         p, n, t = c.position, c.direction, tangent(c.direction)
         kb = c.object_curvature
-        if kb == 0:
+        kind = _kinds(c)[1]
+        if kind == "flat":
             pieces.append(np.array([p - 0.5 * size * t, p + 0.5 * size * t]))
-        elif math.isinf(kb):
+        elif kind == "sharp":
             pieces.append(np.array([p + 0.5 * size * (n * 0.6 + t * 0.8), p,
                                     p + 0.5 * size * (n * 0.6 - t * 0.8)]))
         else:

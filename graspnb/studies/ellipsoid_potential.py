@@ -38,7 +38,7 @@ import mpmath as mp
 import numpy as np
 
 #: Tip kinds.
-TIPS = ("point", "sphere", "flat")
+TIPS = ("pointed", "round", "flat")
 DIGITS = 40
 _STEP = "1e-12"
 
@@ -72,9 +72,10 @@ class HeldEllipsoid:
     centre : array_like, shape (3,)  [mm]
     points, normals : array_like, shape (n, 3)
         Contact points on the surface [mm] and inward unit normals (the fingers' axes).
-    tips : sequence of {'point', 'sphere', 'flat'}
+    tips : sequence of {'pointed', 'round', 'flat'}
+        The words of :data:`graspnb.model.curvature.TIP_WORDS` (round: a sphere).
     tip_radius : array_like, shape (n,)  [mm]
-        Used for sphere tips.
+        Used for round tips.
     stiffness, preload : array_like, shape (n,)  [N/mm], [N]
         Finite (a rigid finger is a constraint: see :meth:`compression_gradient`).
     """
@@ -118,7 +119,7 @@ class HeldEllipsoid:
             p, n = _vec(p), _vec(n)
             if tip == "flat":
                 out.append(-_dot(n, c) + mp.sqrt(_dot(n, A_inv * n)) + _dot(n, p))
-            elif tip == "point":
+            elif tip == "pointed":
                 d = p - c
                 a2, a1, a0 = _dot(n, A * n), _dot(n, A * d), _dot(d, A * d) - 1
                 out.append((a1 + mp.sqrt(a1**2 - a2 * a0)) / a2)

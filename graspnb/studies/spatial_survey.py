@@ -38,7 +38,7 @@ SIZE = 30.0
 #: The largest preload of a grasp [N].
 PRELOAD = 5.0
 #: Tip shapes compared, by name: finger radius [mm] (0 pointed, inf flat).
-TIPS = {"pointed": 0.0, "sphere 5 mm": 5.0, "flat": np.inf}
+TIPS = {"pointed": 0.0, "round 5 mm": 5.0, "flat": np.inf}
 #: Grasps per chunk (one random stream and one batch of verdicts each).
 CHUNK = 10_000
 #: Seconds per grasp and tip on this project's 2-core machine (benchmarks/RESULTS.md),

@@ -108,8 +108,8 @@ def random_grasp(rng, layout, sphere):
     geometry = [inward_normal_and_curvature(ellipsoid, p) for p in points]
     n = len(points)
     tips = rng.choice(TIPS, n)
-    tip_radius = np.where(tips == "sphere", rng.uniform(2.0, 10.0, n),
-                          np.where(tips == "point", 0.0, np.inf))
+    tip_radius = np.where(tips == "round", rng.uniform(2.0, 10.0, n),
+                          np.where(tips == "pointed", 0.0, np.inf))
     return {"ellipsoid": ellipsoid, "points": points,
             "normals": np.array([g[0] for g in geometry]),
             "object_radii": np.array([g[1] for g in geometry]),

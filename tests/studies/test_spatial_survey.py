@@ -49,7 +49,7 @@ def test_on_a_smooth_convex_object_flat_tips_hold_whenever_pointed_ones_do():
     r = ss.spatial_survey(20_000, seed=5, workers=1)
     pair = r.paired["pointed - flat"]
     assert pair["first_only"] == 0 and pair["second_only"] > 0
-    assert r.fraction["flat"] > r.fraction["sphere 5 mm"] > r.fraction["pointed"]
+    assert r.fraction["flat"] > r.fraction["round 5 mm"] > r.fraction["pointed"]
 
 
 def test_a_run_beyond_the_allowed_time_is_refused_with_its_estimate():
