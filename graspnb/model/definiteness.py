@@ -287,6 +287,19 @@ ho_B`. With :math:`\mathbf{P}`'s
             np.concatenate([springs, geometric & ~overflow], axis=1))
 
 
+def _right_svd(C):
+    """Singular values (m, f) and right singular vectors (m, f, f) of C (m, s, f).
+
+    Without the left ones: their s x s matrices (s rows: a few per contact) would grow as
+    the square of the contact count (10,000 contacts: GBs per grasp).
+    """
+    m, s, f = C.shape
+    if s < f:
+        C = np.concatenate([C, np.zeros((m, f - s, f))], axis=1)
+    _, sv, Vt = np.linalg.svd(C, full_matrices=False)
+    return sv, Vt
+
+
 def _free_motions(terms: Terms, equilibrium_tolerance: float):
     """First-order degrees of freedom left by the constraints.
 
@@ -304,7 +317,7 @@ def _free_motions(terms: Terms, equilibrium_tolerance: float):
     V = np.broadcast_to(np.eye(d), (m, d, d)).copy()
     constrained = np.flatnonzero(rigid.any(axis=1))  # most grasps of a survey have none
     if constrained.size:
-        _, sv, Vt = np.linalg.svd(C[constrained])
+        sv, Vt = _right_svd(C[constrained])
         top = sv[:, 0]
         rank_tol = max(100 * _EPS, 10.0 * np.sqrt(C.shape[1]) * equilibrium_tolerance)
         dof[constrained] = d - np.sum(sv > rank_tol * top[:, None], axis=1)
@@ -339,7 +352,7 @@ def _reduced(terms: Terms, g, Y, shared=None):
         ratio = gram / np.maximum(gram[:, -1:], np.finfo(float).tiny)
         between = np.any((ratio > 1e-15) & (ratio < 1e-6), axis=1)
         if between.any():
-            Ws[between] = np.swapaxes(np.linalg.svd(B[between])[2], 1, 2)
+            Ws[between] = np.swapaxes(_right_svd(B[between])[1], 1, 2)
         W = Y @ Ws
         stiff_part = stiff_bound = 0.0
         stiff_columns = np.zeros(W.shape[::2], dtype=bool)
@@ -350,7 +363,7 @@ def _reduced(terms: Terms, g, Y, shared=None):
         # The stiff rows' range R and null space N within Y: their stiffness is summed
         # on R only, so it never meets the soft terms on N (see _split_planar).
         C = np.where(stiff[..., None], b @ Y, 0.0)
-        _, sv, Qt = np.linalg.svd(C)
+        sv, Qt = _right_svd(C)
         W = Y @ np.swapaxes(Qt, 1, 2)
         rank = sv > 1e-12 * np.maximum(sv[:, :1], np.finfo(float).tiny)
         stiff_columns = np.zeros(W.shape[::2], dtype=bool)
