@@ -338,11 +338,14 @@ def _inside_and_kinematics(finger_radii, finger_axis, object_radii, object_axis)
     with np.errstate(divide="ignore", invalid="ignore", over="ignore"):
         det = np.where(regular, beta_A * beta_B / np.where(regular, den, 1.0), np.nan)
     compliance = np.where(regular[..., None, None], X, 0.0)[..., 0:2, 2:4] @ _J
-    a, d = compliance[..., 0, 0], compliance[..., 1, 1]
-    b = 0.5 * (compliance[..., 0, 1] + compliance[..., 1, 0])
-    half = np.hypot(0.5 * (a - d), b)
-    low, high = 0.5 * (a + d) - half, 0.5 * (a + d) + half
-    psd = low >= -1e-9 * np.maximum(np.maximum(np.abs(low), np.abs(high)), 1e-300)
+    trace = compliance[..., 0, 0] + compliance[..., 1, 1]
+    # Positive semi-definite: both eigenvalues >= 0, so det >= 0 and trace >= 0. The sign
+    # of det comes from the exact product above, never from the eigenvalues (a flat finger
+    # on a face concave by -1e-8 mm in one direction has a compliance eigenvalue 1e-10 of
+    # the other: a real sign, not rounding), as a product of signs, so that it survives
+    # the underflow of the product itself. A sharp direction makes det exactly 0.
+    det_sign = np.sign(beta_A) * np.sign(beta_B) * np.sign(den)
+    psd = regular & (det_sign >= 0) & (trace >= 0)
     return regular & psd, X, cancellation, det
 
 

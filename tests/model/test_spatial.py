@@ -7,6 +7,7 @@ from conftest import random_equilibrium_grasp
 
 from graspnb import GraspArray
 from graspnb.model import spatial
+from graspnb.model.curvature import inside_model_radii
 from graspnb.model.spatial import PLANAR, SpatialGraspArray, from_planar
 from graspnb.studies import paper
 
@@ -231,3 +232,22 @@ def test_a_direction_along_the_normal_is_ignored_where_the_radii_are_equal():
     np.testing.assert_array_equal(along.stiffness_matrices(), default.stiffness_matrices())
     with pytest.raises(ValueError, match="must not be parallel"):
         SpatialGraspArray(**(args | {"finger_radii": [[[5.0, 6.0]] * 2]}), finger_axis=normal)
+
+
+RADII = [0.0, 1e-300, 1e-12, 1e-8, 1e-3, 1.0, 7.5, 25.0, 1e3, 1e8, 1e12, 1e300, np.inf]
+
+
+@pytest.mark.parametrize("finger", RADII + [-r for r in RADII if 0 < r < np.inf])
+def test_inside_the_model_in_one_direction_is_the_planar_rule(finger):
+    """Found: a flat finger on a face concave by -1e-8 mm along one principal direction was
+    inside the spatial model (its compliance eigenvalue, 1e-10 of the other, passed a
+    relative tolerance) and outside the planar one. Each principal direction obeys the
+    planar rule exactly, whatever the other direction holds."""
+    objects = np.array(RADII + [-r for r in RADII if 0 < r < np.inf])
+    n = objects.size
+    finger_radii = np.stack([np.full(n, finger), np.full(n, 5.0)], axis=-1)
+    object_radii = np.stack([objects, np.full(n, 25.0)], axis=-1)
+    axis = np.tile([1.0, 0.0], (n, 1))
+    inside = spatial.inside_model_array(finger_radii, axis, object_radii, axis)
+    planar = inside_model_radii(np.full(n, finger), objects)
+    assert inside.tolist() == planar.tolist()
