@@ -1,4 +1,4 @@
-r"""Grasp files: a planar grasp written in TOML, for ``python -m graspnb analyze``.
+r"""Grasp files: a planar or spatial grasp written in TOML, for ``python -m graspnb analyze``.
 
 A grasp file has one ``[[contact]]`` table per contact, in mm, N and N/mm::
 
@@ -24,8 +24,24 @@ Three optional fields make a contact stick and roll without slipping
 (required with it; ``inf`` is rigid) and ``rotational_stiffness`` [N mm/rad]
 (default ``inf``: a tip that does not turn). Without them a contact is frictionless.
 
-A file whose points have three components is spatial (``_spatial``: one radius or two
-principal radii with a direction per surface; the verdict in six degrees of freedom).
+A file whose points have three components is spatial: the same reader, report,
+``--critical`` and ``balance`` (one radius or two principal radii with a direction per
+surface; the verdict in six degrees of freedom)::
+
+    [[contact]]
+    point = [0.0, 0.0, 25.0]          # [mm], frame O
+    normal = [0.0, 0.0, -1.0]         # direction of the finger's force on the object
+    finger_radius = 5.0               # one number: 0 pointed, inf flat, else a sphere [mm]
+    object_radii = [20.0, 31.25]      # the object's principal radii there [mm]
+    object_direction = [1.0, 0.0, 0.0]  # unit tangent along the first radius's axis
+    stiffness = 30.0                  # [N/mm], inf rigid
+    preload = 3.0                     # [N]
+
+Either surface is one number (``finger_radius``, ``object_radius``: the same in every
+direction) or two (``finger_radii``, ``object_radii``) with the direction of the first
+(``finger_direction``, ``object_direction``; needed only when the two differ). An optional
+``[ellipsoid]`` table (``semi_axes``, optional ``axes`` rows and ``centre``) gives the
+whole object, for ``analyze --simulate``; every contact must then lie on it.
 
 An optional ``[outline]`` table gives the object's shape, for drawing and to check
 that every contact point lies on it (within 1e-3 of its size)::
@@ -42,17 +58,18 @@ files use ``DEFAULT_EQUILIBRIUM_TOLERANCE`` (relative, :math:`10^{-6}`) instead,
 which a file can change with a top-level ``equilibrium_tolerance`` and the
 command line with ``--equilibrium-tolerance``.
 
-The jobs live in one module each: reading and checking (``_read``; every problem is
-a :class:`GraspFileError` whose message is one line naming the file, the contact
-and the field), the report (``_report``: :func:`analyze` as a dictionary, the JSON of
-the command, and :func:`format_report`), the stable set over one field
-(``_critical``: :func:`critical`), balancing preloads (``_balance``), and the dynamic
-check and the drawing (``_outputs``: :func:`simulate`, :func:`plot`).
+The jobs live in one module each, each for both dimensions: reading and checking
+(``_read``; every problem is a :class:`GraspFileError` whose message is one line naming
+the file, the contact and the field), the report (``_report``: :func:`analyze` as a
+dictionary, the JSON of the command, and :func:`format_report`), the stable set over one
+field (``_critical``: :func:`critical`), balancing preloads (``_balance``), and the
+dynamic check and the drawing (``_outputs``: :func:`simulate`, :func:`plot`).
 """
 
 from ._balance import balance, corrected_text
 from ._critical import (
     CRITICAL_FIELDS,
+    SPATIAL_CRITICAL_FIELDS,
     UNITS,
     CriticalNotFound,
     critical,
@@ -66,6 +83,7 @@ from ._read import (
     FRICTION_FIELDS,
     MAX_CONTACTS,
     OUTLINES,
+    SPATIAL_FIELDS,
     TOP_LEVEL,
     GraspFile,
     GraspFileError,
@@ -74,12 +92,11 @@ from ._read import (
     read_grasp_file,
 )
 from ._report import analyze, format_critical, format_report
-from ._spatial import SPATIAL_FIELDS, SpatialGraspFile
 
 __all__ = [
     "CRITICAL_FIELDS", "DEFAULT_EQUILIBRIUM_TOLERANCE", "FIELDS", "FRICTION_FIELDS",
-    "MAX_CONTACTS", "OUTLINES", "PLOT_SUFFIXES", "SPATIAL_FIELDS", "TOP_LEVEL", "UNITS",
-    "CriticalNotFound", "GraspFile", "GraspFileError", "Outline", "SpatialGraspFile",
+    "MAX_CONTACTS", "OUTLINES", "PLOT_SUFFIXES", "SPATIAL_CRITICAL_FIELDS", "SPATIAL_FIELDS",
+    "TOP_LEVEL", "UNITS", "CriticalNotFound", "GraspFile", "GraspFileError", "Outline",
     "analyze", "balance", "corrected_text", "critical", "default_bracket", "estimate_seconds",
     "format_critical", "format_report", "parse_grasp", "plot", "read_grasp_file", "simulate",
 ]

@@ -14,21 +14,28 @@ import numpy as np
 
 from ..errors import NoAnswer
 from ..model.curvature import curvature_from_radius, inside_model, why_outside
-from ..model.grasp import GraspArray, centroid_and_length
 from ..model.search import Evaluation, search
+from ..model.spatial import inside_model_array
 from ..model.stability import assess_many
-from ._read import GraspFile, GraspFileError
+from ._read import GraspFile, GraspFileError, why_outside_spatial
 
-#: Parameters of :func:`critical`: ``contact.N.FIELD`` with FIELD one of these.
-#: ``offset`` moves the contact point along its normal [mm] (positive: the way the
-#: finger pushes), so the preload stays on its line and the grasp in equilibrium.
+#: Parameters of :func:`critical`: ``contact.N.FIELD`` with FIELD one of these, by
+#: dimension. ``offset`` moves the contact point along its normal [mm] (positive: the way
+#: the finger pushes), so the preload stays on its line and the grasp in equilibrium. In
+#: space ``finger_radius`` sets both of the tip's radii (a sphere), ``finger_radii.1`` the
+#: first alone (its direction kept); the object's likewise.
 CRITICAL_FIELDS = ("finger_radius", "object_radius", "stiffness", "preload", "offset")
+SPATIAL_CRITICAL_FIELDS = ("finger_radius", "finger_radii.1", "finger_radii.2",
+                           "object_radius", "object_radii.1", "object_radii.2", "stiffness",
+                           "offset")
+_FIELDS = {2: CRITICAL_FIELDS, 3: SPATIAL_CRITICAL_FIELDS}
 UNITS = {"finger_radius": "mm", "object_radius": "mm", "stiffness": "N/mm", "preload": "N",
          "offset": "mm", "finger_radii.1": "mm", "finger_radii.2": "mm", "object_radii.1": "mm",
          "object_radii.2": "mm"}
-#: Contact entries (grasps times contacts) evaluated in one batch: bounds the memory of a
-#: search on a large file to about 200 MB.
-BATCH_CONTACTS = 100_000
+#: Contact entries (grasps times contacts) evaluated in one batch, by dimension: bounds the
+#: memory of a search on a large file to about 200 MB (measured: 0.75 to 1.3 kB an entry
+#: in the plane, 2.9 to 7.6 kB in space).
+BATCH_CONTACTS = {2: 100_000, 3: 25_000}
 #: A search estimated to take longer than this [s] is refused before it starts.
 MAX_SECONDS = 300.0
 #: Measured cost of one contact of one variant in a batch verdict [s] (about 2 us on this
@@ -51,39 +58,36 @@ class CriticalNotFound(NoAnswer):
 
 def parameter(grasp_file: GraspFile, text: str):
     """``(index from 0, field)`` of ``contact.N.FIELD``; a clear error otherwise."""
-    match = re.fullmatch(r"contact\.([0-9]+)\.([a-z_]+)", text or "", flags=re.ASCII)
+    fields = _FIELDS[grasp_file.dimension]
+    match = re.fullmatch(r"contact\.([0-9]+)\.([a-z_]+(?:\.[0-9]+)?)", text or "",
+                         flags=re.ASCII)
     if not match:
         raise GraspFileError(grasp_file.path, f"must be contact.N.FIELD with N from 1 (digits "
-                             f"0-9) and FIELD one of {', '.join(CRITICAL_FIELDS)}, got "
-                             f"{text!r}", field="--critical")
+                             f"0-9) and FIELD one of {', '.join(fields)}, got {text!r}",
+                             field="--critical")
     number, field = int(match.group(1)), match.group(2)
-    n = len(grasp_file.grasp)
+    n = grasp_file.n_contacts
     if not 1 <= number <= n:
         raise GraspFileError(grasp_file.path, f"contact {number} does not exist (the file has "
                              f"{n} contacts, numbered 1 to {n})", field=f"--critical {text}")
-    if field not in CRITICAL_FIELDS:
-        close = difflib.get_close_matches(field, CRITICAL_FIELDS, n=1)
-        hint = f" (did you mean {close[0]!r}?)" if close else ""
-        raise GraspFileError(grasp_file.path, f"unknown field{hint}; one of "
-                             f"{', '.join(CRITICAL_FIELDS)}", field=f"--critical {text}")
     if field == "preload":
         raise GraspFileError(
             grasp_file.path, "changing this preload alone unbalances the grasp: the other "
             "contacts stay as they are and do not balance the change, so the grasp has no "
             "equilibrium to be stable about; change the preloads together in the file "
             "(`python -m graspnb balance` scales them)", number, "preload")
+    if field not in fields:
+        close = difflib.get_close_matches(field, fields, n=1)
+        hint = f" (did you mean {close[0]!r}?)" if close else ""
+        where = " of a spatial contact" if grasp_file.spatial else ""
+        raise GraspFileError(grasp_file.path, f"unknown field{where}{hint}; one of "
+                             f"{', '.join(fields)}", field=f"--critical {text}")
     return number - 1, field
 
 
 def _length(grasp_file) -> float:
     """The contacts' RMS distance from their centroid [mm]."""
-    position = grasp_file.grasps.position if grasp_file.spatial else \
-        grasp_file.grasp.as_array().position
-    return float(centroid_and_length(position)[1][0])
-
-
-def _n_contacts(grasp_file) -> int:
-    return grasp_file.n_contacts if grasp_file.spatial else len(grasp_file.grasp)
+    return float(grasp_file.grasps.reference()[1][0])
 
 
 def default_bracket(grasp_file: GraspFile, field: str) -> tuple:
@@ -120,30 +124,53 @@ MAX_OFFSET = 1e150
 
 
 class _Family:
-    """The file's grasp with one field of one contact set to many values, in batches."""
+    """The file's grasp with one field of one contact set to many values, in batches.
+
+    The same for planar and spatial files: only which arrays a field changes differs
+    (:meth:`_fields`), and the check of a radius against the model.
+    """
 
     def __init__(self, grasp_file: GraspFile, index: int, field: str):
         self.file, self.index, self.field = grasp_file, index, field
-        self.base = grasp_file.grasp.as_array()
+        self.base = grasp_file.grasps
+        if grasp_file.spatial:
+            self.local = [np.asarray(g[0, index]) for g in self.base.local_geometry()]
+
+    @property
+    def _radius(self) -> bool:
+        return self.field.startswith(("finger_radi", "object_radi"))
+
+    def _radii(self, x):
+        """Finger and object radii [mm] of the contact for values ``x``: shape (m,) each in
+        the plane, (m, 2) in space."""
+        rho = np.where(x == -np.inf, np.inf, x)  # both infinities are a flat surface
+        rho = np.where(np.isnan(rho), 1.0, rho)
+        j = self.index
+        if not self.file.spatial:
+            finger = np.full(x.shape, self.file.finger_radius[j])
+            obj = np.full(x.shape, self.file.object_radius[j])
+            (finger if self.field == "finger_radius" else obj)[:] = rho
+            return finger, obj
+        fr, _, ob, _ = self.local
+        finger, obj = np.tile(fr, (x.size, 1)), np.tile(ob, (x.size, 1))
+        target = finger if self.field.startswith("finger") else obj
+        if self.field.endswith("_radius"):
+            target[:] = rho[:, None]
+        else:
+            target[:, int(self.field[-1]) - 1] = rho
+        return finger, obj
 
     def valid(self, x) -> np.ndarray:
         """Which values are inside the model."""
-        if self.field in ("finger_radius", "object_radius"):
-            ka, kb = self._curvatures(x)
-            return inside_model(ka, kb)
+        if self._radius:
+            finger, obj = self._radii(x)
+            if not self.file.spatial:
+                return inside_model(curvature_from_radius(finger), curvature_from_radius(obj))
+            _, fa, _, oa = self.local
+            return inside_model_array(finger, fa, obj, oa) & ~np.isnan(x)
         if self.field == "stiffness":
             return x >= 0
         return np.abs(x) <= MAX_OFFSET
-
-    def _curvatures(self, x):
-        j = self.index
-        rho = np.where(x == -np.inf, np.inf, x)  # both infinities are a flat surface
-        kappa = curvature_from_radius(np.where(np.isnan(rho), 1.0, rho))
-        other = self.base.object_curvature[0, j] if self.field == "finger_radius" else \
-            self.base.finger_curvature[0, j]
-        ka, kb = (kappa, np.full(x.shape, other)) if self.field == "finger_radius" else (
-            np.full(x.shape, other), kappa)
-        return ka, kb
 
     def why_excluded(self, x: float) -> str:
         if self.field == "stiffness":
@@ -151,27 +178,35 @@ class _Family:
         if self.field == "offset":
             return (f"beyond {MAX_OFFSET:g} mm the squares of the positions overflow float64, "
                     "so no verdict can be computed")
-        ka, kb = self._curvatures(np.array([x]))
-        return why_outside(ka[0], kb[0]) or "outside the model"
+        finger, obj = self._radii(np.array([x]))
+        if self.file.spatial:
+            _, fa, _, oa = self.local
+            return why_outside_spatial(finger[0], fa, obj[0], oa)
+        ka, kb = curvature_from_radius([finger[0], obj[0]])
+        return why_outside(ka, kb) or "outside the model"
 
     def special(self) -> tuple:
-        """Values the grid always holds: a sharp radius, and where K_A + K_B = 0."""
-        if self.field in ("finger_radius", "object_radius"):
-            j = self.index
-            other = (self.file.object_radius if self.field == "finger_radius"
-                     else self.file.finger_radius)[j]
-            return (0.0, math.inf, -math.inf) + (
-                (-other,) if math.isfinite(other) and other != 0 else ())
-        return (0.0, math.inf)
+        """Values the grid always holds: a sharp and a flat radius, and where a direction's
+        relative curvature is 0."""
+        if not self._radius:
+            return (0.0, math.inf)
+        j = self.index
+        if self.file.spatial:
+            fr, _, ob, _ = self.local
+            other = (ob if self.field.startswith("finger") else fr).tolist()
+        else:
+            other = [(self.file.object_radius if self.field == "finger_radius"
+                      else self.file.finger_radius)[j]]
+        return (0.0, math.inf, -math.inf) + tuple(
+            -float(r) for r in dict.fromkeys(other) if math.isfinite(r) and r != 0)
 
     def scale(self) -> float:
         if self.field == "stiffness":
-            finite = [c.stiffness for c in self.file.grasp.contacts
-                      if math.isfinite(c.stiffness) and c.stiffness > 0]
-            if finite:
+            k = self.base.stiffness[0]
+            finite = k[np.isfinite(k) & (k > 0)]
+            if finite.size:
                 return float(np.median(finite))
-            total = sum(c.preload for c in self.file.grasp.contacts)
-            return max(total / _length(self.file), 1e-300)
+            return max(float(self.base.preload.sum()) / _length(self.file), 1e-300)
         return _length(self.file)
 
     def __call__(self, _rows, x) -> Evaluation:
@@ -180,7 +215,7 @@ class _Family:
         valid = self.valid(flat)
         values = flat[valid]
         n = self.base.n_contacts
-        chunk = max(1, BATCH_CONTACTS // n)
+        chunk = max(1, BATCH_CONTACTS[self.file.dimension] // n)
         parts = [self._verdicts(values[i:i + chunk]) for i in range(0, values.size, chunk)]
         if not parts:
             return Evaluation.from_verdicts(None, valid.reshape(x.shape))
@@ -190,22 +225,25 @@ class _Family:
         return _scatter(joined, valid, x.shape)
 
     def _verdicts(self, values):
-        m, j = values.size, self.index
-        fields = {name: np.repeat(getattr(self.base, name), m, axis=0) for name in (
-            "position", "direction", "finger_curvature", "object_curvature", "stiffness",
-            "preload")}
-        if self.field in ("finger_radius", "object_radius"):
-            ka, kb = self._curvatures(values)
-            fields["finger_curvature"][:, j], fields["object_curvature"][:, j] = ka, kb
+        m, j, b = values.size, self.index, self.base
+        names = (("position", "direction", "finger_radii", "object_radii", "stiffness",
+                  "preload", "finger_axis", "object_axis") if self.file.spatial else
+                 ("position", "direction", "finger_curvature", "object_curvature", "stiffness",
+                  "preload"))
+        fields = {name: np.repeat(getattr(b, name), m, axis=0) for name in names}
+        if self._radius:
+            finger, obj = self._radii(values)
+            if self.file.spatial:
+                fields["finger_radii"][:, j], fields["object_radii"][:, j] = finger, obj
+            else:
+                fields["finger_curvature"][:, j] = curvature_from_radius(finger)
+                fields["object_curvature"][:, j] = curvature_from_radius(obj)
         elif self.field == "stiffness":
             fields["stiffness"][:, j] = values
         else:  # offset along the normal: the preload stays on its line
-            fields["position"][:, j] = self.base.position[0, j] + values[:, None] * \
-                self.base.direction[0, j]
-        batch = GraspArray(*(fields[name] for name in (
-            "position", "direction", "finger_curvature", "object_curvature", "stiffness",
-            "preload")), equilibrium_tolerance=self.file.equilibrium_tolerance)
-        return assess_many(self.file.with_friction(batch))
+            fields["position"][:, j] = b.position[0, j] + values[:, None] * b.direction[0, j]
+        batch = type(b)(**fields, equilibrium_tolerance=b.equilibrium_tolerance)
+        return assess_many(self.file.with_friction(batch), spectrum=False)
 
 
 def _scatter(evaluation: Evaluation, valid, shape) -> Evaluation:
@@ -234,7 +272,7 @@ def _inside(interval) -> float:
 def estimate_seconds(grasp_file: GraspFile) -> float:
     """About how long a search on this file takes [s] (for refusing one up front)."""
     per_contact = SECONDS_PER_CONTACT * (SPATIAL_COST if grasp_file.spatial else 1.0)
-    return VARIANTS * _n_contacts(grasp_file) * per_contact
+    return VARIANTS * grasp_file.n_contacts * per_contact
 
 
 def critical(grasp_file: GraspFile, text: str, bracket=None, xtol: float = 1e-12) -> dict:
@@ -271,21 +309,16 @@ def critical(grasp_file: GraspFile, text: str, bracket=None, xtol: float = 1e-12
     CriticalNotFound
         No change of verdict in the bracket (its ``result`` holds the dict above).
     """
-    if grasp_file.spatial:
-        from ._spatial_critical import SpatialFamily, spatial_parameter
-
-        index, field = spatial_parameter(grasp_file, text)
-    else:
-        index, field = parameter(grasp_file, text)
+    index, field = parameter(grasp_file, text)
     lo, hi = (default_bracket(grasp_file, field) if bracket is None
               else _check_bracket(grasp_file, field, bracket))
     seconds = estimate_seconds(grasp_file)
     if seconds > MAX_SECONDS:
-        raise GraspFileError(grasp_file.path, f"a search on {_n_contacts(grasp_file)} contacts "
+        raise GraspFileError(grasp_file.path, f"a search on {grasp_file.n_contacts} contacts "
                              f"would take about {seconds:.0f} s (about {VARIANTS} variants of "
                              f"the grasp), more than the {MAX_SECONDS:.0f} s allowed",
                              field="--critical")
-    family = (SpatialFamily if grasp_file.spatial else _Family)(grasp_file, index, field)
+    family = _Family(grasp_file, index, field)
     # A file's variants are one cheap batch: a dense grid (32 ratios per decade, 7.5 %
     # apart) costs little and misses fewer close pairs of changes.
     found = search(family, (lo, hi), scale=family.scale(), special=family.special(),

@@ -9,48 +9,66 @@ import numpy as np
 from ..model.contributions import contributions
 from ._read import GraspFile
 
-UNITS = {"length": "mm", "force": "N", "angle": "rad",
-         "stiffness_matrix": "N/mm, N, N mm (x, y, theta about O)",
-         "margin": "N/mm per mm of RMS contact motion",
-         "rotational_stiffness": "N mm/rad about O",
-         "least_stable_motion": "mm, mm, rad about O, 1 mm RMS contact motion",
-         "least_stable_motion_share": "N/mm (frame-free: the contact's energy along the "
-                                      "motion as a rigid motion)"}
+#: The units of the report's numbers, by dimension.
+REPORT_UNITS = {
+    2: {"length": "mm", "force": "N", "angle": "rad",
+        "stiffness_matrix": "N/mm, N, N mm (x, y, theta about O)",
+        "net_wrench": "N, N, N mm (F_x, F_y, M_O about O)",
+        "margin": "N/mm per mm of RMS contact motion",
+        "rotational_stiffness": "N mm/rad about O",
+        "least_stable_motion": "mm, mm, rad about O, 1 mm RMS contact motion",
+        "least_stable_motion_share": "N/mm (frame-free: the contact's energy along the "
+                                     "motion as a rigid motion)"},
+    3: {"length": "mm", "force": "N", "angle": "rad",
+        "stiffness_matrix": "N/mm, N, N mm (x, y, z, phi_x, phi_y, phi_z about O)",
+        "net_wrench": "N, N, N, N mm, N mm, N mm (F_x, F_y, F_z, M_x, M_y, M_z about O)",
+        "margin": "N/mm per mm of RMS contact motion",
+        "least_stable_motion": "mm, mm, mm, rad, rad, rad about O (dx, dy, dz, phi_x, phi_y, "
+                               "phi_z), 1 mm RMS contact motion",
+        "least_stable_motion_share": "N/mm (frame-free: the contact's energy along the "
+                                     "motion as a rigid motion)"},
+}
+#: Names and units of a motion's components in the text report, by dimension.
+_MOTION = {2: (("dx", "mm"), ("dy", "mm"), ("dtheta", "rad")),
+           3: (("dx", "mm"), ("dy", "mm"), ("dz", "mm"), ("phi_x", "rad"), ("phi_y", "rad"),
+               ("phi_z", "rad"))}
+_WRENCH = {2: (("F_x", "N"), ("F_y", "N"), ("M_O", "N mm")),
+           3: (("F_x", "N"), ("F_y", "N"), ("F_z", "N"), ("M_x", "N mm"), ("M_y", "N mm"),
+               ("M_z", "N mm"))}
 
 
 def analyze(grasp_file: GraspFile) -> dict:
-    """The verdict on a grasp file and what it rests on, as a dictionary (the JSON output).
+    r"""The verdict on a grasp file and what it rests on, as a dictionary (the JSON output).
 
-    Keys: ``file``, ``name``, ``contacts``, ``stable``, ``status``, ``reason``,
-    ``dof``, ``margin`` [N/mm per mm of RMS contact motion: the same in every
-    frame], ``scaled_margin`` and ``scaled_margin_tolerance`` (the dimensionless
-    number the verdict is decided on and its rounding bound; it depends on the
-    frame through its scaling, so it is not a property of the grasp),
-    ``in_equilibrium``, ``equilibrium_residual``, ``equilibrium_tolerance``,
-    ``net_wrench`` [N, N, N mm] about O, ``stiffness_matrix`` (:math:`\\mathbf{K}_{tot}`
-    about O, order x, y, theta, [N/mm, N, N mm]; rigid contacts' normal stiffness
-    left out: they are constraints, listed in ``rigid_contacts``),
-    ``unloaded_contacts``, ``eigenvalues`` [N/mm], ``least_stable_motion``
-    (``dx`` [mm], ``dy`` [mm], ``dtheta`` [rad] about O, moving the contact
-    points by 1 mm RMS), ``contributions`` (:func:`graspnb.model.contributions.contributions`),
-    ``sticking_contacts`` (those with ``friction = "stick"``), ``outline``
-    (the outline's kind, or None) and ``units``. Contacts are numbered from 1.
-
-    A spatial file (``SpatialGraspFile``) gets the same keys in six coordinates
-    (``graspnb.grasp_file._spatial_report.analyze_spatial``).
+    The same keys for planar and spatial files: ``file``, ``name``, ``dimension`` (2 or
+    3), ``spatial``, ``contacts``, ``stable``, ``status``, ``reason``, ``dof``, ``margin``
+    [N/mm per mm of RMS contact motion: the same in every frame], ``scaled_margin`` and
+    ``scaled_margin_tolerance`` (the dimensionless number the verdict is decided on and
+    its rounding bound; it depends on the frame through its scaling, so it is not a
+    property of the grasp), ``in_equilibrium``, ``equilibrium_residual``,
+    ``equilibrium_tolerance``, ``net_wrench`` about O (``(F_x, F_y, M_O)`` [N, N, N mm] in
+    the plane, ``(F_x, F_y, F_z, M_x, M_y, M_z)`` in space), ``stiffness_matrix``
+    (:math:`\mathbf{K}_{tot}` about O, order (x, y, theta) or (x, y, z, phi_x, phi_y,
+    phi_z), [N/mm, N, N mm]; rigid contacts' normal stiffness left out: they are
+    constraints, listed in ``rigid_contacts``), ``unloaded_contacts``, ``eigenvalues``
+    [N/mm] (one per degree of freedom), ``least_stable_motion`` (about O, moving the
+    contact points by 1 mm RMS; None when immobilised), ``contributions``
+    (:func:`graspnb.model.contributions.contributions`), ``sticking_contacts`` (those with
+    ``friction = "stick"``), ``outline`` (the object's kind, or None) and ``units``.
+    Contacts are numbered from 1.
     """
-    if grasp_file.spatial:
-        from ._spatial_report import analyze_spatial
-
-        return analyze_spatial(grasp_file)
-    grasp = grasp_file.grasp
+    grasps = grasp_file.grasps
     verdict = grasp_file.verdict()
-    array = grasp_file.with_friction(grasp.as_array())
+    array = grasp_file.with_friction(grasps)
     mode = verdict.modes[:, 0].tolist() if verdict.dof else None
+    d = grasp_file.dimension
+    outline = grasp_file.outline if grasp_file.outline is not None else grasp_file.ellipsoid
     return {
         "file": grasp_file.path,
         "name": grasp_file.name,
-        "contacts": len(grasp),
+        "dimension": d,
+        "spatial": grasp_file.spatial,
+        "contacts": grasp_file.n_contacts,
         "stable": verdict.stable,
         "status": verdict.status,
         "reason": verdict.reason,
@@ -58,19 +76,19 @@ def analyze(grasp_file: GraspFile) -> dict:
         "margin": verdict.margin,
         "scaled_margin": verdict.relative_margin,
         "scaled_margin_tolerance": verdict.tolerance,
-        "in_equilibrium": grasp.in_equilibrium(),
-        "equilibrium_residual": grasp.equilibrium_residual(),
+        "in_equilibrium": bool(grasps.in_equilibrium()[0]),
+        "equilibrium_residual": float(grasps.equilibrium_residual()[0]),
         "equilibrium_tolerance": grasp_file.equilibrium_tolerance,
-        "net_wrench": (grasp.net_wrench() + 0.0).tolist(),
+        "net_wrench": (grasps.net_wrench()[0] + 0.0).tolist(),
         "stiffness_matrix": (array.stiffness_matrices(rigid_as_zero=True)[0] + 0.0).tolist(),
-        "rigid_contacts": [i + 1 for i, c in enumerate(grasp.contacts) if c.rigid],
+        "rigid_contacts": (np.flatnonzero(grasps.rigid[0]) + 1).tolist(),
         "unloaded_contacts": [i + 1 for i in verdict.unloaded],
         "eigenvalues": verdict.eigenvalues.tolist(),
         "least_stable_motion": mode,
         "contributions": contributions(array, verdict),
         "sticking_contacts": [i + 1 for i, stick in enumerate(grasp_file.sticking) if stick],
-        "outline": None if grasp_file.outline is None else grasp_file.outline.kind,
-        "units": UNITS,
+        "outline": None if outline is None else getattr(outline, "kind", "ellipsoid"),
+        "units": REPORT_UNITS[d],
     }
 
 
@@ -136,12 +154,9 @@ def format_report(report: dict, grasp_file: GraspFile | None = None) -> str:
 
     Numbers below 1e-12 of their row's largest are printed as 0 (the JSON keeps them).
     """
-    if report.get("spatial"):
-        from ._spatial_report import format_spatial_report
-
-        return format_spatial_report(report, grasp_file)
+    d = report.get("dimension", 2)
     lines = [f"{report['file']}" + (f" ({report['name']})" if report.get("name") else "")
-             + f": {report['contacts']} contacts"]
+             + f": {report['contacts']} contacts" + (", spatial" if d == 3 else "")]
     verdict = report["status"].upper()
     lines.append(f"verdict: {verdict} ({'stable' if report['stable'] else 'not stable'}); "
                  f"{report['reason']}")
@@ -153,46 +168,23 @@ def format_report(report: dict, grasp_file: GraspFile | None = None) -> str:
                      + ", ".join(f"#{i}" for i in report["sticking_contacts"]))
     if report["least_stable_motion"] is not None:
         mode = report["least_stable_motion"]
-        dx, dy, dt = _clean(mode, max(abs(v) for v in mode))
-        lines.append(f"least stable motion about O: dx = {_g(dx)} mm, dy = {_g(dy)} mm, "
-                     f"dtheta = {_g(dt)} rad (1 mm RMS at the contacts)")
-    fx, fy, m = report["net_wrench"]
+        parts = [f"{name} = {_g(v)} {unit}" for (name, unit), v in zip(
+            _MOTION[d], _clean(mode, max(abs(v) for v in mode)), strict=True)]
+        lines.append("least stable motion about O: " + ", ".join(parts)
+                     + " (1 mm RMS at the contacts)")
     lines.append(f"equilibrium: residual {report['equilibrium_residual']:.2e} <= "
-                 f"{report['equilibrium_tolerance']:g} (net F_x = {_g(fx, 3)} N, "
-                 f"F_y = {_g(fy, 3)} N, M_O = {_g(m, 3)} N mm)")
+                 f"{report['equilibrium_tolerance']:g} (net " + ", ".join(
+                     f"{name} = {_g(v, 3)} {unit}" for (name, unit), v in zip(
+                         _WRENCH[d], report["net_wrench"], strict=True)) + ")")
     note = " (rigid contacts " + ", ".join(map(str, report["rigid_contacts"])) + \
         " are constraints, their k left out)" if report["rigid_contacts"] else ""
-    lines.append(f"stiffness matrix about O, order x, y, theta [N/mm, N, N mm]{note}:")
+    order = ", ".join(name[1:] if name.startswith("d") else name for name, _ in _MOTION[d])
+    lines.append(f"stiffness matrix about O, order {order} [N/mm, N, N mm]{note}:")
     matrix = report["stiffness_matrix"]
-    # Rotational stiffnesses are cleaned against the largest finite entry (inf sets no scale).
-    scale = max((abs(v) for row in matrix for v in row if math.isfinite(v)), default=0.0)
+    width = 12 if d == 2 else 11
     for row in _clean_matrix(matrix):
-        lines.append("  " + "  ".join(f"{v + 0.0:>12.6g}" for v in row))
-    lines.append("per contact: rotational stiffness about O [N mm/rad] = preload term + spring "
-                 "term; share of the least stable motion [N/mm] (its energy along that motion, "
-                 "the same in every frame; the shares sum to the margin)")
-    header = (f"  {'#':>2}  {'finger_r':>9}  {'object_r':>9}  {'k [N/mm]':>9}  {'F0 [N]':>7}  "
-              f"{'k_theta':>10}  {'preload':>10}  {'spring':>10}  {'share':>10}")
-    lines.append(header)
-    contacts = grasp_file.grasp.contacts if grasp_file is not None else None
-    for row in report["contributions"]:
-        i = row["contact"]
-        if grasp_file is not None:
-            c = contacts[i - 1]
-            geometry = (f"{_g(grasp_file.finger_radius[i - 1], 5):>9}  "
-                        f"{_g(grasp_file.object_radius[i - 1], 5):>9}  "
-                        f"{_g(c.stiffness, 5):>9}  {_g(c.preload, 4):>7}")
-        else:
-            geometry = " " * 42
-        total, preload_part, spring_part = _clean(
-            [row["rotational_stiffness"], row["rotational_stiffness_preload"],
-             row["rotational_stiffness_spring"]], scale)
-        # A rigid contact whose line misses O forbids the rotation: a constraint, not a number.
-        spring_text = "constraint" if math.isinf(spring_part) else _g(spring_part, 5)
-        total_text = "constraint" if math.isinf(total) else _g(total, 5)
-        lines.append(f"  {i:>2}  {geometry}  {total_text:>10}  {_g(preload_part, 5):>10}  "
-                     f"{spring_text:>10}  "
-                     f"{_g(row['least_stable_motion_share'], 5):>10}")
+        lines.append("  " + "  ".join(f"{v + 0.0:>{width}.6g}" for v in row))
+    lines += _contact_table(report, grasp_file)
     shares = np.array([r["least_stable_motion_share"] for r in report["contributions"]],
                       dtype=float)
     if report["least_stable_motion"] is not None and shares.min() < 0:
@@ -205,16 +197,81 @@ def format_report(report: dict, grasp_file: GraspFile | None = None) -> str:
     if report.get("critical"):
         lines += format_critical(report["critical"])
     if "simulation" in report:
-        s = report["simulation"]
-        lines.append(simulation_line(s, lambda agree: (
-            f"simulation (pymunk force model): slow-mode eigenvalue "
-            f"{s['eigenvalue']:.6g} 1/ms^2 ({_simulated_status(s)}"
-            f"), {agree} the static verdict; mass x eigenvalue = "
-            f"{s['mass'] * s['eigenvalue']:.6g} N/mm against the margin "
-            f"{_g(report['margin'])}; {s['steps']} steps, {s['seconds']:.2f} s")))
-    if grasp_file is not None and grasp_file.outline is None and report.get("plot"):
+        lines.append(_simulation_text(report))
+    if grasp_file is not None and grasp_file.outline is None and report.get("plot") \
+            and not grasp_file.spatial:
         lines.append("plot: the file gives no [outline], so only the object's surfaces at the "
                      "contacts are drawn")
     if report.get("plot"):
         lines.append(f"plot written to {report['plot']}")
     return "\n".join(lines)
+
+
+def _contact_table(report: dict, grasp_file: GraspFile | None) -> list[str]:
+    """The per-contact rows: the radii, spring and preload as written, and the shares (in
+    the plane also the rotational stiffness about O)."""
+    d = report.get("dimension", 2)
+    rows = report["contributions"]
+    g = grasp_file.grasps if grasp_file is not None else None
+
+    def written(i):
+        if grasp_file is None:
+            return None
+        k, f = float(g.stiffness[0, i - 1]), float(g.preload[0, i - 1])
+        radii = [", ".join(_g(r, 5) for r in radii) for radii in (
+            grasp_file.finger_radii[i - 1], grasp_file.object_radii[i - 1])]
+        return radii, f"{_g(k, 5):>9}  {_g(f, 4):>7}"
+
+    if d == 3:
+        lines = ["per contact: share of the least stable motion [N/mm] (its energy along that "
+                 "motion, the same in every frame; the shares sum to the margin)",
+                 f"  {'#':>2}  {'finger radii [mm]':>19}  {'object radii [mm]':>19}  "
+                 f"{'k [N/mm]':>9}  {'F0 [N]':>7}  {'share':>10}"]
+        for row in rows:
+            i = row["contact"]
+            w = written(i)
+            geometry = (f"{w[0][0]:>19}  {w[0][1]:>19}  {w[1]}" if w else " " * 60)
+            lines.append(f"  {i:>2}  {geometry}  {_g(row['least_stable_motion_share'], 5):>10}")
+        return lines
+    matrix = report["stiffness_matrix"]
+    # Rotational stiffnesses are cleaned against the largest finite entry (inf sets no scale).
+    scale = max((abs(v) for row in matrix for v in row if math.isfinite(v)), default=0.0)
+    lines = ["per contact: rotational stiffness about O [N mm/rad] = preload term + spring "
+             "term; share of the least stable motion [N/mm] (its energy along that motion, "
+             "the same in every frame; the shares sum to the margin)",
+             f"  {'#':>2}  {'finger_r':>9}  {'object_r':>9}  {'k [N/mm]':>9}  {'F0 [N]':>7}  "
+             f"{'k_theta':>10}  {'preload':>10}  {'spring':>10}  {'share':>10}"]
+    for row in rows:
+        i = row["contact"]
+        w = written(i)
+        geometry = f"{w[0][0]:>9}  {w[0][1]:>9}  {w[1]}" if w else " " * 42
+        total, preload_part, spring_part = _clean(
+            [row["rotational_stiffness"], row["rotational_stiffness_preload"],
+             row["rotational_stiffness_spring"]], scale)
+        # A rigid contact whose line misses O forbids the rotation: a constraint, not a number.
+        spring_text = "constraint" if math.isinf(spring_part) else _g(spring_part, 5)
+        total_text = "constraint" if math.isinf(total) else _g(total, 5)
+        lines.append(f"  {i:>2}  {geometry}  {total_text:>10}  {_g(preload_part, 5):>10}  "
+                     f"{spring_text:>10}  "
+                     f"{_g(row['least_stable_motion_share'], 5):>10}")
+    return lines
+
+
+def _simulation_text(report: dict) -> str:
+    """The report's line on ``--simulate``: pymunk in the plane, MuJoCo in space."""
+    s = report["simulation"]
+    if report.get("dimension", 2) == 3:
+        tips = (f"; pointed tips simulated as spheres of {s['pointed_radius']:g} mm, "
+                f"where the model says {s['pointed_verdict'].upper()}"
+                if "pointed_radius" in s else "")
+        return simulation_line(s, lambda agree: (
+            f"simulation (MuJoCo): slow-mode eigenvalue {s['eigenvalue']:.6g} "
+            f"1/ms^2 ({s['status']}: resolution {s['resolution']:.2g}, noise "
+            f"{s['noise']:.2g}), {agree} the static verdict{tips}; "
+            f"{s['steps']} steps, {s['seconds']:.2f} s"))
+    return simulation_line(s, lambda agree: (
+        f"simulation (pymunk force model): slow-mode eigenvalue "
+        f"{s['eigenvalue']:.6g} 1/ms^2 ({_simulated_status(s)}"
+        f"), {agree} the static verdict; mass x eigenvalue = "
+        f"{s['mass'] * s['eigenvalue']:.6g} N/mm against the margin "
+        f"{_g(report['margin'])}; {s['steps']} steps, {s['seconds']:.2f} s"))

@@ -23,15 +23,15 @@ import math
 
 import numpy as np
 
-from .grasp import GraspArray, congruence
+from .grasp import Grasps, congruence
 
 
-def contributions(array: GraspArray, verdict) -> list[dict]:
+def contributions(array: Grasps, verdict) -> list[dict]:
     """Each contact's rotational stiffness about O and its share of the least stable motion.
 
     Parameters
     ----------
-    array : GraspArray
+    array : GraspArray or SpatialGraspArray
         One grasp (a :class:`~graspnb.model.friction.StickingGraspArray` for
         sticking contacts), in equilibrium.
     verdict : Stability
@@ -42,32 +42,29 @@ def contributions(array: GraspArray, verdict) -> list[dict]:
     list of dict, one per contact
         ``contact`` (from 1), ``rigid``, ``rotational_stiffness`` and its parts
         ``rotational_stiffness_preload`` and ``rotational_stiffness_spring``
-        [N mm/rad] (``inf``: a rigid contact whose line misses O),
-        ``least_stable_motion_share`` [N/mm] (None when immobilised).
+        [N mm/rad] (``inf``: a rigid contact whose line misses O; None in space, where
+        the rotational stiffness about O is a 3 x 3 block of K_tot, not one number),
+        ``least_stable_motion_share`` [N/mm] (None when immobilised), in the plane and
+        in space.
     """
-    if not isinstance(array, GraspArray) or len(array) != 1:
-        raise ValueError("array must be a graspnb.GraspArray of one grasp")
-    T = array.transformations()[0]  # about O: (dx, dy, dtheta)
+    if not isinstance(array, Grasps) or len(array) != 1:
+        raise ValueError("array must be a GraspArray or SpatialGraspArray of one grasp")
+    T = array.transformations()[0]  # about O
     G, springs = array.contact_terms()
-    G, k = G[0], springs[0]  # springs along each contact's x, y, theta
+    G, k = G[0], springs[0]  # springs along each contact's local axes
     mode = verdict.modes[:, 0] if verdict.dof else None
     rows, shares = [], []
     size = float(np.max(np.abs(array.position[0]))) or 1.0
     for Ti, Gi, ki in zip(T, G, k, strict=True):
-        preload_part = float(congruence(Ti, Gi)[2, 2])
-        spring_part = 0.0
-        for axis in range(3):  # displacement along each spring per unit rotation about O
-            arm = float(Ti[axis, 2])
-            if axis < 2 and abs(arm) <= max(1e-12, 10 * array.equilibrium_tolerance) * size:
-                arm = 0.0  # the line passes through O to the data's precision (as the verdict)
-            if arm != 0 and ki[axis] != 0:
-                spring_part += math.inf if math.isinf(ki[axis]) else float(ki[axis] * arm**2)
-        rows.append({"rigid": bool(math.isinf(ki[1])),
-                     "rotational_stiffness": preload_part + spring_part,
-                     "rotational_stiffness_preload": preload_part,
-                     "rotational_stiffness_spring": spring_part})
+        row = {"rigid": bool(math.isinf(ki[array.normal_axis]))}
+        if array.dimension == 2:
+            row |= _rotational(Ti, Gi, ki, size, array.equilibrium_tolerance)
+        else:
+            row |= dict.fromkeys(("rotational_stiffness", "rotational_stiffness_preload",
+                                  "rotational_stiffness_spring"))
+        rows.append(row)
         if mode is not None:  # a rigid contact does not move along its normal in the mode
-            spring = sum(0.0 if math.isinf(ka) else float(ka * (Ti[a] @ mode) ** 2)
+            spring = sum(0.0 if math.isinf(ka) or ka == 0 else float(ka * (Ti[a] @ mode) ** 2)
                          for a, ka in enumerate(ki))
             motion = (Ti @ mode)[:, None]  # the contact's motion in its frame
             shares.append((float(congruence(motion, Gi)[0, 0]), spring))
@@ -81,3 +78,18 @@ def contributions(array: GraspArray, verdict) -> list[dict]:
     for i, row in enumerate(rows):
         row["least_stable_motion_share"] = full[i] if full is not None else None
     return [{"contact": i + 1, **row} for i, row in enumerate(rows)]
+
+
+def _rotational(Ti, Gi, ki, size, equilibrium_tolerance) -> dict:
+    """A planar contact's rotational stiffness about O: its preload and spring terms."""
+    preload_part = float(congruence(Ti, Gi)[2, 2])
+    spring_part = 0.0
+    for axis in range(3):  # displacement along each spring per unit rotation about O
+        arm = float(Ti[axis, 2])
+        if axis < 2 and abs(arm) <= max(1e-12, 10 * equilibrium_tolerance) * size:
+            arm = 0.0  # the line passes through O to the data's precision (as the verdict)
+        if arm != 0 and ki[axis] != 0:
+            spring_part += math.inf if math.isinf(ki[axis]) else float(ki[axis] * arm**2)
+    return {"rotational_stiffness": preload_part + spring_part,
+            "rotational_stiffness_preload": preload_part,
+            "rotational_stiffness_spring": spring_part}

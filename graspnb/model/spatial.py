@@ -685,12 +685,36 @@ class SpatialGraspArray(Grasps):
         T_bar[..., 3:, 3:] = bound[:, None, None, None]
         return centroid, length, T, T_bar, turn
 
+    def contact_terms(self, active=None) -> tuple[np.ndarray, np.ndarray]:
+        r"""Each contact's local stiffness split into its spring and the preload-driven rest.
+
+        :math:`\mathbf{K}_i = k_n e_z e_z^T + \mathbf{G}_i` (the frictionless contact's only
+        spring is the normal one), as :meth:`graspnb.model.grasp.GraspArray.contact_terms`.
+
+        Parameters
+        ----------
+        active : array_like of bool, shape (m, n), optional
+            Contacts to keep; the others contribute nothing.
+
+        Returns
+        -------
+        G : numpy.ndarray, shape (m, n, 6, 6)  [N/mm, N, N mm]
+        springs : numpy.ndarray, shape (m, n, 6)  [N/mm]
+            Along the local axes (only z, the normal, is nonzero); ``inf`` for a constraint.
+        """
+        active = np.ones(self.preload.shape, dtype=bool) if active is None else np.asarray(
+            active)
+        G = stiffness_from_kinematics(self.kinematics(), 0.0, np.where(active, self.preload,
+                                                                        0.0))
+        springs = np.zeros(self.preload.shape + (6,))
+        springs[..., 2] = np.where(active, self.stiffness, 0.0)
+        return G, springs
+
     def _verdict_springs(self, T, active):
         """``(G_local, b, k)``: the preload-driven local terms (:math:`k_n = 0`), and each
         contact's normal spring as a row in the coordinates of T."""
-        preload = np.where(active, self.preload, 0.0)
-        G_local = stiffness_from_kinematics(self.kinematics(), 0.0, preload)
-        return G_local, T[..., 2, :], np.where(active, self.stiffness, 0.0)
+        G_local, springs = self.contact_terms(active)
+        return G_local, T[..., 2, :], springs[..., 2]
 
 def from_planar(grasps, finger_out_of_plane_radius=0.0, object_out_of_plane_radius=np.inf,
                 ) -> SpatialGraspArray:

@@ -300,15 +300,53 @@ def test_a_search_on_a_large_file_is_chunked(monkeypatch):
     largest = []
     original = _critical.assess_many
 
-    def spy(batch):
+    def spy(batch, **options):
         largest.append(batch.position.shape[0] * batch.position.shape[1])
-        return original(batch)
+        return original(batch, **options)
 
-    monkeypatch.setattr(_critical, "BATCH_CONTACTS", 30)
+    monkeypatch.setattr(_critical, "BATCH_CONTACTS", {2: 30, 3: 30})
     monkeypatch.setattr(_critical, "assess_many", spy)
     chunked = grasp_file.critical(loaded, "contact.3.finger_radius")
     assert max(largest) <= 30 and len(largest) > 100
     assert chunked["value"] == whole["value"] and chunked["stable_set"] == whole["stable_set"]
+
+
+def _circle_text(n: int, d: int = 2, first_finger: str = "0.0") -> str:
+    """n pointed tips round a circle (d = 2) or a sphere's equator (d = 3), pushing to its
+    centre with equal preloads: a balanced grasp of any size (the first finger's radius
+    as given)."""
+    lines = []
+    for i in range(n):
+        t = 2 * math.pi * i / n
+        point = [30 * math.cos(t), 30 * math.sin(t)] + [0.0] * (d - 2)
+        normal = [-math.cos(t), -math.sin(t)] + [0.0] * (d - 2)
+        lines += ["[[contact]]", f"point = {point!r}", f"normal = {normal!r}",
+                  f"finger_radius = {first_finger if i == 0 else '0.0'}",
+                  "object_radius = 30.0", "stiffness = 30.0", "preload = 1.0"]
+    return "\n".join(lines) + "\n"
+
+
+@pytest.mark.parametrize("d", [2, 3])
+@pytest.mark.parametrize("field", ["stiffness", "object_radius", "offset"])
+def test_the_memory_of_a_search_is_linear_in_the_contact_count(d, field):
+    """Found: --critical contact.N.stiffness and object_radius took 3.6 GB on 500 contacts,
+    growing as the square of the count (a full SVD made an s x s matrix per grasp, s a few
+    rows per contact); 10,000 contacts asked for 67 GiB. A search's batches of variants of a
+    200- or 2000-contact grasp now stay within 200 MB (one was 4 GB in the plane)."""
+    import tracemalloc
+
+    for n in (200, 2000):
+        loaded = grasp_file.parse_grasp(_circle_text(n, d, "inf"))
+        family = _critical._Family(loaded, 0, field)
+        values = {"stiffness": np.geomspace(1.0, 1e12, 500), "offset": np.linspace(-5, 5, 500),
+                  "object_radius": np.geomspace(1e-3, 1e300, 500)}[field]
+        tracemalloc.start()
+        try:
+            family(None, values[:max(2, 100_000 // n)])
+            peak = tracemalloc.get_traced_memory()[1]
+        finally:
+            tracemalloc.stop()
+        assert peak < 200e6, (n, peak)
 
 
 def test_a_search_that_would_take_too_long_is_refused(monkeypatch):
