@@ -270,6 +270,11 @@ def _survey_parser(sub):
     survey.add_argument("--paired", action="store_true",
                         help="try every tip shape (pointed, round, flat) at the same contact "
                              "points of one object (see graspnb.studies.paired)")
+    survey.add_argument("--spatial", action="store_true",
+                        help="the spatial survey: six fingers in three antipodal pairs on "
+                             "random ellipsoids, every tip shape at the same points "
+                             "(see graspnb.studies.spatial_survey); with --samples, --seed, "
+                             "--tip-radii, --workers")
     survey.add_argument("--object", choices=FAMILIES, default=None,
                         help="with --paired: the objects' family (default smooth)")
     survey.add_argument("--tip-radii", nargs="+", type=_radius, default=None, metavar="R",
@@ -285,12 +290,15 @@ def _survey_parser(sub):
 def _survey(args) -> int:
     from .studies.survey import survey
 
+    if args.spatial:
+        return _spatial_survey(args)
     if args.paired:
         return _paired(args)
     for option, value in (("--object", args.object), ("--tip-radii", args.tip_radii)):
         if value is not None:
-            raise ValueError(f"{option} needs --paired (without it the survey puts pointed "
-                             f"tips on faces and flat fingers on vertices of polygons)")
+            raise ValueError(f"{option} needs --paired or --spatial (without them the survey "
+                             "puts pointed tips on faces and flat fingers on vertices of "
+                             "polygons)")
     result = survey(args.tips, args.contacts, args.friction, args.samples, args.seed,
                     args.stiffness, args.distribution, args.workers)
     if args.json:
@@ -314,11 +322,7 @@ def _paired(args) -> int:
                              f"tried at the same points, with finite springs)")
     if args.contacts > 10:
         raise ValueError(f"with --paired, contacts must be 3 to 10, got {args.contacts}")
-    radii = tuple(args.tip_radii) if args.tip_radii is not None else TIP_RADII
-    bad = [r for r in radii if not 0 < r < math.inf]
-    if bad:
-        raise ValueError(f"--tip-radii must be finite radii > 0 [mm] (pointed and flat are "
-                         f"always tried), got {_k_text(bad)}")
+    radii = _tip_radii(args, TIP_RADII)
     result = paired_survey(args.object or "smooth", args.contacts, args.samples, args.seed,
                            radii, args.friction, args.distribution, args.workers)
     if args.json:
@@ -348,6 +352,65 @@ def _paired(args) -> int:
         print(f"  {pair}: {row['first_only']} vs {row['second_only']} discordant of "
               f"{row['pairs']}, difference {row['difference']:+.4f} "
               f"({low:+.4f} to {high:+.4f}), p = {row['p_value']:.2g}")
+    return 0
+
+
+#: Most round-tip radii a survey tries (each one is a column, and the paired survey
+#: compares every pair of tip shapes: the table grows as the square of the count).
+MAX_TIP_RADII = 10
+
+
+def _tip_radii(args, default) -> tuple:
+    radii = tuple(args.tip_radii) if args.tip_radii is not None else default
+    bad = [r for r in radii if not 0 < r < math.inf]
+    if bad:
+        raise ValueError(f"--tip-radii must be finite radii > 0 [mm] (pointed and flat are "
+                         f"always tried), got {_k_text(bad)}")
+    if len(radii) > MAX_TIP_RADII:
+        shapes = len(radii) + 2
+        raise ValueError(f"--tip-radii: {len(radii)} radii give {shapes} tip shapes and "
+                         f"{shapes * (shapes - 1) // 2} pairs to compare; give at most "
+                         f"{MAX_TIP_RADII}")
+    if len(set(radii)) != len(radii):
+        raise ValueError(f"--tip-radii must be distinct, got {_k_text(radii)}")
+    return radii
+
+
+def _spatial_survey(args) -> int:
+    from .studies import spatial_survey
+
+    given = {"--paired": args.paired, "--tips": args.tips != "mixed",
+             "--stiffness": args.stiffness != "finite", "--object": args.object is not None,
+             "--contacts": args.contacts != 3, "--friction": args.friction != "none",
+             "--distribution": args.distribution != "uniform"}
+    for option, used in given.items():
+        if used:
+            raise ValueError(f"{option} does not apply with --spatial (the spatial survey "
+                             "holds random ellipsoids in six frictionless fingers on finite "
+                             "springs, every tip shape at the same points)")
+    radii = _tip_radii(args, (5.0,))
+    tips = {"pointed": 0.0, **{f"round {r:g} mm": r for r in radii}, "flat": math.inf}
+    result = spatial_survey.spatial_survey(args.samples, args.seed, args.workers, tips)
+    if args.json:
+        print(_dumps({"samples": result.samples, "tips": {name: {
+            "finger_radius": radius, "stable": result.stable[name],
+            "fraction": result.fraction[name], "ci95": list(result.interval[name])}
+            for name, radius in tips.items()}, "paired": result.paired,
+            "seconds": result.seconds}))
+        return 0
+    print(f"{result.samples} six-finger grasps of random ellipsoids (aspect up to 9), every "
+          f"tip shape at the same points ({result.seconds:.2f} s)")
+    width = max(len(name) for name in tips)
+    print(f"{'tip':<{width}}  {'stable':>8}  {'of':>8}  {'fraction':>8}  95% Wilson")
+    for name in tips:
+        low, high = result.interval[name]
+        print(f"{name:<{width}}  {result.stable[name]:>8}  {result.samples:>8}  "
+              f"{result.fraction[name]:>8.4f}  {low:.4f}-{high:.4f}")
+    for pair, row in result.paired.items():
+        low, high = row["ci95"]
+        print(f"paired difference {pair}: {row['first_only']} vs {row['second_only']} "
+              f"discordant of {row['pairs']}, difference {row['difference']:+.4f} "
+              f"({low:+.4f} to {high:+.4f})")
     return 0
 
 

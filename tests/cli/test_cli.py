@@ -2,6 +2,7 @@
 
 import json
 
+import numpy as np
 import pytest
 from conftest import EXAMPLES, fig1_text, run_cli, write
 
@@ -185,12 +186,42 @@ def test_bad_analyze_command_lines(tmp_path, args, words):
     (["survey", "--tips", "flat", "--contacts", "9"], "distinct vertices"),
     (["balance", EXAMPLES / "fig1_ffp_r50.toml", "--contact", "4", "--preload", "3"],
      "contact 4 does not exist"),
+    # The spatial survey: bounded up front, and the planar options refused, not ignored.
+    (["survey", "--spatial", "--samples", "1000000000"], "would take about"),
+    (["survey", "--spatial", "--object", "ellipse"], "--object does not apply with --spatial"),
+    (["survey", "--spatial", "--contacts", "5"], "--contacts does not apply with --spatial"),
+    (["survey", "--spatial", "--friction", "stick"], "--friction does not apply"),
+    (["survey", "--spatial", "--paired"], "--paired does not apply with --spatial"),
+    (["survey", "--spatial", "--tip-radii", "0"], "finite radii > 0"),
+    (["survey", "--spatial", "--tip-radii", "5", "5"], "distinct"),
+    # Found: thousands of --tip-radii grew the paired table as the square of their count.
+    (["survey", "--spatial", "--tip-radii", *map(str, range(1, 13))], "give at most 10"),
+    (["survey", "--paired", "--tip-radii", *map(str, range(1, 2001))], "give at most 10"),
     (["balance", EXAMPLES / "fig1_ffp_r50.toml", "--contact", "1"], "together"),
 ])
 def test_bad_runs_are_refused_before_they_start(args, words):
     out = run(*args)
     assert out.returncode == 2 and words in out.stderr, out.stderr
     assert out.stderr.count("\n") == 1 and "Traceback" not in out.stderr
+
+
+def test_the_spatial_survey_on_the_command_line():
+    """survey --spatial: every tip shape at the same six-finger ellipsoid grasps, text and
+    JSON; the numbers are the library's (graspnb.studies.spatial_survey) for the seed."""
+    from graspnb.studies import spatial_survey
+
+    out = run("survey", "--spatial", "--samples", "600", "--workers", "1", "--tip-radii",
+              "2", "8", "--json")
+    assert out.returncode == 0, out.stderr
+    data = json.loads(out.stdout)
+    assert list(data["tips"]) == ["pointed", "round 2 mm", "round 8 mm", "flat"]
+    direct = spatial_survey.spatial_survey(600, 0, 1, {"pointed": 0.0, "round 2 mm": 2.0,
+                                                       "round 8 mm": 8.0, "flat": np.inf})
+    assert {k: v["stable"] for k, v in data["tips"].items()} == direct.stable
+    assert data["samples"] == 600 and "pointed - flat" in data["paired"]
+    text = run("survey", "--spatial", "--samples", "600", "--workers", "1")
+    assert text.returncode == 0 and "round 5 mm" in text.stdout
+    assert f"{direct.stable['pointed']:>8}" in text.stdout
 
 
 def test_many_contacts_survey_in_bounded_time():
