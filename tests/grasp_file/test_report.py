@@ -191,3 +191,24 @@ def test_a_huge_tip_radius_keeps_the_springs_in_the_report(radius):
     at = lines.index(next(line for line in lines if line.startswith("stiffness matrix")))
     assert lines[at + 1].split()[0] == "45" and lines[at + 2].split()[1] == "45"
     assert report["stable"] and report["margin"] == pytest.approx(45.0, rel=1e-3)
+
+
+@pytest.mark.parametrize("path", sorted(EXAMPLES.glob("*.toml")), ids=lambda p: p.stem)
+def test_one_report_for_both_dimensions(path):
+    """The same keys for planar and spatial files; one eigenvalue per degree of freedom.
+
+    Found: the spatial JSON padded its eigenvalues with the string "nan" past the
+    degrees of freedom, and had no per-contact shares."""
+    loaded = grasp_file.read_grasp_file(path)
+    report = grasp_file.analyze(loaded)
+    planar = grasp_file.analyze(grasp_file.read_grasp_file(EXAMPLES / "fig1_ffp_r50.toml"))
+    assert report.keys() == planar.keys()
+    assert report["dimension"] == loaded.dimension == (3 if loaded.spatial else 2)
+    assert len(report["eigenvalues"]) == report["dof"]
+    assert all(math.isfinite(v) for v in report["eigenvalues"])
+    shares = [row["least_stable_motion_share"] for row in report["contributions"]]
+    if report["dof"] and report["status"] != "undetermined":
+        assert math.isclose(sum(shares), report["margin"], rel_tol=1e-6,
+                            abs_tol=1e-12 * max(abs(v) for v in report["eigenvalues"]))
+    text = grasp_file.format_report(report, loaded)
+    assert text.count("\n") >= 8 and ("spatial" in text.splitlines()[0]) == loaded.spatial

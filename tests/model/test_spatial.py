@@ -251,3 +251,53 @@ def test_inside_the_model_in_one_direction_is_the_planar_rule(finger):
     inside = spatial.inside_model_array(finger_radii, axis, object_radii, axis)
     planar = inside_model_radii(np.full(n, finger), objects)
     assert inside.tolist() == planar.tolist()
+
+
+def _fields(d: int) -> dict:
+    """Valid fields of two grasps of three contacts in dimension d (planar or spatial)."""
+    rng = np.random.default_rng(9)
+    position = rng.uniform(-30, 30, (2, 3, d))
+    direction = rng.normal(size=(2, 3, d))
+    common = {"position": position, "direction": direction,
+              "stiffness": np.full((2, 3), 30.0), "preload": np.full((2, 3), 3.0)}
+    if d == 2:
+        return common | {"finger_curvature": np.zeros((2, 3)),
+                         "object_curvature": np.full((2, 3), np.inf)}
+    return common | {"finger_radii": np.full((2, 3, 2), np.inf),
+                     "object_radii": np.zeros((2, 3, 2))}
+
+
+BAD_FIELDS = {
+    "nan in a position": ("position", lambda v: np.where(np.arange(v.size).reshape(v.shape)
+                                                         == 4, np.nan, v), "position"),
+    "inf in a direction": ("direction", lambda v: np.where(np.arange(v.size).reshape(v.shape)
+                                                           == 1, np.inf, v), "direction"),
+    "a zero direction": ("direction", lambda v: np.where(np.arange(v.size).reshape(v.shape)
+                                                         < v.shape[-1], 0.0, v), "non-zero"),
+    "a negative stiffness": ("stiffness", lambda v: v - 40.0, "stiffness"),
+    "a nan stiffness": ("stiffness", lambda v: v * np.nan, "stiffness"),
+    "an infinite preload": ("preload", lambda v: v * np.inf, "preload"),
+    "a negative preload": ("preload", lambda v: -v, "preload"),
+    # Found: spatial grasps took a preload of 1e-300 N, which underflows in the balance.
+    "a preload that underflows": ("preload", lambda v: v * 1e-300, "underflows"),
+}
+
+
+@pytest.mark.parametrize("d", [2, 3])
+@pytest.mark.parametrize("case", BAD_FIELDS)
+def test_planar_and_spatial_grasps_get_the_same_checks(d, case):
+    """One set of field checks (graspnb.model.grasp.checked_common) for both dimensions."""
+    name, change, words = BAD_FIELDS[case]
+    fields = _fields(d)
+    fields[name] = change(fields[name])
+    cls = GraspArray if d == 2 else SpatialGraspArray
+    with pytest.raises(ValueError, match=words):
+        cls(**fields)
+
+
+@pytest.mark.parametrize("d", [2, 3])
+def test_huge_directions_are_normalised_without_overflow(d):
+    fields = _fields(d)
+    grasps = (GraspArray if d == 2 else SpatialGraspArray)(
+        **fields | {"direction": fields["direction"] * 1e300})
+    np.testing.assert_allclose(np.linalg.norm(grasps.direction, axis=-1), 1.0, rtol=1e-15)
