@@ -13,11 +13,9 @@ import re
 import numpy as np
 
 from ..errors import NoAnswer
-from ..model.curvature import curvature_from_radius, inside_model, why_outside
 from ..model.search import Evaluation, search
-from ..model.spatial import inside_model_array
 from ..model.stability import assess_many
-from ._read import GraspFile, GraspFileError, why_outside_spatial
+from ._read import GraspFile, GraspFileError
 
 #: Parameters of :func:`critical`: ``contact.N.FIELD`` with FIELD one of these, by
 #: dimension. ``offset`` moves the contact point along its normal [mm] (positive: the way
@@ -126,33 +124,28 @@ MAX_OFFSET = 1e150
 class _Family:
     """The file's grasp with one field of one contact set to many values, in batches.
 
-    The same for planar and spatial files: only which arrays a field changes differs
-    (:meth:`_fields`), and the check of a radius against the model.
+    The same for planar and spatial files: the grasp makes the variants
+    (:meth:`graspnb.model.grasp.Grasps.variants`) and judges radii against the model
+    (``radii_inside``); the radii are the file's as written, one per contact in the plane
+    and two principal radii in space (``finger_radii.1`` changes the first alone).
     """
 
     def __init__(self, grasp_file: GraspFile, index: int, field: str):
         self.file, self.index, self.field = grasp_file, index, field
         self.base = grasp_file.grasps
-        if grasp_file.spatial:
-            self.local = [np.asarray(g[0, index]) for g in self.base.local_geometry()]
 
     @property
     def _radius(self) -> bool:
         return self.field.startswith(("finger_radi", "object_radi"))
 
     def _radii(self, x):
-        """Finger and object radii [mm] of the contact for values ``x``: shape (m,) each in
-        the plane, (m, 2) in space."""
+        """Finger and object radii [mm] of the contact for values ``x``, each (m, k): k = 1
+        in the plane, 2 in space."""
         rho = np.where(x == -np.inf, np.inf, x)  # both infinities are a flat surface
         rho = np.where(np.isnan(rho), 1.0, rho)
         j = self.index
-        if not self.file.spatial:
-            finger = np.full(x.shape, self.file.finger_radius[j])
-            obj = np.full(x.shape, self.file.object_radius[j])
-            (finger if self.field == "finger_radius" else obj)[:] = rho
-            return finger, obj
-        fr, _, ob, _ = self.local
-        finger, obj = np.tile(fr, (x.size, 1)), np.tile(ob, (x.size, 1))
+        finger = np.tile(np.array(self.file.finger_radii[j], dtype=float), (x.size, 1))
+        obj = np.tile(np.array(self.file.object_radii[j], dtype=float), (x.size, 1))
         target = finger if self.field.startswith("finger") else obj
         if self.field.endswith("_radius"):
             target[:] = rho[:, None]
@@ -163,11 +156,7 @@ class _Family:
     def valid(self, x) -> np.ndarray:
         """Which values are inside the model."""
         if self._radius:
-            finger, obj = self._radii(x)
-            if not self.file.spatial:
-                return inside_model(curvature_from_radius(finger), curvature_from_radius(obj))
-            _, fa, _, oa = self.local
-            return inside_model_array(finger, fa, obj, oa) & ~np.isnan(x)
+            return self.base.radii_inside(self.index, *self._radii(x)) & ~np.isnan(x)
         if self.field == "stiffness":
             return x >= 0
         return np.abs(x) <= MAX_OFFSET
@@ -179,11 +168,7 @@ class _Family:
             return (f"beyond {MAX_OFFSET:g} mm the squares of the positions overflow float64, "
                     "so no verdict can be computed")
         finger, obj = self._radii(np.array([x]))
-        if self.file.spatial:
-            _, fa, _, oa = self.local
-            return why_outside_spatial(finger[0], fa, obj[0], oa)
-        ka, kb = curvature_from_radius([finger[0], obj[0]])
-        return why_outside(ka, kb) or "outside the model"
+        return self.base.why_radii_outside(self.index, finger[0], obj[0])
 
     def special(self) -> tuple:
         """Values the grid always holds: a sharp and a flat radius, and where a direction's
@@ -191,12 +176,8 @@ class _Family:
         if not self._radius:
             return (0.0, math.inf)
         j = self.index
-        if self.file.spatial:
-            fr, _, ob, _ = self.local
-            other = (ob if self.field.startswith("finger") else fr).tolist()
-        else:
-            other = [(self.file.object_radius if self.field == "finger_radius"
-                      else self.file.finger_radius)[j]]
+        other = (self.file.object_radii if self.field.startswith("finger")
+                 else self.file.finger_radii)[j]
         return (0.0, math.inf, -math.inf) + tuple(
             -float(r) for r in dict.fromkeys(other) if math.isfinite(r) and r != 0)
 
@@ -225,24 +206,13 @@ class _Family:
         return _scatter(joined, valid, x.shape)
 
     def _verdicts(self, values):
-        m, j, b = values.size, self.index, self.base
-        names = (("position", "direction", "finger_radii", "object_radii", "stiffness",
-                  "preload", "finger_axis", "object_axis") if self.file.spatial else
-                 ("position", "direction", "finger_curvature", "object_curvature", "stiffness",
-                  "preload"))
-        fields = {name: np.repeat(getattr(b, name), m, axis=0) for name in names}
         if self._radius:
             finger, obj = self._radii(values)
-            if self.file.spatial:
-                fields["finger_radii"][:, j], fields["object_radii"][:, j] = finger, obj
-            else:
-                fields["finger_curvature"][:, j] = curvature_from_radius(finger)
-                fields["object_curvature"][:, j] = curvature_from_radius(obj)
+            batch = self.base.variants(self.index, finger_radii=finger, object_radii=obj)
         elif self.field == "stiffness":
-            fields["stiffness"][:, j] = values
+            batch = self.base.variants(self.index, stiffness=values)
         else:  # offset along the normal: the preload stays on its line
-            fields["position"][:, j] = b.position[0, j] + values[:, None] * b.direction[0, j]
-        batch = type(b)(**fields, equilibrium_tolerance=b.equilibrium_tolerance)
+            batch = self.base.variants(self.index, offset=values)
         return assess_many(self.file.with_friction(batch), spectrum=False)
 
 

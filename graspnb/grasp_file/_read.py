@@ -13,14 +13,14 @@ from pathlib import Path
 
 import numpy as np
 
-from ..model.curvature import (
-    curvature_from_radius,
-    inside_model,
-    surface_kind,
-    why_outside,
-)
+from ..model.curvature import curvature_from_radius, inside_model, why_outside
 from ..model.grasp import SMALLEST_PRELOAD, Contact, Grasp, GraspArray, Grasps
-from ..model.spatial import SpatialGraspArray, inside_model_array, tangent_frame
+from ..model.spatial import (
+    SpatialGraspArray,
+    inside_model_array,
+    tangent_frame,
+    why_outside_spatial,
+)
 
 #: Relative equilibrium tolerance of grasp files (see the package docstring).
 DEFAULT_EQUILIBRIUM_TOLERANCE = 1e-6
@@ -627,50 +627,6 @@ def check_on_ellipsoid(ellipsoid: EllipsoidTable, point, normal, object_radii,
 
 
 # --- the grasp -----------------------------------------------------------------------
-
-
-def _pair_words(ra: float, rb: float) -> str | None:
-    """Why a finger radius and an object radius along one direction cannot roll (or None)."""
-    ka, kb = (float(v) for v in curvature_from_radius([ra, rb]))
-    if inside_model(ka, kb):
-        return None
-    kinds = {str(k) for k in surface_kind([ra, rb])}
-    if kinds == {"sharp"}:
-        return "sharp on sharp"
-    if kinds == {"flat"}:
-        return "flat on flat"
-    if "flat" in kinds:
-        return "a flat surface on a concave one"
-    return "a convex surface in a tighter (or as tight) concave one"
-
-
-def why_outside_spatial(finger_radii, finger_axis, object_radii, object_axis) -> str:
-    """Why one spatial contact is outside the model, in words.
-
-    Parameters
-    ----------
-    finger_radii, object_radii : array_like, shape (2,)  [mm]
-    finger_axis, object_axis : array_like, shape (2,)
-        Unit first principal directions in the contact's tangent plane.
-    """
-    ra, rb = np.asarray(finger_radii, dtype=float), np.asarray(object_radii, dtype=float)
-    cosine = abs(float(np.dot(finger_axis, object_axis)))
-    if ra[0] == ra[1] or rb[0] == rb[1] or cosine > 1 - 1e-12 or cosine < 1e-12:
-        # The principal directions are shared: the relative curvature is diagonal in them.
-        pairs = (((ra[0], rb[0]), (ra[1], rb[1])) if cosine >= 0.5 or ra[0] == ra[1]
-                 or rb[0] == rb[1] else ((ra[0], rb[1]), (ra[1], rb[0])))
-        words = [(w, a, b) for a, b in pairs if (w := _pair_words(a, b))]
-        if words:
-            what, a, b = words[0]
-            where = "in every direction" if len(words) == 2 and words[0][0] == words[1][0] \
-                else "along one principal direction"
-            return (f"{what} {where} (finger radius {a:g}, object radius {b:g} mm there), "
-                    "which is outside the model: the relative curvature must be positive in "
-                    "every direction")
-        return ("the contact's kinematics is singular to rounding: a radius about 1e300 times "
-                "the others or more, past what float64 resolves (write inf for flat)")
-    return ("the relative curvature of finger and object is not positive definite, which is "
-            "outside the model")
 
 
 def _planar_grasps(parsed, path, tolerance) -> GraspArray:

@@ -21,7 +21,7 @@ import numpy as np
 from .. import _validate
 from . import _numeric_forms
 from .contact import _entrywise, local_stiffness, local_stiffness_array
-from .curvature import check_pair
+from .curvature import check_pair, curvature_from_radius, inside_model, why_outside
 
 
 @cache
@@ -423,6 +423,42 @@ class Grasps:
         if require_equilibrium:
             self.check_equilibrium()
 
+    def variants(self, contact: int, finger_radii=None, object_radii=None, stiffness=None,
+                 offset=None):
+        """Versions of grasp 0 with one field of one contact set to many values.
+
+        Give one of the keywords, an array with one row per variant; the other contacts
+        and fields stay as they are. The radii are those of :meth:`radii_inside`.
+
+        Parameters
+        ----------
+        contact : int
+            From 0.
+        finger_radii, object_radii : array_like, shape (m, 1) in the plane, (m, 2) in space
+            [mm]; give both (0 sharp, inf flat, negative concave).
+        stiffness : array_like, shape (m,)  [N/mm]
+        offset : array_like, shape (m,)  [mm]
+            Moves the contact point along its normal (the preload stays on its line).
+
+        Returns
+        -------
+        An array of the same class, of m grasps.
+        """
+        given = [v for v in (finger_radii, stiffness, offset) if v is not None]
+        m = len(given[0])
+        j = int(contact)
+        fields = {name: np.repeat(getattr(self, name)[:1], m, axis=0)
+                  for name in self._field_names}
+        if finger_radii is not None:
+            self._set_radii(fields, j, np.asarray(finger_radii, dtype=float),
+                            np.asarray(object_radii, dtype=float))
+        if stiffness is not None:
+            fields["stiffness"][:, j] = stiffness
+        if offset is not None:
+            fields["position"][:, j] = self.position[0, j] + np.asarray(
+                offset, dtype=float)[:, None] * self.direction[0, j]
+        return type(self)(**fields, equilibrium_tolerance=self.equilibrium_tolerance)
+
     def normal_rows(self) -> np.ndarray:
         """Each contact's row of its normal displacement per motion about O, (m, n, 3 or 6).
 
@@ -469,6 +505,8 @@ class GraspArray(Grasps):
     coordinates = ("x", "y", "theta")
     motion_text = "(dx, dy, dtheta)"
     normal_axis = 1
+    _field_names = ("position", "direction", "finger_curvature", "object_curvature",
+                    "stiffness", "preload")
 
     def __post_init__(self):
         position = _real(self.position, "position")
@@ -591,6 +629,21 @@ class GraspArray(Grasps):
         T = self.transformations(about)
         self._check_stiffness(require_equilibrium, rigid_as_zero)
         return congruence(T, self.local_stiffnesses(rigid_as_zero=True)).sum(axis=1)
+
+    def radii_inside(self, contact: int, finger_radii, object_radii) -> np.ndarray:
+        """Which finger and object radii [mm], shape (m, 1) each, put contact ``contact``
+        inside the model (:func:`graspnb.model.curvature.inside_model`), shape (m,)."""
+        return inside_model(curvature_from_radius(np.asarray(finger_radii)[:, 0]),
+                            curvature_from_radius(np.asarray(object_radii)[:, 0]))
+
+    def why_radii_outside(self, contact: int, finger_radii, object_radii) -> str:
+        """Why one pair of radii (shape (1,) each) is outside the model, in words."""
+        ka, kb = curvature_from_radius([finger_radii[0], object_radii[0]])
+        return why_outside(ka, kb) or "outside the model"
+
+    def _set_radii(self, fields, j, finger, obj):
+        fields["finger_curvature"][:, j] = curvature_from_radius(finger[:, 0])
+        fields["object_curvature"][:, j] = curvature_from_radius(obj[:, 0])
 
     def cancellation(self) -> np.ndarray:
         """Shape (m, n): digits lost where the two curvatures nearly cancel (1: none).

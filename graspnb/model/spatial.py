@@ -69,6 +69,7 @@ from functools import cache
 import numpy as np
 
 from .. import _validate
+from .curvature import curvature_from_radius, inside_model, surface_kind
 from .grasp import Grasps, _first_bad, checked_common
 
 #: Motion (and wrench) coordinates of the 6 x 6 matrices, in order.
@@ -349,6 +350,50 @@ def _inside_and_kinematics(finger_radii, finger_axis, object_radii, object_axis)
     return regular & psd, X, cancellation, det
 
 
+def _pair_words(ra: float, rb: float) -> str | None:
+    """Why a finger radius and an object radius along one direction cannot roll (or None)."""
+    ka, kb = (float(v) for v in curvature_from_radius([ra, rb]))
+    if inside_model(ka, kb):
+        return None
+    kinds = {str(k) for k in surface_kind([ra, rb])}
+    if kinds == {"sharp"}:
+        return "sharp on sharp"
+    if kinds == {"flat"}:
+        return "flat on flat"
+    if "flat" in kinds:
+        return "a flat surface on a concave one"
+    return "a convex surface in a tighter (or as tight) concave one"
+
+
+def why_outside_spatial(finger_radii, finger_axis, object_radii, object_axis) -> str:
+    """Why one spatial contact is outside the model, in words.
+
+    Parameters
+    ----------
+    finger_radii, object_radii : array_like, shape (2,)  [mm]
+    finger_axis, object_axis : array_like, shape (2,)
+        Unit first principal directions in the contact's tangent plane.
+    """
+    ra, rb = np.asarray(finger_radii, dtype=float), np.asarray(object_radii, dtype=float)
+    cosine = abs(float(np.dot(finger_axis, object_axis)))
+    if ra[0] == ra[1] or rb[0] == rb[1] or cosine > 1 - 1e-12 or cosine < 1e-12:
+        # The principal directions are shared: the relative curvature is diagonal in them.
+        pairs = (((ra[0], rb[0]), (ra[1], rb[1])) if cosine >= 0.5 or ra[0] == ra[1]
+                 or rb[0] == rb[1] else ((ra[0], rb[1]), (ra[1], rb[0])))
+        words = [(w, a, b) for a, b in pairs if (w := _pair_words(a, b))]
+        if words:
+            what, a, b = words[0]
+            where = "in every direction" if len(words) == 2 and words[0][0] == words[1][0] \
+                else "along one principal direction"
+            return (f"{what} {where} (finger radius {a:g}, object radius {b:g} mm there), "
+                    "which is outside the model: the relative curvature must be positive in "
+                    "every direction")
+        return ("the contact's kinematics is singular to rounding: a radius about 1e300 times "
+                "the others or more, past what float64 resolves (write inf for flat)")
+    return ("the relative curvature of finger and object is not positive definite, which is "
+            "outside the model")
+
+
 def inside_model_array(finger_radii, finger_axis, object_radii, object_axis) -> np.ndarray:
     r"""Which contacts are inside the model, shape (...): no error for those that are not.
 
@@ -543,6 +588,8 @@ class SpatialGraspArray(Grasps):
     coordinates = COORDINATES
     motion_text = "(dx, dy, dz, phi_x, phi_y, phi_z)"
     normal_axis = 2
+    _field_names = ("position", "direction", "finger_radii", "object_radii", "stiffness",
+                    "preload", "finger_axis", "object_axis")
 
     def __post_init__(self):
         from .curvature import checked_radii
@@ -649,6 +696,27 @@ class SpatialGraspArray(Grasps):
         frame = self.frames()
         return (self.finger_radii, _local_axis(self.finger_axis, frame), self.object_radii,
                 _local_axis(self.object_axis, frame))
+
+    def _local_axes(self, j):
+        _, finger_axis, _, object_axis = self.local_geometry()
+        return finger_axis[0, j], object_axis[0, j]
+
+    def radii_inside(self, contact: int, finger_radii, object_radii) -> np.ndarray:
+        """Which principal radii [mm], shape (m, 2) each (along the contact's principal
+        directions), put contact ``contact`` inside the model, shape (m,)."""
+        fa, oa = self._local_axes(int(contact))
+        f, o = np.asarray(finger_radii, dtype=float), np.asarray(object_radii, dtype=float)
+        bad = np.isnan(f).any(axis=-1) | np.isnan(o).any(axis=-1)
+        f, o = np.where(np.isnan(f), 1.0, f), np.where(np.isnan(o), 1.0, o)
+        return inside_model_array(f, fa, o, oa) & ~bad
+
+    def why_radii_outside(self, contact: int, finger_radii, object_radii) -> str:
+        """Why one contact's principal radii (shape (2,) each) are outside the model."""
+        fa, oa = self._local_axes(int(contact))
+        return why_outside_spatial(finger_radii, fa, object_radii, oa)
+
+    def _set_radii(self, fields, j, finger, obj):
+        fields["finger_radii"][:, j], fields["object_radii"][:, j] = finger, obj
 
     def replace(self, **fields) -> SpatialGraspArray:
         """A copy with some fields replaced (validated again)."""
