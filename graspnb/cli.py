@@ -1,9 +1,20 @@
 """Command line: ``python -m graspnb table1 | threshold | analyze | balance | survey``.
 
-Exit status: 0 an answer; 1 no answer (the paper's N/A, no change of verdict in the
-range searched, a simulation that did not converge), with the reason on stderr and,
-with ``--json``, the verdict still on stdout; 2 bad usage or bad input, with one line
-on stderr.
+Exit status (``EXIT_*`` below; the README and every ``--help`` say the same):
+
+* 0 an answer;
+* 1 no answer (the paper's N/A, no change of verdict in the range searched, a
+  simulation that did not converge), with the reason on stderr and, with ``--json``,
+  the verdict still on stdout;
+* 2 bad usage or bad input (a file that cannot be read or written included), or work
+  refused up front as too long or too large, with one line on stderr;
+* 3 an internal error: a bug of graspnb's, one line naming the exception and asking
+  for a report (``GRASPNB_DEBUG=1`` re-raises it, with its traceback);
+* 130 interrupted (Ctrl-C), one line.
+
+No command prints a traceback. JSON has no NaN or infinity: a number that is not
+finite is written as ``null`` (:func:`_json_safe`; what null means for each key is in
+the README).
 """
 
 from __future__ import annotations
@@ -11,8 +22,13 @@ from __future__ import annotations
 import argparse
 import json
 import math
+import os
 import re
+import stat
 import sys
+import traceback
+
+import numpy as np
 
 # argparse takes "-1e3" or "-inf" for an option unless told that they are numbers.
 _NEGATIVE_NUMBER = re.compile(r"^-(\d+\.?\d*|\.\d+)([eE][-+]?\d+)?$|^-inf(inity)?$", re.IGNORECASE)
@@ -27,19 +43,68 @@ class _Parser(argparse.ArgumentParser):
         self.exit(2, f"{self.prog}: error: {message}\n")
 
 
-def _finite_or_text(value):
-    """JSON has no infinity: non-finite numbers are written as the strings "inf", "-inf"."""
-    if isinstance(value, float) and not math.isfinite(value):
-        return "nan" if math.isnan(value) else ("inf" if value > 0 else "-inf")
-    if isinstance(value, dict):
-        return {k: _finite_or_text(v) for k, v in value.items()}
+#: Suffix of the key beside one holding infinite numbers: where they are, and their sign.
+INFINITE_SUFFIX = "_infinite"
+
+
+def _infinite_marks(value):
+    """``value``'s shape with +1 / -1 at its infinite numbers and 0 elsewhere; None if none.
+
+    Dictionaries inside are left to themselves (they get their own marks), shown as 0.
+    """
+    if isinstance(value, (float, np.floating)) and math.isinf(value):
+        return 1 if value > 0 else -1
+    if isinstance(value, np.ndarray):
+        value = value.tolist()
     if isinstance(value, (list, tuple)):
-        return [_finite_or_text(v) for v in value]
+        marks = [_infinite_marks(v) for v in value]
+        if any(m is not None for m in marks):
+            return [_zeros(v) if m is None else m for m, v in zip(marks, value, strict=True)]
+    return None
+
+
+def _zeros(value):
+    if isinstance(value, np.ndarray):
+        value = value.tolist()
+    return [_zeros(v) for v in value] if isinstance(value, (list, tuple)) else 0
+
+
+def _json_safe(value):
+    """``value`` ready for JSON: every number that is not finite made ``None`` (null).
+
+    JSON has no NaN or infinity, and a string such as ``"inf"`` in place of a number
+    would make every reader test types. An infinity still carries meaning (a rigid
+    stiffness, a flat radius, an unbounded end of an interval, an immobilised grasp's
+    margin), so beside each key whose value holds one, the key ``KEY_infinite`` has the
+    value's shape with +1 or -1 at the infinite entries and 0 elsewhere: a reader gets
+    the number back as ``sign * inf``. A null with no mark (0 or no ``KEY_infinite``) is
+    not a number: a value that does not exist (an eigenvalue of a motion that rigid
+    contacts remove). numpy scalars and arrays become plain numbers and lists.
+    """
+    if isinstance(value, (bool, np.bool_)):
+        return bool(value)
+    if isinstance(value, (float, np.floating)):
+        return float(value) if math.isfinite(value) else None
+    if isinstance(value, np.integer):
+        return int(value)
+    if isinstance(value, np.ndarray):
+        return _json_safe(value.tolist())
+    if isinstance(value, dict):
+        out = {}
+        for key, item in value.items():
+            out[key] = _json_safe(item)
+            marks = _infinite_marks(item)
+            if marks is not None and isinstance(key, str):
+                out[key + INFINITE_SUFFIX] = marks
+        return out
+    if isinstance(value, (list, tuple)):
+        return [_json_safe(v) for v in value]
     return value
 
 
 def _dumps(data) -> str:
-    return json.dumps(_finite_or_text(data), allow_nan=False)
+    """One JSON document: numbers or null, never NaN/Infinity tokens or "inf" strings."""
+    return json.dumps(_json_safe(data), allow_nan=False)
 
 
 def _number(text: str, name: str) -> float:
@@ -109,7 +174,10 @@ def _common(parser):
 
 
 EPILOG = ("exit status: 0 an answer; 1 no answer (N/A, no change of verdict in the range, "
-          "not converged); 2 bad usage or bad input (one line on stderr)")
+          "not converged); 2 bad usage or bad input, or work refused up front as too long "
+          "(one line on stderr); 3 an internal error (a bug: one line naming it; "
+          "GRASPNB_DEBUG=1 shows the traceback); 130 interrupted. JSON: numbers or null "
+          "(null for a number that is not finite: see README)")
 
 
 def build_parser() -> argparse.ArgumentParser:
@@ -121,14 +189,16 @@ def build_parser() -> argparse.ArgumentParser:
                                  "grasp.")
     sub = parser.add_subparsers(dest="command", required=True, parser_class=_Parser)
     table = sub.add_parser(
-        "table1", help="the paper's Table 1 (its Fig. 1 grasp), derived from the model",
+        "table1", epilog=EPILOG,
+        help="the paper's Table 1 (its Fig. 1 grasp), derived from the model",
         description="The paper's Table 1, derived: for each of the eight choices of tips "
                     "(p pointed, f flat) of its Fig. 1 grasp, the distances r of contact 3 "
                     "from O (signed) at which the grasp is stable, with rigid contacts and with "
                     "the stiffness given.")
     _common(table)
     threshold = sub.add_parser(
-        "threshold", help="critical distance r* of the paper's Fig. 1 grasp, for one set of tips",
+        "threshold", epilog=EPILOG,
+        help="critical distance r* of the paper's Fig. 1 grasp, for one set of tips",
         description="The distance r* of contact 3 from O (signed) at which the verdict of the "
                     "paper's Fig. 1 grasp changes, for the tips SHAPES, and the side that is "
                     "stable. For a grasp of your own, use analyze GRASP.toml --critical "
@@ -175,7 +245,7 @@ def _tolerance(text: str) -> float:
 
 def _analyze_parser(sub):
     analyze = sub.add_parser(
-        "analyze", help="stability of a grasp written in a TOML file",
+        "analyze", epilog=EPILOG, help="stability of a grasp written in a TOML file",
         description="The verdict of a grasp written in a TOML file, planar or spatial (points "
                     "of 3 components), any number of contacts: its margin, its least stable "
                     "motion, its stiffness matrix (3 x 3, or 6 x 6 in space) and, in the "
@@ -214,7 +284,9 @@ def _balance_parser(sub):
                     "contacts balance only when their lines of action meet in one point (or "
                     "are parallel).",
         epilog="exit status: 0 preloads that balance; 2 bad usage, bad input, or no positive "
-               "preloads balance (one line on stderr that says why)")
+               "preloads balance (one line on stderr that says why); 3 an internal error (a "
+               "bug: one line naming it; GRASPNB_DEBUG=1 shows the traceback); 130 "
+               "interrupted")
     balance.add_argument("file", metavar="GRASP.toml", help="a grasp file (see README)")
     balance.add_argument("--contact", type=_positive_int("contact", 1), metavar="N",
                          help="with --preload: contact N (from 1) keeps this preload")
@@ -249,7 +321,8 @@ def _survey_parser(sub):
     from .studies.objects import FAMILIES
     from .studies.survey import DISTRIBUTIONS, FRICTIONS, STIFFNESSES, TIPS
 
-    survey = sub.add_parser("survey", help="fraction of random grasps that are stable")
+    survey = sub.add_parser("survey", epilog=EPILOG,
+                            help="fraction of random grasps that are stable")
     survey.add_argument("--tips", choices=TIPS, default="mixed",
                         help="pointed tips on faces, flat fingers on vertices, or both "
                              "(default mixed)")
@@ -529,7 +602,7 @@ def _balance(args) -> int:
                                             field="--output") from None
     result = grasp_file.balance(loaded, args.contact, args.preload, args.total)
     if target is not None:
-        write_atomic(target, result["text"].encode("utf-8"), "--output")
+        write_atomic(target, result["text"].encode("utf-8"), "--output", inputs=[args.file])
         result["output"] = str(target)
     if args.json:
         print(_dumps(result))
@@ -547,19 +620,118 @@ def _balance(args) -> int:
     return 0
 
 
+#: Exit statuses (the module's docstring).
+EXIT_ANSWER, EXIT_NO_ANSWER, EXIT_BAD_INPUT, EXIT_INTERNAL, EXIT_INTERRUPTED = 0, 1, 2, 3, 130
+#: Largest grasp file read [bytes]: MAX_CONTACTS contacts take about 2 MB of TOML.
+MAX_FILE_BYTES = 64 * 2**20
+#: Environment variable that makes an internal error re-raise, with its traceback.
+DEBUG_VARIABLE = "GRASPNB_DEBUG"
+
+
+def _one_line(text, limit: int = 400) -> str:
+    """``text`` on one line (whitespace runs made one space), at most ``limit`` characters."""
+    text = " ".join(str(text).split())
+    return text if len(text) <= limit else text[: limit - 3] + "..."
+
+
+def _check_input_file(path) -> None:
+    """Refuse, before reading, a grasp file that is not a regular file or is huge.
+
+    A FIFO or ``/dev/zero`` would block or be read without end.
+    """
+    try:
+        info = os.stat(path)
+    except OSError:
+        return  # the reader says why it cannot read it, naming the file
+    if stat.S_ISDIR(info.st_mode):
+        return
+    if not stat.S_ISREG(info.st_mode):
+        raise ValueError(f"{path}: is not a regular file (a device, a pipe or a socket); "
+                         "give a grasp file")
+    if info.st_size > MAX_FILE_BYTES:
+        raise ValueError(f"{path}: is {info.st_size / 2**20:.0f} MB; a grasp file of at most "
+                         f"{MAX_FILE_BYTES // 2**20} MB is read (10000 contacts take about 2 MB)")
+
+
+def _in_toml_reader(err: BaseException) -> bool:
+    """Whether ``err`` was raised inside the standard library's TOML reader."""
+    return any("tomllib" in frame.filename for frame in traceback.extract_tb(err.__traceback__))
+
+
+def _internal(command: str, err: BaseException) -> int:
+    """One line for an error that is graspnb's own, not the user's; status 3."""
+    if os.environ.get(DEBUG_VARIABLE, "") not in ("", "0"):
+        raise err
+    what = type(err).__name__
+    detail = _one_line(err) or "(no message)"
+    print(f"python -m graspnb {command}: internal error: {what}: {detail}. This is a bug in "
+          f"graspnb: please report it with the command line and the grasp file "
+          f"({DEBUG_VARIABLE}=1 shows the traceback)", file=sys.stderr)
+    return EXIT_INTERNAL
+
+
+def _stdout_gone() -> None:
+    """The reader stopped reading (``| head``): send what is left to /dev/null, quietly."""
+    try:
+        devnull = os.open(os.devnull, os.O_WRONLY)
+        os.dup2(devnull, sys.stdout.fileno())
+    except (OSError, ValueError, AttributeError):
+        pass  # a stdout without a file descriptor (a test's StringIO) has nothing to flush
+
+
 def main(argv=None) -> int:
-    args = build_parser().parse_args(argv)
+    """Run one command; return its exit status (the module's docstring).
+
+    argparse's own errors and ``--help`` leave by ``SystemExit`` (status 2 and 0).
+    Everything else is caught here, so that no command prints a traceback: bad input
+    (``ValueError``, ``OSError``) is status 2 with one line, an unexpected exception is
+    status 3 with one line naming it (``GRASPNB_DEBUG=1`` re-raises it instead), and
+    Ctrl-C is status 130.
+    """
+    try:
+        args = build_parser().parse_args(argv)
+    except KeyboardInterrupt:
+        print("python -m graspnb: interrupted", file=sys.stderr)
+        return EXIT_INTERRUPTED
     from .errors import NoAnswer
 
+    command = args.command
     try:
+        if getattr(args, "file", None) is not None:
+            _check_input_file(args.file)
         return {"table1": _table1, "threshold": _threshold, "analyze": _analyze,
-                "balance": _balance, "survey": _survey}[args.command](args)
+                "balance": _balance, "survey": _survey}[command](args)
     except NoAnswer as err:  # a well-put question with no answer here
-        print(f"python -m graspnb {args.command}: no answer: {err}", file=sys.stderr)
-        return 1
+        print(f"python -m graspnb {command}: no answer: {_one_line(err)}", file=sys.stderr)
+        return EXIT_NO_ANSWER
     except ValueError as err:  # validation of the model's input
-        print(f"python -m graspnb: error: {err}", file=sys.stderr)
-        return 2
+        print(f"python -m graspnb: error: {_one_line(err, 2000)}", file=sys.stderr)
+        return EXIT_BAD_INPUT
     except BrokenPipeError:  # the reader stopped reading (| head): not an error of ours
-        sys.stderr.close()
-        return 0
+        _stdout_gone()
+        return EXIT_ANSWER
+    except KeyboardInterrupt:
+        print(f"python -m graspnb {command}: interrupted (Ctrl-C); no output file was left "
+              "half-written", file=sys.stderr)
+        return EXIT_INTERRUPTED
+    except RecursionError as err:
+        if _in_toml_reader(err):  # a file nested deeper than the reader can follow
+            print(f"python -m graspnb: error: {getattr(args, 'file', '')}: its TOML is "
+                  "nested too deeply to read (arrays or tables within each other); a grasp "
+                  "file nests at most three levels", file=sys.stderr)
+            return EXIT_BAD_INPUT
+        return _internal(command, err)
+    except OSError as err:  # a file or stream the system cannot read or write
+        where = f"{err.filename}: " if err.filename else ""
+        print(f"python -m graspnb {command}: error: {where}{_one_line(err.strerror or err)}",
+              file=sys.stderr)
+        return EXIT_BAD_INPUT
+    except MemoryError as err:
+        print(f"python -m graspnb {command}: internal error: MemoryError: ran out of memory, "
+              "which the up-front estimates should have refused. This is a bug in graspnb: "
+              "please report it with the command line and the grasp file", file=sys.stderr)
+        if os.environ.get(DEBUG_VARIABLE, "") not in ("", "0"):
+            raise err
+        return EXIT_INTERNAL
+    except Exception as err:  # noqa: BLE001  (FloatingPointError, TypeError, ...: ours)
+        return _internal(command, err)

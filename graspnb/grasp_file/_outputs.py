@@ -228,7 +228,7 @@ def plot(grasp_file: GraspFile, path) -> str:
         finally:
             plt.close(fig)
     try:
-        write_atomic(target, buffer.getvalue(), "--plot")
+        write_atomic(target, buffer.getvalue(), "--plot", inputs=[grasp_file.path])
     except ValueError as err:
         raise GraspFileError(grasp_file.path, str(err).removeprefix("--plot: "),
                              field="--plot") from None

@@ -61,7 +61,9 @@ def generate() -> str:
 
 
 def main() -> int:
-    TARGET.write_text(generate())
+    from .._writing import write_atomic
+
+    write_atomic(TARGET, generate().encode("utf-8"), "codegen")
     print(f"wrote {TARGET}")
     return 0
 

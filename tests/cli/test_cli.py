@@ -23,7 +23,8 @@ def test_table1_json_schema():
     out = run("table1", "--k", "30", "inf", "30", "--preload", "3", "--json")
     assert out.returncode == 0, out.stderr
     data = json.loads(out.stdout)
-    assert data["k"] == [30.0, "inf", 30.0] and data["preload"] == 3.0
+    assert data["k"] == [30.0, None, 30.0] and data["k_infinite"] == [0, 1, 0]  # rigid
+    assert data["preload"] == 3.0
     assert [row["case"] for row in data["rows"]] == list(range(1, 9))
     ffp = data["rows"][3]
     assert set(ffp) == {"case", "shapes", "rigid", "finite"}
@@ -68,8 +69,8 @@ def test_threshold_simulation_json():
     out = run("threshold", "ffp", "--method", "simulation", "--k", "inf", "inf", "30", "--json")
     assert out.returncode == 0, out.stderr
     data = json.loads(out.stdout)
-    assert set(data) == {"shapes", "k", "preload", "method", "relation", "r_star", "spring_in",
-                         "uncertainty", "steps", "seconds"}
+    assert set(data) == {"shapes", "k", "k_infinite", "preload", "method", "relation", "r_star",
+                         "spring_in", "uncertainty", "steps", "seconds"}
     assert data["method"] == "simulation" and data["relation"] == ">"
     assert abs(data["r_star"] - 60.0) < 1e-6  # Table 2 row b
     assert data["steps"] > 0 and data["seconds"] > 0
@@ -88,17 +89,18 @@ def test_threshold_simulation_bad_spring_placement():
 
 
 def test_json_is_valid_for_tiny_stiffness():
-    """Found: r* overflowed to Infinity, which is not JSON (and the exit status was 0)."""
+    """Found: r* overflowed to Infinity, which is not JSON (and the exit status was 0);
+    then it was the string "inf". A number that is not finite is null."""
     out = run("threshold", "ffp", "--k", "1e-310", "1e-310", "1e-310", "--json")
     assert out.returncode == 0, out.stderr
     data = json.loads(out.stdout, parse_constant=lambda name: pytest.fail(f"{name} in JSON"))
-    assert data["r_star"] == "inf"
+    assert data["r_star"] is None and data["r_star_infinite"] == 1
 
 
-def test_rigid_stiffness_is_text_in_json():
+def test_rigid_stiffness_is_null_in_json():
     out = run("threshold", "ffp", "--k", "inf", "30", "inf", "--json")
     data = json.loads(out.stdout, parse_constant=lambda name: pytest.fail(f"{name} in JSON"))
-    assert data["k"] == ["inf", 30.0, "inf"]
+    assert data["k"] == [None, 30.0, None] and data["k_infinite"] == [1, 0, 1]
 
 
 @pytest.mark.parametrize("args, word", [
