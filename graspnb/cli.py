@@ -269,8 +269,10 @@ def _analyze_parser(sub):
                          help="draw the grasp and its least stable motion (.png, .svg or "
                               ".pdf; never over the grasp file)")
     analyze.add_argument("--simulate", action="store_true",
-                         help="check the verdict with the pymunk force model (every "
-                              "contact finite)")
+                         help="check the verdict by simulation, in a frame and unit of its "
+                              "own: the pymunk force model (plane, every contact finite) or "
+                              "MuJoCo (space, with [ellipsoid]); a run estimated above 60 s "
+                              "is refused")
     analyze.add_argument("--equilibrium-tolerance", type=_tolerance, metavar="TOL",
                          help="relative tolerance on the net preload wrench (default: the "
                               "file's, else 1e-6)")
@@ -544,19 +546,12 @@ def _analyze(args) -> int:
             raise grasp_file.GraspFileError(args.file, "draws planar grasps only; this file is "
                                             "spatial (its points have 3 components)",
                                             field="--plot")
-        if args.simulate:
-            from .grasp_file._outputs import MAX_SPATIAL_SECONDS, spatial_settings
+    if args.simulate:  # a run too long, or a spatial file without its object: refused now
+        from .grasp_file._outputs import simulate_refusal
 
-            if loaded.ellipsoid is None:
-                raise grasp_file.GraspFileError(
-                    args.file, "needs the whole object: add an [ellipsoid] table (semi_axes, "
-                    "optional axes and centre) to this spatial file", field="--simulate")
-            settings, seconds = spatial_settings(loaded)
-            if seconds > MAX_SPATIAL_SECONDS:
-                raise grasp_file.GraspFileError(
-                    args.file, f"would take about {seconds:.3g} s ({2 * settings.steps} steps "
-                    f"of {settings.time_step:.3g} ms: the springs need the small step), more "
-                    f"than {MAX_SPATIAL_SECONDS:g} s; soften the springs", field="--simulate")
+        why = simulate_refusal(loaded)
+        if why is not None:
+            raise grasp_file.GraspFileError(args.file, why, field="--simulate")
     if args.plot is not None:  # refuse a bad path before any work
         from ._writing import output_path
 

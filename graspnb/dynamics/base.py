@@ -90,6 +90,10 @@ class SimulationSettings:
     extra_poles : int
         Poles fitted beyond two per DOF, for what is left of the start-up
         transient (see ``settle``) and for sliders' modes.
+    decimation : int
+        The fit sees means over blocks of this many steps (1: every step), so that a
+        record of many small steps (stiff springs) is fitted as one of ordinary length
+        (:func:`slow_mode_from_records`).
     settle : float  [ms]
         Start of the record that the fit leaves out. The kick does not satisfy
         the constraints; pymunk's solver projects it over the first steps
@@ -112,6 +116,7 @@ class SimulationSettings:
     kick_direction: tuple = (0.6, 0.8, 1.0 / 30.0)
     extra_poles: int = 8
     settle: float = 3.0
+    decimation: int = 1
 
     def __post_init__(self):
         for name in ("time_step", "kick", "object_mass", "object_moment", "slider_mass",
@@ -123,7 +128,8 @@ class SimulationSettings:
             raise ValueError("kick_direction must be 3 finite numbers, not all zero, got "
                              f"{self.kick_direction!r}")
         _validate.real(self.settle, "settle", minimum=0.0)
-        for name, low in (("steps", 200), ("iterations", 1), ("extra_poles", 0)):
+        for name, low in (("steps", 200), ("iterations", 1), ("extra_poles", 0),
+                          ("decimation", 1)):
             value = getattr(self, name)
             if isinstance(value, bool) or not isinstance(value, int) or value < low:
                 raise ValueError(f"{name} must be an integer >= {low}, got {value!r}")
@@ -341,9 +347,10 @@ class Model:
         """
         s = self.settings
         order = 2 * self.dof + s.extra_poles
-        check_record_length(s.steps, s.time_step, s.settle, order)
+        every = getattr(s, "decimation", 1)
+        check_record_length(s.steps // every, s.time_step * every, s.settle, order)
         return slow_mode_from_records(self.record(+1.0), self.record(-1.0), s.steps,
-                                      s.time_step, order, s.settle, s.growth_limit)
+                                      s.time_step, order, s.settle, s.growth_limit, every)
 
     def _object_body(self, space):
         s = self.settings

@@ -5,8 +5,18 @@ the simulated object is given its centre of mass at the contacts' centroid and t
 matrix :math:`m\,\mathrm{diag}(1, 1, L^2)` about it (L: the contacts' RMS distance from
 the centroid). Then :math:`m\lambda` of the slowest mode is the smallest eigenvalue of the
 stiffness per mm of RMS contact motion: the ``margin`` [N/mm] of
-:func:`graspnb.assess_stability`, measured by a model that never evaluates it. The mass is
-chosen so that the fastest contact mode stays well resolved by the time step.
+:func:`graspnb.assess_stability`, measured by a model that never evaluates it.
+
+The force model runs in a canonical frame (:func:`canonical_grasp`): the contacts'
+centroid at the origin and their RMS distance from it made ``STANDARD_SIZE`` by a change
+of the length unit (positions and radii times s, stiffness divided by s, preloads kept),
+which leaves the model's verdict as it is. So the simulated status cannot depend on
+where the user put O or which length unit the file uses. The object's mass is fixed
+there (``MASS``), and the time step follows the stiffest spring (:func:`force_settings`):
+stiff springs cost more steps, estimated up front and refused beyond ``MAX_SECONDS``,
+instead of a heavier object whose slow mode the record could no longer resolve. (Found:
+with one spring of 1e6 N/mm the mass grew to 1e4 g, the slow mode fell below the record's
+resolution, and the fit reported a faster mode, 45 N/mm, as a stable verdict.)
 """
 
 from __future__ import annotations
@@ -18,8 +28,8 @@ from dataclasses import dataclass
 import numpy as np
 
 from .. import _validate
-from ..model.grasp import Grasp
-from .base import SimulationSettings
+from ..model.grasp import Contact, Grasp
+from .base import RunTooLong, SimulationSettings
 
 #: The pymunk models :func:`measured_margin` can run.
 METHODS = ("force", "collision")
@@ -45,6 +55,8 @@ class MeasuredMargin:
         m times the estimate's spread over the two halves of its window (0 when the
         motion grew past the record's limit: then only its sign is certain).
     mass : float  [g]
+        In the grasp's own units: the simulated object's mass (``MASS`` in the canonical
+        frame) times the scale s, so that ``margin = mass * eigenvalue``.
     steps : int
         Steps simulated, both kicks together.
     seconds : float
@@ -77,8 +89,137 @@ class MeasuredMargin:
         return self.status == "stable"
 
 
+#: The simulated frame's size [mm]: the contacts' RMS distance from their centroid.
+STANDARD_SIZE = 30.0
+#: The simulated object's mass [g] (its moment of inertia is MASS * STANDARD_SIZE^2).
+MASS = 1.0
+#: The record's length [ms] (4000 steps of the default 0.01 ms), whatever the step: its
+#: resolution of the slow mode, about (1 / RECORD)^2 1/ms^2, stays that of a soft grasp.
+RECORD = 40.0
+#: The fastest spring mode's omega times the step, well inside symplectic Euler's limit 2.
+OMEGA_STEP = 0.1
+#: A force-model run estimated longer than this [s] is refused before it starts.
+MAX_SECONDS = 60.0
+#: Steps of both records together, at most (the records are kept in memory: about 130 MB
+#: per million steps).
+MAX_STEPS = 4e6
+#: Wall time [s] of one force-model step: a constant and a share per contact (measured on
+#: this project's 2-core machine, with a margin for a loaded one).
+SECONDS_PER_STEP, SECONDS_PER_CONTACT_STEP = 9e-6, 1.2e-6
+
+
+@dataclass(frozen=True)
+class ForcePlan:
+    """How the force model will run one grasp, decided before it runs.
+
+    Attributes
+    ----------
+    grasp : Grasp
+        The grasp in the canonical frame (:func:`canonical_grasp`).
+    tangential_stiffness : tuple of float or None  [N/mm]
+        In the canonical frame.
+    scale : float
+        s: canonical lengths are the file's times s.
+    settings : SimulationSettings
+    omega : float  [rad/ms]
+        Upper bound on the springs' fastest angular frequency.
+    steps : int
+        Steps of both records together.
+    seconds : float
+        Estimated wall time.
+    """
+
+    grasp: Grasp
+    tangential_stiffness: tuple | None
+    scale: float
+    settings: SimulationSettings
+    omega: float
+    steps: int
+    seconds: float
+
+    def refusal(self) -> str | None:
+        """Why the run is refused up front (too long or too large), or None."""
+        if self.seconds <= MAX_SECONDS and self.steps <= MAX_STEPS:
+            return None
+        s = self.settings
+        return (f"would take about {self.seconds:.3g} s and {self.steps:.3g} steps (two records "
+                f"of {RECORD:g} ms in steps of {s.time_step:.3g} ms: the stiffest spring's "
+                f"mode, omega up to {self.omega:.4g} rad/ms, needs the small step), more than "
+                f"{MAX_SECONDS:g} s or {MAX_STEPS:.3g} steps; soften the stiffest springs "
+                "(their ratio to the softest sets the steps)")
+
+
+def canonical_grasp(grasp: Grasp, tangential_stiffness=None):
+    """The grasp in the frame the force model runs in, and the scale s.
+
+    The contacts' centroid moves to the origin and a change of the length unit makes
+    their RMS distance from it ``STANDARD_SIZE``: positions times s, curvatures divided
+    by s, normal (and tangential) stiffness divided by s, preloads unchanged. The static
+    verdict is the same; the margin [N/mm] is divided by s.
+
+    Returns
+    -------
+    grasp : Grasp
+    tangential_stiffness : tuple of float or None
+    scale : float
+    """
+    centroid, length = grasp.as_array().reference()
+    centre, scale = centroid[0], STANDARD_SIZE / float(length[0])
+    contacts = [Contact((c.position - centre) * scale, c.direction,
+                        c.finger_curvature / scale, c.object_curvature / scale,
+                        c.stiffness / scale, c.preload) for c in grasp.contacts]
+    moved = Grasp(contacts, grasp.equilibrium_tolerance)
+    tangential = (None if tangential_stiffness is None else
+                  tuple(float(k) / scale for k in tangential_stiffness))
+    return moved, tangential, scale
+
+
+def fastest_rate(grasp: Grasp, tangential_stiffness=None, mass: float = MASS,
+                 moment: float = MASS * STANDARD_SIZE**2) -> float:
+    r"""Upper bound [rad/ms] on the springs' angular frequencies about the origin.
+
+    :math:`\omega_{max}^2 \le \sum_i k_i (1/m + a_i^2/J)`, over the normal springs
+    (arm :math:`a_i = r_i \times n_i`) and the tangential ones (arm along the normal),
+    the trace of the springs' stiffness over the inertia (the models' own bound).
+    """
+    rate = 0.0
+    tangential = (0.0,) * len(grasp) if tangential_stiffness is None else tangential_stiffness
+    for c, kt in zip(grasp.contacts, tangential, strict=True):
+        (rx, ry), (nx, ny) = c.position, c.direction
+        for k, (ux, uy) in ((c.stiffness, (nx, ny)), (float(kt), (ny, -nx))):
+            if k:
+                rate += k * (1.0 / mass + float(rx * uy - ry * ux) ** 2 / moment)
+    return math.sqrt(rate)
+
+
+def force_plan(grasp: Grasp, tangential_stiffness=None) -> ForcePlan:
+    """Canonical frame, settings and the estimated cost of :func:`measured_margin`'s force run.
+
+    The object has mass ``MASS`` and moment ``MASS * STANDARD_SIZE**2`` about the
+    centroid; the step is the default 0.01 ms, or ``OMEGA_STEP / omega`` for stiffer
+    springs, and each record spans ``RECORD`` ms. The fit sees means over blocks of
+    steps that span about 0.01 ms (``decimation``), so that it fits as many samples as
+    for a soft grasp.
+    """
+    moved, tangential, scale = canonical_grasp(grasp, tangential_stiffness)
+    base = SimulationSettings()
+    omega = fastest_rate(moved, tangential)
+    dt = base.time_step if omega * base.time_step <= OMEGA_STEP else OMEGA_STEP / omega
+    steps = max(base.steps, math.ceil(RECORD / dt))
+    decimation = max(1, math.floor(base.time_step / dt))
+    settings = SimulationSettings(time_step=dt, steps=steps, object_mass=MASS,
+                                  object_moment=MASS * STANDARD_SIZE**2, centre_of_mass=(0.0, 0.0),
+                                  decimation=decimation)
+    seconds = 2 * steps * (SECONDS_PER_STEP + SECONDS_PER_CONTACT_STEP * len(grasp))
+    return ForcePlan(moved, tangential, scale, settings, omega, 2 * steps, seconds)
+
+
 def settings_for(grasp: Grasp, tangential_stiffness=None) -> SimulationSettings:
-    """Mass matrix m diag(1, 1, L²) about the contacts' centroid; m resolves the fastest mode."""
+    """Mass matrix m diag(1, 1, L²) about the contacts' centroid, in the grasp's own frame.
+
+    For the collision model, which runs in the grasp's frame; the mass resolves the
+    fastest mode at the default step.
+    """
     centroid, length = grasp.as_array().reference()
     base = SimulationSettings()
     total = sum(c.stiffness for c in grasp.contacts)
@@ -120,7 +261,9 @@ def measured_margin(grasp: Grasp, method: str = "force", tangential_stiffness=No
     ValueError
         A rigid contact, or a scene the collision model cannot build (its message says
         why); :class:`~graspnb.dynamics.base.SimulationError` when the record cannot give
-        the slow mode.
+        the slow mode; :class:`~graspnb.dynamics.base.RunTooLong` (before anything runs)
+        when the force model's run is estimated above ``MAX_SECONDS`` or ``MAX_STEPS``
+        (:meth:`ForcePlan.refusal`).
     """
     from .collision import CollisionModel
     from .simulation import ForceModel
@@ -136,17 +279,25 @@ def measured_margin(grasp: Grasp, method: str = "force", tangential_stiffness=No
     if tangential_stiffness is not None and method != "force":
         raise ValueError("tangential_stiffness: sticking contacts run in the force model "
                          "only (method='force')")
-    settings = settings_for(grasp, tangential_stiffness)
     start = time.perf_counter()
     if method == "collision":
+        settings = settings_for(grasp)
         extra = {} if collision is None else {"collision": collision}
         model = CollisionModel(grasp, settings, tip_radius=tip_radius, **extra)
-    elif tangential_stiffness is not None:
-        model = StickingForceModel(grasp, tangential_stiffness, settings)
+        scale = 1.0
     else:
-        model = ForceModel(grasp, settings)
+        plan = force_plan(grasp, tangential_stiffness)
+        why = plan.refusal()
+        if why is not None:
+            raise RunTooLong(f"the force model {why}")
+        settings, scale = plan.settings, plan.scale
+        if tangential_stiffness is not None:
+            model = StickingForceModel(plan.grasp, plan.tangential_stiffness, settings)
+        else:
+            model = ForceModel(plan.grasp, settings)
     found = model.slow_mode_estimate()
-    mass = settings.object_mass
+    # In the grasp's own units the mass is s m: then mass x eigenvalue is its margin.
+    mass = settings.object_mass * scale
     return MeasuredMargin(method, float(found.eigenvalue), mass * float(found.eigenvalue),
                           mass * float(found.noise), mass, int(found.steps),
                           time.perf_counter() - start)

@@ -53,9 +53,7 @@ def simulate(grasp_file: GraspFile, stable: bool | None = None,
     if grasp_file.spatial:
         return simulate_spatial(grasp_file, stable, status)
     grasp = grasp_file.grasp
-    if grasp_file.sticks and not (all(grasp_file.sticking) and all(
-            math.isinf(v) for v in grasp_file.rotational_stiffness) and all(
-            math.isfinite(v) for v in grasp_file.tangential_stiffness)):
+    if _sticking_unsupported(grasp_file):
         return {"eigenvalue": None, "reason": "the sticking force model takes every contact "
                 "sticking, with tips that do not turn (rotational_stiffness = inf) and a "
                 "finite tangential_stiffness"}
@@ -81,33 +79,104 @@ MAX_SPATIAL_SECONDS = 60.0
 SPATIAL_RECORD, SPATIAL_STEP, SPATIAL_MASS = 160.0, 0.02, 1.0
 
 
+def _spatial_canonical(grasp_file):
+    """The spatial grasp and its ellipsoid in the frame MuJoCo runs in, and the scale s.
+
+    As for the planar force model (:func:`graspnb.dynamics.margin.canonical_grasp`): the
+    contacts' centroid at the origin, their RMS distance from it
+    ``graspnb.dynamics.margin.STANDARD_SIZE`` by a change of the length unit (positions,
+    radii and the ellipsoid times s, stiffness divided by s, preloads kept), so that the
+    simulated status depends neither on where O is nor on the file's length unit (the
+    scene's own lengths, such as the 0.5 mm sphere of a pointed tip, are in this frame).
+
+    Returns
+    -------
+    grasp : SpatialGraspArray
+    semi_axes : numpy.ndarray, shape (3,)  [mm]
+    axes : numpy.ndarray, shape (3, 3)
+        Rows: the ellipsoid's axes in frame O (as the file gives them).
+    centre : numpy.ndarray, shape (3,)  [mm]
+    scale : float
+    """
+    from ..dynamics.margin import STANDARD_SIZE
+
+    grasp = grasp_file.grasps
+    points = grasp.position[0]
+    centroid = points.mean(axis=0)
+    length = math.sqrt(float(np.mean(np.sum((points - centroid) ** 2, axis=1)))) or 1.0
+    scale = STANDARD_SIZE / length
+    moved = grasp.replace(position=(grasp.position - centroid) * scale,
+                          finger_radii=grasp.finger_radii * scale,
+                          object_radii=grasp.object_radii * scale,
+                          stiffness=grasp.stiffness / scale)
+    e = grasp_file.ellipsoid
+    return (moved, np.array(e.semi_axes) * scale, np.array(e.axes, dtype=float),
+            (np.array(e.centre) - centroid) * scale, scale)
+
+
 def spatial_settings(grasp_file):
     """The MuJoCo settings for a spatial file, and the estimated wall time [s].
 
-    The time step is the default 0.02 ms, or half the stability limit of the stiffest
-    springs; the record keeps 160 ms (so ``resolution`` stays 1e-4 1/ms^2) and the fit
-    samples every 0.5 ms. The object is a solid ellipsoid of 1 g about its centre.
+    In the canonical frame (:func:`_spatial_canonical`). The time step is the default
+    0.02 ms, or half the stability limit of the stiffest springs; the record keeps 160 ms
+    (so ``resolution`` stays 1e-4 1/ms^2) and the fit samples every 0.5 ms. The object
+    is a solid ellipsoid of 1 g about its centre.
     """
     import dataclasses
 
     from ..dynamics.spatial import DEFAULT_SETTINGS, STEPS_PER_SECOND, SpatialSettings
 
-    e = grasp_file.ellipsoid
-    a, b, c = e.semi_axes
-    Q = np.array(e.axes).T
+    grasp, semi_axes, axes, centre, _ = _spatial_canonical(grasp_file)
+    a, b, c = semi_axes
+    Q = axes.T
     inertia = Q @ np.diag([b * b + c * c, a * a + c * c, a * a + b * b]) @ Q.T * (
         SPATIAL_MASS / 5.0)
-    k = grasp_file.grasps.stiffness[0]
+    k = grasp.stiffness[0]
     springs = float(np.sum(k[np.isfinite(k)])) / DEFAULT_SETTINGS.slider_mass
     omega = math.sqrt(DEFAULT_SETTINGS.impedance * DEFAULT_SETTINGS.contact_stiffness + springs)
     dt = min(SPATIAL_STEP, 1.0 / omega)  # omega dt < 2 is the limit: keep half of it
     steps = max(200, math.ceil(SPATIAL_RECORD / dt))
     settings = dataclasses.replace(
         DEFAULT_SETTINGS, time_step=dt, steps=steps, decimation=max(1, round(0.5 / dt)),
-        object_mass=SPATIAL_MASS, centre_of_mass=e.centre, max_steps=math.inf,
+        object_mass=SPATIAL_MASS, centre_of_mass=tuple(float(v) for v in centre),
+        max_steps=math.inf,
         object_inertia=tuple(inertia[[0, 1, 2, 0, 0, 1], [0, 1, 2, 1, 2, 2]]))
     assert isinstance(settings, SpatialSettings)
     return settings, 2.0 * steps / STEPS_PER_SECOND
+
+
+def simulate_refusal(grasp_file) -> str | None:
+    """Why ``--simulate`` is refused before any work (status 2), or None.
+
+    A spatial file without ``[ellipsoid]``, or a run of either dimension estimated
+    longer than its limit (``MAX_SPATIAL_SECONDS``; the force model's
+    :data:`graspnb.dynamics.margin.MAX_SECONDS` and ``MAX_STEPS``). What cannot run
+    for a reason of the grasp (a rigid contact, tips of two radii) is not refused: the
+    report says why (status 1).
+    """
+    if grasp_file.spatial:
+        if grasp_file.ellipsoid is None:
+            return ("needs the whole object: add an [ellipsoid] table (semi_axes, optional "
+                    "axes and centre) to this spatial file")
+        settings, seconds = spatial_settings(grasp_file)
+        if seconds > MAX_SPATIAL_SECONDS:
+            return (f"would take about {seconds:.3g} s ({2 * settings.steps} steps of "
+                    f"{settings.time_step:.3g} ms: the springs need the small step), more than "
+                    f"{MAX_SPATIAL_SECONDS:g} s; soften the springs")
+        return None
+    from ..dynamics.margin import force_plan
+
+    grasp = grasp_file.grasp
+    if any(c.rigid for c in grasp.contacts) or _sticking_unsupported(grasp_file):
+        return None
+    plan = force_plan(grasp, grasp_file.tangential_stiffness if grasp_file.sticks else None)
+    return plan.refusal()
+
+
+def _sticking_unsupported(grasp_file) -> bool:
+    return grasp_file.sticks and not (all(grasp_file.sticking) and all(
+        math.isinf(v) for v in grasp_file.rotational_stiffness) and all(
+        math.isfinite(v) for v in grasp_file.tangential_stiffness))
 
 
 def simulate_spatial(grasp_file, stable: bool | None = None, status: str | None = None) -> dict:
@@ -115,12 +184,15 @@ def simulate_spatial(grasp_file, stable: bool | None = None, status: str | None 
 
     The file's ``[ellipsoid]`` is the object (a free body); each finger is a body on a
     slide joint along its normal, its spring the contact's stiffness, pushing with the
-    preload. The object is kicked from rest and the slow mode's eigenvalue
-    :math:`\lambda` [1/ms²] of its recorded pose is fitted: ``'stable'`` if it stands
-    above the records' resolution and noise, ``'unstable'`` if below minus that,
-    ``'marginal'`` otherwise. Pointed tips are spheres of radius ``pointed_radius``
-    [mm] in MuJoCo: then ``pointed_verdict`` is the model's status with that tip, for
-    comparison (the report's own verdict is of the pointed tips).
+    preload. The scene is built in the canonical frame of :func:`_spatial_canonical`
+    (centroid at the origin, a standard size), so that the simulated status depends
+    neither on the frame nor on the length unit. The object is kicked from rest and the
+    slow mode's eigenvalue :math:`\lambda` [1/ms²] of its recorded pose is fitted:
+    ``'stable'`` if it stands above the records' resolution and noise, ``'unstable'`` if
+    below minus that, ``'marginal'`` otherwise. Pointed tips are spheres of radius
+    ``pointed_radius`` [mm, the file's unit] in MuJoCo: then ``pointed_verdict`` is the
+    model's status with that tip, for comparison (the report's own verdict is of the
+    pointed tips).
 
     Returns
     -------
@@ -143,12 +215,12 @@ def simulate_spatial(grasp_file, stable: bool | None = None, status: str | None 
         return {"eigenvalue": None, "reason": "a contact has stiffness 0: its finger has no "
                 "spring to push with"}
     settings, _ = spatial_settings(grasp_file)
-    e = grasp_file.ellipsoid
-    Q = np.array(e.axes).T
+    moved, semi_axes, axes, centre, scale = _spatial_canonical(grasp_file)
+    Q = axes.T.copy()
     if np.linalg.det(Q) < 0:  # the same ellipsoid, its third axis reversed
         Q[:, 2] *= -1.0
     try:
-        model = SpatialModel(grasp, Ellipsoid(e.semi_axes, Q, e.centre), settings)
+        model = SpatialModel(moved, Ellipsoid(tuple(semi_axes), Q, tuple(centre)), settings)
         found, seconds = timed_estimate(model)
     except (SimulationError, ValueError) as err:
         return {"eigenvalue": None, "reason": f"the simulation failed: {err}"}
@@ -161,7 +233,7 @@ def simulate_spatial(grasp_file, stable: bool | None = None, status: str | None 
            "seconds": seconds, "unit": "1/ms^2", "model": "mujoco"}
     pointed = radii[:, 0] == 0
     if pointed.any():
-        r = settings.pointed_radius
+        r = settings.pointed_radius / scale  # the scene's sphere, in the file's unit
         verdict = assess_spatial(grasp.replace(finger_radii=np.where(
             pointed[None, :, None], r, grasp.finger_radii)))
         out |= {"pointed_radius": r, "pointed_verdict": str(verdict.status[0])}
