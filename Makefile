@@ -3,13 +3,19 @@
 PYTHON ?= python3
 VENV := .venv
 BIN := $(VENV)/bin
-STAMP := $(VENV)/.installed-$(shell cat requirements.txt pyproject.toml | cksum | cut -d' ' -f1)
+# The venv is the lock's whole environment (requirements.lock, generated from the direct pins
+# of requirements.txt by `make lock`), then graspnb itself, editable and without dependencies.
+STAMP := $(VENV)/.installed-$(shell cat requirements.lock requirements.txt pyproject.toml | \
+	cksum | cut -d' ' -f1)
+# `make lock` resolves in a throwaway venv with this uv, never in .venv.
+UV := uv==0.13.15
+LOCK_VENV := _build/.lock-venv
 # (pytest sets MPLBACKEND=Agg in tests/conftest.py; the notebooks pin the inline backend.)
 # The kernels run by nbmake and the book build warn about debugger file validation otherwise.
 export PYDEVD_DISABLE_FILE_VALIDATION := 1
 # Everything a chapter's outputs depend on: a new state of any of it is a new, empty cache.
 STATE := $(shell cat $(sort $(wildcard graspnb/*.py graspnb/*/*.py graspnb/*/*.html \
-	graspnb/*/*.mplstyle examples/*.toml book/*.ipynb _ext/*.py)) requirements.txt | \
+	graspnb/*/*.mplstyle examples/*.toml book/*.ipynb _ext/*.py)) requirements.lock | \
 	cksum | cut -d' ' -f1)
 # nbmake skips anything under a folder named _build, so the executed copies live here.
 EXECUTED := .chapters
@@ -17,12 +23,26 @@ CACHE := _build/.jupyter_cache/$(STATE)
 TEST_BOOK := _build/test
 WORKERS ?= 2
 
-.PHONY: book test quick lint unit notebooks test-book book-checks bench clean
+.PHONY: book test quick lint unit notebooks test-book book-checks bench clean lock
 
 $(STAMP):
 	$(PYTHON) -m venv $(VENV)
-	$(BIN)/python -m pip install --quiet --disable-pip-version-check -r requirements.txt
+	$(BIN)/python -m pip install --quiet --disable-pip-version-check -r requirements.lock
+	$(BIN)/python -m pip install --quiet --disable-pip-version-check --no-deps -e .
 	rm -f $(VENV)/.installed-* && touch $@
+
+# Regenerate requirements.lock from requirements.txt after changing a pin (README,
+# "Installing"): every package of the environment pinned, for any Python 3.11 on Linux.
+lock:
+	rm -rf $(LOCK_VENV) && $(PYTHON) -m venv $(LOCK_VENV)
+	$(LOCK_VENV)/bin/python -m pip install --quiet --disable-pip-version-check $(UV)
+	awk '/^#/ {print; next} {exit}' requirements.lock > $(LOCK_VENV)/header
+	$(LOCK_VENV)/bin/uv pip compile requirements.txt --python-version 3.11 \
+		--python-platform linux --no-header --annotation-style line \
+		--no-emit-package graspnb --quiet -o $(LOCK_VENV)/body
+	{ cat $(LOCK_VENV)/header; grep -v '^#' $(LOCK_VENV)/body | grep -v '^$$'; } \
+		> requirements.lock
+	rm -rf $(LOCK_VENV)
 
 # The reader's book, in _build/html. `make clean` first, so that Sphinx starts without its
 # saved environment: every chapter is executed against the current graspnb.

@@ -357,9 +357,18 @@ def _survey_parser(sub):
     survey.add_argument("--json", action="store_true", help="print JSON")
 
 
+#: Most round tips a paired survey compares: the table of pairs grows as the square of the
+#: count (22 shapes with pointed and flat: 231 pairs, each with its exact McNemar test).
+MAX_TIP_RADII = 20
+
+
 def _survey(args) -> int:
     from .studies.survey import survey
 
+    cores = os.cpu_count() or 1
+    if args.workers > max(cores, 2):  # each worker is a process with its own numpy
+        raise ValueError(f"--workers {args.workers}: this machine has {cores} cores; give at "
+                         f"most {max(cores, 2)} (more processes only add memory and start-up)")
     if args.paired:
         return _paired(args)
     for option, value in (("--object", args.object), ("--tip-radii", args.tip_radii)):
@@ -390,6 +399,13 @@ def _paired(args) -> int:
     if args.contacts > 10:
         raise ValueError(f"with --paired, contacts must be 3 to 10, got {args.contacts}")
     radii = tuple(args.tip_radii) if args.tip_radii is not None else TIP_RADII
+    if len(radii) > MAX_TIP_RADII:
+        shapes = len(radii) + 2  # with pointed and flat
+        raise ValueError(f"--tip-radii: {len(radii)} radii give {shapes * (shapes - 1) // 2} "
+                         f"pairs of tips to compare; give at most {MAX_TIP_RADII}")
+    if len(set(radii)) != len(radii):
+        raise ValueError("--tip-radii: each radius once (a repeated radius compares a tip with "
+                         "itself)")
     bad = [r for r in radii if not 0 < r < math.inf]
     if bad:
         raise ValueError(f"--tip-radii must be finite radii > 0 [mm] (pointed and flat are "

@@ -137,25 +137,36 @@ class ForcePlan:
     steps: int
     seconds: float
 
-    def refusal(self) -> str | None:
-        """Why the run is refused up front (too long or too large), or None."""
-        if self.seconds <= MAX_SECONDS and self.steps <= MAX_STEPS:
+    def refusal(self, runs: int = 1) -> str | None:
+        """Why ``runs`` such runs are refused up front (too long or too large), or None.
+
+        The time limit is on all the runs; the steps limit (memory) on each.
+        """
+        seconds = runs * self.seconds
+        if seconds <= MAX_SECONDS and self.steps <= MAX_STEPS:
             return None
         s = self.settings
-        return (f"would take about {self.seconds:.3g} s and {self.steps:.3g} steps (two records "
+        return (f"would take about {seconds:.3g} s ({runs} run{'s' * (runs > 1)} of "
+                f"{self.steps:.3g} steps: two records "
                 f"of {RECORD:g} ms in steps of {s.time_step:.3g} ms: the stiffest spring's "
                 f"mode, omega up to {self.omega:.4g} rad/ms, needs the small step), more than "
-                f"{MAX_SECONDS:g} s or {MAX_STEPS:.3g} steps; soften the stiffest springs "
-                "(their ratio to the softest sets the steps)")
+                f"{MAX_SECONDS:g} s or {MAX_STEPS:.3g} steps a run; soften the stiffest "
+                "springs (their ratio to the softest sets the steps)")
 
 
-def canonical_grasp(grasp: Grasp, tangential_stiffness=None):
+#: The second frame of the check [degrees]: the canonical one turned by this (see
+#: graspnb.grasp_file.simulate: a status that differs between the two confirms nothing).
+TURN = 37.0
+
+
+def canonical_grasp(grasp: Grasp, tangential_stiffness=None, turn: float = 0.0):
     """The grasp in the frame the force model runs in, and the scale s.
 
     The contacts' centroid moves to the origin and a change of the length unit makes
     their RMS distance from it ``STANDARD_SIZE``: positions times s, curvatures divided
-    by s, normal (and tangential) stiffness divided by s, preloads unchanged. The static
-    verdict is the same; the margin [N/mm] is divided by s.
+    by s, normal (and tangential) stiffness divided by s, preloads unchanged; then the
+    grasp is turned by ``turn`` degrees about the origin. The static verdict is the same;
+    the margin [N/mm] is divided by s.
 
     Returns
     -------
@@ -165,7 +176,9 @@ def canonical_grasp(grasp: Grasp, tangential_stiffness=None):
     """
     centroid, length = grasp.as_array().reference()
     centre, scale = centroid[0], STANDARD_SIZE / float(length[0])
-    contacts = [Contact((c.position - centre) * scale, c.direction,
+    a = math.radians(turn)
+    R = np.array([[math.cos(a), -math.sin(a)], [math.sin(a), math.cos(a)]])
+    contacts = [Contact(R @ ((c.position - centre) * scale), R @ c.direction,
                         c.finger_curvature / scale, c.object_curvature / scale,
                         c.stiffness / scale, c.preload) for c in grasp.contacts]
     moved = Grasp(contacts, grasp.equilibrium_tolerance)
@@ -192,7 +205,7 @@ def fastest_rate(grasp: Grasp, tangential_stiffness=None, mass: float = MASS,
     return math.sqrt(rate)
 
 
-def force_plan(grasp: Grasp, tangential_stiffness=None) -> ForcePlan:
+def force_plan(grasp: Grasp, tangential_stiffness=None, turn: float = 0.0) -> ForcePlan:
     """Canonical frame, settings and the estimated cost of :func:`measured_margin`'s force run.
 
     The object has mass ``MASS`` and moment ``MASS * STANDARD_SIZE**2`` about the
@@ -201,7 +214,7 @@ def force_plan(grasp: Grasp, tangential_stiffness=None) -> ForcePlan:
     steps that span about 0.01 ms (``decimation``), so that it fits as many samples as
     for a soft grasp.
     """
-    moved, tangential, scale = canonical_grasp(grasp, tangential_stiffness)
+    moved, tangential, scale = canonical_grasp(grasp, tangential_stiffness, turn)
     base = SimulationSettings()
     omega = fastest_rate(moved, tangential)
     dt = base.time_step if omega * base.time_step <= OMEGA_STEP else OMEGA_STEP / omega
@@ -232,7 +245,8 @@ def settings_for(grasp: Grasp, tangential_stiffness=None) -> SimulationSettings:
 
 
 def measured_margin(grasp: Grasp, method: str = "force", tangential_stiffness=None,
-                    tip_radius: float = 0.0, collision=None) -> MeasuredMargin:
+                    tip_radius: float = 0.0, collision=None,
+                    turn: float = 0.0) -> MeasuredMargin:
     """Simulate a grasp and measure its margin from the motion.
 
     Parameters
@@ -251,6 +265,8 @@ def measured_margin(grasp: Grasp, method: str = "force", tangential_stiffness=No
         Collision model: the radius of its pointed tips (0: sharp corners).
     collision : CollisionSettings, optional
         Collision model: its settings.
+    turn : float  [degrees]
+        Force model: the canonical frame turned by this (:func:`canonical_grasp`).
 
     Returns
     -------
@@ -286,7 +302,7 @@ def measured_margin(grasp: Grasp, method: str = "force", tangential_stiffness=No
         model = CollisionModel(grasp, settings, tip_radius=tip_radius, **extra)
         scale = 1.0
     else:
-        plan = force_plan(grasp, tangential_stiffness)
+        plan = force_plan(grasp, tangential_stiffness, turn)
         why = plan.refusal()
         if why is not None:
             raise RunTooLong(f"the force model {why}")

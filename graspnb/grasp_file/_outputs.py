@@ -8,6 +8,7 @@ import math
 import numpy as np
 
 from .._writing import output_path, write_atomic
+from ..dynamics.margin import TURN
 from ._read import GraspFile, GraspFileError
 
 #: Formats ``--plot`` writes, by suffix.
@@ -61,15 +62,26 @@ def simulate(grasp_file: GraspFile, stable: bool | None = None,
     if rigid:
         return {"eigenvalue": None, "reason": f"contacts {rigid} are rigid; the force model "
                 "needs a finite stiffness at every contact"}
+    tangential = grasp_file.tangential_stiffness if grasp_file.sticks else None
     try:
-        found = measured_margin(grasp, "force", grasp_file.tangential_stiffness
-                                if grasp_file.sticks else None)
+        found = measured_margin(grasp, "force", tangential)
+        turned = measured_margin(grasp, "force", tangential, turn=TURN)
     except ValueError as err:
         return {"eigenvalue": None, "reason": f"the simulation failed: {err}"}
-    return {"eigenvalue": found.eigenvalue, "status": found.status, "stable": found.stable,
-            "agrees": _agrees(found.status, stable, status), "noise": found.noise,
-            "mass": found.mass, "steps": found.steps, "seconds": found.seconds,
-            "unit": "1/ms^2"}
+    out = {"eigenvalue": found.eigenvalue, "status": found.status, "stable": found.stable,
+           "agrees": _agrees(found.status, stable, status), "noise": found.noise,
+           "mass": found.mass, "steps": found.steps + turned.steps,
+           "seconds": found.seconds + turned.seconds, "unit": "1/ms^2"}
+    return out | _frame_check(found.status, turned.status, turned.eigenvalue)
+
+
+def _frame_check(status: str, turned: str, eigenvalue: float) -> dict:
+    """The second frame's result; a status that differs between the frames confirms
+    nothing (``agrees`` None), whatever the static verdict."""
+    out = {"turned_status": turned, "turned_eigenvalue": eigenvalue, "turn": TURN}
+    if turned != status:
+        out |= {"agrees": None, "frame_dependent": True}
+    return out
 
 
 #: Longest ``--simulate`` run [s] of a spatial file, by the up-front estimate.
@@ -79,7 +91,7 @@ MAX_SPATIAL_SECONDS = 60.0
 SPATIAL_RECORD, SPATIAL_STEP, SPATIAL_MASS = 160.0, 0.02, 1.0
 
 
-def _spatial_canonical(grasp_file):
+def _spatial_canonical(grasp_file, turn: float = 0.0):
     """The spatial grasp and its ellipsoid in the frame MuJoCo runs in, and the scale s.
 
     As for the planar force model (:func:`graspnb.dynamics.margin.canonical_grasp`): the
@@ -97,6 +109,8 @@ def _spatial_canonical(grasp_file):
         Rows: the ellipsoid's axes in frame O (as the file gives them).
     centre : numpy.ndarray, shape (3,)  [mm]
     scale : float
+
+    With ``turn`` [degrees], the whole is then turned by it about the axis (1, 2, 3).
     """
     from ..dynamics.margin import STANDARD_SIZE
 
@@ -105,16 +119,29 @@ def _spatial_canonical(grasp_file):
     centroid = points.mean(axis=0)
     length = math.sqrt(float(np.mean(np.sum((points - centroid) ** 2, axis=1)))) or 1.0
     scale = STANDARD_SIZE / length
-    moved = grasp.replace(position=(grasp.position - centroid) * scale,
-                          finger_radii=grasp.finger_radii * scale,
-                          object_radii=grasp.object_radii * scale,
-                          stiffness=grasp.stiffness / scale)
+    R = _turn(turn)
+    fields = {"position": ((grasp.position - centroid) * scale) @ R.T,
+              "direction": grasp.direction @ R.T,
+              "finger_radii": grasp.finger_radii * scale,
+              "object_radii": grasp.object_radii * scale, "stiffness": grasp.stiffness / scale}
+    for name in ("finger_axis", "object_axis"):
+        if getattr(grasp, name) is not None:
+            fields[name] = getattr(grasp, name) @ R.T
     e = grasp_file.ellipsoid
-    return (moved, np.array(e.semi_axes) * scale, np.array(e.axes, dtype=float),
-            (np.array(e.centre) - centroid) * scale, scale)
+    return (grasp.replace(**fields), np.array(e.semi_axes) * scale,
+            np.array(e.axes, dtype=float) @ R.T, R @ ((np.array(e.centre) - centroid) * scale),
+            scale)
 
 
-def spatial_settings(grasp_file):
+def _turn(degrees: float) -> np.ndarray:
+    """The rotation by ``degrees`` about the axis (1, 2, 3) (Rodrigues)."""
+    a = math.radians(degrees)
+    u = np.array([1.0, 2.0, 3.0]) / math.sqrt(14.0)
+    K = np.array([[0.0, -u[2], u[1]], [u[2], 0.0, -u[0]], [-u[1], u[0], 0.0]])
+    return np.eye(3) + math.sin(a) * K + (1.0 - math.cos(a)) * K @ K
+
+
+def spatial_settings(grasp_file, turn: float = 0.0):
     """The MuJoCo settings for a spatial file, and the estimated wall time [s].
 
     In the canonical frame (:func:`_spatial_canonical`). The time step is the default
@@ -126,7 +153,7 @@ def spatial_settings(grasp_file):
 
     from ..dynamics.spatial import DEFAULT_SETTINGS, STEPS_PER_SECOND, SpatialSettings
 
-    grasp, semi_axes, axes, centre, _ = _spatial_canonical(grasp_file)
+    grasp, semi_axes, axes, centre, _ = _spatial_canonical(grasp_file, turn)
     a, b, c = semi_axes
     Q = axes.T
     inertia = Q @ np.diag([b * b + c * c, a * a + c * c, a * a + b * b]) @ Q.T * (
@@ -159,8 +186,9 @@ def simulate_refusal(grasp_file) -> str | None:
             return ("needs the whole object: add an [ellipsoid] table (semi_axes, optional "
                     "axes and centre) to this spatial file")
         settings, seconds = spatial_settings(grasp_file)
+        seconds *= 2  # the canonical frame and the turned one
         if seconds > MAX_SPATIAL_SECONDS:
-            return (f"would take about {seconds:.3g} s ({2 * settings.steps} steps of "
+            return (f"would take about {seconds:.3g} s (two runs of {2 * settings.steps} steps of "
                     f"{settings.time_step:.3g} ms: the springs need the small step), more than "
                     f"{MAX_SPATIAL_SECONDS:g} s; soften the springs")
         return None
@@ -170,7 +198,7 @@ def simulate_refusal(grasp_file) -> str | None:
     if any(c.rigid for c in grasp.contacts) or _sticking_unsupported(grasp_file):
         return None
     plan = force_plan(grasp, grasp_file.tangential_stiffness if grasp_file.sticks else None)
-    return plan.refusal()
+    return plan.refusal(runs=2)  # the canonical frame and the turned one
 
 
 def _sticking_unsupported(grasp_file) -> bool:
@@ -214,23 +242,29 @@ def simulate_spatial(grasp_file, stable: bool | None = None, status: str | None 
     if np.any(grasp.stiffness[0] == 0):
         return {"eigenvalue": None, "reason": "a contact has stiffness 0: its finger has no "
                 "spring to push with"}
-    settings, _ = spatial_settings(grasp_file)
-    moved, semi_axes, axes, centre, scale = _spatial_canonical(grasp_file)
-    Q = axes.T.copy()
-    if np.linalg.det(Q) < 0:  # the same ellipsoid, its third axis reversed
-        Q[:, 2] *= -1.0
+    runs = []
     try:
-        model = SpatialModel(moved, Ellipsoid(tuple(semi_axes), Q, tuple(centre)), settings)
-        found, seconds = timed_estimate(model)
+        for turn in (0.0, TURN):
+            settings, _ = spatial_settings(grasp_file, turn)
+            moved, semi_axes, axes, centre, scale = _spatial_canonical(grasp_file, turn)
+            Q = axes.T.copy()
+            if np.linalg.det(Q) < 0:  # the same ellipsoid, its third axis reversed
+                Q[:, 2] *= -1.0
+            model = SpatialModel(moved, Ellipsoid(tuple(semi_axes), Q, tuple(centre)),
+                                 settings)
+            found, seconds = timed_estimate(model)
+            bound = max(model.resolution, 3.0 * found.noise)
+            runs.append((found, seconds, model.resolution, "stable" if found.eigenvalue > bound
+                         else "unstable" if found.eigenvalue < -bound else "marginal"))
     except (SimulationError, ValueError) as err:
         return {"eigenvalue": None, "reason": f"the simulation failed: {err}"}
-    bound = max(model.resolution, 3.0 * found.noise)
-    simulated = ("stable" if found.eigenvalue > bound else "unstable"
-                 if found.eigenvalue < -bound else "marginal")
+    (found, seconds, resolution, simulated), turned = runs
     out = {"eigenvalue": found.eigenvalue, "status": simulated,
            "stable": simulated == "stable", "agrees": _agrees(simulated, stable, status),
-           "noise": found.noise, "resolution": model.resolution, "steps": found.steps,
-           "seconds": seconds, "unit": "1/ms^2", "model": "mujoco"}
+           "noise": found.noise, "resolution": resolution,
+           "steps": found.steps + turned[0].steps, "seconds": seconds + turned[1],
+           "unit": "1/ms^2", "model": "mujoco"}
+    out |= _frame_check(simulated, turned[3], turned[0].eigenvalue)
     pointed = radii[:, 0] == 0
     if pointed.any():
         r = settings.pointed_radius / scale  # the scene's sphere, in the file's unit

@@ -2,6 +2,7 @@
 
 import json
 
+import numpy as np
 import pytest
 from conftest import EXAMPLES, run_cli, write
 
@@ -72,7 +73,8 @@ def test_a_run_that_would_take_too_long_is_refused_up_front(tmp_path):
     ("ellipsoid_six_flat", "stable"),
     ("sphere_six_fingers", "marginal"),  # three neutral rotations: lambda ~ 1e-16
     # The slide along the long axis under four flat faces is neutral, but the fit of that
-    # drift reports 0.19 1/ms^2 (0.83 kicked along it alone): a known disagreement.
+    # drift reports about 0.16 1/ms^2 in one of the two frames (0.83 kicked along it
+    # alone): a known disagreement, never reported as agreement.
     pytest.param("ellipsoid_four_flat", "marginal", marks=pytest.mark.xfail(
         reason="the fit does not pair a neutral slide under flat box tips", strict=True)),
 ])
@@ -82,7 +84,11 @@ def test_simulate_confirms_the_examples_verdicts(name, status):
     s = json.loads(out.stdout)["simulation"]
     assert s["model"] == "mujoco" and s["status"] == status and s["agrees"] is True
     if name == "ellipsoid_six_pointed":
-        assert s["pointed_radius"] == 0.5 and s["pointed_verdict"] == "unstable"
+        # 0.5 mm in MuJoCo's frame, whose contacts lie 30 mm RMS from their centroid.
+        grasp = grasp_file.read_grasp_file(EXAMPLES / f"{name}.toml").grasps.position[0]
+        size = float(np.sqrt(np.mean(np.sum((grasp - grasp.mean(axis=0)) ** 2, axis=1))))
+        assert s["pointed_radius"] == pytest.approx(0.5 * size / 30.0)
+        assert s["pointed_verdict"] == "unstable"
 
 
 @pytest.mark.slow
