@@ -740,7 +740,8 @@ def main(argv=None) -> int:
     except MemoryError as err:
         print(f"python -m graspnb {command}: internal error: MemoryError: ran out of memory, "
               "which the up-front estimates should have refused. This is a bug in graspnb: "
-              "please report it with the command line and the grasp file", file=sys.stderr)
+              "please report it with the command line and the grasp file (GRASPNB_DEBUG=1 "
+              "shows the traceback)", file=sys.stderr)
         if os.environ.get(DEBUG_VARIABLE, "") not in ("", "0"):
             raise err
         return EXIT_INTERNAL
