@@ -24,7 +24,6 @@ import json
 import math
 import os
 import re
-import stat
 import sys
 import traceback
 
@@ -684,8 +683,6 @@ def _balance(args) -> int:
 
 #: Exit statuses (the module's docstring).
 EXIT_ANSWER, EXIT_NO_ANSWER, EXIT_BAD_INPUT, EXIT_INTERNAL, EXIT_INTERRUPTED = 0, 1, 2, 3, 130
-#: Largest grasp file read [bytes]: MAX_CONTACTS contacts take about 2 MB of TOML.
-MAX_FILE_BYTES = 64 * 2**20
 #: Environment variable that makes an internal error re-raise, with its traceback.
 DEBUG_VARIABLE = "GRASPNB_DEBUG"
 
@@ -694,25 +691,6 @@ def _one_line(text, limit: int = 400) -> str:
     """``text`` on one line (whitespace runs made one space), at most ``limit`` characters."""
     text = " ".join(str(text).split())
     return text if len(text) <= limit else text[: limit - 3] + "..."
-
-
-def _check_input_file(path) -> None:
-    """Refuse, before reading, a grasp file that is not a regular file or is huge.
-
-    A FIFO or ``/dev/zero`` would block or be read without end.
-    """
-    try:
-        info = os.stat(path)
-    except OSError:
-        return  # the reader says why it cannot read it, naming the file
-    if stat.S_ISDIR(info.st_mode):
-        return
-    if not stat.S_ISREG(info.st_mode):
-        raise ValueError(f"{path}: is not a regular file (a device, a pipe or a socket); "
-                         "give a grasp file")
-    if info.st_size > MAX_FILE_BYTES:
-        raise ValueError(f"{path}: is {info.st_size / 2**20:.0f} MB; a grasp file of at most "
-                         f"{MAX_FILE_BYTES // 2**20} MB is read (10000 contacts take about 2 MB)")
 
 
 def _in_toml_reader(err: BaseException) -> bool:
@@ -759,8 +737,6 @@ def main(argv=None) -> int:
 
     command = args.command
     try:
-        if getattr(args, "file", None) is not None:
-            _check_input_file(args.file)
         return {"table1": _table1, "threshold": _threshold, "analyze": _analyze,
                 "balance": _balance, "survey": _survey}[command](args)
     except NoAnswer as err:  # a well-put question with no answer here

@@ -5,7 +5,9 @@ from __future__ import annotations
 
 import difflib
 import math
+import os
 import re
+import stat
 import tomllib
 from dataclasses import dataclass
 from functools import cached_property
@@ -24,6 +26,8 @@ from ..model.spatial import (
 
 #: Relative equilibrium tolerance of grasp files (see the package docstring).
 DEFAULT_EQUILIBRIUM_TOLERANCE = 1e-6
+#: Largest grasp file read [bytes]: a FIFO, a device or a huge file is refused before reading.
+MAX_FILE_BYTES = 64 * 2**20
 #: Most contacts a file may hold: the report and the search stay within seconds and
 #: a few hundred MB (a search evaluates about 2000 variants of the grasp).
 MAX_CONTACTS = 10_000
@@ -708,6 +712,12 @@ def parse_grasp(text: str, path="<string>", equilibrium_tolerance=None,
         data = tomllib.loads(text)
     except tomllib.TOMLDecodeError as err:
         raise _syntax_error(path, err, text) from None
+    except RecursionError:
+        raise GraspFileError(path, "its TOML is nested too deeply to read (arrays or tables "
+                             "within each other); a grasp file nests at most three levels"
+                             ) from None
+    except ValueError as err:  # an integer of more digits than Python converts, say
+        raise GraspFileError(path, f"cannot be read as TOML: {err}") from None
     for key in data:
         if key not in TOP_LEVEL:
             close = difflib.get_close_matches(key, TOP_LEVEL, n=1)
@@ -794,6 +804,14 @@ def read_grasp_file(path, equilibrium_tolerance=None, require_equilibrium: bool 
         and the field.
     """
     try:
+        info = os.stat(path)
+        if not stat.S_ISREG(info.st_mode) and not stat.S_ISDIR(info.st_mode):
+            raise GraspFileError(path, "is not a regular file (a device, a pipe or a socket); "
+                                 "give a grasp file")
+        if info.st_size > MAX_FILE_BYTES:
+            raise GraspFileError(path, f"is {info.st_size / 2**20:.0f} MB; a grasp file of at "
+                                 f"most {MAX_FILE_BYTES // 2**20} MB is read (10,000 contacts "
+                                 "take about 2 MB)")
         text = Path(path).read_bytes().decode("utf-8")
     except (OSError, UnicodeDecodeError) as err:
         reason = err.strerror if isinstance(err, OSError) and err.strerror else str(err)

@@ -80,6 +80,18 @@ def test_what_is_not_a_grasp_file_is_refused_before_reading(path, words):
         assert out.returncode == 2 and one_line(out) and words in out.stderr, out.stderr
 
 
+def test_the_library_reader_refuses_what_the_command_refuses(tmp_path):
+    """The checks live in the reader, so a script calling graspnb.grasp_file gets them too."""
+    from graspnb import grasp_file
+
+    for text, words in (("a = " + "[" * 5000 + "]" * 5000, "nested too deeply"),
+                        ("x = " + "1" * 5000, "cannot be read as TOML")):
+        with pytest.raises(grasp_file.GraspFileError, match=words):
+            grasp_file.parse_grasp(text, "deep.toml")
+    with pytest.raises(grasp_file.GraspFileError, match="not a regular file"):
+        grasp_file.read_grasp_file("/dev/zero")
+
+
 def test_a_fifo_is_refused_instead_of_blocking(tmp_path):
     import os
 
@@ -90,7 +102,9 @@ def test_a_fifo_is_refused_instead_of_blocking(tmp_path):
 
 
 def test_a_huge_file_is_refused(tmp_path, monkeypatch):
-    monkeypatch.setattr(cli, "MAX_FILE_BYTES", 100)
+    from graspnb.grasp_file import _read
+
+    monkeypatch.setattr(_read, "MAX_FILE_BYTES", 100)
     out = run_cli("analyze", write(tmp_path, fig1_text()))
     assert out.returncode == 2 and "a grasp file of at most" in out.stderr
 
