@@ -4,6 +4,7 @@
   record their smallest font size;
 * ``_grasps``: drawing grasps, their tips and their least stable motion, and the
   paper's schematic figures;
+* ``_spatial``: spatial grasps in orthographic views (:func:`plot_spatial_grasp`);
 * ``_charts``: the chapters' charts (stability regions, margins, maps, surveys);
 * ``_widgets``: kernel-free interactive figures (the page template is ``player.html``).
 
@@ -65,6 +66,7 @@ from ._grasps import (
     plot_slip_roll,
     plot_spring_placement,
 )
+from ._spatial import plot_spatial_grasp
 from ._widgets import FramePlayer, grasp_animation, refined_grid, stability_explorer
 
 __all__ = [
@@ -75,7 +77,7 @@ __all__ = [
     "mark_points", "object_outline", "plot_box_threshold", "plot_collision_scene",
     "plot_contact_frame", "plot_fractions", "plot_grasp", "plot_grasp_mode",
     "plot_limit_cases", "plot_margin", "plot_paired_curvature", "plot_sampled_grasp",
-    "plot_slip_roll",
+    "plot_slip_roll", "plot_spatial_grasp",
     "plot_spring_placement", "plot_stability_map", "plot_stability_regions", "plot_survey",
     "plot_threshold_shift", "plot_time_response", "png", "png_text", "refined_grid",
     "series_style",
