@@ -197,7 +197,8 @@ def _analyze_parser(sub):
                               "stiffness 0 to inf, offset +-10 times the grasp's size)")
     analyze.add_argument("--plot", metavar="OUT.png",
                          help="draw the grasp and its least stable motion (.png, .svg or "
-                              ".pdf; never over the grasp file)")
+                              ".pdf; never over the grasp file); a spatial grasp in three "
+                              "views")
     analyze.add_argument("--simulate", action="store_true",
                          help="check the verdict with the pymunk force model (every "
                               "contact finite)")
@@ -467,10 +468,6 @@ def _analyze(args) -> int:
         raise ValueError("--bracket needs --critical contact.N.FIELD")
     loaded = grasp_file.read_grasp_file(args.file, args.equilibrium_tolerance)
     if loaded.spatial:  # refused before any work
-        if args.plot is not None:
-            raise grasp_file.GraspFileError(args.file, "draws planar grasps only; this file is "
-                                            "spatial (its points have 3 components)",
-                                            field="--plot")
         if args.simulate:
             from .grasp_file._outputs import MAX_SPATIAL_SECONDS, spatial_settings
 

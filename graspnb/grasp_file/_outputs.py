@@ -188,10 +188,11 @@ def _agrees(simulated: str, stable: bool | None, status: str | None) -> bool | N
 def plot(grasp_file: GraspFile, path) -> str:
     """Draw the grasp, its tips and its least stable motion into a PNG, SVG or PDF file.
 
-    The object is the file's ``[outline]`` if it gives one; otherwise only its
-    surfaces at the contacts are drawn (nothing is invented). The path must end in
-    one of ``PLOT_SUFFIXES`` and must not be the grasp file; the file is written
-    whole or not at all.
+    The object is the file's ``[outline]`` (a spatial file's ``[ellipsoid]``) if it gives
+    one; otherwise only its surfaces at the contacts are drawn (nothing is invented). A
+    spatial grasp is drawn in three views (:func:`graspnb.plotting.plot_spatial_grasp`).
+    The path must end in one of ``PLOT_SUFFIXES`` and must not be the grasp file; the
+    file is written whole or not at all.
 
     Returns
     -------
@@ -210,18 +211,22 @@ def plot(grasp_file: GraspFile, path) -> str:
 
     from .. import plotting
 
-    verdict = grasp_file.verdict()
-    outline = "local" if grasp_file.outline is None else grasp_file.outline.points
     with plotting.style():
-        fig, ax = plotting.figure(height=4.6)
+        if grasp_file.spatial:
+            fig = _spatial_drawing(grasp_file)
+        else:
+            fig, ax = plotting.figure(height=4.6)
         try:
-            plotting.plot_grasp_mode(grasp_file.grasp, verdict, ax=ax, outline=outline)
-            title = ax.get_title()
-            if grasp_file.outline is None:
-                title += "\n(no outline in the file: object drawn at the contacts only)"
-            if grasp_file.name:
-                title = f"{grasp_file.name}\n{title}"
-            ax.set_title(title)
+            if not grasp_file.spatial:
+                verdict = grasp_file.verdict()
+                outline = "local" if grasp_file.outline is None else grasp_file.outline.points
+                plotting.plot_grasp_mode(grasp_file.grasp, verdict, ax=ax, outline=outline)
+                title = ax.get_title()
+                if grasp_file.outline is None:
+                    title += "\n(no outline in the file: object drawn at the contacts only)"
+                if grasp_file.name:
+                    title = f"{grasp_file.name}\n{title}"
+                ax.set_title(title)
             buffer = io.BytesIO()
             fig.savefig(buffer, format=target.suffix.lower()[1:], dpi=plotting.DPI,
                         bbox_inches="tight")
@@ -233,3 +238,31 @@ def plot(grasp_file: GraspFile, path) -> str:
         raise GraspFileError(grasp_file.path, str(err).removeprefix("--plot: "),
                              field="--plot") from None
     return str(target)
+
+
+def _spatial_drawing(grasp_file):
+    """The figure of a spatial file: its grasp, verdict and ``[ellipsoid]`` (if any)."""
+    from .. import plotting
+    from ..model.spatial_stability import assess_spatial
+
+    e = grasp_file.ellipsoid
+    outline = None if e is None else _ellipsoid_points(e.semi_axes, e.axes, e.centre)
+    axes = plotting.plot_spatial_grasp(grasp_file.grasps, assess_spatial(grasp_file.grasps),
+                                       outline, name=grasp_file.name)
+    return axes[0].figure
+
+
+def _ellipsoid_points(semi_axes, axes, centre, count: int = 1500) -> np.ndarray:
+    """Points [mm] spread over an ellipsoid's surface, shape (count, 3), frame O.
+
+    A Fibonacci lattice on the unit sphere, stretched by the semi-axes along ``axes``
+    (rows: the semi-axes' directions) and moved to ``centre``: the ``[ellipsoid]`` table's
+    fields.
+    """
+    k = np.arange(count) + 0.5
+    z = 1.0 - 2.0 * k / count
+    turn = math.pi * (3.0 - math.sqrt(5.0)) * k
+    ring = np.sqrt(1.0 - z * z)
+    unit = np.c_[ring * np.cos(turn), ring * np.sin(turn), z]
+    return np.asarray(centre, float) + (unit * np.asarray(semi_axes, float)) @ np.asarray(
+        axes, float)

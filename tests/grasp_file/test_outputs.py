@@ -98,3 +98,80 @@ def test_rigid_contacts_cannot_be_simulated(tmp_path):
     assert out.returncode == 1 and "simulation: not run" in out.stdout
     report = json.loads(run_cli("analyze", write(tmp_path, text), "--json").stdout)
     assert report["rigid_contacts"] == [1, 2, 3] and report["dof"] == 1
+
+
+# --- --plot of a spatial file ----------------------------------------------------------------
+
+
+def test_plot_draws_a_spatial_file_in_three_views(tmp_path):
+    """`analyze ellipsoid_six_flat.toml --plot out.png` through the command line's main."""
+    import io
+
+    from PIL import Image
+
+    from graspnb import cli, plotting
+
+    target = tmp_path / "out.png"
+    assert cli.main(["analyze", str(EXAMPLES / "ellipsoid_six_flat.toml"), "--plot",
+                     str(target)]) == 0
+    data = target.read_bytes()
+    assert data[:8] == PNG
+    with Image.open(io.BytesIO(data)) as image:
+        image.load()  # decodes
+        width, height = image.size
+    # The book's column at its resolution, cropped tight with savefig's 0.1 inch pad on each
+    # side; the views as tall as they need.
+    assert abs(width - plotting.COLUMN_WIDTH * plotting.DPI) <= 0.2 * plotting.DPI + 1
+    assert 300 <= height <= 3 * plotting.COLUMN_WIDTH * plotting.DPI
+
+
+@pytest.mark.parametrize("suffix, magic", [(".svg", b"<?xml"), (".pdf", b"%PDF")])
+@pytest.mark.parametrize("name", ["ellipsoid_four_flat", "fig1_ffp_spatial_r70"])
+def test_plot_writes_a_spatial_file_in_the_format_of_its_suffix(tmp_path, name, suffix, magic):
+    """fig1_ffp_spatial_r70 has no [ellipsoid]: its object is drawn at the contacts only."""
+    target = tmp_path / f"grasp{suffix}"
+    out = run_cli("analyze", EXAMPLES / f"{name}.toml", "--plot", target)
+    assert out.returncode == 0, out.stderr
+    assert f"plot written to {target}" in out.stderr
+    assert target.read_bytes().startswith(magic)
+
+
+def test_plot_refuses_a_bad_path_for_a_spatial_file_before_any_work(tmp_path, monkeypatch):
+    monkeypatch.chdir(tmp_path)
+    out = run_cli("analyze", EXAMPLES / "sphere_six_fingers.toml", "--plot", "grasp.jpeg")
+    assert out.returncode == 2 and "must end in" in out.stderr and out.stderr.count("\n") == 1
+    assert out.stdout == "" and list(tmp_path.iterdir()) == []
+
+
+def test_the_spatial_drawing_uses_the_verdict_and_the_ellipsoid():
+    import matplotlib.pyplot as plt
+
+    from graspnb.grasp_file._outputs import _spatial_drawing
+
+    loaded = grasp_file.read_grasp_file(EXAMPLES / "ellipsoid_four_flat.toml")
+    fig = _spatial_drawing(loaded)
+    try:
+        (title,) = [t for t in fig.texts if t.get_gid() == "title"]
+        text = title.get_text().replace("\n", " ")
+        assert loaded.name in text and "marginal: margin" in text
+        assert "contacts only" not in text  # the [ellipsoid] is the outline
+        assert any(a.get_gid() == "mode outline" for a in fig.axes[0].patches)
+    finally:
+        plt.close(fig)
+
+
+def test_ellipsoid_points_lie_on_the_ellipsoid_and_reach_its_axes():
+    import numpy as np
+
+    from graspnb.grasp_file._outputs import _ellipsoid_points
+
+    semi = np.array([40.0, 30.0, 20.0])
+    c, s = np.cos(0.5), np.sin(0.5)
+    axes = np.array([[c, s, 0.0], [-s, c, 0.0], [0.0, 0.0, 1.0]])
+    centre = np.array([1.0, -2.0, 3.0])
+    points = _ellipsoid_points(semi, axes, centre, count=2000)
+    body = (points - centre) @ axes.T / semi  # on the unit sphere
+    np.testing.assert_allclose(np.linalg.norm(body, axis=1), 1.0, rtol=1e-12)
+    # Spread over the surface: out to within 1 per cent of each semi-axis both ways.
+    assert np.all(np.abs(body).max(axis=0) > 0.99)
+    assert np.all(body.min(axis=0) < -0.99) and np.all(body.max(axis=0) > 0.99)

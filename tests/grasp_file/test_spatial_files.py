@@ -263,16 +263,13 @@ def test_the_command_line_report_and_json(tmp_path):
 
 
 @pytest.mark.parametrize("option, file, phrase", [
-    (["--plot", "out.png"], "sphere_six_fingers", "spatial"),
     (["--simulate"], "fig1_ffp_spatial_r70", "[ellipsoid] table"),
 ])
-def test_plot_and_simulate_refuse_a_spatial_file_in_one_line(tmp_path, option, file, phrase):
-    if option[0] == "--plot":
-        option = ["--plot", tmp_path / "out.png"]
+def test_simulate_refuses_a_spatial_file_without_its_object_in_one_line(tmp_path, option, file,
+                                                                          phrase):
     out = run_cli("analyze", EXAMPLES / f"{file}.toml", *option)
     assert out.returncode == 2 and out.stdout == "" and out.stderr.count("\n") == 1
     assert option[0] in out.stderr and phrase in out.stderr
-    assert not (tmp_path / "out.png").exists()
 
 
 # --- --critical through the one search ------------------------------------------------------
