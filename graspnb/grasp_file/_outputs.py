@@ -255,9 +255,16 @@ def _spatial_drawing(grasp_file):
 def _ellipsoid_points(semi_axes, axes, centre, count: int = 1500) -> np.ndarray:
     """Points [mm] spread over an ellipsoid's surface, shape (count, 3), frame O.
 
-    A Fibonacci lattice on the unit sphere, stretched by the semi-axes along ``axes``
-    (rows: the semi-axes' directions) and moved to ``centre``: the ``[ellipsoid]`` table's
-    fields.
+    A Fibonacci lattice on the unit sphere, stretched by the semi-axes along their
+    directions and moved to the centre: the drawn outline of a file's ``[ellipsoid]``.
+
+    Parameters
+    ----------
+    semi_axes : array_like, shape (3,)  [mm]
+    axes : array_like, shape (3, 3)
+        Rows: the semi-axes' unit directions in frame O (the table's ``axes``).
+    centre : array_like, shape (3,)  [mm]
+    count : int
     """
     k = np.arange(count) + 0.5
     z = 1.0 - 2.0 * k / count

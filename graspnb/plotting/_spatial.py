@@ -55,7 +55,7 @@ _TOWARDS = Path.make_compound_path(Path.unit_circle(), Path.circle((0.0, 0.0), 0
 _AWAY = Path.make_compound_path(
     Path.unit_circle(), Path([(-0.7, -0.7), (0.7, 0.7)]), Path([(-0.7, 0.7), (0.7, -0.7)]))
 #: Font size [pt] of the title (the style's title size).
-TITLE_SIZE = 12.5
+_TITLE_SIZE = 12.5
 #: What the legend calls each kind of finger tip.
 _KIND_NAMES = {"pointed": "pointed tip", "round": "round tip", "flat": "flat tip",
                "edge": "edge (sharp across)", "concave": "concave tip"}
@@ -495,9 +495,8 @@ def _number_contacts(view: _View, renderer) -> list:
         w, h = box.width + _LABEL_GAP, box.height + _LABEL_GAP
         c = to_px(contact)
         start = to_px(anchor) + np.asarray(way) * (0.5 * max(w, h) + _LABEL_GAP)
-        best = _best_place(c, start, w, h, frame, placed, obstacles)
-        k, centre, cand = best
-        placed.append(cand)
+        k, centre, box = _best_place(c, start, w, h, frame, placed, obstacles)
+        placed.append(box)
         ann.xyann = tuple((centre - c) * 72.0 / ax.figure.dpi)
         # A leader only where the number is not plainly at its finger's back.
         ann.arrow_patch.set_visible(k > 0 or end_on)
@@ -717,9 +716,10 @@ def plot_spatial_grasp(grasps, verdict=None, outline=None, fig=None, views=("xy"
         title in the free corner); narrower figures stack the views, wider ones set them
         side by side.
     mode_scale : float, optional  [mm]
-        Largest drawn displacement of a contact. Default: 0.25 times the contacts' RMS
-        distance from their centroid. Smaller when the motion would turn the object by
-        more than 0.5 rad.
+        Largest drawn displacement of a contact. Default: 0.25 times the drawing's size,
+        the contacts' RMS distance from their centroid (for a single contact: a quarter of
+        the outline's extent, or its largest finite radius). Smaller when the motion would
+        turn the object by more than 0.5 rad. Fingers are drawn 0.4 times that size long.
     index : int
         Which grasp of ``grasps`` to draw.
     name : str, optional
@@ -782,7 +782,7 @@ def _draw(fig, scene: _Scene, names, index: int, name, own: bool):
     legend_cols = 2 if width >= 4.4 else 1
     lines = [label.count("\n") + 1 for label in labels]
     legend = 0.25 + 0.22 * max(sum(lines[k::legend_cols]) for k in range(legend_cols))
-    above = 0.1 + 0.22 * sum(math.ceil(len(line) * 0.55 * TITLE_SIZE / (72 * width))
+    above = 0.1 + 0.22 * sum(math.ceil(len(line) * 0.55 * _TITLE_SIZE / (72 * width))
                              for line in title.split("\n"))
     room = 2 * _ROOM * _circle_inches(scene.n)  # beside each view, for the numbers
     if own:  # the width decides the grid, the grid the height
@@ -807,7 +807,7 @@ def _draw(fig, scene: _Scene, names, index: int, name, own: bool):
         _set_window(view.ax, e, col_w[j] + 2 * pad, row_h[i] + 2 * pad, auto=None)
     renderer = fig.canvas.get_renderer()
     if spare is None:  # above the views, wrapped to the figure's width before the layout
-        heading = fig.suptitle("", color=colour, fontsize=TITLE_SIZE, gid="title")
+        heading = fig.suptitle("", color=colour, fontsize=_TITLE_SIZE, gid="title")
         _wrap(heading, title, fig.bbox.width - 12.0, renderer)
     fig.legend(handles, labels, handler_map=handlers, loc="outside lower center",
                ncols=legend_cols, fontsize=SMALLEST_FONT, handleheight=1.3, frameon=False,
@@ -847,7 +847,7 @@ def _draw(fig, scene: _Scene, names, index: int, name, own: bool):
         left = min(v.ax.get_tightbbox(renderer).x0 for v, c in zip(views, cells, strict=True)
                    if c[1] == spare[1])
         heading = fig.text(left / fig.bbox.width, top / fig.bbox.height, "", color=colour,
-                           fontsize=TITLE_SIZE, ha="left", va="top", gid="title")
+                           fontsize=_TITLE_SIZE, ha="left", va="top", gid="title")
         _wrap(heading, title, fig.bbox.width - left - 6.0, renderer)
     for view in views:
         view.ax.apply_aspect()
