@@ -266,7 +266,8 @@ def _analyze_parser(sub):
                               "stiffness 0 to inf, offset +-10 times the grasp's size)")
     analyze.add_argument("--plot", metavar="OUT.png",
                          help="draw the grasp and its least stable motion (.png, .svg or "
-                              ".pdf; never over the grasp file)")
+                              ".pdf; never over the grasp file); a spatial grasp in three "
+                              "views")
     analyze.add_argument("--simulate", action="store_true",
                          help="check the verdict by simulation, in a frame and unit of its "
                               "own: the pymunk force model (plane, every contact finite) or "
@@ -607,11 +608,6 @@ def _analyze(args) -> int:
     if args.bracket is not None and args.critical is None:
         raise ValueError("--bracket needs --critical contact.N.FIELD")
     loaded = grasp_file.read_grasp_file(args.file, args.equilibrium_tolerance)
-    if loaded.spatial:  # refused before any work
-        if args.plot is not None:
-            raise grasp_file.GraspFileError(args.file, "draws planar grasps only; this file is "
-                                            "spatial (its points have 3 components)",
-                                            field="--plot")
     if args.simulate:  # a run too long, or a spatial file without its object: refused now
         from .grasp_file._outputs import simulate_refusal
 
@@ -643,8 +639,8 @@ def _analyze(args) -> int:
     if args.plot is not None:
         report["plot"] = grasp_file.plot(loaded, args.plot)
         print(f"python -m graspnb analyze: plot written to {report['plot']}"
-              + ("" if loaded.outline else " (no [outline] in the file: the object is drawn at "
-                 "the contacts only)"), file=sys.stderr)
+              + ("" if loaded.outline or loaded.ellipsoid else " (no [outline] in the file: "
+                 "the object is drawn at the contacts only)"), file=sys.stderr)
     print(_dumps(report) if args.json else grasp_file.format_report(report, loaded))
     return status
 
