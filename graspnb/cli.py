@@ -209,11 +209,15 @@ def _analyze_parser(sub):
 def _balance_parser(sub):
     balance = sub.add_parser(
         "balance", help="preloads that balance a grasp file's geometry",
-        description="Prints preloads that balance the file's contacts (net force and moment "
-                    "zero) and the file with them, as TOML (the summary in comments). Three "
-                    "contacts balance only when their lines of action meet in one point (or "
-                    "are parallel).",
-        epilog="exit status: 0 preloads that balance; 2 bad usage, bad input, or no positive "
+        description="Prints preloads that balance the file's contacts, planar or spatial "
+                    "(net force and moment zero to the file's equilibrium_tolerance), and the "
+                    "file with them, as TOML (the summary in comments; only the preload "
+                    "values change). Of the balances it takes the least change from the "
+                    "file's preloads, every contact kept at 1% of the mean preload or more "
+                    "where the geometry allows; contacts that no balance loads are set to 0 "
+                    "and named. Three planar contacts balance only when their lines of "
+                    "action meet in one point (or are parallel).",
+        epilog="exit status: 0 preloads that balance; 2 bad usage, bad input, or no "
                "preloads balance (one line on stderr that says why)")
     balance.add_argument("file", metavar="GRASP.toml", help="a grasp file (see README)")
     balance.add_argument("--contact", type=_positive_int("contact", 1), metavar="N",
@@ -221,7 +225,8 @@ def _balance_parser(sub):
     balance.add_argument("--preload", type=_preload, metavar="F",
                          help="with --contact: its preload [N]")
     balance.add_argument("--total", type=_preload, metavar="F",
-                         help="the preloads sum to F [N] (default: the file's total)")
+                         help="the preloads sum to F [N] (default: the file's total; not "
+                              "with --contact)")
     balance.add_argument("--output", metavar="NEW.toml",
                          help="write the corrected file here (never over the input) instead "
                               "of printing it")
@@ -529,15 +534,18 @@ def _balance(args) -> int:
                                             field="--output") from None
     result = grasp_file.balance(loaded, args.contact, args.preload, args.total)
     if target is not None:
-        write_atomic(target, result["text"].encode("utf-8"), "--output")
+        # The reader drops a byte-order mark; the copy keeps the input's bytes.
+        with open(args.file, "rb") as raw:
+            bom = raw.read(3) == b"\xef\xbb\xbf"
+        write_atomic(target, (b"\xef\xbb\xbf" if bom else b"") + result["text"].encode("utf-8"),
+                     "--output")
         result["output"] = str(target)
     if args.json:
         print(_dumps(result))
         return 0
     summary = [f"{args.file}: {result['reason']}; relative residual {result['residual']:.1e}",
-               *(f"contact {i}: preload {f:.10g} N (was {c.preload:g})" for i, (f, c) in
-                 enumerate(zip(result["preloads"], loaded.grasp.contacts, strict=True),
-                           start=1))]
+               *(f"contact {i}: preload {f:.10g} N (was {was:g})" for i, (f, was) in
+                 enumerate(zip(result["preloads"], result["given"], strict=True), start=1))]
     if target is not None:
         summary.append(f"corrected file written to {target}")
         print("\n".join(summary))

@@ -186,11 +186,38 @@ def test_bad_analyze_command_lines(tmp_path, args, words):
     (["balance", EXAMPLES / "fig1_ffp_r50.toml", "--contact", "4", "--preload", "3"],
      "contact 4 does not exist"),
     (["balance", EXAMPLES / "fig1_ffp_r50.toml", "--contact", "1"], "together"),
+    (["balance", EXAMPLES / "ellipsoid_six_flat.toml", "--contact", "7", "--preload", "3"],
+     "contact 7 does not exist"),
+    (["balance", EXAMPLES / "ellipsoid_six_flat.toml", "--total", "-2"],
+     "preload must be finite and > 0"),
+    (["balance", EXAMPLES / "fig1_ffp_r50.toml", "--contact", "1", "--preload", "1e999"],
+     "preload must be finite and > 0"),
+    (["balance", EXAMPLES / "fig1_ffp_r50.toml", "--contact", "1", "--preload", "3",
+      "--total", "9"], "not both"),
+    (["balance", EXAMPLES / "no_such_file.toml"], "cannot read the file"),
 ])
 def test_bad_runs_are_refused_before_they_start(args, words):
     out = run(*args)
     assert out.returncode == 2 and words in out.stderr, out.stderr
     assert out.stderr.count("\n") == 1 and "Traceback" not in out.stderr
+
+
+@pytest.mark.parametrize("name", ["fig1_ffp_r50", "four_fingers", "ellipsoid_six_flat",
+                                  "fig1_ffp_spatial_r70", "sphere_six_fingers"])
+def test_balance_exits_0_on_every_balanced_example_and_changes_nothing(name):
+    out = run("balance", EXAMPLES / f"{name}.toml", "--json")
+    assert out.returncode == 0 and out.stderr == "", out.stderr
+    result = json.loads(out.stdout)
+    assert result["preloads"] == pytest.approx(result["given"], rel=1e-6)
+    assert result["unloaded"] == [] and result["at_floor"] == []
+
+
+def test_balance_with_no_balance_exits_2_in_one_line(tmp_path):
+    text = fig1_text(point3="[5.0, 50.0]")
+    out = run("balance", write(tmp_path, text), "--output", tmp_path / "new.toml")
+    assert out.returncode == 2 and out.stdout == "" and out.stderr.count("\n") == 1
+    assert "no preloads balance" in out.stderr and "Traceback" not in out.stderr
+    assert not (tmp_path / "new.toml").exists()
 
 
 def test_many_contacts_survey_in_bounded_time():

@@ -340,11 +340,12 @@ def test_critical_refuses_a_bad_field_in_one_line(text, phrase):
     assert out.returncode == 2 and out.stderr.count("\n") == 1 and phrase in out.stderr
 
 
-def test_balance_refuses_a_spatial_file_in_one_line(tmp_path):
+def test_balance_balances_a_spatial_file(tmp_path):
+    """Found: balance refused spatial files (more in tests/grasp_file/test_balance_file.py)."""
     path = write(tmp_path, BAD["unbalanced"][0])
     out = run_cli("balance", path, "--output", tmp_path / "new.toml")
-    assert out.returncode == 2 and out.stderr.count("\n") == 1 and "planar files only" in out.stderr
-    assert not (tmp_path / "new.toml").exists()
+    assert out.returncode == 0, out.stderr
+    assert grasp_file.read_grasp_file(tmp_path / "new.toml").grasps.in_equilibrium().all()
 
 
 @pytest.mark.parametrize("tiny", [1e-300, 1e-200, 1e-100])
