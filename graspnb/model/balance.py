@@ -216,10 +216,12 @@ def _space(W: np.ndarray, eps: float) -> _Space:
 
 
 def _most_even(A: np.ndarray, scale: np.ndarray):
-    """The largest t with ``A F = 0``, ``scale @ F = 1``, ``F >= t`` (a linear program).
+    """The largest t with ``A F = 0``, ``scale @ F = sum(scale)``, ``F >= t`` (an LP).
 
-    Returns ``(t, F, mu)``, ``mu`` the reduced costs of ``F >= t`` (>= 0, summing to 1
-    when t is 0: the contacts that bound t), or None when no F has ``scale @ F = 1``.
+    With ``scale`` all ones, t is the smallest preload per the mean; with one 1, per
+    that contact's (preloads of order 1 keep HiGHS's absolute tolerances relative).
+    Returns ``(t, F, mu)``, ``mu`` the reduced costs of ``F >= t`` (>= 0; where t is 0,
+    the contacts that bound it), or None when no F has ``scale @ F = sum(scale)``.
     """
     from scipy import sparse
     from scipy.optimize import linprog
@@ -228,7 +230,8 @@ def _most_even(A: np.ndarray, scale: np.ndarray):
     # F = g + t with g >= 0: bounds, not k inequality rows, keep HiGHS fast.
     rows = sparse.vstack([sparse.csr_matrix(np.c_[A, A.sum(axis=1)]),
                           sparse.csr_matrix(np.r_[scale, scale.sum()][None])]).tocsc()
-    result = linprog(np.r_[np.zeros(k), -1.0], A_eq=rows, b_eq=np.r_[np.zeros(r), 1.0],
+    result = linprog(np.r_[np.zeros(k), -1.0], A_eq=rows,
+                     b_eq=np.r_[np.zeros(r), float(scale.sum())],
                      bounds=[(0, None)] * k + [(None, None)], method="highs")
     if result.status == 2:  # infeasible
         return None
@@ -395,15 +398,15 @@ def _motion_words(z: np.ndarray, p: np.ndarray) -> str:
     centre = ", ".join(f"{x:.4g}" for x in c)
     parts = []
     if np.linalg.norm(v) > 1e-6:
-        parts.append("moving it along (" + ", ".join(f"{x:.3g}" for x in v / np.linalg.norm(v))
-                     + ")")
+        along = np.round(v / np.linalg.norm(v), 3) + 0.0
+        parts.append("moves it along (" + ", ".join(f"{x:.3g}" for x in along) + ")")
     if np.linalg.norm(w) * length > 1e-6:
         if d == 2:
             turn = "counterclockwise" if w[0] > 0 else "clockwise"
-            parts.append(f"turning it {turn} about the centroid ({centre})")
+            parts.append(f"turns it {turn} about the centroid ({centre})")
         else:
-            axis = ", ".join(f"{x:.3g}" for x in w / np.linalg.norm(w))
-            parts.append(f"turning it about the axis ({axis}) through the centroid ({centre})")
+            axis = ", ".join(f"{x:.3g}" for x in np.round(w / np.linalg.norm(w), 3) + 0.0)
+            parts.append(f"turns it about the axis ({axis}) through the centroid ({centre})")
     return " and ".join(parts)
 
 
@@ -418,9 +421,14 @@ def _why_none(p, unit, W, space, eps, keep) -> str:
             return _two_forces(p, unit)
         if n == 3 and d == 2:
             return _three_lines(p, unit, eps, space)
-        return (f"no combination of these {n} contact forces has zero net force and moment "
-                f"(their wrenches are independent: the smallest singular value of the wrench "
-                f"matrix is {space.smallest:.3g}, above the tolerance {eps:g})")
+        special = (" (in space fewer than 7 contacts balance only in special positions: "
+                   "lines of action through one point, or in one plane and meeting, or "
+                   "opposed pairs)" if d == 3 and n < 7 else "")
+        return (f"no combination of these {n} contact forces has zero net force and moment: "
+                "their wrenches are independent (the smallest singular value of the wrench "
+                f"matrix is {space.smallest:.3g}, above the tolerance {eps:g}"
+                + (f"; a tolerance of {_up(space.smallest)} or more would count it as zero"
+                   if space.smallest < 1e-2 else "") + f"){special}")
     if space.freedom == 1:
         v = _null_vector(space)
         v = v if np.sum(v > 0) >= np.sum(v < 0) else -v
@@ -431,8 +439,8 @@ def _why_none(p, unit, W, space, eps, keep) -> str:
     if z is None:  # pragma: no cover - Gordan's theorem gives one when no balance exists
         return "no positive preloads balance this geometry: some contact would have to pull"
     return ("no balance has every contact pushing: the contact forces all push the object "
-            f"the same way ({_motion_words(z, p)} does positive work against every one), so "
-            "only a contact that would have to pull could cancel them")
+            f"the same way (each does positive work on the motion that {_motion_words(z, p)}),"
+            " so only a contact that would have to pull could cancel them")
 
 
 def _null_vector(space: _Space) -> np.ndarray:
@@ -515,14 +523,17 @@ def balancing_preloads(position, direction, preloads=None, fix=None,
     while keep.size:
         space = _space(W[:, keep], eps)
         even = _most_even(space.A, np.ones(keep.size)) if space.freedom else None
-        if even is None or even[0] < -eps:
+        # The smallest share of the total load that every contact can carry.
+        share = -math.inf if even is None else even[0] / keep.size
+        if share < -eps:
             break
-        t, _, mu = even
-        if t > eps:
-            found = (space, keep, t)
+        if share > eps:
+            found = (space, keep, even[0])
             break
-        # Balances exist only with the contacts that bound t unloaded (to the tolerance).
-        drop = mu >= 1e-6 * max(float(mu.max()), 1e-300)
+        # Balances exist only with the contacts that bound the share unloaded (to the
+        # tolerance): those with a positive reduced cost.
+        mu, F = even[2], even[1]
+        drop = mu >= 1e-6 * float(mu.max()) if mu.max() > 0 else F <= F.min()
         unloaded.extend(int(i) for i in keep[drop])
         keep = keep[~drop]
     reference = _reference(given, s, sigma, n)
@@ -565,11 +576,11 @@ def _kept(W, given, s, sigma, d, reference, tolerance) -> Balance:
 
 def _solve(W, d, found, unloaded, s, sigma, reference, eps, fixed) -> Balance:
     """The least change among the balances of ``found``, every loaded contact >= the floor."""
-    space, keep, share = found
+    space, keep, per_mean = found
     n = W.shape[1]
     s_k = s[keep]
     # The largest floor at this scale, per the mean preload (or the fixed one).
-    largest = _most_even(space.A, s_k)[0] if fixed else share * keep.size
+    largest = _most_even(space.A, s_k)[0] if fixed else per_mean
     floor = min(FLOOR, 0.5 * largest) * sigma / float(s_k.sum())
     B = np.vstack([space.A, s_k[None]])
     b = np.r_[np.zeros(space.A.shape[0]), sigma]

@@ -153,7 +153,8 @@ FORMS = {
         "object_radius = inf, stiffness = 30.0, preload = 1},\n"
         "]  # the end\n"),
     "quoted key": FORTY_FIVE.replace("preload = 1.0", '"preload" = 1.0   # typed by hand'),
-    "multi-line name": 'name = """Fig. 1\npreload = 3.0 is not a field here\n"""\n' + FORTY_FIVE,
+    "multi-line name": ('name = """Fig. 1 at 45 degrees, as typed in its [[contact]] tables:\n'
+                        '[[contact]]\npreload = 3.0\n"""\n' + FORTY_FIVE),
     "literal key and CRLF": FORTY_FIVE.replace("preload = 3.0", "'preload'=3.0 # N").replace(
         "\n", "\r\n"),
     "BOM": "\ufeff# written on Windows\n" + FORTY_FIVE,

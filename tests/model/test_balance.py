@@ -257,7 +257,7 @@ def test_forces_that_all_push_one_way_say_which_way():
     n = [[1.0, 0.1], [1.0, -0.2], [0.8, 0.3], [1.0, 0.0], [0.9, 0.5]]
     found = balancing_preloads(p, n)
     assert found.preloads is None and "all push the object the same way" in found.reason
-    assert "moving it along (" in found.reason
+    assert "the motion that moves it along (" in found.reason
     spatial = balancing_preloads([[0, 0, 0], [1, 0, 0], [0, 1, 0], [0, 0, 1], [1, 1, 1],
                                   [2, 0, 1], [0, 2, 2], [1, 2, 0]], [[0, 0, 1]] * 8)
     assert spatial.preloads is None and "same way" in spatial.reason
