@@ -133,7 +133,10 @@ def balance(grasp_file, contact: int | None = None, preload: float | None = None
                                total, tolerance=grasp_file.equilibrium_tolerance)
     if found.preloads is None:
         raise GraspFileError(path, f"no preloads balance: {found.reason}", field="preload")
-    text = corrected_text(grasp_file.text, found.preloads)
+    try:
+        text = corrected_text(grasp_file.text, found.preloads)
+    except ValueError as err:  # pragma: no cover - tomlkit reads what tomllib read
+        raise GraspFileError(path, f"cannot rewrite the file: {err}", field="preload") from None
     try:
         checked = parse_grasp(text, path, grasp_file.equilibrium_tolerance)
     except GraspFileError as err:  # a tolerance of 0, say, that no rounding meets

@@ -15,7 +15,8 @@ by their RMS distance L, so that every decision is the same in every frame and u
 1. **Rank to the tolerance.** A singular value of :math:`\mathbf{W}` at most the
    tolerance counts as zero: every F in the null space that is left balances the real
    grasp to :math:`\text{tolerance} \cdot \|F\|_2 / \|F\|_1 \le \text{tolerance}`, so
-   numbers typed with six digits balance when their lines meet to six digits.
+   numbers typed with six digits balance when their lines meet to six digits. Given
+   preloads that balance to the tolerance already are never refused.
 2. **Existence by a linear program** (HiGHS): the largest t with
    :math:`\mathbf{W} F = 0`, :math:`\sum F = 1`, :math:`F_i \ge t`. Above the
    tolerance, balances with every contact pushing exist; within it, only with some
@@ -23,13 +24,17 @@ by their RMS distance L, so that every decision is the same in every frame and u
    and the rest solved again); below it, none, and the reason is given in words.
 3. **The least change.** The balance returned is the nearest, in the Euclidean norm,
    to the given preloads (default: equal) scaled to the requested total or fixed
-   preload, among the balances with every loaded contact at or above a floor
-   (:data:`FLOOR` of the mean preload, or less where the geometry allows less). The
-   problem has few equality constraints (3 or 6 and the scale) and one bound per
-   contact, so its dual has at most 7 variables; a damped semismooth Newton method
-   solves it, and its last step is the exact solution on the final set of contacts at
-   the floor, so the constraints hold to rounding. Memory and time grow linearly with
-   the number of contacts.
+   preload, among the balances with every loaded contact at or above a floor:
+   :data:`FLOOR` of the mean preload (or of the fixed one), or half the largest floor
+   the geometry allows if that is less. A contact at zero preload does not press on
+   the object, and the linear verdict then holds only for motions that push into it;
+   so while balances with every contact pushing exist, none is returned unloaded, and
+   the contacts held at the floor are named. The problem has few equality constraints
+   (3 or 6, and the scale) and one bound per contact, so its dual has at most 7
+   variables: Newton steps on the contacts above the floor, each with an exact line
+   search along the dual's piecewise-linear slope, reach the final set of contacts at
+   the floor, where the last step solves the constraints to rounding. Memory and
+   time grow linearly with the number of contacts.
 
 For the paper's Fig. 1 with flat fingers at 45 degrees, say, the third preload is
 :math:`3\sqrt{2}` times a 3 N preload.
@@ -70,8 +75,10 @@ class Balance:
         Preloads in equilibrium (>= 0, the ``unloaded`` contacts 0), or None when none
         balance.
     freedom : int
-        Dimension of the family of balances the preloads were chosen from (0: none,
-        1: unique up to scale; with ``unloaded`` contacts, those of the others).
+        Dimension of the family of balances the preloads were chosen from (1: unique up
+        to scale; with ``unloaded`` contacts, those of the others); 0 when none balance,
+        or when the given preloads were kept as they balance to the tolerance already
+        and no exact balance is near them.
     reason : str
         What was found, in words (why none, when there are none).
     unloaded : tuple of int
@@ -538,8 +545,9 @@ def balancing_preloads(position, direction, preloads=None, fix=None,
         keep = keep[~drop]
     reference = _reference(given, s, sigma, n)
     if found is None or (fix is not None and s[list(unloaded)].any()):
-        if given is not None and np.sum(given) > 0 and _residual(W, given, d) <= tolerance:
-            return _kept(W, given, s, sigma, d, reference, tolerance)
+        # What the readers accept is not refused (their test is the same residual).
+        if given is not None and float(s @ given) > 0 and _residual(W, given, d) <= tolerance:
+            return _kept(W, given, d, reference, tolerance)
         if found is not None:
             j = int(np.flatnonzero(s)[0])
             why = (f"contact {j + 1} is unloaded in every balance (to the tolerance), so it "
@@ -562,9 +570,9 @@ def _reference(given, s, sigma, n) -> np.ndarray:
     return given * (sigma / float(s @ given))
 
 
-def _kept(W, given, s, sigma, d, reference, tolerance) -> Balance:
+def _kept(W, given, d, reference, tolerance) -> Balance:
     """The given preloads, already balanced to the tolerance, at the requested scale."""
-    F = reference if float(s @ given) > 0 else given.copy()
+    F = reference
     residual = _residual(W, F, d)
     zero = tuple(int(i) for i in np.flatnonzero(F == 0))
     note = f"; contact(s) {_numbers(zero)} unloaded" if zero else ""

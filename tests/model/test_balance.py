@@ -124,7 +124,7 @@ def test_a_positive_balance_is_found_whenever_one_exists(d, k):
         t = own_max_min_share(W)
         if abs(t) <= CLEAR:
             agree["borderline"] += 1
-            assert found.preloads is None or found.unloaded or found.at_floor
+            assert found.preloads is not None and found.unloaded, found.reason  # a pinch+1
             continue
         positive = found.preloads is not None and not found.unloaded
         assert positive == (t > CLEAR), (draw, t, found.reason)
