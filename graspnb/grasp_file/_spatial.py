@@ -38,6 +38,7 @@ from dataclasses import dataclass
 import numpy as np
 
 from ..model.grasp import SMALLEST_PRELOAD
+from ..model.outlines import surface_geometry
 from ..model.spatial import SpatialGraspArray, inside_model_array, tangent_frame
 from ._read import GraspFileError, _kind, _number
 
@@ -345,7 +346,6 @@ def check_on_ellipsoid(ellipsoid: EllipsoidTable, point, normal, object_radii,
     object_direction : sequence of (array or None)
         As written (None: none given).
     """
-    from ..studies.ellipsoids import surface_geometry
 
     semi = np.array(ellipsoid.semi_axes)
     Q = np.array(ellipsoid.axes).T  # columns: the axes

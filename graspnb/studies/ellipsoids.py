@@ -9,7 +9,8 @@ normalised, and the curvature tensor (the shape operator, convex positive) is
 :math:`\mathbf{P}\mathbf{A}\mathbf{P} / |\mathbf{A}(\mathbf{p} - \mathbf{c})|` on the
 tangent plane (:math:`\mathbf{P}` the projection onto it): its two eigenvalues are the
 principal curvatures, their eigenvectors the principal directions
-(:func:`surface_geometry`).
+(:func:`surface_geometry`). That geometry lives in :mod:`graspnb.model.outlines` (with
+the other outlines) and is imported here.
 
 Balanced six-finger grasps (:func:`antipodal_pairs`). Six frictionless fingers balance
 only in special positions (six generic wrenches in six dimensions are independent). An
@@ -25,92 +26,12 @@ from __future__ import annotations
 
 import numpy as np
 
-from .. import _validate
-from ..model.spatial import SpatialGraspArray, tangent_frame
+from ..model.outlines import checked_ellipsoids as _shape
+from ..model.outlines import form_matrix, surface_geometry, surface_point
+from ..model.spatial import SpatialGraspArray
 
-
-def _shape(semi_axes, rotation, centre):
-    axes = _validate.real_array(semi_axes, "semi_axes")
-    if axes.shape[-1:] != (3,) or not np.all(np.isfinite(axes) & (axes > 0)):
-        raise ValueError("semi_axes must be finite positive numbers [mm], shape (..., 3)")
-    Q = _validate.real_array(rotation, "rotation")
-    if Q.shape[-2:] != (3, 3) or not np.allclose(
-            np.swapaxes(Q, -1, -2) @ Q, np.eye(3), atol=1e-9):
-        raise ValueError("rotation must be orthogonal 3 x 3 matrices (columns: the axes)")
-    c = _validate.real_array(centre, "centre")
-    if c.shape[-1:] != (3,) or not np.all(np.isfinite(c)):
-        raise ValueError("centre must be finite [mm], shape (..., 3)")
-    return axes, Q, c
-
-
-def form_matrix(semi_axes, rotation) -> np.ndarray:
-    r"""The form :math:`\mathbf{A}` of the ellipsoids [1/mm^2], shape (..., 3, 3)."""
-    axes, Q, _ = _shape(semi_axes, rotation, np.zeros(3))
-    return (Q * axes[..., None, :] ** -2.0) @ np.swapaxes(Q, -1, -2)
-
-
-def surface_point(semi_axes, rotation, centre, body_direction) -> np.ndarray:
-    """Points of the ellipsoids in the body directions given (from the centre) [mm].
-
-    Parameters
-    ----------
-    semi_axes : array_like, shape (..., 3)  [mm]
-    rotation : array_like, shape (..., 3, 3)
-        Columns: the directions of the semi-axes in frame O.
-    centre : array_like, shape (..., 3)  [mm]
-    body_direction : array_like, shape (..., n, 3)
-        Directions in the body's frame (need not be unit).
-    """
-    axes, Q, c = _shape(semi_axes, rotation, centre)
-    d = _validate.real_array(body_direction, "body_direction")
-    norm = np.linalg.norm(d, axis=-1, keepdims=True)
-    if d.shape[-1:] != (3,) or not np.all(norm > 0):
-        raise ValueError("body_direction must be non-zero 3-vectors, shape (..., n, 3)")
-    u = d / norm
-    scale = 1.0 / np.sqrt(np.sum((u / axes[..., None, :]) ** 2, axis=-1, keepdims=True))
-    return c[..., None, :] + (u * scale) @ np.swapaxes(Q, -1, -2)
-
-
-def surface_geometry(semi_axes, rotation, centre, point):
-    """Inward unit normals, principal radii and first principal directions at surface points.
-
-    Parameters
-    ----------
-    semi_axes, rotation, centre
-        As in :func:`surface_point`.
-    point : array_like, shape (..., n, 3)  [mm]
-        Points on the surfaces.
-
-    Returns
-    -------
-    normal : numpy.ndarray, shape (..., n, 3)
-        Inward (the direction in which a finger there pushes).
-    radii : numpy.ndarray, shape (..., n, 2)  [mm]
-        Principal radii of curvature, the smaller first (convex: positive).
-    direction : numpy.ndarray, shape (..., n, 3)
-        Unit tangent along the first radius's principal axis.
-    """
-    axes, Q, c = _shape(semi_axes, rotation, centre)
-    A = form_matrix(axes, Q)[..., None, :, :]
-    x = np.asarray(point, dtype=float) - c[..., None, :]
-    gradient = (A @ x[..., None])[..., 0]
-    size = np.linalg.norm(gradient, axis=-1, keepdims=True)
-    outward = gradient / size
-    # The shape operator in a tangent basis (x, y): a 2 x 2 symmetric matrix.
-    frame = tangent_frame(outward)
-    x, y = frame[..., 0], frame[..., 1]
-    Ax, Ay = (A @ x[..., None])[..., 0], (A @ y[..., None])[..., 0]
-    s = size[..., 0]
-    a, b, d = (np.sum(x * Ax, -1) / s, np.sum(x * Ay, -1) / s, np.sum(y * Ay, -1) / s)
-    half = np.hypot(0.5 * (a - d), b)
-    high, low = 0.5 * (a + d) + half, 0.5 * (a + d) - half
-    # The eigenvector of the larger curvature (the smaller radius), stably from either row.
-    first = np.abs(a - low) >= np.abs(d - low)
-    u = np.where(first[..., None], np.stack([a - low, b], -1), np.stack([b, d - low], -1))
-    norm = np.linalg.norm(u, axis=-1, keepdims=True)
-    u = np.where(norm > 0, u / np.where(norm > 0, norm, 1.0), np.array([1.0, 0.0]))
-    direction = u[..., 0:1] * x + u[..., 1:2] * y
-    return -outward, np.stack([1.0 / high, 1.0 / low], axis=-1), direction
+__all__ = ["antipodal_pairs", "axis_grasp", "ellipsoid_grasp", "form_matrix", "surface_geometry",
+           "surface_point"]
 
 
 def axis_grasp(semi_axes, rotation=None, centre=None):
