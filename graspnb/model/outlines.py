@@ -93,9 +93,11 @@ Huge and tiny outlines: every outline works in coordinates relative to its centr
 divided by a power of two near its size (exact), so outlines of 1e-300 to 1e300 mm and
 points anywhere in float64's range give finite answers without overflow. Lengths must
 be normal float64 numbers (at least 2.2e-308 mm) and every outline's points must be
-finite. A point farther than :math:`2^{500}` sizes from the centre is first brought to
-that distance along its direction (its nearest point is then that of its direction;
-the distance is still the true one).
+finite. A point farther than :math:`2^{1000}` sizes from the centre (:math:`2^{500}` for
+ellipses and ellipsoids, whose search squares it) is first brought to that distance
+along its direction: its nearest point is then that of its direction (the distance
+reported by :meth:`~Outline.check` is still the true one, ``inf`` where the ratio to
+the size overflows).
 
 The ellipsoid's surface geometry for many ellipsoids at once (:func:`surface_point`,
 :func:`surface_geometry`, :func:`form_matrix`) lives here too: :mod:`graspnb.studies`
@@ -128,8 +130,10 @@ _HUGE = sys.float_info.max
 # Relative nearness at which a ray, or a projection, meets a vertex, edge or rim: a few
 # rounding errors (a ray typed at 45 degrees meets a cube's edge).
 _SNAP = 8 * _EPS
-# Farthest point, in units of the outline's scale, taken as it is (squares stay finite).
-_FAR = 2.0**500
+# Farthest point, in units of the outline's scale, taken as it is: where the nearest
+# point's search squares the point's coordinates (ellipses, ellipsoids), and elsewhere.
+_FAR_SQUARED = 2.0**500
+_FAR = 2.0**1000
 
 
 # --- places and disagreements -----------------------------------------------------------
@@ -267,13 +271,14 @@ def _fmt(value) -> str:
     if isinstance(value, (float, int)):
         return f"{float(value):.9g}"
     array = np.asarray(value, dtype=float)
-    if array.ndim == 0:
-        return f"{float(array):.9g}"
+    if array.ndim == 0 or array.size == 1 and array.ndim == 1:
+        return f"{float(array.ravel()[0]):.9g}"
     return "[" + ", ".join(_fmt(v) for v in array) + "]"
 
 
 def _norm(v) -> float:
-    """Euclidean length without overflow or underflow of the squares."""
+    """Euclidean length without overflow or underflow of the squares (Python floats)."""
+    v = [float(x) for x in v]
     m = max(abs(x) for x in v)
     if m == 0 or math.isinf(m):
         return m
@@ -281,6 +286,7 @@ def _norm(v) -> float:
 
 
 def _unit(v, name="vector") -> tuple:
+    v = [float(x) for x in v]
     m = max(abs(x) for x in v)
     if not m > 0:
         raise ValueError(f"{name} must not be zero")
@@ -290,7 +296,19 @@ def _unit(v, name="vector") -> tuple:
 
 
 def _dot(u, v) -> float:
-    return math.fsum(a * b for a, b in zip(u, v, strict=True))
+    return math.fsum(float(a) * float(b) for a, b in zip(u, v, strict=True))
+
+
+def _closest(q, candidates) -> int:
+    """Which candidate point is nearest to q: |q - x|^2 - |q - x0|^2 = 2 (x - x0).(m - q),
+    m their midpoint, tells near candidates apart even for a q far away."""
+    x0 = candidates[0]
+    best, least = 0, 0.0
+    for i, x in enumerate(candidates[1:], start=1):
+        key = math.fsum((a - b) * (0.5 * (a + b) - c) for a, b, c in zip(x, x0, q, strict=True))
+        if key < least:
+            best, least = i, key
+    return best
 
 
 def _cross3(u, v) -> tuple:
@@ -500,6 +518,7 @@ class Outline:
 
     kind: ClassVar[str]
     dimension: ClassVar[int]
+    _far: ClassVar[float] = _FAR
 
     # Set by every subclass: _c (centre, tuple of floats [mm]), _S (scale [mm]),
     # _size [mm]. Every outline has a ``centre`` (shape (d,) [mm], where the rays of
@@ -591,7 +610,7 @@ class Outline:
             In the order point, normal, radius (radii), direction.
         """
         d = self.dimension
-        p = _numbers(point, "point", (d,), f"{d} finite numbers [mm]")
+        p = [float(x) for x in _numbers(point, "point", (d,), f"{d} finite numbers [mm]")]
         n = _unit(_numbers(normal, "normal", (d,), f"{d} finite numbers, not all 0"), "normal")
         tolerance = _scalar(tolerance, "tolerance", "a finite number >= 0", minimum=0.0)
         radii = self._given_radii(radius_or_radii)
@@ -605,15 +624,19 @@ class Outline:
         local = self._nearest(q)
         found = self._to_place(local)
         out = []
-        distance = _norm([a * 0.5 - b * 0.5 for a, b in zip(p, found.point, strict=True)]) * 2.0
+        distance = _norm([a * 0.5 - float(b) * 0.5 for a, b in zip(p, found.point,
+                                                                  strict=True)]) * 2.0
         gap = distance / self._size
         if gap > tolerance:
-            out.append(Disagreement("point", p.tolist(), found.point.tolist(), gap))
+            out.append(Disagreement("point", p, found.point.tolist(), gap))
         reach = tolerance * self._size / self._S
         candidates = [local] + self._candidates(q, local, reach)
         judged = [self._judge(self._to_place(c), n, radii, direction, tolerance)
                   for c in candidates]
-        best = min(judged, key=lambda js: (len(js), max((j.error for j in js), default=0.0)))
+        # The fewest disagreements; on a tie the nearest place (the point is on an edge:
+        # judged as an edge), then the smallest error.
+        best = min(enumerate(judged), key=lambda ij: (len(ij[1]), ij[0] > 0, max(
+            (j.error for j in ij[1]), default=0.0)))[1]
         return out + [dataclasses.replace(j, given=_given_value(j.field, normal, radius_or_radii,
                                                                 direction)) for j in best]
 
@@ -632,8 +655,8 @@ class Outline:
     # -- the machinery subclasses share --
 
     def _relative(self, p) -> tuple:
-        """(p - centre) / scale without overflow; a point farther than _FAR scales is brought
-        to _FAR along its direction."""
+        """(p - centre) / scale without overflow; a point farther than ``_far`` scales is
+        brought to ``_far`` along its direction."""
         c, S = self._c, self._S
         d = [float(a) - b for a, b in zip(p, c, strict=True)]
         if all(math.isfinite(x) for x in d):
@@ -641,10 +664,8 @@ class Outline:
         else:
             d = [float(a) * 0.5 - b * 0.5 for a, b in zip(p, c, strict=True)]
             q = [x / (S * 0.5) for x in d]
-        length = _norm(q)
-        if length > _FAR:
-            u = _unit(d)
-            q = [x * _FAR for x in u]
+        if _norm(q) > self._far:
+            q = [x * self._far for x in _unit(d)]
         return tuple(q)
 
     def _to_place(self, local: _Local) -> Place:
@@ -927,7 +948,7 @@ class Polygon(Outline):
                       exact=tuple(float(v) for v in self.vertices[i]))
 
     def _side(self, i: int, point) -> _Local:
-        return _Local(tuple(point), self._normals[i], "side", (), (math.inf,))
+        return _Local(tuple(float(x) for x in point), self._normals[i], "side", (), (math.inf,))
 
     def _place_direction(self, u, at) -> _Local:
         X, E = self._X, self._edges
@@ -975,8 +996,9 @@ class Polygon(Outline):
         t = np.clip(np.sum((qa - X) * E, axis=1) / length2, 0.0, 1.0)
         t = np.where(t <= _SNAP, 0.0, np.where(t >= 1 - _SNAP, 1.0, t))
         foot = X + t[:, None] * E
-        gap = np.sum((qa - foot) ** 2, axis=1)
-        i = int(np.argmin(gap))
+        # |q - f|^2 - |q - f_0|^2 / 2 (see _closest): a far q still tells the feet apart.
+        step = foot - foot[0]
+        i = int(np.argmin(np.sum(step * (0.5 * (foot + foot[0]) - qa), axis=1)))
         n = len(self._X)
         if t[i] == 0.0:
             return self._vertex(i)
@@ -1088,7 +1110,7 @@ def _ellipsoid_foot(e, y) -> tuple:
             if rest > 0:
                 x[k] = e[k] * math.sqrt(rest)
                 candidates.append(tuple(x))
-    return min(candidates, key=lambda x: _norm([a - b for a, b in zip(x, y, strict=True)]))
+    return candidates[_closest(y, candidates)]
 
 
 def _interior_foot(e, y) -> tuple:
@@ -1143,6 +1165,7 @@ class Ellipse(Outline):
     centre: np.ndarray
     axes: tuple
     angle: float = 0.0
+    _far: ClassVar[float] = _FAR_SQUARED
     kind: ClassVar[str] = "ellipse"
     dimension: ClassVar[int] = 2
 
@@ -1356,23 +1379,15 @@ class RoundedPolygon(Outline):
         if len(edges) >= 3 and all(dk >= 0 for dk, _ in depth):
             dk, k = min(depth)
             return self._side(k, (q[0] - (dk + r) * N[k][0], q[1] - (dk + r) * N[k][1]))
-        best = (math.inf, None)
-        for k in range(n):
-            gap = _norm((q[0] - C[k][0], q[1] - C[k][1]))
-            if gap < best[0]:
-                best = (gap, ("arc", k, None))
+        feet = [(C[k], "arc", k) for k in range(n)]
         for k, e in edges:
             t = _dot((q[0] - C[k][0], q[1] - C[k][1]), e) / _dot(e, e)
-            if not _SNAP < t < 1 - _SNAP:
-                continue
-            f = (C[k][0] + t * e[0], C[k][1] + t * e[1])
-            gap = _norm((q[0] - f[0], q[1] - f[1]))
-            if gap < best[0]:
-                best = (gap, ("side", k, f))
-        gap, (what, k, f) = best
+            if _SNAP < t < 1 - _SNAP:
+                feet.append(((C[k][0] + t * e[0], C[k][1] + t * e[1]), "side", k))
+        f, what, k = feet[_closest(q, [foot[0] for foot in feet])]
         if what == "side":
             return self._side(k, (f[0] - r * N[k][0], f[1] - r * N[k][1]))
-        if gap > 0:
+        if _norm((q[0] - f[0], q[1] - f[1])) > 0:
             d = _unit((q[0] - C[k][0], q[1] - C[k][1]))
         else:
             d = _unit((-(N[k - 1][0] + N[k][0]), -(N[k - 1][1] + N[k][1])))
@@ -1527,7 +1542,7 @@ class Superellipse(Outline):
         w = self._body(q)
         qx, qy = abs(w[0]), abs(w[1])
         top = 2.0 ** (-1.0 / p)
-        best = (math.inf, 0.0, False)
+        found_all = []
         for swapped in (False, True):
             ea, eb, x0, y0 = (b, a, qy, qx) if swapped else (a, b, qx, qy)
 
@@ -1545,10 +1560,8 @@ class Superellipse(Outline):
                                  _refine(g, grid[j], grid[j + 1]))
             for V in found:
                 (x, y), *_ = _superellipse_arc(ea, eb, p, V)
-                gap = math.hypot(x - x0, y - y0)
-                if gap < best[0]:
-                    best = (gap, V, swapped)
-        _, V, swapped = best
+                found_all.append(((y, x) if swapped else (x, y), V, swapped))
+        _, V, swapped = found_all[_closest((qx, qy), [f[0] for f in found_all])]
         return self._octant(V, swapped, math.copysign(1.0, w[0]), math.copysign(1.0, w[1]))
 
     def _boundary(self, count):
@@ -1762,6 +1775,7 @@ class Ellipsoid(_Spatial):
     semi_axes: tuple
     axes: np.ndarray | None = None
     centre: np.ndarray | None = None
+    _far: ClassVar[float] = _FAR_SQUARED
     kind: ClassVar[str] = "ellipsoid"
 
     def __post_init__(self):
