@@ -1380,9 +1380,11 @@ class RoundedPolygon(Outline):
             dk, k = min(depth)
             return self._side(k, (q[0] - (dk + r) * N[k][0], q[1] - (dk + r) * N[k][1]))
         feet = [(C[k], "arc", k) for k in range(n)]
-        for k, e in edges:
+        for (depth_k, _), (k, e) in zip(depth, edges, strict=True):
             t = _dot((q[0] - C[k][0], q[1] - C[k][1]), e) / _dot(e, e)
-            if _SNAP < t < 1 - _SNAP:
+            # Outside, the nearest side has q on its outer side (a stadium's inner polygon
+            # is a segment, both of whose sides give the same foot).
+            if _SNAP < t < 1 - _SNAP and depth_k <= 0:
                 feet.append(((C[k][0] + t * e[0], C[k][1] + t * e[1]), "side", k))
         f, what, k = feet[_closest(q, [foot[0] for foot in feet])]
         if what == "side":

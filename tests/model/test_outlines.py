@@ -402,7 +402,8 @@ SPATIAL_CASES = [
      lambda at: cylinder_ref([0, 0, 0], [0, 0, 1], 10, 40, at),
      [[0, 0], [123.0, 10.0], [0, 90], [30, 80], [200, -85], [10, 63.0], [10, 64.0]]),
     ("cylinder tilted", lambda: ol.Cylinder([1.0, 2.0, -1.0], [1, 2, 2], 15.0, 20.0),
-     lambda at: cylinder_ref([1, 2, -1], [1, 2, 2], 15, 20, at), [[0, 0], [63.4, 41.8], [250, -30]]),
+     lambda at: cylinder_ref([1, 2, -1], [1, 2, 2], 15, 20, at),
+     [[0, 0], [63.4, 41.8], [250, -30]]),
     ("box", lambda: ol.Box([0.0, 0.0, 0.0], [40.0, 30.0, 20.0]),
      lambda at: box_ref([0, 0, 0], [40, 30, 20], np.eye(3), at),
      [[0, 0], [10, 20], [0, 90], [0, -90], [100, 5], [200, -10]]),
@@ -774,6 +775,41 @@ def test_a_rounded_polygon_junction_may_be_arc_or_side():
                                  [-1.0, -1.0], math.inf)) == ["object_radius"]
 
 
+def test_rounded_polygons_whose_arcs_meet():
+    circle = ol.RoundedPolygon([[0.0, 0.0], [20.0, 0.0], [20.0, 20.0], [0.0, 20.0]], 10.0)
+    assert circle.size == pytest.approx(20.0, rel=1e-15)
+    np.testing.assert_allclose(circle.centre, [10.0, 10.0], atol=1e-14)
+    for at in (0.0, 33.0, 190.0):
+        place = circle.place(at)
+        assert place.feature == "arc" and place.object_radius == 10.0
+        np.testing.assert_allclose(place.point, [10.0, 10.0] + 10.0 * np.array(
+            [math.cos(math.radians(at)), math.sin(math.radians(at))]), atol=1e-13)
+        found = circle.nearest(place.point * 1.1 - 1.0)
+        np.testing.assert_allclose(np.linalg.norm(found.point - 10.0), 10.0, rtol=1e-15)
+    stadium = ol.RoundedPolygon([[0.0, 0.0], [40.0, 0.0], [40.0, 20.0], [0.0, 20.0]], 10.0)
+    for q, point, normal, feature in (([20.0, 12.0], [20.0, 20.0], [0.0, -1.0], "side"),
+                                      ([20.0, 8.0], [20.0, 0.0], [0.0, 1.0], "side"),
+                                      ([45.0, 10.0], [40.0, 10.0], [-1.0, 0.0], "arc"),
+                                      ([20.0, 25.0], [20.0, 20.0], [0.0, -1.0], "side")):
+        found = stadium.nearest(q)
+        assert found.feature == feature
+        np.testing.assert_allclose(found.point, point, atol=1e-13)
+        np.testing.assert_allclose(found.normal, normal, atol=1e-15)
+
+
+def test_a_superellipse_of_a_large_exponent_is_nearly_a_rectangle():
+    squarish = ol.Superellipse([0.0, 0.0], (40.0, 25.0), 1000.0)
+    corner = squarish.place(CORNER)
+    np.testing.assert_allclose(corner.point, 2.0 ** -1e-3 * np.array([40.0, 25.0]), rtol=1e-14)
+    assert corner.object_radius < 0.1
+    with mp.workdps(DPS):
+        for at in (0.0, 10.0, CORNER - 0.01, CORNER, 60.0):
+            assert_exact(squarish.place(at), superellipse_ref([0, 0], (40, 25), 1000, 0.0, at),
+                         squarish.size)
+    found = squarish.nearest([39.0, 24.0])
+    assert found.point[0] > 39.9 or found.point[1] > 24.9
+
+
 def test_principal_radii_are_a_set_and_a_turned_direction_disagrees():
     ellipsoid = ol.Ellipsoid([40.0, 30.0, 20.0], np.array(ELLIPSOID_ROWS, dtype=float))
     place = ellipsoid.place([30.0, 20.0])
@@ -874,8 +910,8 @@ def test_an_ellipse_of_axes_1e150_and_1():
         # Inside on the long axis: the foot is on the long side above it.
         found = ellipse.nearest([0.5e150, 0.0])
         np.testing.assert_allclose(found.point, [0.5e150, math.sqrt(0.75)], rtol=1e-14)
-        assert found.object_radius == pytest.approx(1e300 * 0.25**1.5 / 1.0 * 8, rel=1e-12) or \
-            found.object_radius > 0
+        # rho = (a^2 sin^2 t + b^2 cos^2 t)^(3/2) / (a b) at cos t = 1/2.
+        assert found.object_radius == pytest.approx(0.75**1.5 * 1e300, rel=1e-12)
         assert ellipse.nearest([0.0, 3.0]).point.tolist() == [0.0, 1.0]
         assert ellipse.check(side.point, [0.0, -1.0], math.inf) == []
         assert ellipse.check(tip.point, [-1.0, 0.0], 0.0) == []
