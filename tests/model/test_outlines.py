@@ -966,6 +966,9 @@ BAD = [
     (lambda: ol.Circle([1.7e308, 0.0], 1e307), r"^centre \[1.7e\+308, 0\] is too far out"),
     (lambda: ol.Circle(["a", 0.0], 1.0), r"^centre must be 2 finite numbers"),
     (lambda: ol.Circle([0.0, 0.0], True), r"^radius must be a finite number > 0"),
+    (lambda: ol.Circle([0.0, 0.0], 10**400), r"^radius must be a finite number > 0 .*too large"),
+    (lambda: ol.Circle([[0.0], [1.0, 2.0]], 1.0), r"^centre must be 2 finite numbers"),
+    (lambda: ol.Ellipse([0.0, 0.0], (1e-310, 1.0)), r"^axes must be at least 2.23e-308 mm each"),
     (lambda: ol.Ellipse([0.0, 0.0], (40.0, 0.0)), r"^axes must be 2 finite numbers > 0 \[mm\]"),
     (lambda: ol.Ellipse([0.0, 0.0], (40.0, 25.0), math.nan), r"^angle must be a finite number"),
     (lambda: ol.Superellipse([0.0, 0.0], (40.0, 25.0), 1.5),
@@ -997,6 +1000,7 @@ BAD = [
     (lambda: ol.Box([0.0, 0.0, 0.0], [1.0, 2.0, 0.0]), r"^sides must be 3 finite numbers > 0"),
     (lambda: ol.Sphere([0.0, 0.0, 0.0], "1"), r"^radius must be a finite number > 0"),
     (lambda: ol.Circle([0, 0], 1).place("x"), r"^at must be a polar angle \[degrees\]"),
+    (lambda: ol.Circle([0, 0], 1).place([[1.0], [2.0, 3.0]]), r"^at must be a polar angle"),
     (lambda: ol.Circle([0, 0], 1).place([[1.0]]), r"^at must be a polar angle .* got shape"),
     (lambda: ol.Circle([0, 0], 1).place(math.inf), r"^at must be a polar angle .*\(finite\)"),
     (lambda: ol.Sphere([0, 0, 0], 1).place(5.0), r"^at must be \[azimuth, elevation\]"),
@@ -1006,6 +1010,8 @@ BAD = [
      r"^radius_or_radii must be a number \[mm\]: 0 sharp, inf flat, < 0 concave \(not nan"),
     (lambda: ol.Circle([0, 0], 1).check([1, 0], [-1, 0], [1.0, 1.0]),
      r"^radius_or_radii must be a number"),
+    (lambda: ol.Sphere([0, 0, 0], 1).check([1, 0, 0], [-1, 0, 0], [[1.0], [1.0, 2.0]]),
+     r"^radius_or_radii must be one number or 2 numbers"),
     (lambda: ol.Circle([0, 0], 1).check([1, 0], [-1, 0], 1.0, [0, 1, 0]),
      r"^direction is for spatial outlines only"),
     (lambda: ol.Circle([0, 0], 1).check([1, 0], [-1, 0], 1.0, tolerance=-1.0),
@@ -1044,6 +1050,42 @@ def test_rays_that_meet_a_non_convex_polygon_twice_are_refused():
     with pytest.raises(ValueError, match=r"at 0 degrees runs along side 1-2"):
         band.place(0.0)
     assert band.place(90.0).feature == "side"
+
+
+def test_angles_are_taken_modulo_360_exactly():
+    circle = ol.Circle([0.0, 0.0], 10.0)
+    for at, point in ((-200.0, [-9.396926207859083, 3.420201433256687]), (-90.0, [0.0, -10.0]),
+                      (450.0, [0.0, 10.0]), (-180.0, [-10.0, 0.0]),
+                      (135.0, [-7.0710678118654755, 7.0710678118654755])):
+        np.testing.assert_allclose(circle.place(at).point, point, rtol=1e-8, atol=1e-15)
+    assert circle.place(-270.0).point.tolist() == [0.0, 10.0]
+
+
+def test_a_point_whose_offset_from_the_centre_overflows():
+    circle = ol.Circle([-1e308, 0.0], 1.0)
+    found = circle.nearest([1.7e308, 1.0])
+    # The point (-1e308 + 1, 1 / 2.7e308): its x rounds to the centre's.
+    assert found.point[0] == -1e308 and 0 < found.point[1] < 1e-300
+    assert circle.check([1.7e308, 1.0], [-1.0, 0.0], 1.0)[0].error == math.inf
+
+
+def test_nearly_straight_vertices_and_corners():
+    # A vertex turning by 1e-3 rad: a narrow normal cone, and an arc of a tiny angle
+    # (the circular segment's area by its series).
+    vertices = [[0.0, 0.0], [20.0, 0.0], [40.0, 0.02], [40.0, 30.0], [0.0, 30.0]]
+    polygon = ol.Polygon(vertices)
+    narrow = polygon.vertex(2)
+    assert _angle_between(*narrow.normal_cone) == pytest.approx(1e-3, rel=1e-3)
+    assert polygon.check([20.0, 0.0], [0.0, 1.0], 0.0) == []
+    assert _fields(polygon.check([20.0, 0.0], [0.01, 1.0], 0.0)) == ["normal"]
+    rounded = ol.RoundedPolygon(vertices, 3.0)
+    with mp.workdps(DPS):
+        for at in (270.0, 300.0, 285.0, 250.0):
+            assert_exact(rounded.place(at), rounded_ref(vertices, 3.0, at), rounded.size)
+
+
+def _angle_between(u, v):
+    return math.atan2(abs(u[0] * v[1] - u[1] * v[0]), u @ v)
 
 
 def test_place_takes_arrays_of_directions():
