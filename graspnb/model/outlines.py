@@ -75,8 +75,10 @@ the grasp files' ``GEOMETRY_TOLERANCE``) for every field, all dimensionless:
     :math:`\epsilon` of :math:`\rho` moves :math:`\theta` by at most
     :math:`\epsilon / 2` (exactly that at :math:`\rho = s`), so radii typed with 6 or
     7 significant digits pass at 1e-5, while 5 mm for 64 mm on an 80 mm ellipse is off
-    by 0.33. In space the two radii are matched to the outline's as a set, by the
-    given direction (the pairing that agrees best).
+    by 0.33. At tolerance t a vertex accepts radii up to about :math:`t s` (8e-4 mm on
+    an 80 mm polygon at 1e-5) and a flat face radii beyond :math:`s / t` (8e6 mm). In
+    space the two radii are matched to the outline's as a set, by the given direction
+    (the pairing that agrees best).
 ``object_direction``
     :math:`|\Theta_1 - \Theta_2| \, |\sin\alpha|`, with :math:`\Theta_{1,2}` the
     outline's bending angles and :math:`\alpha` the angle between the given and the
@@ -85,9 +87,19 @@ the grasp files' ``GEOMETRY_TOLERANCE``) for every field, all dimensionless:
     0 where the principal radii are equal (any direction agrees), and a direction
     turned 10 degrees on an ellipsoid of radii 45 and 80 mm is off by 0.047.
 
-A contact whose point lies within the tolerance of a vertex, edge, rim, corner or a
-junction of an arc and a side may be either: it agrees if it agrees with one of them
-(a contact typed on a box's edge with 7 digits lands on a face or just off it).
+A contact may be judged at any boundary point within the point's tolerance of the
+nearest one where a feature changes, or whose inward normal is the contact's: it
+agrees if it agrees with one of them, and where it disagrees with all it is judged as
+the nearest place. So a contact typed with 7 digits on a box's edge (which lands on a
+face or just off it), at a junction of an arc and a side, or on a tight arc (whose
+normal turns by more than the tolerance over the typing error of the point) agrees,
+while a normal tilted by 0.01 rad at a radius of 30 mm (0.3 mm away) does not.
+
+The radius is judged at the nearest point, except on a superellipse: with 2 < p < 3
+it bends like :math:`|y|^{p-2}` from the middle of a side, at an unbounded rate, so
+that 7 typed digits there move the radius by more than 1e-5 (within about 1e-4 of the
+size from the middle); its radius is judged against the range of bending angles over
+the curve within the tolerance of the nearest point.
 
 Huge and tiny outlines: every outline works in coordinates relative to its centre and
 divided by a power of two near its size (exact), so outlines of 1e-300 to 1e300 mm and
@@ -117,6 +129,11 @@ import numpy as np
 
 from .. import _validate
 from .spatial import tangent_frame
+
+__all__ = ["Box", "Circle", "Cylinder", "Disagreement", "Ellipse", "Ellipsoid", "FEATURES",
+           "KINDS", "Outline", "PLANAR_KINDS", "Place", "Polygon", "RoundedPolygon",
+           "SPATIAL_KINDS", "Sphere", "Superellipse", "TOLERANCE", "checked_ellipsoids",
+           "form_matrix", "surface_geometry", "surface_point"]
 
 #: Default tolerance of :meth:`Outline.check` (see the module docstring for its meaning).
 TOLERANCE = 1e-5
@@ -614,6 +631,7 @@ class Outline:
         n = _unit(_numbers(normal, "normal", (d,), f"{d} finite numbers, not all 0"), "normal")
         tolerance = _scalar(tolerance, "tolerance", "a finite number >= 0", minimum=0.0)
         radii = self._given_radii(radius_or_radii)
+        given_direction = direction
         if direction is not None:
             if d == 2:
                 raise ValueError("direction is for spatial outlines only (a planar contact has "
@@ -631,14 +649,20 @@ class Outline:
             out.append(Disagreement("point", p, found.point.tolist(), gap))
         reach = tolerance * self._size / self._S
         candidates = [local] + self._candidates(q, local, reach)
-        judged = [self._judge(self._to_place(c), n, radii, direction, tolerance)
-                  for c in candidates]
+        # Where the boundary turns fast (a tight arc), 7 typed digits of the point turn its
+        # normal by more than the tolerance: the point whose normal is the given one
+        # counts too, if it lies within the point's tolerance.
+        support = self._support(n, local)
+        if support is not None and _norm([a - b for a, b in zip(
+                support.point, local.point, strict=True)]) <= reach:
+            candidates.append(support)
+        judged = [self._judge(c, n, radii, direction, tolerance, reach) for c in candidates]
         # The fewest disagreements; on a tie the nearest place (the point is on an edge:
         # judged as an edge), then the smallest error.
         best = min(enumerate(judged), key=lambda ij: (len(ij[1]), ij[0] > 0, max(
             (j.error for j in ij[1]), default=0.0)))[1]
-        return out + [dataclasses.replace(j, given=_given_value(j.field, normal, radius_or_radii,
-                                                                direction)) for j in best]
+        return out + [dataclasses.replace(j, given=_given_value(
+            j.field, normal, radius_or_radii, given_direction)) for j in best]
 
     def boundary_points(self, count: int = 256) -> np.ndarray:
         """Points of the boundary for drawing [mm].
@@ -694,8 +718,9 @@ class Outline:
             raise ValueError(f"radius_or_radii must be {what} (not nan or -inf), got {value!r}")
         return radii * 2 if self.dimension == 3 and len(radii) == 1 else radii
 
-    def _judge(self, place, n, radii, direction, tolerance) -> list[Disagreement]:
+    def _judge(self, local, n, radii, direction, tolerance, reach) -> list[Disagreement]:
         """The disagreements of a contact's normal, radii and direction with one place."""
+        place = self._to_place(local)
         out = []
         if place.normal is not None:
             allowed = tuple(place.normal)
@@ -703,11 +728,16 @@ class Outline:
         else:
             angle, allowed = _cone_distance(n, [tuple(g) for g in place.normal_cone])
         if angle > tolerance:
-            out.append(Disagreement("normal", n, allowed, angle))
+            out.append(Disagreement("normal", n, [float(v) for v in allowed], angle))
         s = self._size
         notch = place.feature == "notch"
         if self.dimension == 2:
-            error = abs(_bend(radii[0], s) - _bend(place.object_radius, s, notch))
+            given = _bend(radii[0], s)
+            span = self._bends(local, reach)
+            if span is None:
+                error = abs(given - _bend(place.object_radius, s, notch))
+            else:
+                error = max(span[0] - given, given - span[1], 0.0)
             if error > tolerance:
                 out.append(Disagreement("object_radius", radii[0], place.object_radius, error))
             return out
@@ -735,7 +765,8 @@ class Outline:
         if er > tolerance:
             out.append(Disagreement("object_radii", radii, pair, er))
         if ed > tolerance:
-            out.append(Disagreement("object_direction", direction, along, ed))
+            out.append(Disagreement("object_direction", direction, [float(v) for v in along],
+                                    ed))
         return out
 
     # -- what each kind provides --
@@ -750,6 +781,16 @@ class Outline:
         """Places within ``reach`` (working units) of q where a feature changes."""
         return []
 
+    def _support(self, n: tuple, nearest: _Local) -> _Local | None:
+        """The place of the smooth part of the boundary near ``nearest`` whose inward
+        normal is the unit vector n (None where there is none to find)."""
+        return None
+
+    def _bends(self, local: _Local, reach: float) -> tuple | None:
+        """The range of the bending angle over the boundary within ``reach`` of a place,
+        where the radius is judged over it (None: at the place alone)."""
+        return None
+
     def _boundary(self, count: int) -> np.ndarray:  # pragma: no cover - abstract
         raise NotImplementedError
 
@@ -761,7 +802,7 @@ def _given_value(field, normal, radius_or_radii, direction):
         return float(radius_or_radii)
     if field == "object_radii":
         return tuple(float(r) for r in np.broadcast_to(np.asarray(radius_or_radii, float), (2,)))
-    return tuple(float(v) for v in direction)
+    return np.asarray(direction, dtype=float).tolist()
 
 
 # --- polygons ----------------------------------------------------------------------------
@@ -1075,6 +1116,9 @@ class Circle(Outline):
     def _nearest(self, q):
         return self._local(_unit(q) if _norm(q) > 0 else (1.0, 0.0))
 
+    def _support(self, n, nearest):
+        return self._local((-n[0], -n[1]))
+
     def _boundary(self, count):
         t = np.linspace(0.0, 2 * np.pi, count, endpoint=False)
         return self._r * np.c_[np.cos(t), np.sin(t)]
@@ -1212,6 +1256,13 @@ class Ellipse(Outline):
         w = self._body(q)
         foot = _ellipsoid_foot(self._e, (abs(w[0]), abs(w[1])))
         return self._local((math.copysign(foot[0], w[0]), math.copysign(foot[1], w[1])))
+
+    def _support(self, n, nearest):
+        # The outward normal (x / a^2, y / b^2) along -n: x = (a^2, b^2) * nu / |(a, b) * nu|.
+        a, b = self._e
+        nu = self._body((-n[0], -n[1]))
+        h = math.hypot(a * nu[0], b * nu[1])
+        return self._local((a * (a * nu[0] / h), b * (b * nu[1] / h)))
 
     def _boundary(self, count):
         a, b = self._e
@@ -1395,6 +1446,15 @@ class RoundedPolygon(Outline):
             d = _unit((-(N[k - 1][0] + N[k][0]), -(N[k - 1][1] + N[k][1])))
         return self._arc(k, d)
 
+    def _support(self, n, nearest):
+        C, _, _, N, _ = self._pieces
+        out = (-n[0], -n[1])
+        for k in range(len(C)):
+            if _cross2((-N[k - 1][0], -N[k - 1][1]), out) >= 0 and _cross2(
+                    out, (-N[k][0], -N[k][1])) >= 0:
+                return self._arc(k, out)
+        return None  # pragma: no cover - the arcs' normals go all round
+
     def _candidates(self, q, nearest, reach):
         C, Tin, Tout, N, _ = self._pieces
         out = []
@@ -1565,6 +1625,36 @@ class Superellipse(Outline):
                 found_all.append(((y, x) if swapped else (x, y), V, swapped))
         _, V, swapped = found_all[_closest((qx, qy), [f[0] for f in found_all])]
         return self._octant(V, swapped, math.copysign(1.0, w[0]), math.copysign(1.0, w[1]))
+
+    def _support(self, n, nearest):
+        # The gradient (X^(p-1) / a, Y^(p-1) / b) along nu: X, Y in proportion to
+        # (a nu_x)^(1/(p-1)), (b nu_y)^(1/(p-1)), then on the curve.
+        a, b = self._e
+        p = self.exponent
+        nu = self._body((-n[0], -n[1]))
+        A, B = a * abs(nu[0]), b * abs(nu[1])
+        swapped = B > A
+        k = ((A / B) if swapped else (B / A)) ** (1.0 / (p - 1.0))
+        V = k * math.exp(-math.log1p(k**p) / p)
+        return self._octant(V, swapped, math.copysign(1.0, nu[0]), math.copysign(1.0, nu[1]))
+
+    def _bends(self, local, reach):
+        # The curvature grows like |V|^(p - 2) from the middle of a side, without bound in
+        # rate for p < 3: judged over the curve within reach (the point's tolerance).
+        a, b = self._e
+        p = self.exponent
+        w = self._body(local.point)
+        x, y = abs(w[0]) / a, abs(w[1]) / b
+        ea, eb, V = (a, b, y) if x >= y else (b, a, x)
+        top = 2.0 ** (-1.0 / p)
+        _, _, _, dU, _ = _superellipse_arc(ea, eb, p, min(V, top))
+        step = reach / math.hypot(ea * dU, eb)
+        samples = {min(abs(V + step * j / 4.0), top) for j in range(-4, 5)}
+        if V <= step:
+            samples.add(0.0)
+        scale = self._size / self._S
+        bends = [math.atan(scale * _superellipse_arc(ea, eb, p, v)[2]) for v in samples]
+        return min(bends), max(bends)
 
     def _boundary(self, count):
         a, b = self._e
@@ -1813,6 +1903,11 @@ class Ellipsoid(_Spatial):
         foot = _ellipsoid_foot(self._e, tuple(abs(v) for v in w))
         return self._local(tuple(math.copysign(f, v) for f, v in zip(foot, w, strict=True)))
 
+    def _support(self, n, nearest):
+        nu = self._body(tuple(-v for v in n))
+        h = _norm([a * v for a, v in zip(self._e, nu, strict=True)])
+        return self._local(tuple(a * (a * v / h) for a, v in zip(self._e, nu, strict=True)))
+
     def _boundary(self, count):
         U = _fibonacci(count)
         Q = np.array(self._Q)
@@ -1859,6 +1954,9 @@ class Sphere(_Spatial):
 
     def _nearest(self, q):
         return self._local(_unit(q) if _norm(q) > 0 else (1.0, 0.0, 0.0))
+
+    def _support(self, n, nearest):
+        return self._local(tuple(-v for v in n))
 
     def _boundary(self, count):
         return self._r * _fibonacci(count)
@@ -1951,6 +2049,13 @@ class Cylinder(_Spatial):
         if r > R or (abs(z) <= h and R - r <= h - abs(z)):
             return self._local("side", max(-h, min(h, z)), out)
         return self._local("cap", z if z != 0 else 1.0, out, min(r, R))
+
+    def _support(self, n, nearest):
+        if nearest.feature != "side":
+            return None
+        _, out, r = self._split(tuple(-v for v in n))
+        z = _dot(nearest.point, self._Q[2])
+        return self._local("side", z, out) if r > 0 else None
 
     def _candidates(self, q, nearest, reach):
         z, out, r = self._split(nearest.point)

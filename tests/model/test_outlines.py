@@ -458,10 +458,10 @@ def _contact(place):
     return place.point, normal, radii, place.object_direction
 
 
-#: A superellipse with 2 < p < 3 has curvature growing like |y|^(p-2) from the middle of a
-#: side: 1e-8 of its size off the axis (about what 7 digits move a point), the radius
-#: changes by more than the tolerance. The exact contact is checked; the typed one is not.
-TYPED = [c for c in CASES if not (c[0] == "superellipse p=2.5 turned" and c[3] == 11.46)]
+#: Every placed contact, typed or not (a superellipse with 2 < p < 3 near the middle of a
+#: side needs its radius judged over the tolerance: 11.46 degrees is 1.5e-5 rad off its
+#: axis there).
+TYPED = CASES
 
 
 @pytest.mark.parametrize("name, make, reference, at", TYPED, ids=[_id(c) for c in TYPED])
@@ -773,6 +773,57 @@ def test_a_rounded_polygon_junction_may_be_arc_or_side():
     assert _fields(rounded.check([40.0, 20.0], [-1.0, 0.0], 5.0)) == ["object_radius"]
     assert _fields(rounded.check([40.0 - 5 + 5 / math.sqrt(2)] * 1 + [25 + 5 / math.sqrt(2)],
                                  [-1.0, -1.0], math.inf)) == ["object_radius"]
+
+
+@pytest.mark.parametrize("p", [2.1, 2.5, 2.9])
+def test_a_superellipse_radius_is_judged_over_the_tolerance_near_a_flat_point(p):
+    outline = ol.Superellipse([3.0, -2.0], (40.0, 25.0), p, 0.2)
+    axis = math.degrees(0.2)
+    for off in (0.0, 1e-6, 1e-4, 1e-3, 1e-2, -1e-2, 0.1):
+        place = outline.place(axis + off)
+        typed = [_rounded(place.point), _rounded(place.normal),
+                 float(f"{place.object_radius:.7g}")]
+        assert outline.check(*typed) == [], off
+    # Still strict beyond it: the radius of a point 1e-3 of the size along the curve.
+    near = outline.place(axis + 0.1)
+    farther = outline.nearest(near.point + 1e-3 * outline.size * np.array(
+        [-near.normal[1], near.normal[0]]))
+    assert _fields(outline.check(near.point, near.normal, farther.object_radius)) == [
+        "object_radius"]
+
+
+@pytest.mark.parametrize("make", [lambda: ol.RoundedPolygon(QUAD, 0.3),
+                                  lambda: ol.Ellipse([0.0, 0.0], (40.0, 1.0), 0.3),
+                                  lambda: ol.Ellipsoid([40.0, 5.0, 1.0], np.array(
+                                      ELLIPSOID_ROWS, dtype=float), [100.0, 200.0, 300.0])],
+                         ids=["arcs of 0.3 mm", "ellipse tips", "ellipsoid tips"])
+def test_tight_curves_typed_to_seven_digits_agree(make):
+    """Over the typing error of the point (about 1e-5 mm) a normal turns by 5e-5 rad at a
+    radius of 0.3 mm: the point whose normal is the given one is within the tolerance."""
+    outline = make()
+    centre = outline.centre
+    if outline.kind == "rounded_polygon":
+        ats = [math.degrees(math.atan2(*(v - centre)[::-1])) + d for v in np.array(QUAD)
+               for d in np.linspace(-0.3, 0.3, 7)]
+    elif outline.kind == "ellipse":
+        ats = [17.19 + d for d in np.linspace(-0.01, 0.01, 9)] + [
+            197.19 + d for d in np.linspace(-0.01, 0.01, 9)]
+    else:
+        tip = outline.axes[0] @ np.eye(3)
+        az, el = math.degrees(math.atan2(tip[1], tip[0])), math.degrees(math.asin(tip[2]))
+        ats = [[az + a, el + e] for a in (-0.01, 0.0, 0.003) for e in (-0.01, 0.0, 0.002)]
+    tight = 0
+    for at in ats:
+        place = outline.place(at)
+        radius = place.object_radius if outline.dimension == 2 else min(place.object_radii)
+        tight += radius < 0.02 * outline.size
+        point, normal, radii, direction = _contact(place)
+        typed = [_rounded(point), _rounded(normal), _rounded(radii),
+                 None if direction is None else _rounded(direction)]
+        if np.ndim(radii) == 0:
+            typed[2] = float(typed[2])
+        assert outline.check(*typed) == [], at
+    assert tight >= len(ats) // 2
 
 
 def test_rounded_polygons_whose_arcs_meet():
