@@ -39,17 +39,34 @@ surface; the verdict in six degrees of freedom)::
 
 Either surface is one number (``finger_radius``, ``object_radius``: the same in every
 direction) or two (``finger_radii``, ``object_radii``) with the direction of the first
-(``finger_direction``, ``object_direction``; needed only when the two differ). An optional
-``[ellipsoid]`` table (``semi_axes``, optional ``axes`` rows and ``centre``) gives the
-whole object, for ``analyze --simulate``; every contact must then lie on it.
+(``finger_direction``, ``object_direction``; needed only when the two differ).
 
-An optional ``[outline]`` table gives the object's shape, for drawing and to check
-that every contact point lies on it (within 1e-3 of its size)::
+An optional ``[outline]`` table gives the object's exact shape
+(:mod:`graspnb.model.outlines`; fields in ``OUTLINE_FIELDS``): a ``polygon``, ``circle``,
+``ellipse``, ``rounded_polygon`` or ``superellipse`` in the plane, an ``ellipsoid``,
+``sphere``, ``cylinder`` or ``box`` in space. Every contact's point, normal and object
+radius (radii and direction) must then agree with it to the file's
+``geometry_tolerance`` (default ``GEOMETRY_TOLERANCE``, relative: numbers typed with six
+or seven digits meet it), and a contact may give its place instead (``PLACEMENT_FIELDS``):
+``at``, the direction from the outline's centre in degrees (a polar angle, or
+``[azimuth, elevation]`` in space), or a polygon's ``vertex``; its point, inward normal
+and object radius are then filled in exactly (a vertex or an edge has no normal: the
+contact gives it, within the faces' normals)::
 
     [outline]
-    polygon = {vertices = [[-30.0, -15.0], [30.0, -15.0], [0.0, 52.0]]}
-    # or: circle = {centre = [0.0, 0.0], radius = 30.0}
-    # or: ellipse = {centre = [0.0, 0.0], axes = [40.0, 25.0], angle = 0.0}
+    ellipse = {centre = [0.0, 0.0], axes = [40.0, 25.0], angle = 0.0}
+    # or: polygon = {vertices = [[-30.0, -15.0], [30.0, -15.0], [0.0, 52.0]]}
+    # or, in space: ellipsoid = {semi_axes = [40.0, 30.0, 20.0]}
+
+    [[contact]]
+    at = 270.0                # the bottom of the ellipse: point, normal, radius 64 mm
+    finger_radius = 0.0
+    stiffness = 30.0
+    preload = 3.0
+
+A spatial file may give an ellipsoid as the older ``[ellipsoid]`` table (``semi_axes``,
+optional ``axes`` rows and ``centre``) instead. ``analyze --simulate`` in space needs the
+outline of an ellipsoid or a sphere (MuJoCo needs the whole object).
 
 Numbers typed by hand carry 6 or 7 digits (0.866025 for :math:`\sqrt{3}/2`), so a
 file's preloads balance only to about :math:`10^{-7}` of the total preload. The
@@ -76,18 +93,19 @@ from ._critical import (
     default_bracket,
     estimate_seconds,
 )
+from ._errors import GraspFileError
+from ._outline import OUTLINE_FIELDS
 from ._outputs import PLOT_SUFFIXES, plot, simulate
 from ._read import (
     DEFAULT_EQUILIBRIUM_TOLERANCE,
     FIELDS,
     FRICTION_FIELDS,
+    GEOMETRY_TOLERANCE,
     MAX_CONTACTS,
-    OUTLINES,
+    PLACEMENT_FIELDS,
     SPATIAL_FIELDS,
     TOP_LEVEL,
     GraspFile,
-    GraspFileError,
-    Outline,
     parse_grasp,
     read_grasp_file,
 )
@@ -95,8 +113,8 @@ from ._report import analyze, format_critical, format_report
 
 __all__ = [
     "CRITICAL_FIELDS", "DEFAULT_EQUILIBRIUM_TOLERANCE", "FIELDS", "FRICTION_FIELDS",
-    "MAX_CONTACTS", "OUTLINES", "PLOT_SUFFIXES", "SPATIAL_CRITICAL_FIELDS", "SPATIAL_FIELDS",
-    "TOP_LEVEL", "UNITS", "CriticalNotFound", "GraspFile", "GraspFileError", "Outline",
+    "GEOMETRY_TOLERANCE", "MAX_CONTACTS", "OUTLINE_FIELDS", "PLACEMENT_FIELDS",
+    "PLOT_SUFFIXES", "SPATIAL_CRITICAL_FIELDS", "SPATIAL_FIELDS", "TOP_LEVEL", "UNITS", "CriticalNotFound", "GraspFile", "GraspFileError",
     "analyze", "balance", "corrected_text", "critical", "default_bracket", "estimate_seconds",
     "format_critical", "format_report", "parse_grasp", "plot", "read_grasp_file", "simulate",
 ]

@@ -17,7 +17,7 @@ from __future__ import annotations
 import difflib
 
 from ..model import outlines
-from ._read import GraspFileError
+from ._errors import GraspFileError, _kind
 
 _CENTRE2 = "2 finite numbers [x, y] [mm] (optional: the origin)"
 _CENTRE3 = "3 finite numbers [x, y, z] [mm] (optional: the origin)"
@@ -62,11 +62,6 @@ _WORDS = {2: "a planar file", 3: "a spatial file"}
 # What a field's value must be: (shape, words); None is any length.
 _SHAPES = {"centre": None, "vertices": (None, 2), "radius": (), "length": (), "angle": (),
            "exponent": (), "axes": None, "semi_axes": (3,), "sides": (3,), "axis": (3,)}
-
-
-def _kind(value) -> str:
-    return {bool: "a boolean", str: "a string", list: "an array", dict: "a table"}.get(
-        type(value), type(value).__name__)
 
 
 def _choices(dimension) -> str:

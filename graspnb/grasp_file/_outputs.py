@@ -175,7 +175,7 @@ def spatial_settings(grasp_file, turn: float = 0.0):
 def simulate_refusal(grasp_file) -> str | None:
     """Why ``--simulate`` is refused before any work (status 2), or None.
 
-    A spatial file without ``[ellipsoid]``, or a run of either dimension estimated
+    A spatial file without an ellipsoid or sphere outline, or a run of either dimension estimated
     longer than its limit (``MAX_SPATIAL_SECONDS``; the force model's
     :data:`graspnb.dynamics.margin.MAX_SECONDS` and ``MAX_STEPS``). What cannot run
     for a reason of the grasp (a rigid contact, tips of two radii) is not refused: the
@@ -183,8 +183,12 @@ def simulate_refusal(grasp_file) -> str | None:
     """
     if grasp_file.spatial:
         if grasp_file.ellipsoid is None:
-            return ("needs the whole object: add an [ellipsoid] table (semi_axes, optional "
-                    "axes and centre) to this spatial file")
+            if grasp_file.outline is not None:
+                return (f"needs an ellipsoid or a sphere (MuJoCo's object); this file's "
+                        f"outline is a {grasp_file.outline.kind}")
+            return ("needs the whole object: add an [outline] with ellipsoid = {semi_axes = "
+                    "[a, b, c]} (optional axes and centre) or sphere = {radius = R} to this "
+                    "spatial file")
         settings, seconds = spatial_settings(grasp_file)
         seconds *= 2  # the canonical frame and the turned one
         if seconds > MAX_SPATIAL_SECONDS:
@@ -325,7 +329,8 @@ def plot(grasp_file: GraspFile, path) -> str:
         try:
             if not grasp_file.spatial:
                 verdict = grasp_file.verdict()
-                outline = "local" if grasp_file.outline is None else grasp_file.outline.points
+                outline = ("local" if grasp_file.outline is None
+                           else grasp_file.outline.boundary_points(720))
                 plotting.plot_grasp_mode(grasp_file.grasp, verdict, ax=ax, outline=outline)
                 title = ax.get_title()
                 if grasp_file.outline is None:
@@ -347,35 +352,10 @@ def plot(grasp_file: GraspFile, path) -> str:
 
 
 def _spatial_drawing(grasp_file):
-    """The figure of a spatial file: its grasp, verdict and ``[ellipsoid]`` (if any)."""
+    """The figure of a spatial file: its grasp, verdict and ``[outline]`` (if any)."""
     from .. import plotting
     from ..model.stability import assess_many
 
-    e = grasp_file.ellipsoid
-    outline = None if e is None else _ellipsoid_points(e.semi_axes, e.axes, e.centre)
     axes = plotting.plot_spatial_grasp(grasp_file.grasps, assess_many(grasp_file.grasps),
-                                       outline, name=grasp_file.name)
+                                       grasp_file.outline, name=grasp_file.name)
     return axes[0].figure
-
-
-def _ellipsoid_points(semi_axes, axes, centre, count: int = 1500) -> np.ndarray:
-    """Points [mm] spread over an ellipsoid's surface, shape (count, 3), frame O.
-
-    A Fibonacci lattice on the unit sphere, stretched by the semi-axes along their
-    directions and moved to the centre: the drawn outline of a file's ``[ellipsoid]``.
-
-    Parameters
-    ----------
-    semi_axes : array_like, shape (3,)  [mm]
-    axes : array_like, shape (3, 3)
-        Rows: the semi-axes' unit directions in frame O (the table's ``axes``).
-    centre : array_like, shape (3,)  [mm]
-    count : int
-    """
-    k = np.arange(count) + 0.5
-    z = 1.0 - 2.0 * k / count
-    turn = math.pi * (3.0 - math.sqrt(5.0)) * k
-    ring = np.sqrt(1.0 - z * z)
-    unit = np.c_[ring * np.cos(turn), ring * np.sin(turn), z]
-    return np.asarray(centre, float) + (unit * np.asarray(semi_axes, float)) @ np.asarray(
-        axes, float)

@@ -15,6 +15,7 @@ from pathlib import Path
 
 import numpy as np
 
+from ..model import outlines
 from ..model.curvature import curvature_from_radius, inside_model, why_outside
 from ..model.grasp import SMALLEST_PRELOAD, Contact, Grasp, GraspArray, Grasps
 from ..model.spatial import (
@@ -23,6 +24,8 @@ from ..model.spatial import (
     tangent_frame,
     why_outside_spatial,
 )
+from ._errors import GraspFileError, _kind
+from ._outline import parse_outline
 
 #: Relative equilibrium tolerance of grasp files (see the package docstring).
 DEFAULT_EQUILIBRIUM_TOLERANCE = 1e-6
@@ -69,91 +72,23 @@ REQUIRED = ("point", "normal", "stiffness", "preload")
 #: Largest cosine between a principal direction and the normal: numbers typed with six
 #: digits are tangent to about 1e-6.
 TANGENT_TOLERANCE = 1e-5
-#: The shapes an optional ``[outline]`` table can give, with their fields.
-OUTLINES = {
-    "polygon": "vertices = [[x, y], ...] [mm], at least 3, in order round the object",
-    "circle": "centre = [x, y], radius = R [mm], R > 0",
-    "ellipse": "centre = [x, y], axes = [a, b] [mm] (semi-axes > 0), angle = A [rad] "
-               "(optional, of the a axis from x)",
+#: Optional fields of a ``[[contact]]`` table of a file with an ``[outline]``: the contact
+#: placed on it, its point, inward normal and object radius (radii) filled in exactly.
+PLACEMENT_FIELDS = {
+    "at": "the direction of a ray from the outline's centre, in degrees: a polar angle in "
+          "a planar file, [azimuth, elevation] in a spatial one; where it meets the boundary",
+    "vertex": "a polygon's vertex, numbered from 1 in the order of its vertices",
 }
-#: The fields of the optional ``[ellipsoid]`` table of a spatial file.
-ELLIPSOID_FIELDS = {
-    "semi_axes": "3 finite positive numbers [mm]",
-    "axes": "3 rows of 3 numbers, orthonormal: the semi-axes' directions in frame O",
-    "centre": "3 finite numbers [mm], frame O",
-}
-#: Relative tolerance of a contact against the ``[ellipsoid]``: its distance from the
-#: surface (per the largest semi-axis), its normal's angle [rad], its object radii
-#: (relative) and the sine of its object_direction's angle; numbers typed with six
-#: digits meet it.
-GEOMETRY_TOLERANCE = 1e-5
+#: The relative tolerance of a contact against the ``[outline]`` (every field; see
+#: :meth:`graspnb.model.outlines.Outline.check`): numbers typed with six or seven digits
+#: meet it. A file may set its own with a top-level ``geometry_tolerance``.
+GEOMETRY_TOLERANCE = outlines.TOLERANCE
 #: Keys allowed at the top level of a grasp file.
-TOP_LEVEL = ("contact", "name", "equilibrium_tolerance", "outline", "ellipsoid")
+TOP_LEVEL = ("contact", "name", "equilibrium_tolerance", "geometry_tolerance", "outline",
+             "ellipsoid")
 #: Names of the net wrench's components, by dimension.
 WRENCH = {2: ("(F_x, F_y, M_O)", "N, N, N mm"),
           3: ("(F_x, F_y, F_z, M_x, M_y, M_z)", "N, N mm")}
-
-
-class GraspFileError(ValueError):
-    """A grasp file that cannot be analysed; ``str()`` is one line naming file, contact, field.
-
-    Attributes
-    ----------
-    path : str
-    contact : int or str or None
-        The contact number (from 1), or a text such as ``"1-3"``.
-    field : str or None
-    """
-
-    def __init__(self, path, message, contact=None, field=None):
-        self.path, self.contact, self.field = str(path), contact, field
-        where = [self.path]
-        if contact is not None:
-            where.append(f"contact {contact}" if isinstance(contact, int) else
-                         f"contacts {contact}")
-        if field is not None:
-            where.append(field)
-        super().__init__(": ".join(where) + ": " + " ".join(str(message).split()))
-
-
-@dataclass(frozen=True, eq=False)
-class Outline:
-    """The object's outline as the file gives it (for drawing and for checking the points).
-
-    Attributes
-    ----------
-    kind : str
-        ``'polygon'``, ``'circle'`` or ``'ellipse'``.
-    points : numpy.ndarray, shape (k, 2)  [mm]
-        The boundary: the polygon's vertices, or points round the circle or ellipse.
-    """
-
-    kind: str
-    points: np.ndarray
-
-    def distance(self, point) -> float:
-        """Distance [mm] of a point from the boundary (to the drawn points for curves)."""
-        p = np.asarray(point, dtype=float)
-        a = self.points
-        b = np.roll(a, -1, axis=0)
-        ab = b - a
-        t = np.clip(np.sum((p - a) * ab, axis=1) / np.maximum(np.sum(ab**2, axis=1), 1e-300),
-                    0.0, 1.0)
-        return float(np.min(np.hypot(*(a + t[:, None] * ab - p).T)))
-
-    @property
-    def size(self) -> float:
-        """Largest extent [mm]."""
-        return float(np.max(np.ptp(self.points, axis=0)))
-
-
-@dataclass(frozen=True)
-class EllipsoidTable:
-    """The ``[ellipsoid]`` table: semi-axes [mm], their directions (rows), centre [mm]."""
-
-    semi_axes: tuple
-    axes: tuple
-    centre: tuple
 
 
 @dataclass(frozen=True, eq=False)
@@ -181,11 +116,16 @@ class GraspFile:
         Contacts with ``friction = "stick"`` (empty: none; planar files only).
     tangential_stiffness, rotational_stiffness : tuple of float  [N/mm], [N mm/rad]
         Their finger springs (0 and inf for frictionless contacts).
-    outline : Outline or None
-        The object's outline, if a planar file gives one.
-    ellipsoid : EllipsoidTable or None
-        The object, if a spatial file gives an ``[ellipsoid]`` table (checked against the
-        contacts).
+    outline : graspnb.model.outlines.Outline or None
+        The object's exact outline, if the file gives one (``[outline]``, or a spatial
+        file's ``[ellipsoid]`` table); every contact agrees with it to
+        ``geometry_tolerance``.
+    geometry_tolerance : float
+        Relative (:meth:`graspnb.model.outlines.Outline.check`).
+    placed : tuple of (int, str, value, Place)
+        The contacts placed on the outline: the contact's number (from 1), the field
+        (``'at'`` or ``'vertex'``) and its value, and the place whose point, normal and
+        object radius (radii) the contact was given.
     text : str
         The file's text (for writing a corrected copy).
     """
@@ -202,9 +142,20 @@ class GraspFile:
     sticking: tuple = ()
     tangential_stiffness: tuple = ()
     rotational_stiffness: tuple = ()
-    outline: Outline | None = None
-    ellipsoid: EllipsoidTable | None = None
+    outline: outlines.Outline | None = None
+    geometry_tolerance: float = GEOMETRY_TOLERANCE
+    placed: tuple = ()
     text: str = ""
+
+    @property
+    def ellipsoid(self) -> outlines.Ellipsoid | None:
+        """The outline as an ellipsoid (semi-axes, axes as rows, centre), if it is one or a
+        sphere: the object MuJoCo's check needs; None otherwise."""
+        o = self.outline
+        if o is None or o.kind not in ("ellipsoid", "sphere"):
+            return None
+        return o if o.kind == "ellipsoid" else outlines.Ellipsoid((o.radius,) * 3, None,
+                                                                 o.centre)
 
     @property
     def spatial(self) -> bool:
@@ -259,11 +210,6 @@ class GraspFile:
 
         return assess_sticking_grasp(self.grasp, self.tangential_stiffness,
                                      self.rotational_stiffness, self.sticking)
-
-
-def _kind(value) -> str:
-    return {bool: "a boolean", str: "a string", list: "an array", dict: "a table"}.get(
-        type(value), type(value).__name__)
 
 
 def _number(value, path, contact, field, accepted):
@@ -458,16 +404,18 @@ def _friction(table, path, number):
     return True, values[0], values[1]
 
 
-def dimension(tables, path) -> int:
+def dimension(tables, path, outline=None) -> int:
     """2 (planar) or 3 (spatial): the number of components of the points, the same for all.
 
-    A contact whose point is malformed is left to the contact's checks, which say why.
+    Without points (every contact placed with ``at``), the outline's kind says. A contact
+    whose point is malformed is left to the contact's checks, which say why.
     """
     sizes = [len(t["point"]) if isinstance(t, dict) and isinstance(t.get("point"), list)
              and len(t["point"]) in (2, 3) else None for t in tables]
     known = [(i, s) for i, s in enumerate(sizes, start=1) if s is not None]
+    kind = next(iter(outline)) if isinstance(outline, dict) and len(outline) == 1 else None
     if not known:
-        return 2
+        return 3 if kind in outlines.SPATIAL_KINDS else 2
     first, size = known[0]
     for i, s in known[1:]:
         if s != size:
@@ -475,159 +423,6 @@ def dimension(tables, path) -> int:
                                  "file is planar (every point [x, y]) or spatial (every point "
                                  "[x, y, z]), not both", i, "point")
     return size
-
-
-# --- outlines ------------------------------------------------------------------------
-
-
-def _outline(data, path) -> Outline | None:
-    if data is None:
-        return None
-    if not isinstance(data, dict) or len(data) != 1 or next(iter(data)) not in OUTLINES:
-        shapes = "; ".join(f"{k} = {{{v}}}" for k, v in OUTLINES.items())
-        raise GraspFileError(path, f"must be a table with one of: {shapes}", field="outline")
-    kind, spec = next(iter(data.items()))
-    field = f"outline.{kind}"
-
-    def vector(value, accepted):
-        return _vector(value, path, None, field, accepted, 2)
-
-    if kind == "polygon":
-        if not isinstance(spec, dict) or set(spec) != {"vertices"}:
-            raise GraspFileError(path, f"must be {{{OUTLINES[kind]}}}", field=field)
-        vertices = spec["vertices"]
-        if not isinstance(vertices, list) or len(vertices) < 3:
-            raise GraspFileError(path, f"vertices must be at least 3 points [x, y], got "
-                                 f"{_kind(vertices)}", field=field)
-        return Outline(kind, np.array([vector(v, "2 finite numbers [mm]") for v in vertices]))
-    allowed = {"circle": {"centre", "radius"}, "ellipse": {"centre", "axes", "angle"}}[kind]
-    required = {"circle": {"centre", "radius"}, "ellipse": {"centre", "axes"}}[kind]
-    if not isinstance(spec, dict) or not required <= set(spec) <= allowed:
-        raise GraspFileError(path, f"must be {{{OUTLINES[kind]}}}", field=field)
-    centre = np.array(vector(spec["centre"], "2 finite numbers [mm]"))
-    if kind == "circle":
-        radius = _number(spec["radius"], path, None, field, "a radius > 0 [mm]")
-        if not (math.isfinite(radius) and radius > 0):
-            raise GraspFileError(path, f"radius must be finite and > 0 [mm], got {radius}",
-                                 field=field)
-        axes, angle = (radius, radius), 0.0
-    else:
-        axes = vector(spec["axes"], "2 semi-axes > 0 [mm]")
-        if not all(a > 0 for a in axes):
-            raise GraspFileError(path, f"axes must be 2 semi-axes > 0 [mm], got {axes}",
-                                 field=field)
-        angle = _number(spec.get("angle", 0.0), path, None, field, "an angle [rad]")
-        if not math.isfinite(angle):
-            raise GraspFileError(path, f"angle must be finite [rad], got {angle}", field=field)
-    t = np.linspace(0.0, 2 * np.pi, 720, endpoint=False)
-    c, s = math.cos(angle), math.sin(angle)
-    local = np.c_[axes[0] * np.cos(t), axes[1] * np.sin(t)]
-    return Outline(kind, centre + local @ np.array([[c, s], [-s, c]]))
-
-
-def _ellipsoid_vector(value, path, field, positive=False):
-    accepted = ELLIPSOID_FIELDS[field]
-    if not isinstance(value, list) or len(value) != 3:
-        got = f"{len(value)} values" if isinstance(value, list) else f"{_kind(value)} {value!r}"
-        raise GraspFileError(path, f"must be {accepted}; got {got}", field=f"ellipsoid.{field}")
-    numbers = np.array([_number(v, path, None, f"ellipsoid.{field}", accepted) for v in value])
-    if not np.all(np.isfinite(numbers)) or (positive and not np.all(numbers > 0)):
-        raise GraspFileError(path, f"must be {accepted}, got {value!r}",
-                             field=f"ellipsoid.{field}")
-    return numbers
-
-
-def parse_ellipsoid(table, path) -> EllipsoidTable:
-    """Check an ``[ellipsoid]`` table (its fields alone).
-
-    Raises
-    ------
-    GraspFileError
-    """
-    if not isinstance(table, dict):
-        raise GraspFileError(path, f"must be a table with {', '.join(ELLIPSOID_FIELDS)}, got "
-                             f"{_kind(table)}", field="ellipsoid")
-    for key in table:
-        if key not in ELLIPSOID_FIELDS:
-            close = difflib.get_close_matches(key, ELLIPSOID_FIELDS, n=1)
-            hint = f" (did you mean {close[0]!r}?)" if close else ""
-            raise GraspFileError(path, f"unknown field{hint}; [ellipsoid] has the fields "
-                                 f"{', '.join(ELLIPSOID_FIELDS)}", field=f"ellipsoid.{key}")
-    if "semi_axes" not in table:
-        raise GraspFileError(path, f"missing: semi_axes = {ELLIPSOID_FIELDS['semi_axes']}",
-                             field="ellipsoid.semi_axes")
-    semi = _ellipsoid_vector(table["semi_axes"], path, "semi_axes", positive=True)
-    axes = np.eye(3)
-    if "axes" in table:
-        rows = table["axes"]
-        if not isinstance(rows, list) or len(rows) != 3:
-            raise GraspFileError(path, f"must be {ELLIPSOID_FIELDS['axes']}, got {rows!r}",
-                                 field="ellipsoid.axes")
-        axes = np.array([_ellipsoid_vector(r, path, "axes") for r in rows])
-        error = float(np.abs(axes @ axes.T - np.eye(3)).max())
-        if not error <= GEOMETRY_TOLERANCE:
-            raise GraspFileError(path, f"must be {ELLIPSOID_FIELDS['axes']}: A A^T is off the "
-                                 f"identity by {error:.2e} > {GEOMETRY_TOLERANCE:g}",
-                                 field="ellipsoid.axes")
-    centre = _ellipsoid_vector(table.get("centre", [0.0, 0.0, 0.0]), path, "centre")
-    return EllipsoidTable(tuple(map(float, semi)), tuple(tuple(map(float, r)) for r in axes),
-                          tuple(map(float, centre)))
-
-
-def check_on_ellipsoid(ellipsoid: EllipsoidTable, point, normal, object_radii,
-                       object_direction, path):
-    """Refuse a contact whose point, normal or object radii are not the ellipsoid's there.
-
-    Parameters
-    ----------
-    point, normal : array_like, shape (n, 3)
-        [mm]; unit inward normals.
-    object_radii : array_like, shape (n, 2)  [mm]
-    object_direction : sequence of (array or None)
-        As written (None: none given).
-    """
-    from ..studies.ellipsoids import surface_geometry
-
-    semi = np.array(ellipsoid.semi_axes)
-    Q = np.array(ellipsoid.axes).T  # columns: the axes
-    c = np.array(ellipsoid.centre)
-    x = (np.asarray(point) - c) @ Q / semi  # on the unit sphere if on the surface
-    level = np.linalg.norm(x, axis=1)
-    # Distance from the surface along the ray from the centre, per the largest semi-axis.
-    gap = np.abs(1.0 - 1.0 / np.maximum(level, 1e-300)) * np.linalg.norm(
-        np.asarray(point) - c, axis=1) / semi.max()
-    for i in np.flatnonzero(~(gap <= GEOMETRY_TOLERANCE)):
-        raise GraspFileError(path, f"is {gap[i] * semi.max():.3g} mm off the [ellipsoid]'s "
-                             f"surface (> {GEOMETRY_TOLERANCE:g} of its largest semi-axis)",
-                             int(i) + 1, "point")
-    on = c + (x / level[:, None] * semi) @ Q.T
-    n, radii, first = surface_geometry(semi, Q, c, on[None])
-    n, radii, first = n[0], radii[0], first[0]
-    angle = np.arccos(np.clip(np.sum(n * normal, axis=1), -1.0, 1.0))
-    for i in np.flatnonzero(~(angle <= GEOMETRY_TOLERANCE)):
-        raise GraspFileError(path, f"is {angle[i]:.3g} rad from the [ellipsoid]'s inward normal "
-                             f"there {np.round(n[i], 9).tolist()} (> {GEOMETRY_TOLERANCE:g})",
-                             int(i) + 1, "normal")
-    given = np.sort(np.asarray(object_radii, dtype=float), axis=1)
-    relative = np.abs(given / radii - 1.0)
-    for i in np.flatnonzero(~np.all(relative <= GEOMETRY_TOLERANCE, axis=1)):
-        raise GraspFileError(path, f"are {np.asarray(object_radii)[i].tolist()} mm, the "
-                             f"[ellipsoid]'s there are {np.round(radii[i], 9).tolist()} mm "
-                             f"(off by {relative[i].max():.2e} > {GEOMETRY_TOLERANCE:g})",
-                             int(i) + 1, "object_radii")
-    for i, d in enumerate(object_direction):
-        # A direction means something only where the radii differ (an umbilic has none).
-        if d is None or abs(radii[i, 1] / radii[i, 0] - 1.0) < 1e-3:
-            continue
-        written = np.asarray(object_radii)[i]
-        along = first[i] if written[0] <= written[1] else np.cross(n[i], first[i])
-        u = np.asarray(d, dtype=float) / np.linalg.norm(d)
-        sine = float(np.linalg.norm(np.cross(u, along)))
-        if not sine <= GEOMETRY_TOLERANCE:
-            raise GraspFileError(path, f"is {math.degrees(math.asin(min(sine, 1.0))):.3g} "
-                                 "degrees from the [ellipsoid]'s principal direction of the "
-                                 f"first radius there {np.round(along, 9).tolist()}",
-                                 i + 1, "object_direction")
 
 
 # --- the grasp -----------------------------------------------------------------------
@@ -645,7 +440,7 @@ def _planar_grasps(parsed, path, tolerance) -> GraspArray:
     return Grasp(contacts, tolerance).as_array()
 
 
-def _spatial_grasps(parsed, path, tolerance, ellipsoid) -> SpatialGraspArray:
+def _spatial_grasps(parsed, path, tolerance) -> SpatialGraspArray:
     point, normal = (np.array([getattr(c, k) for c in parsed]) for k in ("point", "normal"))
     unit = normal / np.linalg.norm(normal, axis=1, keepdims=True)
     frame = tangent_frame(unit)
@@ -656,12 +451,10 @@ def _spatial_grasps(parsed, path, tolerance, ellipsoid) -> SpatialGraspArray:
         local = np.einsum("nk,nkj->nj", out, frame[:, :, :2])
         return out, given, local / np.linalg.norm(local, axis=1, keepdims=True)
 
-    (finger_axis, _, finger_local), (object_axis, object_given, object_local) = (
+    (finger_axis, _, finger_local), (object_axis, _, object_local) = (
         axes("finger"), axes("obj"))
     finger_radii = np.array([c.finger[0] for c in parsed])
     object_radii = np.array([c.obj[0] for c in parsed])
-    if ellipsoid is not None:
-        check_on_ellipsoid(ellipsoid, point, unit, object_radii, object_given, path)
     inside = inside_model_array(finger_radii, finger_local, object_radii, object_local)
     if not inside.all():
         i = int(np.flatnonzero(~inside)[0])
@@ -675,6 +468,119 @@ def _spatial_grasps(parsed, path, tolerance, ellipsoid) -> SpatialGraspArray:
                                  object_axis[None], tolerance)
     except ValueError as err:  # pragma: no cover - every field was checked above
         raise GraspFileError(path, str(err)) from None
+
+
+def _outline_table(data, path):
+    """The ``[outline]`` table's value, or a spatial file's ``[ellipsoid]`` as one (the
+    older form of ``[outline] ellipsoid = {...}``); None without either."""
+    if "outline" in data and "ellipsoid" in data:
+        raise GraspFileError(path, "give the object once: [outline] (ellipsoid = {...} in "
+                             "space) or the older [ellipsoid] table, not both", field="ellipsoid")
+    if "ellipsoid" in data:
+        return {"ellipsoid": data["ellipsoid"]}
+    return data.get("outline")
+
+
+def _geometry_tolerance(data, path) -> float:
+    value = data.get("geometry_tolerance", GEOMETRY_TOLERANCE)
+    accepted = "a number in [0, 1) (relative)"
+    tolerance = _number(value, path, None, "geometry_tolerance", accepted)
+    if not 0 <= tolerance < 1:
+        raise GraspFileError(path, f"must be {accepted}, got {tolerance}",
+                             field="geometry_tolerance")
+    return tolerance
+
+
+def _placed(table, path, number, d, outline, tolerance):
+    """A contact given by its place on the outline (``at`` or ``vertex``): the table with
+    the place's point, normal and object radius (radii) filled in where it gives none, and
+    ``(field, value, place)`` (None for a contact given in full)."""
+    if not isinstance(table, dict) or not ({"at", "vertex"} & set(table)):
+        return table, None
+    if "at" in table and "vertex" in table:
+        raise GraspFileError(path, "give at (a direction from the outline's centre) or vertex "
+                             "(a polygon's vertex), not both", number, "at and vertex")
+    field = "at" if "at" in table else "vertex"
+    if outline is None:
+        raise GraspFileError(path, f"needs an [outline] to place the contact on: "
+                             f"{field} = {PLACEMENT_FIELDS[field]}", number, field)
+    value = table[field]
+    try:
+        if field == "vertex":
+            if outline.kind != "polygon":
+                raise ValueError(f"is for a polygon's vertices; this outline is a "
+                                 f"{outline.kind.replace('_', ' ')} (place on it with at)")
+            if isinstance(value, bool) or not isinstance(value, int):
+                raise ValueError(f"must be a vertex number from 1, got {_kind(value)} {value!r}")
+            place = outline.vertex(value)
+        else:
+            if d == 2 and (isinstance(value, bool) or not isinstance(value, (int, float))):
+                raise ValueError(f"must be a polar angle [degrees] in a planar file, got "
+                                 f"{_kind(value)} {value!r}")
+            if d == 3 and not (isinstance(value, list) and len(value) == 2 and all(
+                    isinstance(v, (int, float)) and not isinstance(v, bool) for v in value)):
+                raise ValueError(f"must be [azimuth, elevation] [degrees] in a spatial file, "
+                                 f"got {_kind(value)} {value!r}")
+            place = outline.place(value)
+    except (ValueError, OverflowError) as err:
+        raise GraspFileError(path, str(err), number, field) from None
+    filled = {k: v for k, v in table.items() if k not in ("at", "vertex")}
+    if place.normal is None:
+        if "normal" not in table:
+            cone = ", ".join(str([round(float(x), 6) + 0.0 for x in g])
+                             for g in place.normal_cone)
+            raise GraspFileError(path, f"lands on a {place.feature} of the outline, which has "
+                                 f"no normal: give the contact's normal, a direction between "
+                                 f"the faces' inward normals {cone}", number, "normal")
+        normal = _direction(table["normal"], path, number, "normal",
+                            (FIELDS if d == 2 else SPATIAL_FIELDS)["normal"], d)
+        try:
+            place = place.with_normal(normal, tolerance)
+        except ValueError as err:
+            raise GraspFileError(path, str(err), number, "normal") from None
+    filled.setdefault("point", [float(v) for v in place.point])
+    filled.setdefault("normal", [float(v) for v in place.normal])
+    given = {"object_radius", "object_radii", "object_direction"} & set(table)
+    if not given:
+        if d == 2:
+            filled["object_radius"] = float(place.object_radius)
+        else:
+            r1, r2 = (float(r) for r in place.object_radii)
+            if r1 == r2:
+                filled["object_radius"] = r1
+            else:
+                filled["object_radii"] = [r1, r2]
+                filled["object_direction"] = [float(v) for v in place.object_direction]
+    return filled, (field, value, place)
+
+
+def _check_on_outline(outline, c: _Parsed, path, number, tolerance) -> None:
+    """Refuse a contact whose point, normal or object radius (radii, direction) is not the
+    outline's there: one line naming the field, the value given and the outline's."""
+    radii = c.obj[0][0] if outline.dimension == 2 else c.obj[0]
+    direction = c.obj[1] if outline.dimension == 3 else None
+    found = outline.check(c.point, c.normal, radii, direction, tolerance)
+    if found:
+        first = found[0]
+        field = "object_radius" if first.field == "object_radii" and c.obj[0][0] == c.obj[0][
+            1] and outline.dimension == 3 else first.field
+        given = first.given
+        if field == "object_radius" and outline.dimension == 3:
+            given = given[0]  # one radius, the same in every direction
+        raise GraspFileError(path, f"is {_shown(given)}, but the outline's "
+                             f"({outline.kind.replace('_', ' ')}) there is "
+                             f"{_shown(first.on_outline)} (off by {first.error:.3g} > "
+                             f"geometry_tolerance {tolerance:g}); give the outline's value, or "
+                             "place the contact with at", number, field)
+
+
+def _shown(value) -> str:
+    """A value of a disagreement, as numbers of 7 digits."""
+    if isinstance(value, (list, tuple, np.ndarray)):
+        return "[" + ", ".join(_shown(v) for v in value) + "]"
+    if value is None:
+        return "none"
+    return f"{float(value):.7g}"
 
 
 def _syntax_error(path, err, text):
@@ -747,19 +653,22 @@ def parse_grasp(text: str, path="<string>", equilibrium_tolerance=None,
                              "analysed (a --critical search evaluates about 2000 variants of "
                              "the grasp); split the grasp or use graspnb.GraspArray in Python",
                              field="contact")
-    d = dimension(tables, path)
-    if d == 3 and "outline" in data:
-        raise GraspFileError(path, "is for planar files only (a polygon, circle or ellipse "
-                             "in the plane); remove it from this spatial file", field="outline")
-    if d == 2 and "ellipsoid" in data:
-        raise GraspFileError(path, "is for spatial files only (the whole object, for "
-                             "--simulate); a planar file gives an [outline]", field="ellipsoid")
-    outline = _outline(data.get("outline"), path) if d == 2 else None
-    ellipsoid = (parse_ellipsoid(data["ellipsoid"], path) if d == 3 and "ellipsoid" in data
-                 else None)
-    parsed = [_contact(table, path, i, d) for i, table in enumerate(tables, start=1)]
+    outline_data = _outline_table(data, path)
+    d = dimension(tables, path, outline_data)
+    outline = None if outline_data is None else parse_outline(outline_data, path, d)
+    geometry = _geometry_tolerance(data, path)
+    placed, checked = [], []
+    for i, table in enumerate(tables, start=1):
+        table, place = _placed(table, path, i, d, outline, geometry)
+        if place is not None:
+            placed.append((i, *place))
+        checked.append(table)
+    parsed = [_contact(table, path, i, d) for i, table in enumerate(checked, start=1)]
+    if outline is not None:
+        for i, c in enumerate(parsed, start=1):
+            _check_on_outline(outline, c, path, i, geometry)
     grasps = (_planar_grasps(parsed, path, tolerance) if d == 2 else
-              _spatial_grasps(parsed, path, tolerance, ellipsoid))
+              _spatial_grasps(parsed, path, tolerance))
     n = len(parsed)
     if require_equilibrium and not grasps.in_equilibrium()[0]:
         wrench = ", ".join(f"{v:.6g}" for v in grasps.net_wrench()[0] + 0.0)
@@ -772,13 +681,6 @@ def parse_grasp(text: str, path="<string>", equilibrium_tolerance=None,
             f"equilibrium_tolerance {tolerance:g}; {hint}the preloads must balance: "
             f"`python -m graspnb balance {path}` prints preloads that do",
             "1" if n == 1 else f"1-{n}", "preload")
-    if outline is not None:
-        for i, c in enumerate(parsed, start=1):
-            gap = outline.distance(c.point)
-            if gap > 1e-3 * outline.size:
-                raise GraspFileError(path, f"is {gap:.4g} mm from the outline "
-                                     f"({outline.kind}); a contact lies on the object's "
-                                     "boundary", i, "point")
     friction = [c.friction for c in parsed]
     sticking = tuple(f[0] for f in friction) if any(f[0] for f in friction) else ()
     return GraspFile(
@@ -787,7 +689,8 @@ def parse_grasp(text: str, path="<string>", equilibrium_tolerance=None,
         tuple(c.finger[1] for c in parsed) if d == 3 else (),
         tuple(c.obj[1] for c in parsed) if d == 3 else (),
         sticking, tuple(f[1] for f in friction) if sticking else (),
-        tuple(f[2] for f in friction) if sticking else (), outline, ellipsoid, text)
+        tuple(f[2] for f in friction) if sticking else (), outline, geometry, tuple(placed),
+        text)
 
 
 def read_grasp_file(path, equilibrium_tolerance=None, require_equilibrium: bool = True):

@@ -54,7 +54,9 @@ def analyze(grasp_file: GraspFile) -> dict:
     [N/mm] (one per degree of freedom), ``least_stable_motion`` (about O, moving the
     contact points by 1 mm RMS; None when immobilised), ``contributions``
     (:func:`graspnb.model.contributions.contributions`), ``sticking_contacts`` (those with
-    ``friction = "stick"``), ``outline`` (the object's kind, or None) and ``units``.
+    ``friction = "stick"``), ``outline`` (the object's kind, or None), ``placed`` (the
+    contacts placed on the outline with ``at`` or ``vertex``: the place's feature, point,
+    normal and object radius or radii, filled in exactly) and ``units``.
     Contacts are numbered from 1.
     """
     grasps = grasp_file.grasps
@@ -62,7 +64,7 @@ def analyze(grasp_file: GraspFile) -> dict:
     array = grasp_file.with_friction(grasps)
     mode = verdict.modes[:, 0].tolist() if verdict.dof else None
     d = grasp_file.dimension
-    outline = grasp_file.outline if grasp_file.outline is not None else grasp_file.ellipsoid
+    outline = grasp_file.outline
     return {
         "file": grasp_file.path,
         "name": grasp_file.name,
@@ -87,9 +89,24 @@ def analyze(grasp_file: GraspFile) -> dict:
         "least_stable_motion": mode,
         "contributions": contributions(array, verdict),
         "sticking_contacts": [i + 1 for i, stick in enumerate(grasp_file.sticking) if stick],
-        "outline": None if outline is None else getattr(outline, "kind", "ellipsoid"),
+        "outline": None if outline is None else outline.kind,
+        "placed": [_placed(i, field, value, place) for i, field, value, place in
+                   grasp_file.placed],
         "units": REPORT_UNITS[d],
     }
+
+
+def _placed(number, field, value, place) -> dict:
+    """A contact placed on the outline, as the report gives it."""
+    out = {"contact": number, field: value, "feature": place.feature,
+           "point": place.point.tolist(), "normal": place.normal.tolist()}
+    if place.dimension == 2:
+        out["object_radius"] = place.object_radius
+    else:
+        out["object_radii"] = list(place.object_radii)
+        if place.object_direction is not None and place.object_radii[0] != place.object_radii[1]:
+            out["object_direction"] = place.object_direction.tolist()
+    return out
 
 
 def _g(value, digits=6):
@@ -162,6 +179,15 @@ def format_report(report: dict, grasp_file: GraspFile | None = None) -> str:
                  f"{report['reason']}")
     lines.append(f"degrees of freedom: {report['dof']}; margin {_g(report['margin'])} N/mm "
                  "per mm of RMS contact motion")
+    for p in report.get("placed", ()):
+        where = (f"at {_g(p['at'])} degrees" if not isinstance(p.get("at"), list) else
+                 f"at azimuth {_g(p['at'][0])}, elevation {_g(p['at'][1])} degrees") \
+            if "at" in p else f"on vertex {p['vertex']}"
+        radius = (f"object radius {_g(p['object_radius'])} mm" if "object_radius" in p else
+                  "object radii " + ", ".join(_g(r) for r in p["object_radii"]) + " mm")
+        lines.append(f"contact {p['contact']} placed on the {report['outline']} {where} "
+                     f"({p['feature']}): point (" + ", ".join(_g(v) for v in p["point"])
+                     + "), normal (" + ", ".join(_g(v) for v in p["normal"]) + f"), {radius}")
     if report.get("sticking_contacts"):
         lines.append("sticking contacts, by number (rolling without slip, "
                      "graspnb.model.friction): "

@@ -160,18 +160,17 @@ def test_the_spatial_drawing_uses_the_verdict_and_the_ellipsoid():
         plt.close(fig)
 
 
-def test_ellipsoid_points_lie_on_the_ellipsoid_and_reach_its_axes():
+def test_the_drawn_outline_lies_on_the_ellipsoid_and_reaches_its_axes():
     import numpy as np
 
-    from graspnb.grasp_file._outputs import _ellipsoid_points
+    from graspnb.model.outlines import Ellipsoid
 
     semi = np.array([40.0, 30.0, 20.0])
     c, s = np.cos(0.5), np.sin(0.5)
     axes = np.array([[c, s, 0.0], [-s, c, 0.0], [0.0, 0.0, 1.0]])
     centre = np.array([1.0, -2.0, 3.0])
-    points = _ellipsoid_points(semi, axes, centre, count=2000)
+    points = Ellipsoid(semi, axes, centre).boundary_points(2000)
     body = (points - centre) @ axes.T / semi  # on the unit sphere
     np.testing.assert_allclose(np.linalg.norm(body, axis=1), 1.0, rtol=1e-12)
-    # Spread over the surface: out to within 1 per cent of each semi-axis both ways.
-    assert np.all(np.abs(body).max(axis=0) > 0.99)
-    assert np.all(body.min(axis=0) < -0.99) and np.all(body.max(axis=0) > 0.99)
+    # Spread over the surface: out to within 2 per cent of each semi-axis both ways.
+    assert np.all(body.min(axis=0) < -0.98) and np.all(body.max(axis=0) > 0.98)

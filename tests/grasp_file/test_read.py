@@ -4,7 +4,7 @@ import math
 
 import numpy as np
 import pytest
-from conftest import EXAMPLES, FIG1, fig1_text, run_cli, write
+from conftest import EXAMPLES, FIG1, FLAT_12, fig1_text, run_cli, write
 
 from graspnb import grasp_file
 from graspnb.model.grasp import SMALLEST_PRELOAD
@@ -135,29 +135,40 @@ def test_the_unbalanced_file_error_points_to_balance(tmp_path):
     assert "lines of action must meet" in out.stderr
 
 
+#: Fig. 1 (flat fingers on two vertices, a pointed tip on the top face) in its object.
 OUTLINE_POLYGON = """
 [outline]
-polygon = {vertices = [[-40.0, -15.0], [40.0, -15.0], [0.0, 50.0]]}
+polygon = {vertices = [[-25.980762, -15.0], [25.980762, -15.0], [15.0, 50.0], [-15.0, 50.0]]}
 """
 
 
 def test_an_outline_is_read_and_checked():
-    loaded = grasp_file.parse_grasp(fig1_text() + OUTLINE_POLYGON)
-    assert loaded.outline.kind == "polygon" and loaded.outline.points.shape == (3, 2)
+    loaded = grasp_file.parse_grasp(fig1_text(**FLAT_12) + OUTLINE_POLYGON)
+    assert loaded.outline.kind == "polygon" and loaded.outline.vertices.shape == (4, 2)
     circle = grasp_file.parse_grasp(
         fig1_text(point1="[-30.0, 0.0]", normal1="[1.0, 0.0]", point2="[30.0, 0.0]",
-                  normal2="[-1.0, 0.0]", point3="[0.0, 30.0]", preload3="0.0")
+                  normal2="[-1.0, 0.0]", point3="[0.0, 30.0]", preload3="0.0",
+                  object_radius1="30.0", object_radius2="30.0", object_radius3="30.0")
         + "[outline]\ncircle = {centre = [0.0, 0.0], radius = 30.0}\n")
     assert circle.outline.kind == "circle"
-    assert all(circle.outline.distance(c.position) < 1e-3 for c in circle.grasp.contacts)
+    assert all(circle.outline.check(c.position, c.direction, 30.0) == []
+               for c in circle.grasp.contacts)
 
 
 @pytest.mark.parametrize("outline, words", [
-    ("[outline]\nsquare = {side = 3.0}\n", "one of: polygon"),
+    ("[outline]\nsquare = {side = 3.0}\n", "unknown shape; a planar file gives polygon"),
     ("[outline]\npolygon = {vertices = [[0.0, 0.0], [1.0, 0.0]]}\n", "at least 3"),
     ("[outline]\ncircle = {centre = [0.0, 0.0], radius = -1.0}\n", "radius must be"),
     ("[outline]\nellipse = {centre = [0.0, 0.0], axes = [40.0, 0.0]}\n", "axes must be"),
-    ("[outline]\ncircle = {centre = [0.0, 0.0], radius = 5.0}\n", "from the outline"),
+    ("[outline]\ncircle = {centre = [0.0, 0.0], radius = 5.0}\n",
+     "point: is [-25.98076, -15], but the outline's (circle) there is"),
+    # Found: a planar outline checked only the contact points, so a tilted normal and a
+    # wrong object radius passed. A pointed tip on a face pushes along the face's normal,
+    # and a contact on a vertex has object radius 0:
+    ("[outline]\npolygon = {vertices = [[-40.0, -15.0], [40.0, -15.0], [0.0, 50.0]]}\n",
+     "contact 1: normal: is [0.866025, 0.5], but the outline's (polygon) there is [0, 1]"),
+    (OUTLINE_POLYGON, "contact 1: object_radius: is inf, but the outline's (polygon) there "
+                      "is 0"),
 ])
 def test_a_bad_outline_is_one_line(tmp_path, outline, words):
     out = run_cli("analyze", write(tmp_path, fig1_text() + outline))

@@ -171,7 +171,7 @@ BAD = {
     "unbalanced": (sphere_text().replace("preload = 3.0", "preload = 4.0", 1), "1-6", "preload",
                    "net wrench (F_x, F_y, F_z, M_x, M_y, M_z) about O = (-1, 0, 0, 0, 0, 0)"),
     "outline": ("[outline]\ncircle = {centre = [0.0, 0.0], radius = 25.0}\n" + sphere_text(),
-                None, "outline", "planar files only"),
+                None, "outline.circle", "is a planar shape: a spatial file gives ellipsoid"),
 }
 
 
@@ -263,7 +263,7 @@ def test_the_command_line_report_and_json(tmp_path):
 
 
 @pytest.mark.parametrize("option, file, phrase", [
-    (["--simulate"], "fig1_ffp_spatial_r70", "[ellipsoid] table"),
+    (["--simulate"], "fig1_ffp_spatial_r70", "add an [outline] with ellipsoid"),
 ])
 def test_simulate_refuses_a_spatial_file_without_its_object_in_one_line(tmp_path, option, file,
                                                                           phrase):

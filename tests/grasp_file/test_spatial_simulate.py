@@ -8,35 +8,38 @@ from conftest import EXAMPLES, run_cli, write
 
 from graspnb import grasp_file
 
-SPHERE = (EXAMPLES / "sphere_six_fingers.toml").read_text()
-ELLIPSOID = (EXAMPLES / "ellipsoid_six_flat.toml").read_text()
+#: The sphere example with its object in the older form, an [ellipsoid] table.
 TABLE = "[ellipsoid]\nsemi_axes = [25.0, 25.0, 25.0]   # [mm]: a sphere\n"
-ELLIPSOID_TABLE = ELLIPSOID[ELLIPSOID.index("[ellipsoid]"):ELLIPSOID.index("[[contact]]")]
+SPHERE = (EXAMPLES / "sphere_six_fingers.toml").read_text().replace(
+    "[outline]\nsphere = {centre = [0.0, 0.0, 0.0], radius = 25.0}   # [mm]\n", TABLE)
+ELLIPSOID = (EXAMPLES / "ellipsoid_six_flat.toml").read_text()
 
 
 def test_the_examples_give_their_ellipsoid():
     for name in ("ellipsoid_six_pointed", "ellipsoid_six_flat", "ellipsoid_four_flat"):
         assert grasp_file.read_grasp_file(EXAMPLES / f"{name}.toml").ellipsoid.semi_axes == (
             40.0, 30.0, 20.0)
-    assert grasp_file.read_grasp_file(EXAMPLES / "sphere_six_fingers.toml").ellipsoid.axes == (
-        (1.0, 0.0, 0.0), (0.0, 1.0, 0.0), (0.0, 0.0, 1.0))
+    sphere = grasp_file.read_grasp_file(EXAMPLES / "sphere_six_fingers.toml")
+    assert sphere.outline.kind == "sphere" and sphere.ellipsoid.semi_axes == (25.0,) * 3
+    assert np.array_equal(sphere.ellipsoid.axes, np.eye(3))
 
 
 @pytest.mark.parametrize("old, new, field, phrase", [
-    (TABLE, TABLE.replace("25.0, 25.0, 25.0", "25.0, -25.0, 25.0"), "ellipsoid.semi_axes",
-     "3 finite positive numbers"),
-    (TABLE, TABLE.replace("25.0, 25.0, 25.0", "25.0, 25.0"), "ellipsoid.semi_axes",
+    (TABLE, TABLE.replace("25.0, 25.0, 25.0", "25.0, -25.0, 25.0"), "outline.ellipsoid",
+     "semi_axes must be 3 finite numbers > 0"),
+    (TABLE, TABLE.replace("25.0, 25.0, 25.0", "25.0, 25.0"), "outline.ellipsoid",
      "got 2 values"),
-    (TABLE, TABLE + "axes = [[1, 0, 0], [0, 1, 0], [0, 0.1, 1]]\n", "ellipsoid.axes",
+    (TABLE, TABLE + "axes = [[1, 0, 0], [0, 1, 0], [0, 0.1, 1]]\n", "outline.ellipsoid",
      "orthonormal"),
-    (TABLE, TABLE + "center = [0, 0, 0]\n", "ellipsoid.center", "did you mean 'centre'"),
+    (TABLE, TABLE + "center = [0, 0, 0]\n", "outline.ellipsoid", "did you mean 'centre'"),
     # Off the surface by 1e-3 mm, 4e-5 of 25 mm (the tolerance 1e-5).
-    (TABLE, TABLE + "centre = [0.001, 0.0, 0.0]\n", "contact 1: point", "mm off the"),
+    (TABLE, TABLE + "centre = [0.001, 0.0, 0.0]\n", "contact 1: point",
+     "but the outline's (ellipsoid) there is [25.001, 0, 0]"),
     ("normal = [0.0, -1.0, 0.0]", "normal = [0.001, -1.0, 0.0]", "contact 3: normal",
-     "rad from the [ellipsoid]'s inward normal"),
+     "the outline's (ellipsoid) there is [0, -1, 0] (off by 0.001"),
     ("object_radius = 25.0\nstiffness = 30.0\npreload = 3.0\n\n[[contact]]\npoint = [0.0, -25.0",
      "object_radius = 25.01\nstiffness = 30.0\npreload = 3.0\n\n[[contact]]\npoint = [0.0, -25.0",
-     "contact 3: object_radii", "the [ellipsoid]'s there are"),
+     "contact 3: object_radius", "is 25.01, but the outline's (ellipsoid) there is [25, 25]"),
 ])
 def test_a_bad_ellipsoid_table_is_one_line_naming_the_field(tmp_path, old, new, field, phrase):
     assert old in SPHERE
@@ -50,13 +53,16 @@ def test_a_bad_ellipsoid_table_is_one_line_naming_the_field(tmp_path, old, new, 
 def test_a_wrong_principal_direction_is_refused(tmp_path):
     text = ELLIPSOID.replace("object_direction = [0.0, 0.0, 1.0]   # tangent along the first "
                              "radius", "object_direction = [-0.5, 0.866025403784, 0.0]", 1)
-    with pytest.raises(grasp_file.GraspFileError, match="contact 1: object_direction: is 90 "):
+    with pytest.raises(grasp_file.GraspFileError,
+                       match=r"contact 1: object_direction: is \[-0.5, 0.8660254, 0\], but "
+                             r"the outline's \(ellipsoid\) there is \[0, 0, 1\]"):
         grasp_file.read_grasp_file(write(tmp_path, text))
 
 
 def test_a_planar_file_refuses_the_table(tmp_path):
     text = (EXAMPLES / "fig1_ffp_r50.toml").read_text() + "\n" + TABLE
-    with pytest.raises(grasp_file.GraspFileError, match="ellipsoid: is for spatial files only"):
+    with pytest.raises(grasp_file.GraspFileError,
+                       match="outline.ellipsoid: is a spatial shape: a planar file gives"):
         grasp_file.read_grasp_file(write(tmp_path, text))
 
 

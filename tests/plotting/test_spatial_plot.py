@@ -13,7 +13,6 @@ from matplotlib.text import Text
 
 from graspnb import assess_many, plotting
 from graspnb.grasp_file import read_grasp_file
-from graspnb.grasp_file._outputs import _ellipsoid_points
 from graspnb.model.spatial import SpatialGraspArray
 from graspnb.studies import paper
 
@@ -27,10 +26,9 @@ def close_figures():
 
 
 def example(name):
-    """An example file's grasp, verdict and ``[ellipsoid]`` surface (None without one)."""
+    """An example file's grasp, verdict and outline's surface points (None without one)."""
     loaded = read_grasp_file(EXAMPLES / f"{name}.toml")
-    e = loaded.ellipsoid
-    outline = None if e is None else _ellipsoid_points(e.semi_axes, e.axes, e.centre)
+    outline = None if loaded.outline is None else loaded.outline.boundary_points(1500)
     return loaded.grasps, assess_many(loaded.grasps), outline
 
 
