@@ -114,7 +114,8 @@ from ._report import analyze, format_critical, format_report
 __all__ = [
     "CRITICAL_FIELDS", "DEFAULT_EQUILIBRIUM_TOLERANCE", "FIELDS", "FRICTION_FIELDS",
     "GEOMETRY_TOLERANCE", "MAX_CONTACTS", "OUTLINE_FIELDS", "PLACEMENT_FIELDS",
-    "PLOT_SUFFIXES", "SPATIAL_CRITICAL_FIELDS", "SPATIAL_FIELDS", "TOP_LEVEL", "UNITS", "CriticalNotFound", "GraspFile", "GraspFileError",
+    "PLOT_SUFFIXES", "SPATIAL_CRITICAL_FIELDS", "SPATIAL_FIELDS", "TOP_LEVEL", "UNITS",
+    "CriticalNotFound", "GraspFile", "GraspFileError",
     "analyze", "balance", "corrected_text", "critical", "default_bracket", "estimate_seconds",
     "format_critical", "format_report", "parse_grasp", "plot", "read_grasp_file", "simulate",
 ]
