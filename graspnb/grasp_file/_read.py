@@ -435,9 +435,12 @@ def _planar_grasps(parsed, path, tolerance) -> GraspArray:
         ka, kb = (float(v) for v in curvature_from_radius([rho_a, rho_b]))
         try:
             contacts.append(Contact(c.point, c.normal, ka, kb, c.stiffness, c.preload))
-        except ValueError as err:  # pragma: no cover - every field was checked
-            raise GraspFileError(path, str(err), i) from None
-    return Grasp(contacts, tolerance).as_array()
+        except ValueError as err:  # a position past the model's bound, say
+            raise GraspFileError(path, str(err), i, "point") from None
+    try:
+        return Grasp(contacts, tolerance).as_array()
+    except ValueError as err:  # contacts too close together for float64
+        raise GraspFileError(path, str(err), f"1-{len(contacts)}", "point") from None
 
 
 def _spatial_grasps(parsed, path, tolerance) -> SpatialGraspArray:
@@ -466,8 +469,8 @@ def _spatial_grasps(parsed, path, tolerance) -> SpatialGraspArray:
                                  object_radii[None], np.array([[c.stiffness for c in parsed]]),
                                  np.array([[c.preload for c in parsed]]), finger_axis[None],
                                  object_axis[None], tolerance)
-    except ValueError as err:  # pragma: no cover - every field was checked above
-        raise GraspFileError(path, str(err)) from None
+    except ValueError as err:  # positions past the model's bounds
+        raise GraspFileError(path, str(err), f"1-{len(parsed)}", "point") from None
 
 
 def _outline_table(data, path):

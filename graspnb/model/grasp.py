@@ -184,6 +184,12 @@ def _first_bad(mask) -> tuple:
     return tuple(int(i) for i in np.argwhere(mask)[0])
 
 
+#: Contact points farther than this from O [mm] are refused: the verdict's terms hold their
+#: squares (the moments of the springs about O), which overflow float64 beyond about 1e154.
+MAX_POSITION = 1e150
+#: Contacts closer together than this [mm] (their RMS distance from their centroid) are
+#: refused: a turn's unit is that length, and its reciprocal squared overflows float64.
+MIN_SIZE = 1e-100
 #: Preloads below this [N] (but above 0) underflow in the products of the balance and of
 #: Eq. 5 (the smallest normal float is 2.2e-308); give forces in a smaller unit instead.
 SMALLEST_PRELOAD = 1e-290
@@ -194,7 +200,8 @@ def _one_contact_is_fine(position, direction, stiffness, preload) -> bool:
     p = [float(v) for v in position.ravel()]
     n = [float(v) for v in direction.ravel()]
     k, f = float(stiffness.ravel()[0]), float(preload.ravel()[0])
-    return (all(math.isfinite(v) for v in p + n) and max(abs(n[0]), abs(n[1])) > 0
+    return (all(math.isfinite(v) and abs(v) <= MAX_POSITION for v in p)
+            and all(math.isfinite(v) for v in n) and max(abs(n[0]), abs(n[1])) > 0
             and k >= 0 and math.isfinite(f) and (f == 0 or f >= SMALLEST_PRELOAD))
 
 
@@ -215,6 +222,21 @@ def checked_common(position, direction, stiffness, preload, single: bool = False
         if bad.any():
             i = _first_bad(bad)
             raise ValueError(f"{name}{at(i)} must be {d} finite numbers, got {array[i].tolist()}")
+    far = np.max(np.abs(position), axis=-1) > MAX_POSITION
+    if far.any():
+        i = _first_bad(far)
+        raise ValueError(f"position{at(i)} = {position[i].tolist()} is more than "
+                         f"{MAX_POSITION:g} mm from O: the squares of the positions overflow "
+                         "float64; give the grasp in a larger unit, or nearer O")
+    if position.shape[1] > 1:
+        length = centroid_and_length(position)[1]
+        tiny = length < MIN_SIZE
+        if tiny.any():
+            i = int(np.flatnonzero(tiny)[0])
+            raise ValueError(f"position{'' if single else f'[{i}]'}: the contacts lie within "
+                             f"{length[i]:.3g} mm of their centroid, less than {MIN_SIZE:g} mm: "
+                             "a turn's unit is that length, and its square's reciprocal "
+                             "overflows float64; give the grasp in a smaller unit")
     big = np.max(np.abs(direction), axis=-1, keepdims=True)
     if not np.all(big > 0):
         raise ValueError(f"direction{at(_first_bad(big[..., 0] == 0))} must be a non-zero "
@@ -263,7 +285,14 @@ def centroid_and_length(position) -> tuple:
     [mm] (1 mm where all coincide), for points of any dimension d, shape (m, n, d)."""
     position = np.asarray(position, dtype=float)
     centroid = position.mean(axis=1)
-    length = np.sqrt(np.mean(np.sum((position - centroid[:, None]) ** 2, axis=-1), axis=1))
+    arm = position - centroid[:, None]
+    big = np.max(np.abs(arm), axis=(1, 2))
+    if np.all((big == 0) | ((big > 1e-100) & (big < 1e100))):
+        length = np.sqrt(np.mean(np.sum(arm**2, axis=-1), axis=1))
+    else:  # squares of huge or tiny arms would overflow or underflow: scale them first
+        safe = np.where(big > 0, big, 1.0)
+        length = safe * np.sqrt(np.mean(np.sum((arm / safe[:, None, None]) ** 2, axis=-1),
+                                        axis=1))
     return centroid, np.where(length > 0, length, 1.0)
 
 

@@ -28,15 +28,20 @@ def moved_text(path, shift=0.0, degrees=0.0, unit=1.0) -> str:
     """The grasp file at ``path`` turned by ``degrees``, shifted by ``shift`` [mm] along
     every axis and written in a length unit ``1 / unit`` mm (unit 1000: micrometres):
     positions and radii times ``unit``, stiffness divided by it, preloads kept. Its
-    ``[outline]`` is left out (a drawing is not needed here)."""
+    planar ``[outline]`` is left out (a drawing is not needed here); a spatial file's
+    ellipsoid or sphere is written as an ``[ellipsoid]`` table, moved with the grasp."""
     with open(path, "rb") as handle:
         data = tomllib.load(handle)
     d = len(data["contact"][0]["point"])
     R, offset = _rotation(degrees, d), np.full(d, float(shift))
     lines = [f"{key} = {_value(data[key])}" for key in ("name", "equilibrium_tolerance")
              if key in data]
-    if "ellipsoid" in data:
-        e = data["ellipsoid"]
+    shape = data.get("outline", {})
+    if "sphere" in shape:
+        shape = {"ellipsoid": {"semi_axes": [shape["sphere"]["radius"]] * 3,
+                               "centre": shape["sphere"].get("centre", [0.0, 0.0, 0.0])}}
+    e = data.get("ellipsoid", shape.get("ellipsoid"))
+    if e is not None:
         axes = np.array(e.get("axes", np.eye(3))) @ R.T
         centre = R @ np.array(e.get("centre", [0.0, 0.0, 0.0])) + offset
         lines += ["[ellipsoid]", f"semi_axes = {_value(np.array(e['semi_axes']) * unit)}",
