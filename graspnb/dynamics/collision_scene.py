@@ -171,7 +171,7 @@ class FingerShape:
 
 
 def contact_kinds(contact: Contact, i: int) -> tuple[str, str]:
-    """The finger's and the object's kind in words (:func:`graspnb.model.curvature.tip_word`,
+    """The finger's and the object's kind in words (:data:`graspnb.model.curvature.TIP_WORDS`,
     :data:`~graspnb.model.curvature.OBJECT_WORDS`): convex ones only."""
     finger, obj = (str(k) for k in curvature_kind([contact.finger_curvature,
                                                    contact.object_curvature]))

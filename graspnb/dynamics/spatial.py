@@ -58,7 +58,7 @@ import mujoco.rollout
 import numpy as np
 
 from .. import _validate
-from ..model.curvature import tip_word
+from ..model.curvature import tip_kind
 from ..model.spatial import COORDINATES, SpatialGraspArray
 from .base import (
     RunTooLong,
@@ -292,7 +292,7 @@ def _tip(radii, index) -> str:
     if r1 != r2:
         raise ValueError(f"finger_radii[{index}] must be two equal radii (a sphere, 0 pointed, "
                          f"inf flat): MuJoCo has no tip with two radii, got {[r1, r2]}")
-    kind = tip_word(r1)
+    kind = tip_kind(r1)
     if kind == "concave":
         raise ValueError(f"finger_radii[{index}] must not be negative (a concave tip): MuJoCo's "
                          f"geoms are convex, got {r1}")

@@ -9,6 +9,7 @@ import numpy as np
 
 from .._writing import output_path, write_atomic
 from ..dynamics.margin import TURN
+from ..model.curvature import tip_kind
 from ._read import GraspFile, GraspFileError
 
 #: Formats ``--plot`` writes, by suffix.
@@ -269,7 +270,7 @@ def simulate_spatial(grasp_file, stable: bool | None = None, status: str | None 
            "steps": found.steps + turned[0].steps, "seconds": seconds + turned[1],
            "unit": "1/ms^2", "model": "mujoco"}
     out |= _frame_check(simulated, turned[3], turned[0].eigenvalue)
-    pointed = radii[:, 0] == 0
+    pointed = np.array([tip_kind(r) == "pointed" for r in radii])
     if pointed.any():
         r = settings.pointed_radius / scale  # the scene's sphere, in the file's unit
         verdict = assess_many(grasp.replace(finger_radii=np.where(

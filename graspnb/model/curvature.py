@@ -52,15 +52,26 @@ def curvature_kind(curvature) -> np.ndarray:
     return surface_kind(radius_from_curvature(curvature))
 
 
-def tip_word(radius) -> str:
-    """A finger's tip in words: ``'pointed'``, ``'round'``, ``'flat'`` or ``'concave'``.
+#: What a finger tip is, by its radius or its two principal radii (:func:`tip_kind`).
+TIP_KINDS = ("pointed", "edge", "round", "flat", "concave")
 
-    One radius [mm], or a tip's two principal radii: equal ones are that kind (a sphere
-    for ``'round'``), unequal ones are named by both (``'round/flat'``, say, a cylinder).
+
+def tip_kind(radius) -> str:
+    """A finger's tip in words, one of :data:`TIP_KINDS`.
+
+    From one radius [mm], or a spatial tip's two principal radii: ``'concave'`` if a radius
+    is negative, ``'pointed'`` if every radius is 0, ``'flat'`` if every one is ``inf``,
+    ``'edge'`` if one is 0 and the other not (sharp across one direction only), else
+    ``'round'`` (a sphere, a barrel, or a cylinder when one radius is ``inf``).
     """
-    kinds = [TIP_WORDS[str(k)] for k in np.ravel(surface_kind(radius))]
-    return kinds[0] if len(set(kinds)) == 1 else "/".join(kinds)
-
+    kinds = {str(k) for k in np.ravel(surface_kind(radius))}
+    if "concave" in kinds:
+        return "concave"
+    if kinds == {"sharp"}:
+        return "pointed"
+    if kinds == {"flat"}:
+        return "flat"
+    return "edge" if "sharp" in kinds else "round"
 
 
 def checked_radii(radius, name: str) -> np.ndarray:

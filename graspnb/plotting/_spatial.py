@@ -16,6 +16,7 @@ from matplotlib.path import Path
 from matplotlib.transforms import Bbox
 
 from ..dynamics.geometry import convex_hull
+from ..model.curvature import tip_kind
 from ..model.grasp import centroid_and_length
 from ..model.spatial import SpatialGraspArray
 from ._figures import (
@@ -126,25 +127,6 @@ def _view_basis(name: str):
 
 # ---------------------------------------------------------------------------------------
 # Geometry in 3-D [mm], frame O
-
-
-def _finger_kind(radii) -> str:
-    """The kind of a spatial finger tip from its two principal radii [mm].
-
-    ``'concave'`` if a radius is negative, ``'pointed'`` if both are 0, ``'flat'`` if both
-    are ``inf``, ``'edge'`` if one is 0 (sharp across one direction only), else
-    ``'round'`` (a sphere, or a cylinder when one radius is ``inf``).
-    """
-    r = np.asarray(radii, dtype=float)
-    if np.any(r < 0):
-        return "concave"
-    if np.all(r == 0):
-        return "pointed"
-    if np.all(np.isinf(r)):
-        return "flat"
-    if np.any(r == 0):
-        return "edge"
-    return "round"
 
 
 def _tangent(axis, normal, fallback):
@@ -303,7 +285,7 @@ class _Scene:
         frames = grasps.frames()[index]
         self.n = len(self.position)
         self.finger_radii = grasps.finger_radii[index]
-        self.kinds = [_finger_kind(r) for r in self.finger_radii]
+        self.kinds = [tip_kind(r) for r in self.finger_radii]
         self.finger_axis = [_tangent(a, d, f[:, 0]) for a, d, f in zip(
             grasps.finger_axis[index], self.direction, frames, strict=True)]
         object_axis = [_tangent(a, d, f[:, 0]) for a, d, f in zip(
