@@ -22,9 +22,13 @@ import numpy as np
 
 from .definiteness import definiteness
 from .grasp import Grasp, GraspArray, Grasps
+from .unloaded import check_size, piecewise, take
+from .words import STABLE_STATUSES, STATUSES, UNDECIDED, VERDICT_WORDS
 
-#: Status of a verdict; ``stable`` is True for the first two.
-STATUSES = ("stable", "immobilised", "unstable", "marginal", "undetermined")
+__all__ = ["STABLE_STATUSES", "STATUSES", "UNDECIDED", "VERDICT_WORDS", "ReducedStiffness",
+           "Stability", "StabilityArray", "assess_many", "assess_stability", "assess_variants",
+           "is_stable", "reason_text", "reduced_stiffness", "reduced_stiffness_symbolic",
+           "threshold_symbolic"]
 
 
 @dataclass(frozen=True)
@@ -64,12 +68,18 @@ class StabilityArray:
     status : numpy.ndarray of str, shape (m,)
         One of :data:`STATUSES`.
     stable : numpy.ndarray of bool, shape (m,)
-        ``status`` is ``'stable'`` or ``'immobilised'``.
+        ``status`` is one of :data:`STABLE_STATUSES`.
     dof : numpy.ndarray of int, shape (m,)
-        First-order degrees of freedom left by the rigid contacts.
+        First-order degrees of freedom left by the rigid contacts (the loaded ones; those
+        at zero preload are one-sided, see :func:`assess_many`; at second order, the
+        motions that the rigid contacts leave free to first order).
     margin : numpy.ndarray, shape (m,)  [N/mm]
-        Smallest eigenvalue of the stiffness per mm of RMS contact displacement
-        (``inf`` when immobilised).
+        The least stiffness of the grasp per mm of RMS contact displacement over the
+        motions it can make: the smallest eigenvalue of the stiffness, or, with contacts
+        at zero preload, the minimum of the piecewise-quadratic energy's form on the unit
+        sphere of its allowed motions (``inf`` when immobilised, at first or second
+        order). Never positive unless ``stable``: a marginal verdict (zero to rounding)
+        has margin 0 where its smallest eigenvalue came out above 0.
     relative_margin : numpy.ndarray, shape (m,)
         Smallest eigenvalue of the equilibrated, dimensionless stiffness that
         decides the verdict (``inf`` when immobilised). Its sign is the same in
@@ -80,13 +90,27 @@ class StabilityArray:
         Rounding bound on ``relative_margin``: within it the verdict is ``marginal``.
     eigenvalues : numpy.ndarray, shape (m, d)  [N/mm]
         Ascending, ``nan`` past ``dof``; d = 3 for planar grasps, 6 for spatial ones
-        (:class:`graspnb.model.spatial.SpatialGraspArray`).
+        (:class:`graspnb.model.spatial.SpatialGraspArray`). With contacts at zero
+        preload: those of the face of the piecewise energy on which the margin lies (the
+        first is the margin; ``nan`` past that face's dimension); decided at second
+        order: 0 (no first-order stiffness on the free motions).
     modes : numpy.ndarray, shape (m, d, d)
         Matching motions about O as columns, each of 1 mm RMS contact displacement,
         ``nan`` past ``dof``: ``(dx [mm], dy [mm], dtheta [rad])`` in the plane,
         ``(dx, dy, dz [mm], phi_x, phi_y, phi_z [rad])`` in space.
     unloaded : numpy.ndarray of bool, shape (m, n)
         Contacts with zero preload (free to separate).
+    pressed : numpy.ndarray of bool, shape (m, n)
+        Unloaded contacts that the least stiff motion (``modes[:, :, 0]``) presses.
+    order : numpy.ndarray of int, shape (m,)
+        The order that decided: 1 (the stiffness), 2 (the contacts' curvature).
+    curvature : numpy.ndarray, shape (m,)  [1/mm]
+        Second order: the smallest curvature stiffness on the free motions [N/mm per N]
+        of the best balance of contact forces, 1 N in all (``nan`` where not tested).
+    free_left : numpy.ndarray of int, shape (m,)
+        Second order: free motions that no balance of contact forces holds.
+    note : numpy.ndarray of str, shape (m,)
+        Why an ``undetermined`` verdict is one (empty otherwise).
     """
 
     status: np.ndarray
@@ -98,6 +122,11 @@ class StabilityArray:
     eigenvalues: np.ndarray
     modes: np.ndarray
     unloaded: np.ndarray
+    pressed: np.ndarray
+    order: np.ndarray
+    curvature: np.ndarray
+    free_left: np.ndarray
+    note: np.ndarray
 
     def __len__(self):
         return self.status.shape[0]
@@ -129,12 +158,20 @@ def assess_many(grasps: Grasps, spectrum: bool = True) -> StabilityArray:
        conditioning of the data, plus any asymmetry left by preloads that
        balance only to the equilibrium tolerance.
     4. A contact with zero preload can separate, so it is not the two-sided
-       spring of the linear model. Leaving such contacts out gives a stiffness
-       that the real grasp exceeds in every direction: if that is positive
-       definite the grasp is stable. If K with them is not, it is not stable.
-       With one such contact the even quadratic form makes the first test
-       exact; with two or more, a grasp between the two is *undetermined* by
-       the linear model.
+       spring of the linear model: it resists only being pressed, and a rigid one
+       is a one-sided constraint. The energy is then piecewise quadratic, and
+       :func:`graspnb.model.unloaded.piecewise` decides it exactly, for any number
+       of such contacts: stable when it is positive on every motion the grasp can
+       make, unstable when it is negative on one, marginal when its least value is
+       zero to rounding; ``margin`` is that least value per mm of RMS contact
+       motion. Past :data:`graspnb.model.unloaded.MAX_FACES` faces in a batch it is
+       refused up front (``ValueError``, with the estimate).
+    5. Where that least value is zero because the rigid contacts leave motions on
+       which the grasp has no stiffness at all (every contact rigid and without
+       preload, say), the contacts' curvature decides (Rimon and Burdick's second
+       order): *immobilised at second order* when some balance of contact forces
+       makes the preload-driven stiffness positive definite on those motions, else
+       marginal or unstable by the sign of the best balance's.
 
     In space (:class:`graspnb.model.spatial.SpatialGraspArray`) the steps are the same in
     six coordinates: translations and :math:`\mathbf{J}^{1/2}` times rotations about the
@@ -204,38 +241,34 @@ def assess_variants(variants, spectrum: bool = True) -> list:
 
 def _assess(grasps: Grasps, spectrum: bool, shared) -> StabilityArray:
     grasps.check_equilibrium()
-    return combine_unloaded(lambda active, first: definiteness(
-        grasps, active, spectrum, shared if first else None), grasps.preload)
-
-
-def combine_unloaded(run, preload) -> StabilityArray:
-    """The verdicts with every contact, and without the unloaded ones where that decides.
-
-    Step 4 of :func:`assess_many`, for planar and spatial grasps alike. ``run(active,
-    first)`` returns :class:`graspnb.model.definiteness.Verdicts` with the contacts where
-    ``active`` (m, n); ``first`` is True for the call with every contact.
-    """
-    v = run(np.ones(preload.shape, dtype=bool), True)
-    status, dof, margin, low, tol = v.status, v.dof, v.margin, v.relative_margin, v.tolerance
-    values, modes = v.eigenvalues, v.modes
-    unloaded = preload == 0
-    some = unloaded.any(axis=1)
-    if some.any():
-        without = run(~unloaded, False)
-        holds = np.isin(without.status, ("stable", "immobilised"))
-        single = unloaded.sum(axis=1) == 1
-        fails = status == "unstable"
-        # Leaving them out is exact with one unloaded contact (see assess_many).
-        use = some & (holds | (single & ~fails))
-        status = np.where(use, without.status, status)
-        status = np.where(some & ~use & ~fails, "undetermined", status)
-        dof, margin, low, tol = (np.where(use, w, v) for w, v in zip(
-            (without.dof, without.margin, without.relative_margin, without.tolerance),
-            (dof, margin, low, tol), strict=True))
-        values = np.where(use[:, None], without.eigenvalues, values)
-        modes = np.where(use[:, None, None], without.modes, modes)
-    stable = np.isin(status, ("stable", "immobilised"))
-    return StabilityArray(status, stable, dof, margin, low, tol, values, modes, unloaded)
+    unloaded = grasps.preload == 0
+    some = np.flatnonzero(unloaded.any(axis=1))
+    if some.size:
+        check_size(grasps)  # refused before any work
+    v = definiteness(grasps, np.ones(unloaded.shape, dtype=bool), spectrum, shared)
+    m, n = unloaded.shape
+    out = {"status": v.status.astype(object), "dof": v.dof, "margin": v.margin,
+           "relative_margin": v.relative_margin, "tolerance": v.tolerance,
+           "eigenvalues": v.eigenvalues, "modes": v.modes,
+           "pressed": np.zeros((m, n), dtype=bool), "order": np.ones(m, dtype=int),
+           "curvature": np.full(m, np.nan), "free_left": np.zeros(m, dtype=int),
+           "note": np.full(m, "", dtype=object)}
+    if some.size:
+        exact = piecewise(take(grasps, some))
+        for name in out:
+            out[name][some] = getattr(exact, name)
+        if not spectrum:  # the verdict alone, as for the other grasps
+            held = np.isin(exact.status, ("immobilised", "immobilised at second order"))
+            out["margin"][some] = np.where(held, np.inf, np.nan)
+            out["eigenvalues"][some] = np.nan
+            out["modes"][some] = np.nan
+    status = out.pop("status").astype(str)
+    stable = np.isin(status, STABLE_STATUSES)
+    # A margin means what the report says: no verdict but a stable one has a positive one.
+    with np.errstate(invalid="ignore"):
+        out["margin"] = np.where(~stable & (out["margin"] > 0), 0.0, out["margin"])
+    out["note"] = out["note"].astype(str)
+    return StabilityArray(status=status, stable=stable, unloaded=unloaded, **out)
 
 
 def reduced_stiffness(grasp: Grasp) -> ReducedStiffness:
@@ -259,12 +292,13 @@ class Stability:
     Attributes
     ----------
     stable : bool
-        True when ``status`` is ``'stable'`` or ``'immobilised'``.
+        True when ``status`` is one of :data:`STABLE_STATUSES`.
     status : str
         One of :data:`STATUSES`: ``'immobilised'`` is first-order form closure
-        (the rigid contacts leave no motion); ``'marginal'`` is singular to
-        rounding; ``'undetermined'`` needs more than the linear model (two or
-        more contacts with zero preload, which can separate).
+        (the rigid contacts leave no motion); ``'immobilised at second order'`` is
+        Rimon and Burdick's (the contacts' curvature holds the motions the rigid
+        contacts leave free); ``'marginal'`` is zero to rounding; ``'undetermined'``
+        comes with its reason.
     reason : str
         Why, in words.
     eigenvalues : numpy.ndarray, shape (dof,)  [N/mm]
@@ -295,11 +329,21 @@ class Stability:
     relative_margin: float
     tolerance: float
     unloaded: tuple = ()
+    #: The least stiffness [N/mm] per mm of RMS contact displacement over the motions the
+    #: grasp can make (see :class:`StabilityArray`); by default the smallest eigenvalue.
+    margin: float = math.nan
+    #: Unloaded contacts (from 0) that the least stiff motion presses.
+    pressed: tuple = ()
+    #: The order that decided (1 or 2), and at second order the best curvature stiffness
+    #: [N/mm per N] and the free motions left (see :class:`StabilityArray`).
+    order: int = 1
+    curvature: float = math.nan
+    free_left: int = 0
 
-    @property
-    def margin(self) -> float:
-        """Smallest eigenvalue [N/mm] per mm of RMS contact displacement (inf when immobilised)."""
-        return float(self.eigenvalues[0]) if self.eigenvalues.size else math.inf
+    def __post_init__(self):
+        if math.isnan(self.margin):
+            object.__setattr__(self, "margin", float(self.eigenvalues[0])
+                               if self.eigenvalues.size else math.inf)
 
     @classmethod
     def from_verdicts(cls, verdicts: StabilityArray, index: int, rigid: int,
@@ -313,34 +357,74 @@ class Stability:
         dof, status = int(v.dof[i]), str(v.status[i])
         unloaded = tuple(int(j) for j in np.flatnonzero(v.unloaded[i]))
         modes, eigenvalues = v.modes[i][:, :dof], v.eigenvalues[i][:dof]
-        reason = reason_text(status, dof, float(v.margin[i]), modes[:, 0] if dof else None,
-                             unloaded, rigid, motion)
+        pressed = tuple(int(j) for j in np.flatnonzero(v.pressed[i]))
+        margin = float(v.margin[i])
+        extra = {"pressed": pressed, "order": int(v.order[i]),
+                 "curvature": float(v.curvature[i]), "free_left": int(v.free_left[i])}
+        reason = reason_text(status, dof, margin, modes[:, 0] if dof else None, unloaded,
+                             rigid, motion, note=str(v.note[i]), **extra)
         return cls(bool(v.stable[i]), status, reason, eigenvalues, modes, dof,
-                   float(v.relative_margin[i]), float(v.tolerance[i]), unloaded)
+                   float(v.relative_margin[i]), float(v.tolerance[i]), unloaded,
+                   margin if not math.isnan(margin) else math.inf, **extra)
+
+
+def _numbers(indices) -> str:
+    return ", ".join(str(i + 1) for i in indices)  # people count contacts from 1
 
 
 def reason_text(status, dof, margin, mode, unloaded, n_rigid,
-                motion: str = "(dx, dy, dtheta)") -> str:
-    """The one-line reason of a verdict (``unloaded``: contact indices from 0)."""
+                motion: str = "(dx, dy, dtheta)", *, pressed=(), order: int = 1,
+                curvature: float = math.nan, free_left: int = 0, note: str = "") -> str:
+    """The one-line reason of a verdict (``unloaded``, ``pressed``: contact indices from 0).
+
+    The other keywords are the fields of :class:`StabilityArray` of the same names.
+    """
     mode = (np.round(mode, 6) + 0.0).tolist() if mode is not None else None  # no -0.0
-    names = ", ".join(str(i + 1) for i in unloaded)  # people count contacts from 1
-    free = (f"unloaded contact(s) {names} (zero preload, free to separate) left out; "
-            if unloaded else "")
+    along = f"along the motion {motion} = {mode} about O"
+    if status == "undetermined":
+        return f"undetermined: {note}"
+    if order == 2:
+        free = (f"the {n_rigid} rigid contacts leave {dof} motion(s) free to first order, "
+                "with no stiffness on them; ")
+        if status == "immobilised at second order":
+            return (f"immobilised at second order: {free}balancing contact forces press a "
+                    "contact along every one of them through the curvature of the surfaces "
+                    "(Rimon and Burdick): the best balance's smallest curvature stiffness is "
+                    f"{curvature:.6g} N/mm per N of total contact force, so the grasp is "
+                    "stable for any large stiffness")
+        if status == "unstable":
+            return (f"unstable at second order: {free}every balance of the contact forces "
+                    f"leaves {free_left} of them with negative curvature stiffness (at best "
+                    f"{curvature:.3g} N/mm per N of total contact force), so any preload "
+                    f"would push the object away, {along}")
+        return (f"marginal at second order: {free}no balance of the contact forces gives "
+                f"{free_left} of them a positive curvature stiffness (at best "
+                f"{curvature:.3g} N/mm per N of total contact force, zero to rounding), "
+                f"{along}")
     if status == "immobilised":
         return (f"immobilised: the {n_rigid} rigid contacts leave no motion to first order "
                 "(first-order form closure), so the grasp is stable for any large stiffness")
+    if unloaded:
+        free = (f"unloaded contact(s) {_numbers(unloaded)} (zero preload) are one-sided: "
+                "they resist only being pressed, and the energy is piecewise quadratic; ")
+        presses = (f"pressing unloaded contact(s) {_numbers(pressed)}" if pressed else
+                   "pressing no unloaded contact")
+        if status == "stable":
+            return (f"{free}positive on every motion the grasp can make, on {dof} DOF "
+                    f"(least stiffness {margin:.6g} N/mm per mm of RMS contact motion, "
+                    f"{presses})")
+        if status == "unstable":
+            return (f"{free}not positive: stiffness {margin:.6g} N/mm < 0 {along}, "
+                    f"{presses}")
+        return (f"{free}marginal: its least stiffness is zero to rounding ({margin:.3g} "
+                f"N/mm) {along}, {presses}")
     if status == "stable":
-        return (f"{free}positive definite on {dof} DOF (smallest stiffness {margin:.6g} N/mm "
+        return (f"positive definite on {dof} DOF (smallest stiffness {margin:.6g} N/mm "
                 "per mm of RMS contact motion)")
     if status == "unstable":
-        return (f"{free}not positive definite: stiffness {margin:.6g} N/mm < 0 along the "
-                f"motion {motion} = {mode} about O")
-    if status == "marginal":
-        return (f"{free}marginal: K is singular to rounding (smallest stiffness {margin:.3g} "
-                f"N/mm, within what rounding can decide) along the motion {mode}")
-    return (f"undetermined: positive definite only while the unloaded contacts (counted from 1) "
-            f"{names} stay pressed, and they can separate (zero preload); the "
-            "linear model cannot decide")
+        return (f"not positive definite: stiffness {margin:.6g} N/mm < 0 {along}")
+    return (f"marginal: K is singular to rounding (smallest stiffness {margin:.3g} "
+            f"N/mm, within what rounding can decide) along the motion {mode}")
 
 
 def assess_stability(grasp) -> Stability:
