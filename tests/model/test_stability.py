@@ -174,8 +174,9 @@ def test_unloaded_contact_is_never_silently_stable():
     one = assess_stability(pinch_with_unloaded(+1))
     # Two-sided, the spring would hold y; one-sided, it lets the object go up.
     assert not one.stable and one.unloaded == (2,) and "unloaded" in one.reason
+    # From both sides, every motion along y presses one of them (found: 'undetermined').
     two = assess_stability(pinch_with_unloaded(+1, -1))
-    assert not two.stable and two.status == "undetermined" and two.unloaded == (2, 3)
+    assert two.stable and two.status == "stable" and two.unloaded == (2, 3)
 
 
 def test_a_free_motion_does_not_hide_an_unstable_one():
