@@ -244,7 +244,11 @@ def _tolerance(text: str) -> float:
 
 def _analyze_parser(sub):
     analyze = sub.add_parser(
-        "analyze", epilog=EPILOG, help="stability of a grasp written in a TOML file",
+        "analyze", help="stability of a grasp written in a TOML file",
+        epilog="verdicts: stable, immobilised, immobilised at second order, stable at fourth "
+               "order (these four are stable); unstable; marginal; neutral (symmetry); "
+               "undetermined (with its reason); with --critical, the values whose verdict "
+               "is neither stable nor unstable are called undecided (see README). " + EPILOG,
         description="The verdict of a grasp written in a TOML file, planar or spatial (points "
                     "of 3 components), any number of contacts: its margin, its least stable "
                     "motion, its stiffness matrix (3 x 3, or 6 x 6 in space) and, in the "

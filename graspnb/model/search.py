@@ -36,15 +36,20 @@ import numpy as np
 
 from .. import _validate
 from ..errors import NoAnswer
+from .words import STABLE_STATUSES, STATUSES
+from .words import UNDECIDED as UNDECIDED_WORD
 
 #: Codes of a verdict along a search.
 STABLE, UNSTABLE, UNDECIDED, EXCLUDED = 1, -1, 0, 2
-_KIND = {STABLE: "stable", UNSTABLE: "unstable", UNDECIDED: "undecided", EXCLUDED: "excluded"}
+_KIND = {STABLE: "stable", UNSTABLE: "unstable", UNDECIDED: UNDECIDED_WORD, EXCLUDED: "excluded"}
 _EPS = np.finfo(float).eps
 
 
 def verdict_codes(status) -> np.ndarray:
-    """Codes of verdicts: +1 stable or immobilised, -1 unstable, 0 marginal or undetermined.
+    """Codes of verdicts: +1 for every stable status, -1 unstable, 0 the rest.
+
+    The rest (marginal, undetermined, neutral) is what the search reports as
+    ``'undecided'``. The statuses are those of :data:`graspnb.model.words.STATUSES`.
 
     Parameters
     ----------
@@ -54,10 +59,19 @@ def verdict_codes(status) -> np.ndarray:
     Returns
     -------
     numpy.ndarray of int, same shape
+
+    Raises
+    ------
+    ValueError
+        A status that is not one of them (a new one must be given its code here).
     """
     status = np.asarray(status)
+    unknown = ~np.isin(status, STATUSES)
+    if unknown.any():
+        raise ValueError(f"unknown verdict status {status[unknown].ravel()[0]!r}: not one of "
+                         f"{', '.join(STATUSES)}")
     out = np.zeros(status.shape, dtype=int)
-    out[np.isin(status, ("stable", "immobilised"))] = STABLE
+    out[np.isin(status, STABLE_STATUSES)] = STABLE
     out[status == "unstable"] = UNSTABLE
     return out
 
