@@ -70,11 +70,10 @@ def contributions(array: Grasps, verdict) -> list[dict]:
             shares.append((float(congruence(motion, Gi)[0, 0]), spring))
     full = None
     if mode is not None:
-        # Unloaded contacts can separate; when the verdict left them out, so do their shares.
-        full = [g + s for g, s in shares]
-        without = [g + (0.0 if i in verdict.unloaded else s) for i, (g, s) in enumerate(shares)]
-        if abs(sum(without) - verdict.margin) < abs(sum(full) - verdict.margin):
-            full = without
+        # An unloaded contact adds its spring only where the motion presses it.
+        pressed = getattr(verdict, "pressed", ())
+        full = [g + (0.0 if i in verdict.unloaded and i not in pressed else s)
+                for i, (g, s) in enumerate(shares)]
     for i, row in enumerate(rows):
         row["least_stable_motion_share"] = full[i] if full is not None else None
     return [{"contact": i + 1, **row} for i, row in enumerate(rows)]

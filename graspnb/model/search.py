@@ -49,7 +49,8 @@ def verdict_codes(status) -> np.ndarray:
     """Codes of verdicts: +1 for every stable status, -1 unstable, 0 the rest.
 
     The rest (marginal, undetermined, neutral) is what the search reports as
-    ``'undecided'``. The statuses are those of :data:`graspnb.model.words.STATUSES`.
+    ``'undecided'``. The statuses are those of :data:`graspnb.model.words.STATUSES`, and
+    ``''`` (no verdict: a point outside the model, whose caller codes it itself) is 0.
 
     Parameters
     ----------
@@ -66,7 +67,7 @@ def verdict_codes(status) -> np.ndarray:
         A status that is not one of them (a new one must be given its code here).
     """
     status = np.asarray(status)
-    unknown = ~np.isin(status, STATUSES)
+    unknown = ~np.isin(status, STATUSES + ("",))
     if unknown.any():
         raise ValueError(f"unknown verdict status {status[unknown].ravel()[0]!r}: not one of "
                          f"{', '.join(STATUSES)}")

@@ -163,16 +163,18 @@ def _axis_grasps(axes, tip, preload, R=None):
     return ellipsoids.ellipsoid_grasp(axes, R, np.zeros((m, 3)), points, tip, 30.0, preload)
 
 
-def test_an_unloaded_contact_is_left_out_where_that_decides():
-    """Six fingers at the axis ends; one pair unloaded still balances."""
+def test_an_unloaded_pair_is_one_sided():
+    """Six fingers at the axis ends; one pair unloaded still balances. Along the long axis
+    one of its two fingers is always pressed, so that pair still holds the object there:
+    with flat fingers the grasp is stable (it was 'undetermined'); test_unloaded checks
+    each verdict against the exact energy."""
     axes = np.array([[30.0, 20.0, 12.0]] * 3)
     tips = np.array([[0.0] * 6, [np.inf] * 6, [5.0] * 6])
     preload = np.array([0.0, 0.0, 3.0, 3.0, 3.0, 3.0])
     v = assess_many(_axis_grasps(axes, tips, preload))
-    full = assess_many(_axis_grasps(axes, tips, 3.0))
     assert np.all(v.unloaded[:, :2]) and not v.unloaded[:, 2:].any()
-    # Unloaded, the pair on the long axis stops holding the object along it.
-    assert np.all(v.status != "stable") and full.stable.any()
+    assert v.status.tolist() == ["unstable", "stable", "unstable"]
+    assert np.all(v.margin[v.status == "unstable"] < 0)
 
 
 def test_a_sphere_leaves_its_rotations_free():

@@ -8,8 +8,8 @@ from pathlib import Path
 
 import numpy as np
 import pytest
-from scipy.optimize import minimize
 from exact_energy import expected_status, planar_check, spatial_check
+from scipy.optimize import minimize
 from unloaded_cases import families, planar
 
 from graspnb import Contact, Grasp, assess_stability
@@ -296,7 +296,7 @@ def test_no_verdict_changes_but_undecided_ones(sampled):
 
 def test_no_positive_margin_beside_a_verdict_that_is_not_stable(sampled):
     """Found: an exactly unstable grasp printed the margin +0.0194 beside 'undetermined'."""
-    for _, grasps, v in sampled:
+    for _, _, v in sampled:
         assert not np.any((v.margin > 0) & ~v.stable)
         assert np.all(np.isin(v.status, STATUSES))
         assert np.array_equal(v.stable, np.isin(v.status, STABLE_STATUSES))
