@@ -164,8 +164,10 @@ def assess_many(grasps: Grasps, spectrum: bool = True) -> StabilityArray:
        of such contacts: stable when it is positive on every motion the grasp can
        make, unstable when it is negative on one, marginal when its least value is
        zero to rounding; ``margin`` is that least value per mm of RMS contact
-       motion. Past :data:`graspnb.model.unloaded.MAX_FACES` faces in a batch it is
-       refused up front (``ValueError``, with the estimate).
+       motion. A batch whose test is estimated above
+       :data:`graspnb.model.unloaded.MAX_SECONDS` (60 s: about 4 million faces of
+       the energy in the plane, 400,000 in space) is refused up front
+       (``ValueError``, with the estimate).
     5. Where that least value is zero because the rigid contacts leave motions on
        which the grasp has no stiffness at all (every contact rigid and without
        preload, say), the contacts' curvature decides (Rimon and Burdick's second

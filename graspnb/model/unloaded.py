@@ -65,12 +65,13 @@ from .grasp import Grasps, congruence
 _EPS = np.finfo(float).eps
 FREE, PRESSED, TOUCHING = 0, 1, 2
 
-#: Most faces (piece and touching contacts, per grasp, summed over the batch) examined at
-#: once; more is refused up front with the estimate. Eight unloaded springs on a spatial
-#: grasp are about 6,400 faces (about 0.3 s).
-MAX_FACES = 2_000_000
-#: Measured cost of one face in a batch [s] (about 25 us here, rounded up), for the estimate.
-SECONDS_PER_FACE = 5e-5
+#: Longest piecewise test accepted [s], estimated from the count of faces (a piece and its
+#: touching contacts, per grasp, summed over the batch); more is refused up front.
+MAX_SECONDS = 60.0
+#: Measured cost of one face in a batch [s], in the plane and in space (about 11 us and
+#: 125 us here, rounded up): eight unloaded springs on one spatial grasp are 6,432 faces,
+#: about 2 s; on one planar grasp, 3,072 faces, about 0.2 s.
+SECONDS_PER_FACE = {2: 1.5e-5, 3: 1.5e-4}
 #: Most cutting planes of the second-order test (each a linear programme of a few variables).
 MAX_CUTS = 200
 
@@ -146,24 +147,34 @@ def count_faces(u: int, r: int, d: int) -> int:
                for a in range(u + 1) for b in range(r + 1) if a + b < d)
 
 
-def check_size(grasps: Grasps) -> None:
-    """Refuse, with the estimate, a batch whose faces exceed :data:`MAX_FACES`."""
+def estimate_seconds(grasps: Grasps) -> float:
+    """About how long :func:`piecewise` takes on these grasps [s]."""
     unloaded = grasps.preload == 0
     rigid = grasps.rigid
     d = 3 if grasps.dimension == 2 else 6
     u = np.sum(unloaded & ~rigid, axis=1)
     r = np.sum(unloaded & rigid, axis=1)
     pairs, counts = np.unique(np.stack([u, r], 1), axis=0, return_counts=True)
-    total = sum(count_faces(int(a), int(b), d) * int(c) for (a, b), c in zip(
+    faces = sum(count_faces(int(a), int(b), d) * int(c) for (a, b), c in zip(
         pairs, counts, strict=True) if a + b)
-    if total > MAX_FACES:
+    return faces * SECONDS_PER_FACE[grasps.dimension]
+
+
+def check_size(grasps: Grasps) -> None:
+    """Refuse, with the estimate, a batch whose test would take over :data:`MAX_SECONDS`."""
+    seconds = estimate_seconds(grasps)
+    if seconds > MAX_SECONDS:
+        unloaded = grasps.preload == 0
+        d = 3 if grasps.dimension == 2 else 6
+        u = np.sum(unloaded & ~grasps.rigid, axis=1)
+        r = np.sum(unloaded & grasps.rigid, axis=1)
         worst = int(np.argmax(u + r))
         raise ValueError(
-            f"{total} faces of the piecewise energy to examine (grasp {worst} has "
-            f"{u[worst]} unloaded springs and {r[worst]} unloaded rigid contacts: "
-            f"{count_faces(int(u[worst]), int(r[worst]), d)} faces), about "
-            f"{total * SECONDS_PER_FACE:.0f} s, more than the {MAX_FACES} faces allowed "
-            "at once; give contacts at zero preload a preload, or fewer of them")
+            f"the piecewise test of the contacts at zero preload would take about "
+            f"{seconds:.0f} s, more than the {MAX_SECONDS:.0f} s allowed (grasp {worst} of "
+            f"{len(grasps)} has {u[worst]} unloaded springs and {r[worst]} unloaded rigid "
+            f"contacts: {count_faces(int(u[worst]), int(r[worst]), d)} faces of its "
+            "energy); give contacts at zero preload a preload, or assess fewer grasps at once")
 
 
 def _repeat(terms: Terms, rep) -> dict:
@@ -211,8 +222,8 @@ def piecewise(grasps: Grasps) -> UnloadedVerdicts:
     Parameters
     ----------
     grasps : GraspArray or SpatialGraspArray
-        In equilibrium, each with at least one contact at zero preload; at most
-        :data:`MAX_FACES` faces in all (:func:`check_size`).
+        In equilibrium, each with at least one contact at zero preload; estimated to take
+        at most :data:`MAX_SECONDS` (:func:`check_size`; ``ValueError`` otherwise).
 
     Returns
     -------

@@ -17,7 +17,7 @@ from graspnb.model.grasp import GraspArray
 from graspnb.model.potential import contact_overlap
 from graspnb.model.search import verdict_codes
 from graspnb.model.stability import STABLE_STATUSES, STATUSES, VERDICT_WORDS, assess_many
-from graspnb.model.unloaded import MAX_FACES, count_faces, face_states
+from graspnb.model.unloaded import MAX_SECONDS, count_faces, estimate_seconds, face_states
 from graspnb.studies import ellipsoids, paper
 from graspnb.studies.ellipsoid_potential import HeldEllipsoid
 
@@ -361,8 +361,8 @@ def test_faces_are_counted_and_too_many_refused():
                                  (-math.cos(a), -math.sin(a)), INF, 0.0, 30.0, 0.0)
                          for a in np.linspace(0, 6, 14)]
     grasps = GraspArray.from_grasps([Grasp(many)] * 400)
-    assert count_faces(14, 0, 3) * 400 > MAX_FACES
-    with pytest.raises(ValueError, match="faces allowed at once"):
+    assert estimate_seconds(grasps) > MAX_SECONDS
+    with pytest.raises(ValueError, match=r"would take about \d+ s, more than the 60 s"):
         assess_many(grasps)
 
 
