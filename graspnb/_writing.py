@@ -122,6 +122,9 @@ def check_target(target: Path, inputs=(), what: str = "output") -> Path:
         raise ValueError(f"{what}: {text} is not a regular file (nothing was written)")
     folder = real.parent
     if not folder.is_dir():
+        if target.is_symlink():
+            raise ValueError(f"{what}: {text} is a link to {real}, whose folder does not exist "
+                             "(nothing was written)")
         raise ValueError(f"{what}: the folder of {text} does not exist (nothing was written)")
     if real.exists() and _read_only(real):
         raise ValueError(f"{what}: {text} is read-only; make it writable or give another "

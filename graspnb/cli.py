@@ -142,6 +142,14 @@ def _preload(text: str) -> float:
     return value
 
 
+def _round_radius(text: str) -> float:
+    value = _number(text, "tip radius")
+    if not (math.isfinite(value) and value > 0):
+        raise argparse.ArgumentTypeError(f"each tip radius must be finite and > 0 [mm] "
+                                         f"(pointed and flat are always tried), got {text!r}")
+    return value
+
+
 def _radius(text: str) -> float:
     value = _number(text, "tip radius")
     if not (math.isfinite(value) and value >= 0):
@@ -361,7 +369,7 @@ def _survey_parser(sub):
                              "--tip-radii, --workers")
     survey.add_argument("--object", choices=FAMILIES, default=None,
                         help="with --paired: the objects' family (default smooth)")
-    survey.add_argument("--tip-radii", nargs="+", type=_radius, default=None, metavar="R",
+    survey.add_argument("--tip-radii", nargs="+", type=_round_radius, default=None, metavar="R",
                         help="with --paired: the round tips' radii [mm], between pointed and "
                              "flat (default 1 5 20)")
     survey.add_argument("--workers", type=_positive_int("workers", 1),
@@ -623,8 +631,13 @@ def _analyze(args) -> int:
         why = simulate_refusal(loaded)
         if why is not None:
             raise grasp_file.GraspFileError(args.file, why, field="--simulate")
-    if args.plot is not None:  # refuse a bad path before any work
+    if args.plot is not None:  # refuse a bad path, or a drawing too long, before any work
         from ._writing import output_path
+        from .grasp_file._outputs import plot_refusal
+
+        why = plot_refusal(loaded)
+        if why is not None:
+            raise grasp_file.GraspFileError(args.file, why, field="--plot")
 
         try:
             output_path(args.plot, [args.file], grasp_file.PLOT_SUFFIXES, "--plot")

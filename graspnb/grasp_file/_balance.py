@@ -16,6 +16,7 @@ from tomlkit.exceptions import TOMLKitError
 from tomlkit.items import Float
 
 from ..model.balance import balancing_preloads
+from ..model.grasp import MAX_PRELOAD
 from ._read import GraspFileError, parse_grasp
 
 _BOM = "\ufeff"
@@ -126,6 +127,12 @@ def balance(grasp_file, contact: int | None = None, preload: float | None = None
         if value is not None and not (isinstance(value, (int, float, np.floating))
                                       and math.isfinite(value) and value > 0):
             raise GraspFileError(path, f"must be finite and > 0 [N], got {value}", field=name)
+        largest = MAX_PRELOAD
+        if value is not None and value > largest:
+            raise GraspFileError(path, f"{value:g} N would give preloads above {MAX_PRELOAD:g} "
+                                 "N, which a grasp file refuses (their products overflow "
+                                 f"float64); give at most {largest:g} N, or forces in a larger "
+                                 "unit", field=name)
     if fix is None and total is None and not given.sum() > 0:
         raise GraspFileError(path, "every preload is 0: give --total F or --contact N "
                              "--preload F to set the scale", field="preload")

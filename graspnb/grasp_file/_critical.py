@@ -13,7 +13,7 @@ import re
 import numpy as np
 
 from ..errors import NoAnswer
-from ..model.search import Evaluation, search
+from ..model.search import Evaluation, TooManyChanges, search
 from ..model.stability import assess_many
 from ._read import GraspFile, GraspFileError
 
@@ -239,6 +239,10 @@ def _inside(interval) -> float:
     return 0.5 * (lo + hi)
 
 
+def _g(value: float) -> str:
+    return f"{value:g}"
+
+
 def estimate_seconds(grasp_file: GraspFile) -> float:
     """About how long a search on this file takes [s] (for refusing one up front)."""
     per_contact = SECONDS_PER_CONTACT * (SPATIAL_COST if grasp_file.spatial else 1.0)
@@ -291,8 +295,15 @@ def critical(grasp_file: GraspFile, text: str, bracket=None, xtol: float = 1e-12
     family = _Family(grasp_file, index, field)
     # A file's variants are one cheap batch: a dense grid (32 ratios per decade, 7.5 %
     # apart) costs little and misses fewer close pairs of changes.
-    found = search(family, (lo, hi), scale=family.scale(), special=family.special(),
-                   per_decade=32, xtol=xtol)
+    try:
+        found = search(family, (lo, hi), scale=family.scale(), special=family.special(),
+                       per_decade=32, xtol=xtol)
+    except TooManyChanges as err:  # a verdict at rounding's mercy: no answer, not bad input
+        raise CriticalNotFound(
+            f"{grasp_file.path}: --critical {text}: the verdict flips {err.count} times over "
+            f"the range searched ({_g(lo)} to {_g(hi)} {UNITS[field]}): the grasp is marginal "
+            "there, within rounding, so no value of the field decides it; give a narrower "
+            "--bracket to look for a change") from None
     unit = UNITS[field]
     result = {"parameter": text, **found.as_dict(unit),
               "excluded_reason": [family.why_excluded(_inside(i)) for i in found.excluded]}

@@ -296,6 +296,23 @@ def _agrees(simulated: str, stable: bool | None, status: str | None) -> bool | N
     return simulated == static
 
 
+#: The longest drawing allowed [s], by the estimate below; a larger one is refused first.
+MAX_PLOT_SECONDS = 120.0
+#: Measured cost of drawing one contact [s] (a quiet 2-core machine; 1,000 contacts took
+#: 14 s planar and 55 s spatial under a load of 9): its tip and surface in each view.
+PLOT_SECONDS_PER_CONTACT = {2: 4e-3, 3: 2e-2}
+
+
+def plot_refusal(grasp_file: GraspFile) -> str | None:
+    """Why ``--plot`` is refused before any work (a drawing estimated too long), or None."""
+    seconds = PLOT_SECONDS_PER_CONTACT[grasp_file.dimension] * grasp_file.n_contacts
+    if seconds <= MAX_PLOT_SECONDS:
+        return None
+    most = int(MAX_PLOT_SECONDS / PLOT_SECONDS_PER_CONTACT[grasp_file.dimension])
+    return (f"drawing {grasp_file.n_contacts} contacts would take about {seconds:.0f} s, more "
+            f"than the {MAX_PLOT_SECONDS:g} s allowed; at most about {most} contacts are drawn")
+
+
 def plot(grasp_file: GraspFile, path) -> str:
     """Draw the grasp, its tips and its least stable motion into a PNG, SVG or PDF file.
 
@@ -315,6 +332,9 @@ def plot(grasp_file: GraspFile, path) -> str:
     except ValueError as err:
         raise GraspFileError(grasp_file.path, str(err).removeprefix("--plot: "),
                              field="--plot") from None
+    why = plot_refusal(grasp_file)
+    if why is not None:
+        raise GraspFileError(grasp_file.path, why, field="--plot")
     import matplotlib
 
     matplotlib.use("Agg")  # a command-line process draws to a file, never to a window

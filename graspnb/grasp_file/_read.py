@@ -17,7 +17,7 @@ import numpy as np
 
 from ..model import outlines
 from ..model.curvature import curvature_from_radius, inside_model, why_outside
-from ..model.grasp import SMALLEST_PRELOAD, Contact, Grasp, GraspArray, Grasps
+from ..model.grasp import MAX_PRELOAD, SMALLEST_PRELOAD, Contact, Grasp, GraspArray, Grasps
 from ..model.spatial import (
     SpatialGraspArray,
     inside_model_array,
@@ -87,7 +87,7 @@ GEOMETRY_TOLERANCE = outlines.TOLERANCE
 TOP_LEVEL = ("contact", "name", "equilibrium_tolerance", "geometry_tolerance", "outline",
              "ellipsoid")
 #: Names of the net wrench's components, by dimension.
-WRENCH = {2: ("(F_x, F_y, M_O)", "N, N, N mm"),
+WRENCH = {2: ("(F_x, F_y, M)", "N, N, N mm"),
           3: ("(F_x, F_y, F_z, M_x, M_y, M_z)", "N, N mm")}
 
 
@@ -369,6 +369,10 @@ def _contact(table, path, number, d: int) -> _Parsed:
     if not (math.isfinite(preload) and preload >= 0):
         raise GraspFileError(path, f"must be {fields['preload']}, got {preload}", number,
                              "preload")
+    if preload > MAX_PRELOAD:
+        raise GraspFileError(path, f"{preload:g} N is more than {MAX_PRELOAD:g} N: its products "
+                             "with the radii and positions overflow float64; give forces in a "
+                             "larger unit", number, "preload")
     if 0 < preload < SMALLEST_PRELOAD:
         raise GraspFileError(path, f"{preload:g} N underflows: preloads between 0 and "
                              f"{SMALLEST_PRELOAD:g} N lose their digits in float64; give forces "
@@ -473,6 +477,23 @@ def _spatial_grasps(parsed, path, tolerance) -> SpatialGraspArray:
         raise GraspFileError(path, str(err), f"1-{len(parsed)}", "point") from None
 
 
+def not_in_equilibrium(grasps, path) -> GraspFileError:
+    """The error of a file whose preloads do not balance: the net wrench about the contacts'
+    centroid (what the residual measures) and what to do."""
+    d, n = grasps.dimension, grasps.n_contacts
+    wrench = ", ".join(f"{v:.6g}" for v in grasps.net_wrench("centroid")[0] + 0.0)
+    names, units = WRENCH[d]
+    hint = ("three lines of action must meet in one point (or be parallel), and "
+            if d == 2 and n == 3 else "")
+    return GraspFileError(
+        path, f"the preloads are not in equilibrium: net wrench {names} about the contacts' "
+        f"centroid = ({wrench}) {units}, relative residual "
+        f"{grasps.equilibrium_residual()[0]:.2e} > equilibrium_tolerance "
+        f"{grasps.equilibrium_tolerance:g}; {hint}the preloads must balance: "
+        f"`python -m graspnb balance {path}` prints preloads that do",
+        1 if n == 1 else f"1-{n}", "preload")
+
+
 def _outline_table(data, path):
     """The ``[outline]`` table's value, or a spatial file's ``[ellipsoid]`` as one (the
     older form of ``[outline] ellipsoid = {...}``); None without either."""
@@ -528,13 +549,27 @@ def _placed(table, path, number, d, outline, tolerance):
     except (ValueError, OverflowError) as err:
         raise GraspFileError(path, str(err), number, field) from None
     filled = {k: v for k, v in table.items() if k not in ("at", "vertex")}
+    if place.feature == "notch":
+        raise GraspFileError(path, "lands on a notch of the outline (a reflex vertex, a sharp "
+                             "concave corner), which has no radius in the model: no finger "
+                             "touching it is inside the model", number, field)
+    if "point" in table:  # given as well: it must be the place's
+        point = _vector(table["point"], path, number, "point",
+                        (FIELDS if d == 2 else SPATIAL_FIELDS)["point"], d)
+        gap = float(np.linalg.norm((np.asarray(point) - place.point) / outline.size))
+        if not gap <= tolerance:
+            raise GraspFileError(path, f"is {_shown(point)}, but {field} = {value!r} places the "
+                                 f"contact at {_shown(place.point)} (off by {gap:.3g} > "
+                                 f"geometry_tolerance {tolerance:g}); leave point out to take "
+                                 "the place's", number, "point")
     if place.normal is None:
         if "normal" not in table:
             cone = ", ".join(str([round(float(x), 6) + 0.0 for x in g])
                              for g in place.normal_cone)
-            raise GraspFileError(path, f"lands on a {place.feature} of the outline, which has "
-                                 f"no normal: give the contact's normal, a direction between "
-                                 f"the faces' inward normals {cone}", number, "normal")
+            article = "an" if place.feature[0] in "aeiou" else "a"
+            raise GraspFileError(path, f"lands on {article} {place.feature} of the outline, "
+                                 "which has no normal: give the contact's normal, a direction "
+                                 f"between the faces' inward normals {cone}", number, "normal")
         normal = _direction(table["normal"], path, number, "normal",
                             (FIELDS if d == 2 else SPATIAL_FIELDS)["normal"], d)
         try:
@@ -557,12 +592,19 @@ def _placed(table, path, number, d, outline, tolerance):
     return filled, (field, value, place)
 
 
-def _check_on_outline(outline, c: _Parsed, path, number, tolerance) -> None:
+def _check_on_outline(outline, c: _Parsed, path, number, tolerance, placed=False) -> None:
     """Refuse a contact whose point, normal or object radius (radii, direction) is not the
-    outline's there: one line naming the field, the value given and the outline's."""
+    outline's there: one line naming the field, the value given and the outline's.
+
+    ``placed``: the contact was placed with ``at`` or ``vertex`` and gave some of these
+    fields too (what it did not give is the place's, exactly)."""
     radii = c.obj[0][0] if outline.dimension == 2 else c.obj[0]
     direction = c.obj[1] if outline.dimension == 3 else None
     found = outline.check(c.point, c.normal, radii, direction, tolerance)
+    if found and found[0].field != "point" and outline.nearest(c.point).feature == "notch":
+        raise GraspFileError(path, "lies on a notch of the outline (a reflex vertex, a sharp "
+                             "concave corner), which has no radius in the model: no finger "
+                             "touching it is inside the model", number, "point")
     if found:
         first = found[0]
         field = "object_radius" if first.field == "object_radii" and c.obj[0][0] == c.obj[0][
@@ -573,8 +615,10 @@ def _check_on_outline(outline, c: _Parsed, path, number, tolerance) -> None:
         raise GraspFileError(path, f"is {_shown(given)}, but the outline's "
                              f"({outline.kind.replace('_', ' ')}) there is "
                              f"{_shown(first.on_outline)} (off by {first.error:.3g} > "
-                             f"geometry_tolerance {tolerance:g}); give the outline's value, or "
-                             "place the contact with at", number, field)
+                             f"geometry_tolerance {tolerance:g}); "
+                             + ("leave it out: the place gives the outline's" if placed else
+                                "give the outline's value, or place the contact with at"),
+                             number, field)
 
 
 def _shown(value) -> str:
@@ -668,22 +712,15 @@ def parse_grasp(text: str, path="<string>", equilibrium_tolerance=None,
         checked.append(table)
     parsed = [_contact(table, path, i, d) for i, table in enumerate(checked, start=1)]
     if outline is not None:
+        geometric = {"point", "normal", "object_radius", "object_radii", "object_direction"}
+        placed_given = {i: bool(geometric & set(tables[i - 1])) for i, *_ in placed}
         for i, c in enumerate(parsed, start=1):
-            _check_on_outline(outline, c, path, i, geometry)
+            if placed_given.get(i, True):  # a place's own values are exact
+                _check_on_outline(outline, c, path, i, geometry, i in placed_given)
     grasps = (_planar_grasps(parsed, path, tolerance) if d == 2 else
               _spatial_grasps(parsed, path, tolerance))
-    n = len(parsed)
     if require_equilibrium and not grasps.in_equilibrium()[0]:
-        wrench = ", ".join(f"{v:.6g}" for v in grasps.net_wrench()[0] + 0.0)
-        names, units = WRENCH[d]
-        hint = ("three lines of action must meet in one point (or be parallel), and "
-                if d == 2 and n == 3 else "")
-        raise GraspFileError(
-            path, f"the preloads are not in equilibrium: net wrench {names} about O = "
-            f"({wrench}) {units}, relative residual {grasps.equilibrium_residual()[0]:.2e} > "
-            f"equilibrium_tolerance {tolerance:g}; {hint}the preloads must balance: "
-            f"`python -m graspnb balance {path}` prints preloads that do",
-            "1" if n == 1 else f"1-{n}", "preload")
+        raise not_in_equilibrium(grasps, path)
     friction = [c.friction for c in parsed]
     sticking = tuple(f[0] for f in friction) if any(f[0] for f in friction) else ()
     return GraspFile(

@@ -7,7 +7,7 @@ import math
 import numpy as np
 
 from ..model.contributions import contributions
-from ._read import GraspFile
+from ._read import GraspFile, not_in_equilibrium
 
 #: The units of the report's numbers, by dimension.
 REPORT_UNITS = {
@@ -58,8 +58,16 @@ def analyze(grasp_file: GraspFile) -> dict:
     contacts placed on the outline with ``at`` or ``vertex``: the place's feature, point,
     normal and object radius or radii, filled in exactly) and ``units``.
     Contacts are numbered from 1.
+
+    Raises
+    ------
+    GraspFileError
+        If the file's preloads do not balance (a file read with
+        ``require_equilibrium=False``: balance it first, :func:`graspnb.grasp_file.balance`).
     """
     grasps = grasp_file.grasps
+    if not grasps.in_equilibrium()[0]:  # a file read with require_equilibrium=False
+        raise not_in_equilibrium(grasps, grasp_file.path)
     verdict = grasp_file.verdict()
     array = grasp_file.with_friction(grasps)
     mode = verdict.modes[:, 0].tolist() if verdict.dof else None

@@ -355,11 +355,6 @@ def _up(x: float) -> str:
     return f"{math.ceil(x / unit * (1 - 1e-12)) * unit:.2g}"
 
 
-def _digits(spacing: float) -> int:
-    """Decimals that print points ``spacing`` mm apart as different points."""
-    return max(1, min(15, 1 - math.floor(math.log10(max(spacing, 1e-15)))))
-
-
 def _three_lines(p, unit, eps, space) -> str:
     """Why three planar lines of action do not balance, never contradicting the rank."""
     length = math.sqrt(float(np.mean(np.sum((p - p.mean(axis=0)) ** 2, axis=1)))) or 1.0
@@ -375,8 +370,13 @@ def _three_lines(p, unit, eps, space) -> str:
         return (f"lines of action {' and '.join(parallel)} are parallel and the third crosses "
                 "them, and three forces balance only when their lines meet in one point or "
                 "are all parallel; turn a normal")
-    decimals = _digits(min(miss))
-    where = ", ".join(f"{i + 1}&{j + 1} at ({x[0]:.{decimals}f}, {x[1]:.{decimals}f})"
+    # Significant digits enough to tell the meeting points apart, at any scale.
+    scale = max(max(abs(float(v)) for v in x) for x, _ in meets) or length
+    digits = min(17, max(4, 2 + math.ceil(math.log10(scale / max(min(miss), 1e-300 * scale)))))
+    def shown(v):  # rounding noise of the grasp's scale printed as 0
+        return f"{0.0 if abs(v) < 1e-12 * scale else v:.{digits}g}"
+
+    where = ", ".join(f"{i + 1}&{j + 1} at ({shown(x[0])}, {shown(x[1])})"
                       for (i, j, _), (x, _) in zip(pairs, meets, strict=True))
     return (f"the three lines of action do not meet in one point (pairs meet: {where}; each "
             f"meeting point is at least {min(miss):.3g} mm from the third line, "
@@ -592,7 +592,10 @@ def _solve(W, d, found, unloaded, s, sigma, reference, eps, fixed) -> Balance:
     floor = min(FLOOR, 0.5 * largest) * sigma / float(s_k.sum())
     B = np.vstack([space.A, s_k[None]])
     b = np.r_[np.zeros(space.A.shape[0]), sigma]
-    F_k = _least_change(B, b, reference[keep], np.full(keep.size, floor))
+    # The problem is homogeneous in the preloads: solved at unit scale, so that a total
+    # near the largest float never overflows in the solver's squares.
+    F_k = sigma * _least_change(B, b / sigma, reference[keep] / sigma,
+                                np.full(keep.size, floor / sigma))
     F = np.zeros(n)
     F[keep] = F_k
     if fixed:  # exactly the preload asked for

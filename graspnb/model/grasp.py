@@ -190,6 +190,9 @@ MAX_POSITION = 1e150
 #: Contacts closer together than this [mm] (their RMS distance from their centroid) are
 #: refused: a turn's unit is that length, and its reciprocal squared overflows float64.
 MIN_SIZE = 1e-100
+#: Preloads above this [N] are refused: the verdict's terms multiply them by radii and
+#: positions, which overflow float64 beyond it (give forces in a larger unit instead).
+MAX_PRELOAD = 1e150
 #: Preloads below this [N] (but above 0) underflow in the products of the balance and of
 #: Eq. 5 (the smallest normal float is 2.2e-308); give forces in a smaller unit instead.
 SMALLEST_PRELOAD = 1e-290
@@ -202,7 +205,8 @@ def _one_contact_is_fine(position, direction, stiffness, preload) -> bool:
     k, f = float(stiffness.ravel()[0]), float(preload.ravel()[0])
     return (all(math.isfinite(v) and abs(v) <= MAX_POSITION for v in p)
             and all(math.isfinite(v) for v in n) and max(abs(n[0]), abs(n[1])) > 0
-            and k >= 0 and math.isfinite(f) and (f == 0 or f >= SMALLEST_PRELOAD))
+            and k >= 0 and math.isfinite(f)
+            and (f == 0 or SMALLEST_PRELOAD <= f <= MAX_PRELOAD))
 
 
 def checked_common(position, direction, stiffness, preload, single: bool = False):
@@ -253,6 +257,12 @@ def checked_common(position, direction, stiffness, preload, single: bool = False
     if bad.any():
         i = _first_bad(bad)
         raise ValueError(f"preload{at(i)} must be finite and >= 0 [N], got {preload[i]}")
+    huge = preload > MAX_PRELOAD
+    if huge.any():
+        i = _first_bad(huge)
+        raise ValueError(f"preload{at(i)} = {preload[i]:g} N is more than {MAX_PRELOAD:g} N: "
+                         "its products with the radii and positions overflow float64; give "
+                         "forces in a larger unit")
     tiny = (preload > 0) & (preload < SMALLEST_PRELOAD)
     if tiny.any():
         i = _first_bad(tiny)
@@ -377,15 +387,19 @@ class Grasps:
         """
         return centroid_and_length(self.position)
 
-    def net_wrench(self) -> np.ndarray:
-        """Net preload wrench on the object about O: ``(F, M_O)`` [N, N mm].
+    def net_wrench(self, about: str = "O") -> np.ndarray:
+        """Net preload wrench on the object: ``(F, M)`` [N, N mm].
 
-        Shape (m, 3) in the plane, ``(F_x, F_y, M_O)``; (m, 6) in space,
-        ``(F_x, F_y, F_z, M_x, M_y, M_z)``.
+        Shape (m, 3) in the plane, ``(F_x, F_y, M)``; (m, 6) in space,
+        ``(F_x, F_y, F_z, M_x, M_y, M_z)``. ``about``: ``'O'``, or ``'centroid'`` (the
+        contacts' centroid, as :meth:`equilibrium_residual` takes it: far from O, the
+        moment about O loses the digits of a small net moment).
         """
+        if about not in ("O", "centroid"):
+            raise ValueError(f"about must be 'O' or 'centroid', got {about!r}")
         force = self.preload[..., None] * self.direction
-        return np.concatenate([force.sum(axis=1), _moment(self.position, force).sum(axis=1)],
-                              axis=-1)
+        arm = self.position if about == "O" else self.position - self.reference()[0][:, None]
+        return np.concatenate([force.sum(axis=1), _moment(arm, force).sum(axis=1)], axis=-1)
 
     def equilibrium_residual(self) -> np.ndarray:
         """Net preload wrench relative to the total preload, shape (m,), dimensionless.

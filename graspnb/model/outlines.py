@@ -471,6 +471,12 @@ def _length(value, name, what="a finite number > 0 [mm]") -> float:
     return x
 
 
+#: Largest ratio of an outline's lengths (an ellipse's semi-axes, a box's sides): beyond it
+#: the projections onto a curve lose their digits (a semi-axis 1e-300 of the other divides
+#: by zero).
+MAX_ASPECT = 1e150
+
+
 def _lengths(value, name, count, what) -> tuple:
     array = _numbers(value, name, (count,), what)
     if not np.all(array > 0):
@@ -479,6 +485,9 @@ def _lengths(value, name, count, what) -> tuple:
         if x < _TINY:
             raise ValueError(f"{name} must be at least {_TINY:.3g} mm each (float64's smallest "
                              f"normal number), got {array.tolist()}")
+    if array.min() < array.max() / MAX_ASPECT:
+        raise ValueError(f"{name} must be within a ratio of {MAX_ASPECT:g} of each other (a "
+                         f"thinner shape is past what float64 resolves), got {array.tolist()}")
     return tuple(float(x) for x in array)
 
 

@@ -45,6 +45,14 @@ _KIND = {STABLE: "stable", UNSTABLE: "unstable", UNDECIDED: UNDECIDED_WORD, EXCL
 _EPS = np.finfo(float).eps
 
 
+class TooManyChanges(ValueError):
+    """The verdict changes more often on the search's grid than it refines (``count``)."""
+
+    def __init__(self, message, count: int):
+        super().__init__(message)
+        self.count = count
+
+
 def verdict_codes(status) -> np.ndarray:
     """Codes of verdicts: +1 for every stable status, -1 unstable, 0 the rest.
 
@@ -482,9 +490,9 @@ def search(evaluate: Callable, bracket, *, rows: int | None = None, scale: float
         c = first.code[i]
         cut = np.flatnonzero(c[1:] != c[:-1])
         if cut.size > max_boundaries:
-            raise ValueError(f"the verdict changes {cut.size} times on the grid of family {i} "
-                             f"(more than max_boundaries={max_boundaries}); give a narrower "
-                             "range")
+            raise TooManyChanges(f"the verdict changes {cut.size} times on the grid of family "
+                                 f"{i} (more than max_boundaries={max_boundaries}); give a "
+                                 "narrower range", int(cut.size))
         gaps += [(i, x[j], int(c[j]), x[j + 1], int(c[j + 1])) for j in cut]
     # Work items: [gap, phase, a, code at a, b, code at b]; phase 1 keeps a in the old
     # code, phase 2 keeps b in the new one.

@@ -450,6 +450,11 @@ class _View:
         return np.vstack(points)
 
 
+#: Most contacts numbered in a drawing: the numbers are placed clear of each other, at a
+#: cost that grows as the square of their count (and beyond some tens they cannot be read).
+MAX_NUMBERED = 60
+
+
 def _number_contacts(view: _View, renderer) -> list:
     """Number each contact: a circle beside its finger, clear of the other circles.
 
@@ -651,6 +656,8 @@ def _title(scene: _Scene, index: int, name) -> tuple:
         lines.append(f"{scene.n} contact{'s' if scene.n != 1 else ''}, no verdict given")
     if scene.outline is None:
         lines.append("(no outline: object drawn at the contacts only)")
+    if scene.n > MAX_NUMBERED:
+        lines.append(f"(contacts not numbered: more than {MAX_NUMBERED})")
     return "\n".join(lines), colour
 
 
@@ -833,7 +840,8 @@ def _draw(fig, scene: _Scene, names, index: int, name, own: bool):
         _wrap(heading, title, fig.bbox.width - left - 6.0, renderer)
     for view in views:
         view.ax.apply_aspect()
-        _number_contacts(view, renderer)
+        if scene.n <= MAX_NUMBERED:
+            _number_contacts(view, renderer)
     return np.array([v.ax for v in views], dtype=object)
 
 

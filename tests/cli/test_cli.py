@@ -194,7 +194,9 @@ def test_bad_analyze_command_lines(tmp_path, args, words):
     (["survey", "--spatial", "--contacts", "5"], "--contacts does not apply with --spatial"),
     (["survey", "--spatial", "--friction", "stick"], "--friction does not apply"),
     (["survey", "--spatial", "--paired"], "--paired does not apply with --spatial"),
-    (["survey", "--spatial", "--tip-radii", "0"], "finite radii > 0"),
+    (["survey", "--spatial", "--tip-radii", "0"], "tip radius must be finite and > 0"),
+    # Found: -1 was refused as "must be >= 0" and 0 as "must be > 0": one rule, one message.
+    (["survey", "--paired", "--tip-radii", "-1"], "tip radius must be finite and > 0"),
     (["survey", "--spatial", "--tip-radii", "5", "5"], "distinct"),
     # Found: thousands of --tip-radii grew the paired table as the square of their count.
     (["survey", "--spatial", "--tip-radii", *map(str, range(1, 13))], "give at most 10"),

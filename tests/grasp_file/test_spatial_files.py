@@ -169,7 +169,8 @@ BAD = {
     "friction": (sphere_text(finger1='finger_radius = 5.0\nfriction = "stick"'), 1, "friction",
                  "planar files only"),
     "unbalanced": (sphere_text().replace("preload = 3.0", "preload = 4.0", 1), "1-6", "preload",
-                   "net wrench (F_x, F_y, F_z, M_x, M_y, M_z) about O = (-1, 0, 0, 0, 0, 0)"),
+                   "net wrench (F_x, F_y, F_z, M_x, M_y, M_z) about the contacts' centroid = "
+                   "(-1, 0, 0, 0, 0, 0)"),
     "outline": ("[outline]\ncircle = {centre = [0.0, 0.0], radius = 25.0}\n" + sphere_text(),
                 None, "outline.circle", "is a planar shape: a spatial file gives ellipsoid"),
 }

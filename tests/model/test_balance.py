@@ -244,7 +244,7 @@ def test_given_preloads_that_balance_to_the_tolerance_are_kept():
 def test_three_lines_that_miss_have_no_balance():
     found = balancing_preloads([[-1, 0], [1, 0], [0.1, 1]], [[1, 1], [-1, 1], [0, -1]])
     assert found.preloads is None and "do not meet in one point" in found.reason
-    assert "1&2 at (0.00, 1.00)" in found.reason
+    assert "1&2 at (0, 1), 1&3 at (0.1, 1.1)" in found.reason
 
 
 def test_a_contact_that_must_pull_is_named():
@@ -365,3 +365,15 @@ def test_too_many_contacts_are_refused_with_an_estimate():
     k = model.MAX_CONTACTS + 1
     with pytest.raises(ValueError, match=r"at most 100000 .* would take about \d+ s"):
         balancing_preloads(np.zeros((k, 2)), np.ones((k, 2)))
+
+
+@pytest.mark.parametrize("scale", [1e-50, 1.0, 1e50])
+def test_the_reason_for_no_balance_reads_at_every_scale(scale):
+    """Found: at 1e-50 mm the meeting points printed as (-0.000000000000000, ...), at 1e50
+    as 52-digit integers. They are printed with significant digits enough to differ."""
+    p = np.array([[-1.0, 0.0], [1.0, 0.0], [0.1, 2.0]]) * scale
+    n = np.array([[1.0, 1.0], [-1.0, 1.0], [0.0, -1.0]])
+    reason = balancing_preloads(p, n).reason
+    assert "1&2 at (0, " in reason and "1&3 at (" in reason
+    assert "0.00000" not in reason and "e+" in reason if scale > 1 else True
+    assert max(len(word) for word in reason.split()) < 30

@@ -230,7 +230,7 @@ def test_paired_command_text():
     (["--paired", "--tips", "pointed"], "--tips does not apply"),
     (["--paired", "--stiffness", "rigid"], "--stiffness does not apply"),
     (["--paired", "--contacts", "11"], "3 to 10"),
-    (["--paired", "--tip-radii", "0"], "finite radii > 0"),
+    (["--paired", "--tip-radii", "0"], "tip radius must be finite and > 0"),
     (["--paired", "--tip-radii", "inf"], "tip radius"),
     (["--paired", "--object", "cube"], "invalid choice"),
     (["--paired", "--samples", "100000000"], "would take about"),
