@@ -15,6 +15,7 @@ the critical distance) are :mod:`graspnb.model.families`.
 
 from __future__ import annotations
 
+import dataclasses
 import math
 from dataclasses import dataclass
 
@@ -23,8 +24,12 @@ import numpy as np
 from .definiteness import definiteness
 from .grasp import Grasp, GraspArray, Grasps
 
-#: Status of a verdict; ``stable`` is True for the first two.
-STATUSES = ("stable", "immobilised", "unstable", "marginal", "undetermined")
+#: Status of a verdict; ``stable`` is True for :data:`STABLE_STATUSES`. The last two come
+#: from the step beyond second order (:mod:`graspnb.model.higher_order`).
+STATUSES = ("stable", "immobilised", "unstable", "marginal", "undetermined",
+            "stable at fourth order", "neutral (symmetry)")
+#: The statuses of a stable grasp. (A neutral one is not: nothing brings it back.)
+STABLE_STATUSES = ("stable", "immobilised", "stable at fourth order")
 
 
 @dataclass(frozen=True)
@@ -87,6 +92,9 @@ class StabilityArray:
         ``(dx, dy, dz [mm], phi_x, phi_y, phi_z [rad])`` in space.
     unloaded : numpy.ndarray of bool, shape (m, n)
         Contacts with zero preload (free to separate).
+    higher_order : numpy.ndarray of object, shape (m,), or None
+        Where the linear verdict was marginal, what the step beyond second order found
+        (:class:`graspnb.model.higher_order.HigherOrder`), else None.
     """
 
     status: np.ndarray
@@ -98,12 +106,14 @@ class StabilityArray:
     eigenvalues: np.ndarray
     modes: np.ndarray
     unloaded: np.ndarray
+    higher_order: np.ndarray | None = None
 
     def __len__(self):
         return self.status.shape[0]
 
 
-def assess_many(grasps: Grasps, spectrum: bool = True) -> StabilityArray:
+def assess_many(grasps: Grasps, spectrum: bool = True, higher_order: bool = True,
+                outline=None) -> StabilityArray:
     r"""Verdicts on many grasps at once, planar or spatial: positive definiteness of K_tot.
 
     The grasp is stable when the tangent stiffness is positive definite on the
@@ -151,6 +161,11 @@ def assess_many(grasps: Grasps, spectrum: bool = True) -> StabilityArray:
     spectrum : bool
         Compute the eigenvalues, ``margin`` and modes (False: the verdict alone, faster;
         those fields are ``nan``).
+    higher_order : bool
+        Step 5 (False: marginal verdicts stay marginal, as a search of the threshold wants).
+    outline : graspnb.model.outlines.Outline, optional
+        The object's exact shape, for step 5 (every grasp's object); without it the
+        surfaces that the radii describe are taken as exact.
 
     Returns
     -------
@@ -161,7 +176,31 @@ def assess_many(grasps: Grasps, spectrum: bool = True) -> StabilityArray:
     if not isinstance(grasps, Grasps):
         raise ValueError("grasps must be a graspnb.GraspArray or a "
                          f"graspnb.model.spatial.SpatialGraspArray, got {type(grasps).__name__}")
-    return _assess(grasps, spectrum, None)
+    verdicts = _assess(grasps, spectrum, None)
+    return _beyond_second_order(grasps, verdicts, outline) if higher_order else verdicts
+
+
+def _beyond_second_order(grasps: Grasps, verdicts: StabilityArray, outline) -> StabilityArray:
+    """Step 5 of :func:`assess_many`: the marginal verdicts decided at higher order.
+
+    Only ``'marginal'`` changes (to a status of :data:`STATUSES` with its reason in
+    ``higher_order``); grasps with contacts that stick are left as they are.
+    """
+    marginal = np.flatnonzero(verdicts.status == "marginal")
+    from .spatial import SpatialGraspArray
+
+    if marginal.size == 0 or type(grasps) not in (GraspArray, SpatialGraspArray):
+        return verdicts
+    from .higher_order import decide
+
+    found = decide(grasps, verdicts, marginal, outline)
+    status = verdicts.status.astype(object)
+    higher = np.full(len(verdicts), None, dtype=object)
+    for i, result in zip(marginal, found, strict=True):
+        status[i], higher[i] = result.status, result
+    status = status.astype(str)
+    return dataclasses.replace(verdicts, status=status,
+                               stable=np.isin(status, STABLE_STATUSES), higher_order=higher)
 
 
 def assess_variants(variants, spectrum: bool = True) -> list:
@@ -259,12 +298,15 @@ class Stability:
     Attributes
     ----------
     stable : bool
-        True when ``status`` is ``'stable'`` or ``'immobilised'``.
+        True when ``status`` is one of :data:`STABLE_STATUSES`.
     status : str
         One of :data:`STATUSES`: ``'immobilised'`` is first-order form closure
         (the rigid contacts leave no motion); ``'marginal'`` is singular to
-        rounding; ``'undetermined'`` needs more than the linear model (two or
-        more contacts with zero preload, which can separate).
+        rounding and undecided beyond; ``'stable at fourth order'`` is singular,
+        with an energy that grows as the fourth power along the zero directions;
+        ``'neutral (symmetry)'`` is free along an exact symmetry of the surfaces
+        (not stable: nothing brings it back); ``'undetermined'`` needs more than the
+        linear model (two or more contacts with zero preload, which can separate).
     reason : str
         Why, in words.
     eigenvalues : numpy.ndarray, shape (dof,)  [N/mm]
@@ -284,6 +326,8 @@ class Stability:
     tolerance : float
     unloaded : tuple of int
         Indices (from 0) of the contacts with zero preload; ``reason`` counts them from 1.
+    higher_order : graspnb.model.higher_order.HigherOrder or None
+        What the step beyond second order found, where the linear verdict was marginal.
     """
 
     stable: bool
@@ -295,6 +339,7 @@ class Stability:
     relative_margin: float
     tolerance: float
     unloaded: tuple = ()
+    higher_order: object = None
 
     @property
     def margin(self) -> float:
@@ -313,10 +358,15 @@ class Stability:
         dof, status = int(v.dof[i]), str(v.status[i])
         unloaded = tuple(int(j) for j in np.flatnonzero(v.unloaded[i]))
         modes, eigenvalues = v.modes[i][:, :dof], v.eigenvalues[i][:dof]
-        reason = reason_text(status, dof, float(v.margin[i]), modes[:, 0] if dof else None,
-                             unloaded, rigid, motion)
+        higher = v.higher_order[i] if v.higher_order is not None else None
+        reason = reason_text("marginal" if higher is not None else status, dof,
+                             float(v.margin[i]), modes[:, 0] if dof else None, unloaded, rigid,
+                             motion)
+        if higher is not None:  # the linear reason, then what lies beyond it
+            reason = (higher.reason if higher.status != "marginal" else
+                      f"{reason}; {higher.reason}")
         return cls(bool(v.stable[i]), status, reason, eigenvalues, modes, dof,
-                   float(v.relative_margin[i]), float(v.tolerance[i]), unloaded)
+                   float(v.relative_margin[i]), float(v.tolerance[i]), unloaded, higher)
 
 
 def reason_text(status, dof, margin, mode, unloaded, n_rigid,
@@ -343,7 +393,7 @@ def reason_text(status, dof, margin, mode, unloaded, n_rigid,
             "linear model cannot decide")
 
 
-def assess_stability(grasp) -> Stability:
+def assess_stability(grasp, higher_order: bool = True, outline=None) -> Stability:
     """Whether the grasp is stable, and why (positive definiteness of K_tot, Eq. 6).
 
     The same computation as :func:`assess_many`, for one grasp.
@@ -352,6 +402,10 @@ def assess_stability(grasp) -> Stability:
     ----------
     grasp : Grasp, or a GraspArray or SpatialGraspArray of one grasp
         In equilibrium; otherwise ``ValueError``.
+    higher_order : bool
+        Decide a marginal verdict beyond second order (step 5 of :func:`assess_many`).
+    outline : graspnb.model.outlines.Outline, optional
+        The object's exact shape, for that step.
     """
     if isinstance(grasp, Grasp):
         grasp = grasp.as_array()
@@ -359,7 +413,8 @@ def assess_stability(grasp) -> Stability:
         raise ValueError("grasp must be a graspnb.Grasp, or a GraspArray or SpatialGraspArray "
                          f"of one grasp, got {_describe(grasp)}")
     rigid = int(np.sum(grasp.rigid))
-    return Stability.from_verdicts(assess_many(grasp), 0, rigid, grasp.motion_text)
+    return Stability.from_verdicts(assess_many(grasp, higher_order=higher_order,
+                                               outline=outline), 0, rigid, grasp.motion_text)
 
 
 def _describe(value) -> str:
