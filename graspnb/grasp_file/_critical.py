@@ -213,7 +213,8 @@ class _Family:
             batch = self.base.variants(self.index, stiffness=values)
         else:  # offset along the normal: the preload stays on its line
             batch = self.base.variants(self.index, offset=values)
-        return assess_many(self.file.with_friction(batch), spectrum=False)
+        # The search's undecided band is rounding: it is not decided beyond second order.
+        return assess_many(self.file.with_friction(batch), spectrum=False, higher_order=False)
 
 
 def _scatter(evaluation: Evaluation, valid, shape) -> Evaluation:

@@ -21,7 +21,9 @@ def grasp_family(make_grasp: Callable[[float], Grasp]) -> Callable:
     """The ``evaluate`` of :func:`graspnb.model.search.search` for ``r -> Grasp``.
 
     Each call builds the grasps of its values and decides them in one
-    :func:`assess_many` batch (one per number of contacts, if that varies).
+    :func:`assess_many` batch (one per number of contacts, if that varies), without the
+    step beyond second order: the search's undecided band is the rounding of the
+    threshold, where the linear verdict changes.
     """
     def evaluate(_rows, x):
         x = np.asarray(x, dtype=float)
@@ -36,7 +38,7 @@ def grasp_family(make_grasp: Callable[[float], Grasp]) -> Callable:
         sizes = np.array([len(g) for g in grasps])
         for size in np.unique(sizes):
             at = np.flatnonzero(sizes == size)
-            v = assess_many(GraspArray.from_grasps([grasps[i] for i in at]))
+            v = assess_many(GraspArray.from_grasps([grasps[i] for i in at]), higher_order=False)
             status[at], statistic[at], tolerance[at] = v.status, v.relative_margin, v.tolerance
         code = verdict_codes(status.astype(str))
         finite = np.isfinite(statistic)
@@ -101,4 +103,4 @@ def margin_curve(make_grasp: Callable[[float], Grasp], r_values) -> np.ndarray:
     ``inf`` where a grasp is immobilised.
     """
     grasps = [make_grasp(float(v)) for v in np.ravel(r_values)]
-    return assess_many(GraspArray.from_grasps(grasps)).margin
+    return assess_many(GraspArray.from_grasps(grasps), higher_order=False).margin

@@ -97,6 +97,10 @@ SAFETY = 10.0
 #: twists for the direction to count as the symmetry (data given to rounding agree to far
 #: less; an outline's placement tolerance is added).
 SYMMETRY_TOLERANCE = 1e-8
+#: A symmetry's finite screw (a motion of 1/100 of the grasp's smallest length) may change
+#: the exact energy by at most this fraction of the preloads' work over it: the data's
+#: rounding (surfaces given per contact agree only to it); more, and it is no symmetry.
+SYMMETRY_RESIDUAL = 1e-9
 #: An eigenvalue is zero when it is within this many rounding units of the magnitudes
 #: summed into it (the contacts' terms along its mode, entrywise).
 ZERO_ROUNDING = 1e3
@@ -1263,7 +1267,7 @@ def describe(U, centres=(), d: int = 3) -> str:
         if common and (d == 2 or rank == 3):
             parts.append(f"turns about {_fmt(c)}{named(c)}")
         elif common and rank == 1:
-            a = turns[3:, 0] / np.linalg.norm(turns[3:, 0])
+            a = _line(turns[3:, 0])
             parts.append(f"turns about the axis along {_fmt(a)} through {_fmt(c)}{named(c)}")
         else:
             for u in turns.T:
@@ -1277,7 +1281,7 @@ def describe(U, centres=(), d: int = 3) -> str:
                 pitch = float(w @ v) / ww
                 what = "turns" if abs(pitch) < 1e-9 * max(1.0, np.linalg.norm(centre)) else (
                     f"screws ({pitch:.4g} mm/rad)")
-                parts.append(f"{what} about the axis along {_fmt(w / math.sqrt(ww))} through "
+                parts.append(f"{what} about the axis along {_fmt(_line(w))} through "
                              f"{_fmt(centre)}{named(centre)}")
     return " and ".join(parts)
 
@@ -1627,7 +1631,7 @@ def _analyse(grasps, verdicts, i, outline, active, start) -> HigherOrder:
     fingers, objects, surfaces, gap = contact_surfaces(grasps, i, outline)
     keep = np.flatnonzero(active)
     fingers, objects = [fingers[j] for j in keep], [objects[j] for j in keep]
-    zero, _, angle = zero_directions(grasps, verdicts, i, active)
+    zero, sizes, angle = zero_directions(grasps, verdicts, i, active)
     G = metric(grasps.position[i])
     Zm = modes[:, zero]
     tol = max(SYMMETRY_TOLERANCE, 100.0 * angle, 10.0 * gap)
@@ -1640,6 +1644,11 @@ def _analyse(grasps, verdicts, i, outline, active, start) -> HigherOrder:
         U, kept_by, patterns = _symmetric_part(fingers, objects, Zm, G, tol, d)
         ell = _length_scale(grasps, i)
         residual = _symmetry_residual(model, U, ell, d) if U else math.nan
+        # A symmetry must show on the exact energy: along a finite screw it may change by
+        # no more than the data's rounding (the surfaces, given per contact, agree to it).
+        work = float(np.sum(grasps.preload[i][keep])) * ell / 100.0
+        if U and not residual <= SYMMETRY_RESIDUAL * work:
+            U, kept_by, residual = [], [], math.nan
         Uf = (np.array([[float(x) for x in u] for u in U]).T if U else np.zeros((size, 0)))
         if U:
             Uf = Uf / np.sqrt(np.einsum("ik,ij,jk->k", Uf, G, Uf))
@@ -1676,7 +1685,12 @@ def _analyse(grasps, verdicts, i, outline, active, start) -> HigherOrder:
         h = STEP * ell
         rounding = float(10.0 ** (-(dps - 3)) * np.sum(grasps.preload[i]) * (
             float(np.max(np.abs(grasps.position[i]))) + ell))
-        found = _reduce(free, Wa, positive, lam, h, rounding, angle, gap, ell)
+        # The data's own rounding (every number to 1 ulp) moves the cubic and quartic terms
+        # by about that much of the grasp's stiffness per length and per length squared.
+        _, L = grasps.reference()
+        far = 1.0 + float(np.max(np.abs(grasps.position[i]))) / float(L[i])
+        data = ZERO_ROUNDING * _EPS * far * float(max(np.max(sizes), np.max(np.abs(lam))))
+        found = _reduce(free, Wa, positive, lam, h, rounding, angle, gap, ell, data)
     return _verdict(found, base, grasps, modes, Wa, words, kept, residual, positive.size,
                     free.count, start)
 
@@ -1795,7 +1809,7 @@ class _Direction:
     e4: float
 
 
-def _reduce(free, Wa, positive, lam, h, rounding, angle, gap, ell):
+def _reduce(free, Wa, positive, lam, h, rounding, angle, gap, ell, data):
     """Lines and curves along the non-symmetric zero directions (columns of Wa)."""
     r = Wa.shape[1]
     reset = _Reset(free)
@@ -1828,9 +1842,10 @@ def _reduce(free, Wa, positive, lam, h, rounding, angle, gap, ell):
         size4 = abs(line.c[3]) + correction
         e4 = (line.error[3] + float(np.sum(np.abs(g) * eg / (4 * lam_used)
                                          + 0.125 * g**2 * el / lam_used**2))
-              + 4.0 * size4 * angle + 10.0 * size4 * gap)
+              + 4.0 * size4 * angle + 10.0 * size4 * gap + data / ell**2)
         gnorm = float(np.linalg.norm(g))
-        e3 = line.error[2] + 0.5 * gnorm * angle + 10.0 * (abs(line.c[2]) + gnorm) * gap
+        e3 = (line.error[2] + 0.5 * gnorm * angle + 10.0 * (abs(line.c[2]) + gnorm) * gap
+              + data / ell)
         return _Direction(u, line.c[1], line.c[2], line.c[3], quartic, g, exact_lam,
                           SAFETY * e3, SAFETY * e4)
 

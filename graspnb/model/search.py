@@ -44,7 +44,9 @@ _EPS = np.finfo(float).eps
 
 
 def verdict_codes(status) -> np.ndarray:
-    """Codes of verdicts: +1 stable or immobilised, -1 unstable, 0 marginal or undetermined.
+    """Codes of verdicts: +1 stable (:data:`graspnb.model.stability.STABLE_STATUSES`: stable,
+    immobilised, stable at fourth order), -1 unstable, 0 marginal, undetermined or neutral
+    (symmetry): a motion nothing resists is neither side of a threshold.
 
     Parameters
     ----------
@@ -57,7 +59,7 @@ def verdict_codes(status) -> np.ndarray:
     """
     status = np.asarray(status)
     out = np.zeros(status.shape, dtype=int)
-    out[np.isin(status, ("stable", "immobilised"))] = STABLE
+    out[np.isin(status, ("stable", "immobilised", "stable at fourth order"))] = STABLE
     out[status == "unstable"] = UNSTABLE
     return out
 

@@ -139,6 +139,7 @@ def critical_preload_scale(grasp, tangential, rotational=np.inf, bracket=(0.01, 
                 "stiffness")), scale[:, None] * base.preload, base.equilibrium_tolerance,
             np.repeat(base.tangential_stiffness, scale.size, axis=0),
             np.repeat(base.rotational_stiffness, scale.size, axis=0))
-        return Evaluation.from_verdicts(assess_many(batch), shape=np.shape(x))
+        return Evaluation.from_verdicts(assess_many(batch, higher_order=False),
+                                        shape=np.shape(x))
 
     return search(evaluate, (lo, hi), scale=1.0).single("the preload scale")

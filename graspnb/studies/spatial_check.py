@@ -80,7 +80,7 @@ def model_threshold(make_grasp: Callable[[float], SpatialGraspArray], bracket):
     def evaluate(_rows, x):
         x = np.asarray(x, dtype=float)
         verdicts = assess_many(_stack([make_grasp(float(v)) for v in x.ravel()]),
-                                  spectrum=False)
+                               spectrum=False, higher_order=False)
         return Evaluation.from_verdicts(verdicts, shape=x.shape)
 
     lo, hi = bracket

@@ -106,8 +106,9 @@ def test_many_families_in_one_batch_agree_with_one_at_a_time():
 
 def test_verdict_codes_are_the_one_mapping():
     codes = search.verdict_codes(["stable", "immobilised", "unstable", "marginal",
-                                  "undetermined"])
-    assert codes.tolist() == [STABLE, STABLE, UNSTABLE, UNDECIDED, UNDECIDED]
+                                  "undetermined", "stable at fourth order",
+                                  "neutral (symmetry)"])
+    assert codes.tolist() == [STABLE, STABLE, UNSTABLE, UNDECIDED, UNDECIDED, STABLE, UNDECIDED]
 
 
 @pytest.mark.parametrize("kwargs, name", [

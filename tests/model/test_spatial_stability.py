@@ -180,7 +180,9 @@ def test_a_sphere_leaves_its_rotations_free():
     m = 6
     R = np.linalg.qr(np.random.default_rng(9).normal(size=(m, 3, 3)))[0]
     v = assess_many(_axis_grasps(np.full((m, 3), 20.0), np.zeros((m, 6)), 3.0, R))
-    assert np.all(v.status == "marginal")
+    assert np.all(assess_many(_axis_grasps(np.full((m, 3), 20.0), np.zeros((m, 6)), 3.0, R),
+                              higher_order=False).status == "marginal")
+    assert np.all(v.status == "neutral (symmetry)")  # an exact symmetry, to every order
     mode = v.modes[:, :, 0]
     assert np.all(np.linalg.norm(mode[:, :3], axis=1) < 1e-9)  # a pure turn
 
@@ -192,8 +194,9 @@ def test_planar_grasps_keep_their_in_plane_eigenvalues():
         spatial = from_planar(planar)
         v = assess_many(spatial)
         p = assess_many(planar.as_array())
-        # The out-of-plane motions are free (no normal leaves the plane): z at least.
-        assert v.status[0] in ("marginal", "unstable")
+        # The out-of-plane motions are free (no normal leaves the plane): z at least, a
+        # slide that keeps every prism (neutral) where nothing else is unstable.
+        assert v.status[0] in ("neutral (symmetry)", "unstable")
         in_plane = np.sort(v.eigenvalues[0][np.abs(v.modes[0][2]) + np.abs(
             v.modes[0][3]) + np.abs(v.modes[0][4]) < 1e-9])
         np.testing.assert_allclose(in_plane, np.sort(p.eigenvalues[0]), rtol=1e-9, atol=1e-9)

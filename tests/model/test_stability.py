@@ -170,7 +170,7 @@ def pinch_with_unloaded(*sides):
 def test_unloaded_contact_is_never_silently_stable():
     """Found: a contact with zero preload counted as a two-sided spring."""
     alone = assess_stability(paper.fig6_grasp("p"))
-    assert alone.status == "marginal"  # free to slide along the fingers
+    assert alone.status == "neutral (symmetry)"  # free to slide along the fingers
     one = assess_stability(pinch_with_unloaded(+1))
     # Two-sided, the spring would hold y; one-sided, it lets the object go up.
     assert not one.stable and one.unloaded == (2,) and "unloaded" in one.reason
