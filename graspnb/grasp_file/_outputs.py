@@ -282,6 +282,8 @@ def _agrees(simulated: str, stable: bool | None, status: str | None) -> bool | N
     """Whether the simulated status confirms the static verdict (None: cannot tell)."""
     if status is not None:
         static = "stable" if status == "immobilised" else status
+        if static in ("stable at fourth order", "neutral (symmetry)"):
+            static = "marginal"  # the simulation measures the linear part: zero for both
         if static not in ("stable", "unstable", "marginal"):
             return None  # undetermined: nothing to confirm
     elif stable is not None:

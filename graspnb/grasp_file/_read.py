@@ -201,11 +201,12 @@ class GraspFile:
 
     def verdict(self):
         """:func:`graspnb.assess_stability` of the file's grasp (the sticking form if a
-        contact sticks), planar or spatial."""
+        contact sticks), planar or spatial; a marginal verdict is decided beyond second
+        order on the ``[outline]`` where the file gives one."""
         from ..model.stability import assess_stability
 
         if not self.sticks:
-            return assess_stability(self.grasps)
+            return assess_stability(self.grasps, outline=self.outline)
         from ..model.friction import assess_sticking_grasp
 
         return assess_sticking_grasp(self.grasp, self.tangential_stiffness,

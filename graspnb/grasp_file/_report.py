@@ -56,7 +56,9 @@ def analyze(grasp_file: GraspFile) -> dict:
     (:func:`graspnb.model.contributions.contributions`), ``sticking_contacts`` (those with
     ``friction = "stick"``), ``outline`` (the object's kind, or None), ``placed`` (the
     contacts placed on the outline with ``at`` or ``vertex``: the place's feature, point,
-    normal and object radius or radii, filled in exactly) and ``units``.
+    normal and object radius or radii, filled in exactly), ``higher_order`` (where the linear
+    verdict was marginal, what the step beyond second order found:
+    :meth:`graspnb.model.higher_order.HigherOrder.as_dict`, else None) and ``units``.
     Contacts are numbered from 1.
     """
     grasps = grasp_file.grasps
@@ -92,6 +94,8 @@ def analyze(grasp_file: GraspFile) -> dict:
         "outline": None if outline is None else outline.kind,
         "placed": [_placed(i, field, value, place) for i, field, value, place in
                    grasp_file.placed],
+        "higher_order": (None if getattr(verdict, "higher_order", None) is None
+                         else verdict.higher_order.as_dict()),
         "units": REPORT_UNITS[d],
     }
 
@@ -107,6 +111,23 @@ def _placed(number, field, value, place) -> dict:
         if place.object_direction is not None and place.object_radii[0] != place.object_radii[1]:
             out["object_direction"] = place.object_direction.tolist()
     return out
+
+
+def _higher_order_line(h: dict) -> str:
+    """The report's line on the step beyond second order (a marginal linear verdict)."""
+    parts = []
+    if h.get("symmetry_words"):
+        parts.append(f"symmetric: {h['symmetry_words']} (energy unchanged to "
+                     f"{h['symmetry_residual']:.1e} N mm)")
+    if h.get("quartic") is not None:
+        parts.append(f"cubic {_g(h['cubic'], 3)} (+- {h['cubic_bound']:.1e}) N/mm^2, quartic "
+                     f"{_g(h['quartic'], 4)} (+- {h['quartic_bound']:.1e}) N/mm^3 per mm of "
+                     "RMS contact motion")
+    if h.get("surfaces"):
+        parts.append(f"surfaces: {h['surfaces']}")
+    if h.get("evaluations"):
+        parts.append(f"{h['evaluations']} exact-energy evaluations, {h['seconds']:.2f} s")
+    return "beyond second order: " + ("; ".join(parts) if parts else h["reason"])
 
 
 def _g(value, digits=6):
@@ -179,6 +200,8 @@ def format_report(report: dict, grasp_file: GraspFile | None = None) -> str:
                  f"{report['reason']}")
     lines.append(f"degrees of freedom: {report['dof']}; margin {_g(report['margin'])} N/mm "
                  "per mm of RMS contact motion")
+    if report.get("higher_order"):
+        lines.append(_higher_order_line(report["higher_order"]))
     for p in report.get("placed", ()):
         where = (f"at {_g(p['at'])} degrees" if not isinstance(p.get("at"), list) else
                  f"at azimuth {_g(p['at'][0])}, elevation {_g(p['at'][1])} degrees") \

@@ -845,6 +845,8 @@ class ExactEnergy:
     stiffness, preload : numpy.ndarray, shape (n,)  [N/mm], [N]
     dps : int
         Decimal digits.
+    centre : numpy.ndarray, shape (d,), optional  [mm]
+        The point the coordinates turn about (:meth:`pose`).
     """
 
     dimension: int
@@ -854,6 +856,7 @@ class ExactEnergy:
     stiffness: np.ndarray
     preload: np.ndarray
     dps: int = DIGITS
+    centre: np.ndarray | None = None
     pairs: list = field(init=False)
 
     def __post_init__(self):
@@ -865,10 +868,17 @@ class ExactEnergy:
         return np.isinf(self.stiffness)
 
     def pose(self, q):
-        """``(R, t)`` of the coordinates q about O: (x, y, theta) or (t, phi) (mpmath)."""
+        """``(R, t)`` (the pose ``x -> R x + t`` about O, mpmath) of the coordinates q:
+        ``(x, y, theta)`` or ``(t, phi)``, a turn about :attr:`centre` (default O) and the
+        translation of that point."""
         if self.dimension == 2:
-            return rotation_2d(q[2]), [q[0], q[1]]
-        return rotation_3d(q[3:]), list(q[:3])
+            R, t = rotation_2d(q[2]), [q[0], q[1]]
+        else:
+            R, t = rotation_3d(q[3:]), list(q[:3])
+        if self.centre is None:
+            return R, t
+        c = _mp(self.centre)
+        return R, _add(_sub(c, _matvec(R, c)), t)
 
     def overlaps(self, R, t) -> list:
         return [pair.overlap(R, t, self.dps) for pair in self.pairs]
@@ -1132,12 +1142,20 @@ def _sphere_minimum(form, r: int, starts: int = 400, seed: int = 0):
 # --- symmetric motions ---------------------------------------------------------------
 
 
-def metric(positions) -> np.ndarray:
+def metric(positions) -> tuple[np.ndarray, np.ndarray]:
     r"""The RMS metric of twists about O: :math:`\xi^T G \eta` is the mean over the
     contacts of the dot product of their velocities (the verdict's norm of a motion).
 
     In space the turn about a line through every contact (which moves none) keeps the
     verdict's floor (:func:`graspnb.model.spatial.turn_scale`).
+
+    Returns
+    -------
+    G : numpy.ndarray, shape (d, d)  [1, mm, mm^2]
+    N : numpy.ndarray, shape (d, d)
+        Dimensionless coordinates of a twist, :math:`G = L^2 N^T N` (L the RMS spread):
+        its velocity at the centroid and its turn times the spread, over the spread. In them
+        a grasp of any size and place is as well conditioned as one of 1 mm at O.
     """
     from .grasp import centroid_and_length
 
@@ -1154,7 +1172,7 @@ def metric(positions) -> np.ndarray:
         B[:3, :3] = np.eye(3)
         B[:3, 3:] = -np.array([[0, -c[2], c[1]], [c[2], 0, -c[0]], [-c[1], c[0], 0]])
         B[3:, 3:] = np.linalg.inv(turn[0])
-    return B.T @ B
+    return B.T @ B, B / L
 
 
 def _orthonormal(B, G, tol=1e-9) -> np.ndarray:
@@ -1217,19 +1235,20 @@ def _line(v) -> np.ndarray:
     return v if v[int(np.argmax(np.abs(v)))] > 0 else -v
 
 
-def describe(U, centres=(), d: int = 3) -> str:
+def describe(U, centres=(), d: int = 3, length: float = 1.0) -> str:
     """Twists ``(v_O, omega)`` (columns) in words: their slides, then their turns.
 
-    d is the dimension of the space (2 or 3). ``centres`` are ``(point, name)`` pairs that
-    name a turn's centre (the sphere's centre, the tip).
+    d is the dimension of the space (2 or 3); ``length`` [mm] the grasp's size, which
+    weighs a turn against a slide. ``centres`` are ``(point, name)`` pairs that name a
+    turn's centre (the sphere's centre, the tip).
     """
     U = np.asarray(U, dtype=float)
     if U.shape[1] == 0:
         return ""
     move, turn = (slice(0, 2), slice(2, 3)) if d == 2 else (slice(0, 3), slice(3, 6))
-    scale = max(1.0, float(np.abs(U).max()))
     # The slides: the twists without rotation; the turns: the rest, their slides taken out.
-    _, sv, Vt = np.linalg.svd(U[turn], full_matrices=True)
+    _, sv, Vt = np.linalg.svd(length * U[turn], full_matrices=True)
+    scale = max(float(np.abs(U[move]).max()), float(np.abs(length * U[turn]).max()))
     rank = int(np.sum(sv > 1e-9 * scale))
     slides = U @ Vt[rank:].T
     turns = U @ Vt[:rank].T
@@ -1248,7 +1267,7 @@ def describe(U, centres=(), d: int = 3) -> str:
 
     def named(c):
         for point, name in centres:
-            if np.linalg.norm(np.asarray(point) - c) <= 1e-6 * max(1.0, np.linalg.norm(c)):
+            if np.linalg.norm(np.asarray(point) - c) <= 1e-6 * max(length, np.linalg.norm(c)):
                 return f" ({name})"
         return ""
 
@@ -1263,7 +1282,8 @@ def describe(U, centres=(), d: int = 3) -> str:
             A = np.vstack([cross(u[3:]) for u in turns.T])
         b = -np.concatenate([u[move] for u in turns.T])
         c, *_ = np.linalg.lstsq(A, b, rcond=None)
-        common = np.linalg.norm(A @ c - b) <= 1e-9 * max(1.0, np.linalg.norm(b))
+        common = np.linalg.norm(A @ c - b) <= 1e-9 * max(np.linalg.norm(b), float(
+            np.abs(A).max()) * max(length, float(np.linalg.norm(c))))
         if common and (d == 2 or rank == 3):
             parts.append(f"turns about {_fmt(c)}{named(c)}")
         elif common and rank == 1:
@@ -1324,23 +1344,37 @@ def _exact_bracket(a, b, d):
     return _sub(_cross(wa, vb), _cross(wb, va)) + _cross(wa, wb)
 
 
-def _exact_symmetries(fingers, objects, patterns, d):
+def _exact_symmetries(fingers, objects, patterns, d, N):
     """The exact twists of each chosen pattern's intersection, their span and brackets
-    (mpmath, Euclidean-orthonormal)."""
+    (mpmath), worked out in the dimensionless coordinates ``N`` (:func:`metric`)."""
     size = 3 if d == 2 else 6
+    k = 2 if d == 2 else 3
+    rows = [_mp(row) for row in N]
+    scale = mp.mpf(float(N[0, 0]))  # N = [[I / L, A], [0, S]]: solved by its blocks
+    A = [row[k:] for row in rows[:k]]
+    S = mp.matrix([row[k:] for row in rows[k:]])
+
+    def to(xi):
+        return [_dot(row, xi) for row in rows]
+
+    def back(x):
+        w = [v for v in mp.lu_solve(S, mp.matrix(x[k:]))]
+        return [(x[i] - _dot(A[i], w)) / scale for i in range(k)] + w
+
     surfaces = {"finger": fingers, "object": objects}
     found = []
     for pattern in patterns:
-        found += _exact_intersection([surfaces[side][i].exact_twists(d)
+        found += _exact_intersection([[to(t) for t in surfaces[side][i].exact_twists(d)]
                                       for i, side in enumerate(pattern)], size)
     basis = _exact_span(found)
     for _ in range(size):
-        extra = [_exact_bracket(a, b, d) for a, b in itertools.combinations(basis, 2)]
+        extra = [to(_exact_bracket(back(a), back(b), d))
+                 for a, b in itertools.combinations(basis, 2)]
         grown = _exact_span(basis + extra)
         if len(grown) == len(basis):
             break
         basis = grown
-    return basis
+    return [back(x) for x in basis]
 
 
 # --- zero directions -----------------------------------------------------------------
@@ -1443,8 +1477,9 @@ class HigherOrder:
         The decisive zero direction about O (1 mm RMS): the least quartic, or the falling
         cubic.
     curve : numpy.ndarray, shape (d,), or None
-        The best nearby curve's second-order part: the motion ``s direction + s^2 curve``
-        about O [per mm].
+        The best nearby curve's second-order part [per mm]: the motion is ``s direction'
+        + s^2 curve`` in coordinates that turn about the contacts' centroid, with
+        ``direction'`` the direction about that point.
     surfaces : str
         Which surfaces the exact energy took: the outline, or the osculating ones.
     consistency : float
@@ -1531,16 +1566,18 @@ def contact_surfaces(grasps, index: int = 0, outline=None) -> tuple[list, list, 
             objects.append(osculating_surface(p, n, orad, oa, finger=False))
 
     def kinds(surfaces):
-        names = sorted({_words(s, d) for s in surfaces})
-        return ", ".join(names)
+        return ", ".join(sorted({_words(s, d) for s in surfaces}))
 
-    finger_words = f"the fingers' {kinds(fingers)} (their radii taken as exact)"
+    finger_words = f"fingers: the surfaces their radii describe, taken as exact ({kinds(fingers)})"
     if outline is not None:
-        words = f"the object's outline ({outline.kind.replace('_', ' ')}: {kinds(objects)}); "
+        kind = outline.kind.replace("_", " ")
+        found = kinds(objects)
+        article = "an" if kind[0] in "aeiou" else "a"
+        words = f"object: its outline, {article} {kind}" + (f" ({found})" if found != _words(
+            objects[0], d) or kind not in found else "") + "; "
     else:
-        shape = "osculating circles" if d == 2 else "osculating quadrics"
-        words = (f"no outline given: the object's {shape} taken as exact "
-                 f"({kinds(objects)}); ")
+        shape = "osculating circles" if d == 2 else "osculating surfaces"
+        words = f"object: no outline given, its {shape} taken as exact ({kinds(objects)}); "
     return fingers, objects, words + finger_words, gap
 
 
@@ -1632,7 +1669,7 @@ def _analyse(grasps, verdicts, i, outline, active, start) -> HigherOrder:
     keep = np.flatnonzero(active)
     fingers, objects = [fingers[j] for j in keep], [objects[j] for j in keep]
     zero, sizes, angle = zero_directions(grasps, verdicts, i, active)
-    G = metric(grasps.position[i])
+    G, N = metric(grasps.position[i])
     Zm = modes[:, zero]
     tol = max(SYMMETRY_TOLERANCE, 100.0 * angle, 10.0 * gap)
     dps = _digits(grasps, i)
@@ -1641,7 +1678,7 @@ def _analyse(grasps, verdicts, i, outline, active, start) -> HigherOrder:
                             np.asarray(grasps.direction[i][keep]),
                             np.asarray(grasps.stiffness[i][keep]),
                             np.asarray(grasps.preload[i][keep]), dps)
-        U, kept_by, patterns = _symmetric_part(fingers, objects, Zm, G, tol, d)
+        U, kept_by, patterns = _symmetric_part(fingers, objects, Zm, N, tol, d)
         ell = _length_scale(grasps, i)
         residual = _symmetry_residual(model, U, ell, d) if U else math.nan
         # A symmetry must show on the exact energy: along a finite screw it may change by
@@ -1655,7 +1692,8 @@ def _analyse(grasps, verdicts, i, outline, active, start) -> HigherOrder:
         centres = [(s.centre(), f"the {_words(s, d)}'s centre" if not isinstance(s, Point)
                     else "a vertex" if s in objects else "the tip") for s in objects + fingers
                    if s.centre() is not None]
-        words = describe(Uf, centres, d)
+        _, L = grasps.reference()
+        words = describe(Uf, centres, d, float(L[i]))
         kept = _kept_words(kept_by)
         # The non-symmetric zero directions, in the free modes' coordinates.
         Za = np.flatnonzero(zero)
@@ -1680,8 +1718,13 @@ def _analyse(grasps, verdicts, i, outline, active, start) -> HigherOrder:
                       f"{positive.size} DOF")
             return HigherOrder(NEUTRAL, reason, None, **base, consistency=0.0,
                                seconds=time.perf_counter() - start)
+        # About the contacts' centroid a turn moves them by its arc, not by the arc of a far
+        # O: the energy along a line then has no large second-order drift to cancel.
+        centre = grasps.reference()[0][i]
+        model.centre = centre
+        about = _about(centre, d)
         normal_space = _complement(modes, G)
-        free = _Free(model, modes, normal_space)
+        free = _Free(model, about @ modes, about @ normal_space)
         h = STEP * ell
         rounding = float(10.0 ** (-(dps - 3)) * np.sum(grasps.preload[i]) * (
             float(np.max(np.abs(grasps.position[i]))) + ell))
@@ -1691,6 +1734,7 @@ def _analyse(grasps, verdicts, i, outline, active, start) -> HigherOrder:
         far = 1.0 + float(np.max(np.abs(grasps.position[i]))) / float(L[i])
         data = ZERO_ROUNDING * _EPS * far * float(max(np.max(sizes), np.max(np.abs(lam))))
         found = _reduce(free, Wa, positive, lam, h, rounding, angle, gap, ell, data)
+        found["curve_q"] = about @ modes @ found["y"]
     return _verdict(found, base, grasps, modes, Wa, words, kept, residual, positive.size,
                     free.count, start)
 
@@ -1715,16 +1759,19 @@ def _kept_words(kept_by) -> str:
                      f"{numbers(js)}" for what, js in groups.items())
 
 
-def _symmetric_part(fingers, objects, Zm, G, tol, d):
-    """The exact symmetric twists (mpmath, Euclidean-orthonormal), the surfaces that keep
-    them, and the choice patterns they came from."""
-    d_size = G.shape[0]
+def _symmetric_part(fingers, objects, Zm, N, tol, d):
+    """The exact symmetric twists (mpmath), the surfaces that keep them, and the choice
+    patterns they came from; the search in the dimensionless coordinates ``N``
+    (:func:`metric`), where the RMS metric is Euclidean."""
+    d_size = N.shape[0]
+    G = np.eye(d_size)
+    Zm = _orthonormal(N @ Zm, G)
     spaces = [(np.eye(d_size), [])]
     for f, o in zip(fingers, objects, strict=True):
         grown = []
         for X, chosen in spaces:
             for side, surface in (("finger", f), ("object", o)):
-                T = surface.twists(d)
+                T = N @ surface.twists(d)
                 if T.shape[1] == 0:
                     continue
                 Y = _intersection([X, T], d_size)
@@ -1740,10 +1787,10 @@ def _symmetric_part(fingers, objects, Zm, G, tol, d):
         if not spaces:
             return [], [], []
     patterns = [[side for side, _ in chosen] for _, chosen in spaces]
-    U = _exact_symmetries(fingers, objects, patterns, d)
+    U = _exact_symmetries(fingers, objects, patterns, d, N)
     # Only what lies in the zero space (to the tolerance) counts.
     if U:
-        Uf = np.array([[float(x) for x in u] for u in U]).T
+        Uf = N @ np.array([[float(x) for x in u] for u in U]).T
         inside = _within(_orthonormal(Uf, G), Zm, G, tol)
         if inside.shape[1] < Uf.shape[1]:
             return [], [], []
@@ -1783,6 +1830,15 @@ def screw(xi, s, d):
     c = _scale(1 / ww, _cross(w, v))
     R = rotation_3d(_scale(s, w))
     return R, _add(_sub(c, _matvec(R, c)), _scale(s * _dot(w, v) / ww, w))
+
+
+def _about(c, d) -> np.ndarray:
+    """The map of twists about O to twists about c: ``v_c = v_O + omega x c``."""
+    if d == 2:
+        return np.array([[1.0, 0.0, -c[1]], [0.0, 1.0, c[0]], [0.0, 0.0, 1.0]])
+    A = np.eye(6)
+    A[:3, 3:] = -np.array([[0, -c[2], c[1]], [c[2], 0, -c[0]], [-c[1], c[0], 0]])
+    return A
 
 
 def _complement(modes, G):
@@ -1894,7 +1950,7 @@ def _verdict(found, base, grasps, modes, Wa, words, kept, residual, n_positive, 
     tolerance = CONSISTENCY + 100.0 * 0.0
     motion = grasps.motion_text
     direction = modes @ best.u
-    curve_q = modes @ found["y"]
+    curve_q = found["curve_q"]
     common = dict(base, consistency=found["consistency"], evaluations=count, seconds=seconds,
                   curve=curve_q)
     if found["consistency"] > max(tolerance, 1e3 * float(base.get("gap", 0.0) or 0.0)):

@@ -232,9 +232,9 @@ def test_huge_and_tiny_outlines_are_judged_as_outlines(size):
     """Found: an outline of radius 1e200 turned the point check into NaN, which passed.
 
     Three pointed tips round a circle, their springs scaled with it (k R fixed, a change of
-    unit): marginal at every size (the circle turns freely). Past 1e150 mm from O, or
-    within 1e-100 mm of each other, the grasp itself is refused with the reason (its terms
-    hold the squares of the positions, and of a turn's unit)."""
+    unit): neutral at every size (the circle turns freely, an exact symmetry). Past 1e150 mm
+    from O, or within 1e-100 mm of each other, the grasp itself is refused with the reason
+    (its terms hold the squares of the positions, and of a turn's unit)."""
     circle = f"circle = {{centre = [0.0, 0.0], radius = {size!r}}}"
     contacts = "".join(
         f"[[contact]]\nat = {a!r}\nfinger_radius = 0.0\nstiffness = {900 / size!r}\n"
@@ -257,7 +257,9 @@ def test_huge_and_tiny_outlines_are_judged_as_outlines(size):
     np.testing.assert_allclose(np.linalg.norm(loaded.grasps.position[0] / size, axis=1), 1.0,
                                rtol=1e-15)
     assert loaded.object_radius == (size,) * 3
-    assert grasp_file.analyze(loaded)["status"] == "marginal"
+    report = grasp_file.analyze(loaded)
+    assert report["status"] == "neutral (symmetry)"
+    assert "turns about (0, 0) (the circle's centre)" in report["reason"]
 
 
 def test_the_geometry_tolerance_is_the_files():
@@ -298,4 +300,4 @@ def test_the_command_line_reads_a_placed_spatial_file(tmp_path):
 
     data = json.loads(out.stdout)
     assert data["dimension"] == 3 and data["outline"] == "sphere" and len(data["placed"]) == 6
-    assert data["status"] == "marginal"  # a sphere's turns are free
+    assert data["status"] == "neutral (symmetry)"  # a sphere's turns are free

@@ -84,7 +84,8 @@ def test_simulation_calls_the_frictionless_pinch_marginal_not_stable():
     assert out.returncode == 0, out.stderr
     report = json.loads(out.stdout)
     simulation = report["simulation"]
-    assert report["status"] == "marginal"
+    # Statically an exact symmetry (neutral); simulated, a slow mode of zero eigenvalue.
+    assert report["status"] == "neutral (symmetry)"
     assert simulation["stable"] is False and simulation["agrees"] is True
     assert simulation["status"] == "marginal"
     assert abs(simulation["mass"] * simulation["eigenvalue"]) <= 3.0 * simulation["noise"]
@@ -153,7 +154,7 @@ def test_the_spatial_drawing_uses_the_verdict_and_the_ellipsoid():
     try:
         (title,) = [t for t in fig.texts if t.get_gid() == "title"]
         text = title.get_text().replace("\n", " ")
-        assert loaded.name in text and "marginal: margin" in text
+        assert loaded.name in text and "neutral (symmetry): margin" in text
         assert "contacts only" not in text  # the [ellipsoid] is the outline
         assert any(a.get_gid() == "mode outline" for a in fig.axes[0].patches)
     finally:

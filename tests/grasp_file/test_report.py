@@ -51,7 +51,7 @@ def hessian_verdict(grasp):
     ("four_fingers.toml", "stable"),
     ("concave_tip.toml", "stable"),
     ("fig1_ffp_r50.toml", "unstable"),
-    ("fig6_pinch_pointed.toml", "marginal"),
+    ("fig6_pinch_pointed.toml", "marginal"),  # zero: beyond it, a symmetry (neutral)
     ("fig6_pinch_flat.toml", "unstable"),
 ])
 def test_other_examples_agree_with_the_contact_potential(name, expected):
@@ -64,7 +64,7 @@ def test_other_examples_agree_with_the_contact_potential(name, expected):
     from_potential = ("unstable" if values[0] < -1e-9 else
                       "marginal" if values[0] < 1e-9 else "stable")
     assert from_potential == expected
-    assert report["status"] == expected
+    assert report["status"] == ("neutral (symmetry)" if expected == "marginal" else expected)
 
 
 def test_pinch_slides_freely_along_the_fingers():

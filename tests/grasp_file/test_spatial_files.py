@@ -218,7 +218,7 @@ def test_planar_files_stay_planar():
 
 #: The verdict each example's first comment states (checked against the model below).
 STATES = {"ellipsoid_six_pointed": "unstable", "ellipsoid_six_flat": "stable",
-          "ellipsoid_four_flat": "marginal", "sphere_six_fingers": "marginal",
+          "ellipsoid_four_flat": "neutral (symmetry)", "sphere_six_fingers": "neutral (symmetry)",
           "fig1_ffp_spatial_r70": "stable"}
 
 

@@ -55,7 +55,7 @@ def planar_energy(contacts):
             else:  # the tip's depth inside the moved circle
                 c = [mp.mpf(v) for v in extra[0]]
                 cx, cy = turn(c)
-                w = mp.sqrt(sum((a - b) ** 2 for a, b in zip(c, p))) - mp.sqrt(
+                w = mp.sqrt(sum((a - b) ** 2 for a, b in zip(c, p, strict=True))) - mp.sqrt(
                     (cx + x - p[0]) ** 2 + (cy + y - p[1]) ** 2)
             total += F * w + k * w * w / 2
         return total
@@ -90,7 +90,8 @@ def reduced_energy(E, z, others, s, tries=8):
     step = mp.mpf("1e-12")
 
     def f(c):
-        q = [s * zi + sum(cj * o[i] for cj, o in zip(c, others)) for i, zi in enumerate(z)]
+        q = [s * zi + sum(cj * o[i] for cj, o in zip(c, others, strict=True))
+             for i, zi in enumerate(z)]
         return E(q)
 
     for _ in range(tries):
@@ -112,7 +113,7 @@ def reduced_energy(E, z, others, s, tries=8):
                 mm[a] -= step; mm[b] -= step  # noqa: E702
                 H[a, b] = H[b, a] = (f(pp) - f(pm) - f(mpp) + f(mm)) / (4 * step**2)
         delta = mp.lu_solve(H, g)
-        y = [a - b for a, b in zip(y, delta)]
+        y = [a - b for a, b in zip(y, delta, strict=True)]
     return f(y)
 
 
@@ -320,7 +321,7 @@ def test_a_circle_held_by_pointed_tips_turns_freely_about_its_centre():
     points = [c.position for c in grasp.contacts]
     with mp.workdps(50):
         E = planar_energy([("circle", p, -c.direction, 30, 3, (3.0, -2.0))
-                           for p, c in zip(points, grasp.contacts)])
+                           for p, c in zip(points, grasp.contacts, strict=True)])
         c = np.array([3.0, -2.0])
         moved = []
         for theta in ("0.3", "-0.05"):  # a finite turn about the centre: t = c - R c
@@ -354,7 +355,7 @@ def test_a_sphere_turns_freely_about_its_centre_turned_and_moved():
     with mp.workdps(50):
         centre = [mp.mpf(v) for v in (10.0, -4.0, 7.0)]
         tips = [[mp.mpf(v) for v in p - 5.0 * n] for p, n in zip(
-            grasp.position[0], grasp.direction[0])]
+            grasp.position[0], grasp.direction[0], strict=True)]
         rest = None
         for axis in np.eye(3):
             R = ho.rotation_3d([mp.mpf(0.2 * a) for a in axis])
@@ -362,7 +363,7 @@ def test_a_sphere_turns_freely_about_its_centre_turned_and_moved():
             moved = [Rc[i] + (centre[i] - Rc[i]) for i in range(3)]
             total = mp.mpf(0)
             for tip in tips:
-                w = 30 - mp.sqrt(sum((a - b) ** 2 for a, b in zip(tip, moved)))
+                w = 30 - mp.sqrt(sum((a - b) ** 2 for a, b in zip(tip, moved, strict=True)))
                 total += 3 * w + 15 * w * w
             rest = total if rest is None else rest
             assert abs(total - rest) < 1e-40
@@ -390,7 +391,7 @@ def test_four_flat_fingers_on_an_ellipsoid_let_it_slide_along_its_long_axis():
         for s in ("5", "-0.7"):
             t = [mp.mpf(s) * mp.mpf(v) for v in R[:, 0]]
             total = mp.mpf(0)
-            for p, n in zip(points[0, keep], normals[0, keep]):
+            for p, n in zip(points[0, keep], normals[0, keep], strict=True):
                 nn = mp.matrix(list(n))
                 w = (sum(nn[i] * (mp.mpf(p[i]) - t[i]) for i in range(3))
                      + mp.sqrt((nn.T * M * nn)[0]))
@@ -400,7 +401,7 @@ def test_four_flat_fingers_on_an_ellipsoid_let_it_slide_along_its_long_axis():
 
 def _support_rest(points, normals, M):
     total = mp.mpf(0)
-    for p, n in zip(points, normals):
+    for p, n in zip(points, normals, strict=True):
         nn = mp.matrix(list(n))
         w = sum(nn[i] * mp.mpf(p[i]) for i in range(3)) + mp.sqrt((nn.T * M * nn)[0])
         total += 3 * w + 15 * w * w
@@ -460,21 +461,22 @@ def ellipsoid_energy(semi, tips, k, F):
     def distance(y):  # from a point outside to the ellipsoid, by Newton on the foot
         mu = mp.mpf(0)
         for _ in range(60):
-            x = [yi / (1 + mu / ai) for yi, ai in zip(y, a2)]
-            f = sum(xi**2 / ai for xi, ai in zip(x, a2)) - 1
-            df = sum(-2 * yi**2 / (ai**2 * (1 + mu / ai) ** 3) for yi, ai in zip(y, a2))
+            x = [yi / (1 + mu / ai) for yi, ai in zip(y, a2, strict=True)]
+            f = sum(xi**2 / ai for xi, ai in zip(x, a2, strict=True)) - 1
+            df = sum(-2 * yi**2 / (ai**2 * (1 + mu / ai) ** 3)
+                     for yi, ai in zip(y, a2, strict=True))
             step = f / df
             mu -= step
             if abs(step) < mp.mpf(10) ** (-mp.mp.dps + 5):
                 break
-        x = [yi / (1 + mu / ai) for yi, ai in zip(y, a2)]
-        return mp.sqrt(sum((a - b) ** 2 for a, b in zip(x, y)))
+        x = [yi / (1 + mu / ai) for yi, ai in zip(y, a2, strict=True)]
+        return mp.sqrt(sum((a - b) ** 2 for a, b in zip(x, y, strict=True)))
 
     def E(q):
         t, phi = q[:3], q[3:]
         R = ho.rotation_3d(phi)
         total = mp.mpf(0)
-        for (c, rho), ki, Fi in zip(tips, k, F):
+        for (c, rho), ki, Fi in zip(tips, k, F, strict=True):
             # The tip's centre in the body frame: R^T (c - t).
             d = [c[i] - t[i] for i in range(3)]
             y = [sum(R[j][i] * d[j] for j in range(3)) for i in range(3)]
@@ -492,7 +494,7 @@ def test_a_spatial_threshold_is_decided_at_fourth_order_with_the_exact_ellipsoid
     verdict = assess_stability(grasp, outline=Ellipsoid(semi))
     h = verdict.higher_order
     assert verdict.status == "stable at fourth order" and h.order == 4
-    assert "the object's outline (ellipsoid" in h.surfaces
+    assert "object: its outline, an ellipsoid" in h.surfaces
     # Without the outline the osculating paraboloids differ at fourth order, not in sign.
     osculating = assess_stability(grasp).higher_order
     assert osculating.status == "stable at fourth order" and "paraboloid" in osculating.surfaces
@@ -508,7 +510,7 @@ def test_a_spatial_threshold_is_decided_at_fourth_order_with_the_exact_ellipsoid
     radii = [R_STAR_PAIR] * 2 + [50.0] * 4
     with mp.workdps(30):
         tips = [([mp.mpf(v) for v in p - r * n], mp.mpf(r)) for p, n, r in zip(
-            points, normals, radii)]
+            points, normals, radii, strict=True)]
         E = ellipsoid_energy(semi, tips, [20] * 6, [1, 1, 1.5, 1.5, 1.5, 1.5])
         z = rms_unit(h.direction, points, 3)
         assert abs(z[4]) > 0.99 * np.linalg.norm(z)
@@ -561,14 +563,14 @@ def ellipse_energy(r):
         x, y, theta = q
         turn = rot2(theta)
         total = mp.mpf(0)
-        for (kind, c, _), t in zip(tips, starts):
+        for (kind, c, _), t in zip(tips, starts, strict=True):
             c = [mp.mpf(v) for v in c]
 
             def point(t):
                 px, py = turn((a * mp.cos(t), b * mp.sin(t)))
                 return px + x, py + y
 
-            def dist2(t):
+            def dist2(t, c=c):
                 px, py = point(t)
                 return (px - c[0]) ** 2 + (py - c[1]) ** 2
 
@@ -683,3 +685,35 @@ def test_an_unloaded_contact_keeps_only_a_fourth_order_stability():
     verdict = assess_stability(Grasp(contacts))
     assert verdict.status == "marginal" and not verdict.stable
     assert "unloaded contact(s) 3" in verdict.reason
+
+
+def in_metres(grasp):
+    return Grasp([Contact(c.position / 1e3, c.direction, c.finger_curvature * 1e3,
+                          c.object_curvature * 1e3, c.stiffness * 1e3, c.preload)
+                  for c in grasp.contacts])
+
+
+def test_the_quartic_is_the_same_in_every_frame_and_scales_as_a_stiffness_per_area():
+    """Moved 1e4 mm and turned, the same N/mm^3 (to its bound); in metres, N/m^3."""
+    grasp = paper.fig1_grasp("ffp", distance=R_STAR_FFP)
+    here = assess_stability(grasp).higher_order
+    for moved in (grasp.moved(2.0, (1e4, -1e4)), grasp.moved(0.3, (-50.0, 20.0))):
+        there = assess_stability(moved)
+        assert there.status == "stable at fourth order"
+        assert abs(there.higher_order.quartic - here.quartic) <= there.higher_order.quartic_bound
+    metres = assess_stability(in_metres(grasp)).higher_order
+    assert metres.quartic == pytest.approx(here.quartic * 1e9, rel=1e-9)
+
+
+def test_the_step_is_quick_where_it_matters():
+    """A symmetry costs a few exact evaluations; a planar quartic well under a second."""
+    import time
+
+    start = time.perf_counter()
+    assess_stability(paper.fig6_grasp("p"))
+    assess_stability(circle_grasp())
+    symmetric = time.perf_counter() - start
+    start = time.perf_counter()
+    assess_stability(paper.fig1_grasp("ffp", distance=R_STAR_FFP))
+    quartic = time.perf_counter() - start
+    assert symmetric < 1.0 and quartic < 3.0
