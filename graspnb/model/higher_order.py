@@ -12,7 +12,7 @@ along that motion. This module says, in two steps, for every zero direction.
    turn about its normal, a sphere (a circle) the turns about its centre, a cylinder (an
    edge) the slide along its axis and the turn about it, a rim the turn about its axis.
    The zero directions that every contact preserves, by its finger or by its object, are
-   found by enumerating the choice per contact (:func:`symmetric_motions`); the energy is
+   found by enumerating the choice per contact (:func:`analyse`, step 1); the energy is
    invariant under the group they generate, so their span and its brackets are symmetries
    too. Each one is checked on the exact energy along a finite motion (the one-parameter
    group of the twist: a screw). Such a direction is **neutral (symmetry)**: nothing
@@ -36,8 +36,9 @@ of the finger's surface (fixed) and the object's (moving): the Howard–Kumar mo
 :math:`V_i = F_{n0} w_i + \tfrac12 k_n w_i^2` with :math:`w_i` the overlap (the planar
 potential of :mod:`graspnb.model.potential`). The overlap of two surfaces near a contact is
 the critical value of :math:`h_A(u) + h_B(-u)` over unit normals u, with h the (local)
-support functions, :func:`overlap`: exact for points, edges and rims (whose normals fill
-a cone) as for smooth surfaces, for concave ones too (a saddle instead of a minimum). Its
+support functions (:meth:`ExactEnergy.overlaps`): exact for points, edges and rims (whose
+normals fill a cone) as for smooth surfaces, for concave ones too (a saddle, not a
+minimum). Its
 Hessian at rest is :math:`\mathbf{K}_{tot}` (Eq. 6, and its spatial form), which the
 computation checks. A rigid contact is the constraint :math:`w_i = 0` on the motion,
 solved exactly; the energy on that manifold is the Lagrangian's.
@@ -65,8 +66,10 @@ difference of the fits of degree 2 ``PAIRS`` and 2 ``PAIRS`` - 2, plus the round
 the samples amplified by the stencil; the zero direction itself is known only to the
 rounding of K (an angle of about the rounding bound over the spectral gap), which moves
 the cubic by :math:`\tfrac12 |C[z^2,\cdot]|` and the quartic by four times its terms'
-size per radian. A coefficient is called nonzero only beyond :data:`SAFETY` times the
-sum of these bounds.
+size per radian; the data's own rounding (each number to an ulp) moves them by about
+:data:`ZERO_ROUNDING` ulps of the grasp's stiffness per length (cubic) and per length
+squared (quartic); an outline's placement tolerance adds its share. A coefficient is called
+nonzero only beyond :data:`SAFETY` times the sum of these bounds.
 
 Units: mm, N, rad; a motion's size s is the RMS displacement of the contact points [mm]
 (the verdict's modes), so the cubic coefficient is in N/mm^2 and the quartic in N/mm^3.
@@ -1694,7 +1697,7 @@ def _analyse(grasps, verdicts, i, outline, active, start) -> HigherOrder:
                    if s.centre() is not None]
         _, L = grasps.reference()
         words = describe(Uf, centres, d, float(L[i]))
-        kept = _kept_words(kept_by)
+        kept = _kept_words(kept_by, keep + 1)
         # The non-symmetric zero directions, in the free modes' coordinates.
         Za = np.flatnonzero(zero)
         if Uf.shape[1]:
@@ -1735,23 +1738,26 @@ def _analyse(grasps, verdicts, i, outline, active, start) -> HigherOrder:
         data = ZERO_ROUNDING * _EPS * far * float(max(np.max(sizes), np.max(np.abs(lam))))
         found = _reduce(free, Wa, positive, lam, h, rounding, angle, gap, ell, data)
         found["curve_q"] = about @ modes @ found["y"]
-    return _verdict(found, base, grasps, modes, Wa, words, kept, residual, positive.size,
-                    free.count, start)
+    return _verdict(found, base, grasps, modes, Wa, residual, positive.size, free.count, gap,
+                    start)
 
 
 def _join(words, kept):
     return f"{words} (kept by {kept})" if words else ""
 
 
-def _kept_words(kept_by) -> str:
+def _kept_words(kept_by, numbers_from_1) -> str:
+    """Which surface keeps each contact's energy, grouped: 'the object's sphere at every
+    contact', 'the finger's plane at contacts 1, 2; ...' (contacts as the file counts them)."""
     if not kept_by:
         return ""
     groups = {}
-    for j, what in enumerate(kept_by):
-        groups.setdefault(what, []).append(j + 1)
+    for j, what in zip(numbers_from_1, kept_by, strict=True):
+        groups.setdefault(what, []).append(int(j))
 
     def numbers(js):
-        return "every contact" if len(js) == len(kept_by) else (
+        return "every contact" if len(js) == len(kept_by) == len(numbers_from_1) and (
+            len(kept_by) == max(numbers_from_1)) else (
             "contact " + ", ".join(map(str, js)) if len(js) == 1
             else "contacts " + ", ".join(map(str, js)))
 
@@ -1943,17 +1949,17 @@ def _consistency(found, lam, positive) -> float:
     return worst
 
 
-def _verdict(found, base, grasps, modes, Wa, words, kept, residual, n_positive, count,
+def _verdict(found, base, grasps, modes, Wa, residual, n_positive, count, gap,
              start) -> HigherOrder:
+    """The status and its reason from what the stencils found (see the module)."""
     best, r = found["best"], found["r"]
     seconds = time.perf_counter() - start
-    tolerance = CONSISTENCY + 100.0 * 0.0
     motion = grasps.motion_text
     direction = modes @ best.u
     curve_q = found["curve_q"]
     common = dict(base, consistency=found["consistency"], evaluations=count, seconds=seconds,
                   curve=curve_q)
-    if found["consistency"] > max(tolerance, 1e3 * float(base.get("gap", 0.0) or 0.0)):
+    if found["consistency"] > max(CONSISTENCY, 1e3 * gap):
         return HigherOrder("marginal", "not decided beyond second order: the exact surfaces "
                            f"do not reproduce the stiffness (off by {found['consistency']:.1e} "
                            "of the largest eigenvalue)", **common)
