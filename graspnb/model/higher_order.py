@@ -1713,6 +1713,7 @@ def _analyse(grasps, verdicts, i, outline, active, start) -> HigherOrder:
         positive = np.flatnonzero(~zero)
         base = dict(zero_motions=Zm, symmetric=Uf, symmetry_words=_join(words, kept),
                     symmetry_residual=residual, surfaces=surfaces)
+        named = (words, kept)
         if Wa.shape[1] == 0:
             reason = (f"neutral (symmetry): the object {words} freely, an exact symmetry of "
                       f"the surfaces (kept by {kept}): the energy is unchanged along the whole "
@@ -1738,8 +1739,8 @@ def _analyse(grasps, verdicts, i, outline, active, start) -> HigherOrder:
         data = ZERO_ROUNDING * _EPS * far * float(max(np.max(sizes), np.max(np.abs(lam))))
         found = _reduce(free, Wa, positive, lam, h, rounding, angle, gap, ell, data)
         found["curve_q"] = about @ modes @ found["y"]
-    return _verdict(found, base, grasps, modes, Wa, residual, positive.size, free.count, gap,
-                    start)
+    return _verdict(found, base, named, grasps, modes, Wa, residual, positive.size, free.count,
+                    gap, start)
 
 
 def _join(words, kept):
@@ -1916,10 +1917,9 @@ def _reduce(free, Wa, positive, lam, h, rounding, angle, gap, ell, data):
         best = found[0]
         cubic_form = quartic_form = None
     else:
+        # The simplex lattice of degree 4 is unisolvent for every form of degree 4 or less
+        # (dehomogenised, for polynomials of that degree): it fixes the cubic form too.
         dirs = _lattice(r, 4)
-        for v in _lattice(r, 3):
-            if not any(np.allclose(v, w) for w in dirs):
-                dirs.append(v)
         found = [direction(Wa @ v) for v in dirs]
         cubic_form, res3 = fit_form(dirs, [f.c3 for f in found], 3)
         quartic_form, res4 = fit_form(dirs, [f.quartic for f in found], 4)
@@ -1949,7 +1949,7 @@ def _consistency(found, lam, positive) -> float:
     return worst
 
 
-def _verdict(found, base, grasps, modes, Wa, residual, n_positive, count, gap,
+def _verdict(found, base, named, grasps, modes, Wa, residual, n_positive, count, gap,
              start) -> HigherOrder:
     """The status and its reason from what the stencils found (see the module)."""
     best, r = found["best"], found["r"]
@@ -1965,8 +1965,9 @@ def _verdict(found, base, grasps, modes, Wa, residual, n_positive, count, gap,
                            "of the largest eigenvalue)", **common)
     cubic = max(found["found"], key=lambda f: abs(f.c3) - f.e3)
     symmetric = bool(base["symmetric"].shape[1])
-    also = (f"; besides, the object {base['symmetry_words']} freely, an exact symmetry "
-            f"(the energy unchanged to {residual:.1e} N mm)" if symmetric else "")
+    words, kept = named
+    also = (f"; besides, the object {words} freely, an exact symmetry of the surfaces (kept "
+            f"by {kept}; the energy unchanged to {residual:.1e} N mm)" if symmetric else "")
     others = f"; positive definite on the other {n_positive} DOF"
     if abs(cubic.c3) > cubic.e3:
         if r > 1:
@@ -1990,9 +1991,9 @@ def _verdict(found, base, grasps, modes, Wa, residual, n_positive, count, gap,
                   direction=direction)
     if q > e4:
         if symmetric:
-            reason = (f"neutral (symmetry): the object {base['symmetry_words']} freely, an "
-                      f"exact symmetry (the energy unchanged to {residual:.1e} N mm along "
-                      f"finite screws: nothing resists it); the other zero directions "
+            reason = (f"neutral (symmetry): the object {words} freely, an exact symmetry of "
+                      f"the surfaces (kept by {kept}; the energy unchanged to {residual:.1e} "
+                      f"N mm along finite screws: nothing resists it); the other zero directions "
                       f"are stable at fourth order ({along} the energy is {q:+.4g} s^4 N mm, "
                       f"known to {e4:.1e}; {cubic_text}){others}")
             return HigherOrder(NEUTRAL, reason, 4, **values, **common)

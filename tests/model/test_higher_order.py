@@ -717,3 +717,38 @@ def test_the_step_is_quick_where_it_matters():
     assess_stability(paper.fig1_grasp("ffp", distance=R_STAR_FFP))
     quartic = time.perf_counter() - start
     assert symmetric < 1.0 and quartic < 3.0
+
+
+def test_two_zero_directions_are_decided_on_their_circle():
+    """A spheroid (20, 15, 15) with the long pair's tips at their critical radius: three
+    zero directions, the turn about the long axis an exact symmetry (of the spheroid, and
+    of the long pair's round tips) and the two turns across it decided together: the
+    quartic form's least value on their circle, from its exact critical points, against
+    the exact energy minimised over the translations along the turns across."""
+    semi = (20.0, 15.0, 15.0)
+    r = 1.328125  # the critical radius, exactly: both turns across change sign there
+    grasp = pair_grasp(r, semi)
+    linear = assess_many(grasp, higher_order=False)
+    assert linear.status[0] == "marginal" and np.sum(np.abs(linear.eigenvalues[0]) < 1e-12) == 3
+    verdict = assess_stability(grasp, outline=Ellipsoid(semi))
+    h = verdict.higher_order
+    assert verdict.status == "neutral (symmetry)" and h.order == 4 and not verdict.stable
+    assert "turns about the axis along (1, 0, 0) through (0, 0, 0)" in verdict.reason
+    assert "the other zero directions are stable at fourth order" in verdict.reason
+    assert h.symmetric.shape[1] == 1 and h.zero_motions.shape[1] == 3
+    points, normals = grasp.position[0], grasp.direction[0]
+    radii = [r] * 2 + [50.0] * 4
+    with mp.workdps(30):
+        tips = [([mp.mpf(v) for v in p - rho * n], mp.mpf(rho)) for p, n, rho in zip(
+            points, normals, radii, strict=True)]
+        E = ellipsoid_energy(semi, tips, [20] * 6, [1, 1, 1.5, 1.5, 1.5, 1.5])
+        moves = [[mp.mpf(1 if i == j else 0) for i in range(6)] for j in range(3)]
+        found = {}
+        for name, turn in (("y", [0, 0, 0, 0, 1, 0]), ("diagonal", [0, 0, 0, 0, 1, 1])):
+            z = rms_unit(turn, points, 3)
+            c = [reduced_energy(E, [mp.mpf(x) for x in z], moves, mp.mpf(s), tries=4)
+                 / mp.mpf(s) ** 4 for s in ("0.04", "0.02")]
+            found[name] = float((4 * c[1] - c[0]) / 3)
+    least = min(found.values())
+    assert least > 0 and h.quartic == pytest.approx(least, rel=1e-4)
+    assert h.quartic <= max(found.values()) * (1 + 1e-4)
