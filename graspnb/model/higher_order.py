@@ -634,16 +634,27 @@ def outline_surface(outline, point, normal) -> tuple[Surface, float]:
         for t in (_tangents(n) if p.size == 3 else (_perp(n),)):
             for sign in (1.0, -1.0):
                 near = outline.nearest(place.point + sign * 1e-7 * size * t)
-                if near.feature != feature or (
-                        feature in ("side", "arc", "face", "cap") and np.linalg.norm(
-                            near.normal - place.normal) > 1e-6):
-                    raise Unsupported(f"the outline changes at the contact (from a {feature} "
-                                      f"to a {near.feature}): it is not smooth there")
+                if feature == "arc" and near.feature == "arc":
+                    # The same arc: the same centre a radius in from the point.
+                    r = outline.radius
+                    other = np.linalg.norm(near.point + r * near.normal
+                                           - place.point - r * place.normal) > 1e-6 * size
+                else:
+                    other = near.feature != feature or (
+                        feature in ("side", "face", "cap") and np.linalg.norm(
+                            near.normal - place.normal) > 1e-6)
+                if other:
+                    raise Unsupported(f"the outline changes at the contact (from its "
+                                      f"{feature} to its {near.feature}): it is not smooth "
+                                      "there")
     kind = outline.kind
     if feature == "notch":
         raise Unsupported("a concave vertex (notch) is outside the contact model")
     if feature in ("vertex", "corner"):
         return Point(place.point), gap
+    if kind == "cylinder" and feature == "side":  # its curved side, not a polygon's
+        return Cylinder(outline.centre, np.asarray(outline.axis, dtype=float),
+                        outline.radius), gap
     if feature in ("side", "face", "cap"):
         return Flat(place.point, -place.normal), gap
     if feature == "edge":
@@ -670,8 +681,6 @@ def outline_surface(outline, point, normal) -> tuple[Surface, float]:
                              outline.angle), gap
     if kind == "cylinder":
         axis = np.asarray(outline.axis, dtype=float)
-        if feature == "side":
-            return Cylinder(outline.centre, axis, outline.radius), gap
         if feature == "rim":
             end = 0.5 * outline.length * (1.0 if (place.point - outline.centre) @ axis > 0
                                           else -1.0)
@@ -1655,6 +1664,11 @@ def analyse(grasps, verdicts, index: int = 0, outline=None, active=None) -> High
         return _analyse(grasps, verdicts, int(index), outline, active, start)
     except Unsupported as err:
         return HigherOrder("marginal", f"not decided beyond second order: {err}",
+                           seconds=time.perf_counter() - start)
+    except (ArithmeticError, np.linalg.LinAlgError) as err:  # pragma: no cover - a guard
+        # A verdict is never lost to the step beyond it: undecided, with what went wrong.
+        return HigherOrder("marginal", f"not decided beyond second order: the exact energy "
+                           f"could not be expanded ({type(err).__name__}: {err})",
                            seconds=time.perf_counter() - start)
 
 

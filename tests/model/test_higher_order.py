@@ -656,6 +656,15 @@ def test_only_marginal_verdicts_are_decided_beyond_second_order():
         assert set(after.status[marginal]) <= {"marginal", "unstable", "stable at fourth order",
                                                "neutral (symmetry)"}
     assert len(sampled) >= 3000
+    from graspnb.studies.spatial_survey import sample_geometry
+
+    geometry = sample_geometry(np.random.default_rng(5), 2000)
+    for radius in (0.0, 10.0, np.inf):
+        batch = geometry.grasps(radius)
+        before = assess_many(batch, higher_order=False, spectrum=False)
+        after = assess_many(batch, spectrum=False)
+        marginal = before.status == "marginal"
+        assert np.array_equal(after.status[~marginal], before.status[~marginal])
     assert assess_many(extra).status.tolist() == [
         "neutral (symmetry)", "stable at fourth order", "unstable", "stable"]
     assert assess_many(extra).stable.tolist() == [False, True, False, True]
@@ -752,3 +761,48 @@ def test_two_zero_directions_are_decided_on_their_circle():
     least = min(found.values())
     assert least > 0 and h.quartic == pytest.approx(least, rel=1e-4)
     assert h.quartic <= max(found.values()) * (1 + 1e-4)
+
+
+def test_outlines_in_space_give_their_faces_and_sides():
+    """A box held by pointed tips on four side faces slides along z (its faces'
+    symmetry); a cylinder held round its side slides along and turns about its axis."""
+    from graspnb.model.outlines import Box, Cylinder
+
+    box = Box((0.0, 0.0, 0.0), (40.0, 30.0, 20.0))
+    places = [box.place([a, 0.0]) for a in (0.0, 90.0, 180.0, 270.0)]
+    grasp = SpatialGraspArray(np.array([[p.point for p in places]]),
+                              np.array([[p.normal for p in places]]), np.zeros((1, 4, 2)),
+                              np.full((1, 4, 2), np.inf), np.full((1, 4), 30.0),
+                              np.full((1, 4), 3.0))
+    verdict = assess_stability(grasp, outline=box)
+    assert verdict.status == "neutral (symmetry)"
+    assert "slides along (0, 0, 1)" in verdict.reason
+    assert "object: its outline, a box (plane)" in verdict.higher_order.surfaces
+    cylinder = Cylinder((0.0, 0.0, 5.0), (0.0, 0.0, 1.0), 12.0, 30.0)
+    places = [cylinder.place([a, 0.0]) for a in (0.0, 120.0, 240.0)]
+    grasp = SpatialGraspArray(np.array([[p.point for p in places]]),
+                              np.array([[p.normal for p in places]]), np.zeros((1, 3, 2)),
+                              np.array([[p.object_radii for p in places]]),
+                              np.full((1, 3), 30.0), np.full((1, 3), 3.0),
+                              object_axis=np.array([[p.object_direction for p in places]]))
+    verdict = assess_stability(grasp, outline=cylinder)
+    assert verdict.status == "neutral (symmetry)"
+    assert "slides along (0, 0, 1)" in verdict.reason
+    assert "turns about the axis along (0, 0, 1) through (0, 0, 0)" in verdict.reason  # on it
+    assert "object: its outline, a cylinder" in verdict.higher_order.surfaces
+
+
+def test_an_outline_that_is_not_smooth_at_a_contact_is_not_expanded():
+    """A rounded polygon's arc meets its side at a contact: the curvature jumps there."""
+    from graspnb.model.outlines import RoundedPolygon
+
+    shape = RoundedPolygon([(-20.0, -20.0), (20.0, -20.0), (20.0, 20.0), (-20.0, 20.0)], 5.0)
+    with pytest.raises(ho.Unsupported, match="not smooth"):
+        ho.outline_surface(shape, (15.0, 20.0), (0.0, -1.0))
+    surface, gap = ho.outline_surface(shape, (0.0, 20.0), (0.0, -1.0))
+    assert isinstance(surface, ho.Flat) and gap == 0.0
+    surface, _ = ho.outline_surface(shape, (20.0 - 5.0 + 5.0 / math.sqrt(2),
+                                            20.0 - 5.0 + 5.0 / math.sqrt(2)),
+                                    (-1 / math.sqrt(2), -1 / math.sqrt(2)))
+    assert isinstance(surface, ho.Round) and surface.radius == 5.0
+    np.testing.assert_allclose(surface.c, [15.0, 15.0], atol=1e-12)
