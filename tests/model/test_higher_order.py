@@ -424,6 +424,28 @@ def test_a_cylinder_slides_along_and_turns_about_its_axis():
     assert "turns about the axis along (0, 0, 1) through (0, 0, 0)" in verdict.reason
     assert "the object's cylinder at every contact" in verdict.reason
     assert verdict.higher_order.symmetry_residual < 1e-12  # the data's rounding
+    # Independently: a tip's depth is the radius less its distance from the moved axis,
+    # |(p - a') x d'| with a' = R a + t and d' = R d; slid 3 mm along the axis and turned
+    # 0.4 rad about it the energy stays, turned about x it does not.
+    with mp.workdps(50):
+        tips = [[mp.mpf(v) for v in p] for p in points]
+
+        def energy(phi, t):
+            R = ho.rotation_3d([mp.mpf(v) for v in phi])
+            a = [sum(R[i][j] * 0 for j in range(3)) + t[i] for i in range(3)]
+            d = [R[i][2] for i in range(3)]
+            total = mp.mpf(0)
+            for p in tips:
+                r = [p[i] - a[i] for i in range(3)]
+                cross = [r[1] * d[2] - r[2] * d[1], r[2] * d[0] - r[0] * d[2],
+                         r[0] * d[1] - r[1] * d[0]]
+                w = 12 - mp.sqrt(sum(v * v for v in cross))
+                total += 3 * w + 15 * w * w
+            return total
+
+        rest = energy((0, 0, 0), (0, 0, 0))
+        assert abs(energy((0, 0, "0.4"), (0, 0, 3)) - rest) < 1e-30
+        assert abs(energy(("0.05", 0, 0), (0, 0, 0)) - rest) > 1e-6
 
 
 def test_the_flat_pinch_stays_unstable_and_its_slide_is_a_symmetry():
