@@ -249,30 +249,32 @@ def tip_stiffness_symbolic(tip: str, stiffness=None, preload=None):
 
 
 def _entrywise(entries, shape=(3, 3)):
-    """Wrap a generated function of matrix entries so that it broadcasts over arrays."""
+    """Wrap a generated function of matrix entries so that it broadcasts over arrays.
+
+    The wrapped function returns shape ``S + shape`` (S the broadcast shape of its
+    arguments), or ``shape + S`` with ``first=True`` (the matrix axes first, the layout of
+    :mod:`graspnb.model.definiteness`); constant entries are filled, not broadcast.
+    """
     size = shape[0] * shape[1]
 
-    def evaluate(*values):
-        out = np.stack(np.broadcast_arrays(*entries(*values), *values)[:size], axis=-1)
-        return out.reshape(*out.shape[:-1], *shape).astype(float, copy=False)
+    def evaluate(*values, first: bool = False):
+        terms = entries(*values)
+        batch = np.broadcast_shapes(*(np.shape(v) for v in (*values, *terms)))
+        if first:
+            out = np.empty((size, *batch))
+            for index, term in enumerate(terms):
+                out[index] = term
+            return out.reshape(*shape, *batch)
+        out = np.empty((*batch, size))
+        for index, term in enumerate(terms):
+            out[..., index] = term
+        return out.reshape(*batch, *shape)
 
     return evaluate
 
 
-@cache
-def _numeric_local_stiffness(case: str):
-    """Eq. 5 as numbers, from :mod:`graspnb.model._numeric_forms` (printed from the derivation).
-
-    Finite curvatures are passed as ``K = s * (a, b)`` with ``s = max(|K_A|, |K_B|)``:
-    Eq. 5 is homogeneous in the curvatures (its entries have degrees 1, 0 and -1),
-    so this form neither overflows nor underflows for any float curvature.
-    """
-    return _entrywise({"finite": _numeric_forms.local_stiffness_finite,
-                       "pointed": _numeric_forms.local_stiffness_pointed,
-                       "flat": _numeric_forms.local_stiffness_flat}[case])
-
-
-def local_stiffness_array(finger_curvature, object_curvature, stiffness, preload) -> np.ndarray:
+def local_stiffness_array(finger_curvature, object_curvature, stiffness, preload,
+                          first: bool = False) -> np.ndarray:
     r"""Numeric :math:`\mathbf{K}_i` of Eq. 5 for arrays of contacts (no validation).
 
     Parameters
@@ -283,6 +285,8 @@ def local_stiffness_array(finger_curvature, object_curvature, stiffness, preload
         ``inf`` puts ``inf`` in entry (1, 1); pass 0 to leave a rigid contact's out.
     preload : array_like  [N]
         All four broadcast to one shape ``S``.
+    first : bool
+        Return the matrix axes first, shape ``(3, 3) + S``.
 
     Returns
     -------
@@ -292,26 +296,44 @@ def local_stiffness_array(finger_curvature, object_curvature, stiffness, preload
         finger_curvature, object_curvature, stiffness, preload)))
     pointed, flat = np.isinf(ka), np.isinf(kb)
     finite = ~(pointed | flat)
-    scale = np.where(finite, np.maximum(np.abs(ka), np.abs(kb)), 1.0)
-    scale = np.where(scale > 0, scale, 1.0)
-    out = np.zeros(ka.shape + (3, 3))
-    # Each limit is its own formula; evaluate only the ones that occur. A radius near the
-    # largest float overflows F_n0 / (K_A + K_B) to inf: the turn about the contact is then
-    # rigid, which the stability analysis takes as a constraint.
+    # Each limit is its own formula (from graspnb.model._numeric_forms, printed from the
+    # derivation); evaluate only the ones that occur. Finite curvatures are passed as
+    # K = s * (a, b), s = max(|K_A|, |K_B|): Eq. 5 is homogeneous in the curvatures (degrees
+    # 1, 0 and -1), so this form neither overflows nor underflows for any float curvature. A
+    # radius near the largest float overflows F_n0 / (K_A + K_B) to inf: the turn about the
+    # contact is then rigid, which the stability analysis takes as a constraint.
     with np.errstate(over="ignore"):
-        return _local_stiffness_cases(out, ka, kb, k, f, pointed, flat, finite, scale)
+        cases = []
+        if finite.any():
+            scale = np.where(finite, np.maximum(np.abs(ka), np.abs(kb)), 1.0)
+            scale = np.where(scale > 0, scale, 1.0)
+            cases.append((finite, _numeric_forms.local_stiffness_finite(
+                scale, np.where(finite, ka / scale, 1.0), np.where(finite, kb / scale, 1.0),
+                k, f)))
+        if pointed.any():
+            cases.append((pointed, _numeric_forms.local_stiffness_pointed(
+                np.where(pointed, kb, 0.0), k, f)))
+        if flat.any():
+            cases.append((flat, _numeric_forms.local_stiffness_flat(
+                np.where(flat, ka, 0.0), k, f)))
+    out = np.empty((9, *ka.shape))
+    for index in range(9):
+        out[index] = _select_entry([(mask, terms[index]) for mask, terms in cases])
+    out = out.reshape(3, 3, *ka.shape)
+    return out if first else np.moveaxis(out, (0, 1), (-2, -1)).copy()
 
 
-def _local_stiffness_cases(out, ka, kb, k, f, pointed, flat, finite, scale):
-    if finite.any():
-        out = _numeric_local_stiffness("finite")(
-            scale, np.where(finite, ka / scale, 1.0), np.where(finite, kb / scale, 1.0), k, f)
-    if pointed.any():
-        out = np.where(pointed[..., None, None],
-                       _numeric_local_stiffness("pointed")(np.where(pointed, kb, 0.0), k, f), out)
-    if flat.any():
-        out = np.where(flat[..., None, None],
-                       _numeric_local_stiffness("flat")(np.where(flat, ka, 0.0), k, f), out)
+def _select_entry(cases):
+    """One entry of Eq. 5 from the cases that occur (each ``(where, value)``, a later one
+    taking precedence); an entry that is the same constant in all of them is filled as such."""
+    values = [value for _, value in cases]
+    if all(np.ndim(v) == 0 for v in values) and len({float(v) for v in values}) <= 1:
+        return float(values[0]) if values else 0.0
+    if all(v is values[0] for v in values):  # the spring k_n: the same in every case
+        return values[0]
+    out = values[0]
+    for mask, value in cases[1:]:
+        out = np.where(mask, value, out)
     return out
 
 

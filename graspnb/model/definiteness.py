@@ -8,6 +8,13 @@ the stiffness on them in a basis adapted to the springs (:func:`_reduced`), and 
 of its smallest eigenvalue against a derived rounding bound (:func:`_decide`);
 :func:`_spectrum` adds the eigenvalues and modes. :func:`definiteness` runs them on a
 batch of grasps.
+
+Layout: inside this module the matrix (or row) axes come first and the grasps last, on
+the contiguous axis: a batch of d x d matrices has shape (d, d, m), the contacts'
+transformations (d, d, n, m), the spring rows (s, d, m). Each step is then a few
+operations on long arrays (``einsum`` over the small axes, the entrywise rotations of
+:func:`_jacobi_eigh`) instead of one small matrix call per grasp, and one grasp and many
+take the same path. :class:`Verdicts` has the grasps first again.
 """
 
 from __future__ import annotations
@@ -20,63 +27,91 @@ from .grasp import Grasps, _norm, congruence
 
 _EPS = np.finfo(float).eps
 _J = np.array([[0.0, -1.0], [1.0, 0.0]])
+#: Status codes of :func:`decide`, in this order (a subset of
+#: :data:`graspnb.model.stability.STATUSES`).
+_NAMES = np.array(("stable", "immobilised", "unstable", "marginal"))
+_STABLE, _IMMOBILISED, _UNSTABLE, _MARGINAL = range(4)
 
 
 def _frobenius(M):
-    return np.sqrt(np.sum(M**2, axis=(-2, -1)))
+    return np.sqrt(np.sum(M**2, axis=(0, 1)))
 
 
-def _jacobi_eigh(K, sweeps: int = 8):
-    """Eigenvalues (ascending) and eigenvectors of symmetric matrices, shape (m, f, f).
+def _diagonal(M):
+    """The diagonals of matrices (f, f, m), shape (f, m)."""
+    f = M.shape[0]
+    return M[np.arange(f), np.arange(f)]
+
+
+def _transpose(M):
+    return M.transpose(1, 0, *range(2, M.ndim))
+
+
+def _jacobi_eigh(K, sweeps: int = 12):
+    """Eigenvalues (ascending) and eigenvectors of symmetric matrices, shape (f, f, m).
 
     Cyclic two-sided Jacobi with Rutishauser's updates: unlike LAPACK's eigh, it
     keeps the relative accuracy of the small eigenvalues of a graded matrix (a
     soft motion among very stiff springs), because each rotation changes the
-    diagonal only by t * a_pq (Demmel and Veselic 1992). f <= 3 converges in a
-    few sweeps.
+    diagonal only by t * a_pq (Demmel and Veselic 1992). Each entry is its own
+    contiguous array of m grasps, so a rotation is a few dozen operations on long
+    arrays; f <= 3 converges in a few sweeps, f = 6 in about eight.
+
+    Each grasp is rotated until every coupling is negligible against its own two
+    diagonal entries, and then no more: its result does not depend on the others in the
+    batch (a batch of one gives the same numbers).
+
+    Returns
+    -------
+    values : numpy.ndarray, shape (f, m)
+    vectors : numpy.ndarray, shape (f, f, m)
+        Column j (``vectors[:, j]``) is the unit eigenvector of ``values[j]``.
     """
-    A = np.array(K, dtype=float)
-    m, f, _ = A.shape
-    V = np.broadcast_to(np.eye(f), A.shape).copy()
-    rows = np.arange(m)
+    f, _, m = K.shape
+    a = {(i, j): np.array(K[i, j], dtype=float) for i in range(f) for j in range(i, f)}
+    v = {(i, j): np.full(m, float(i == j)) for i in range(f) for j in range(f)}
+    pairs = [(p, q) for p in range(f - 1) for q in range(p + 1, f)]
     for _ in range(sweeps):
-        # Converged when every coupling is negligible against its own two diagonal
-        # entries (not against the largest: a soft pair among stiff springs still counts).
-        scale = np.sqrt(np.abs(np.diagonal(A, axis1=1, axis2=2)))
-        off = ~np.eye(f, dtype=bool)
-        pair = (scale[:, :, None] * scale[:, None, :])[:, off]
-        if np.all(np.abs(A)[:, off] <= 1e-3 * _EPS * pair):
+        root = [np.sqrt(np.abs(a[i, i])) for i in range(f)]
+        rotated = False
+        for p, q in pairs:
+            # Converged when every coupling is negligible against its own two diagonal
+            # entries (not against the largest: a soft pair among stiff springs still counts).
+            rotate = np.abs(a[p, q]) > (1e-3 * _EPS) * (root[p] * root[q])
+            if not rotate.any():
+                continue
+            rotated = True
+            apq = a[p, q] * rotate  # 0 where this pair is left alone: t = 0 there
+            # t = tan of the rotation angle, from cot(2 angle) = theta: scale-free, so no
+            # entry overflows or underflows (theta past 1e154: t = 0, its limit).
+            with np.errstate(over="ignore"):
+                theta = (0.5 * a[q, q] - 0.5 * a[p, p]) / (apq + ~rotate)
+                t = rotate * np.copysign(1.0 / (np.abs(theta) + np.sqrt(1.0 + theta * theta)),
+                                         theta)
+            c = 1.0 / np.sqrt(1.0 + t * t)
+            s = t * c
+            shift = t * apq
+            a[p, p] = a[p, p] - shift
+            a[q, q] = a[q, q] + shift
+            a[p, q] = a[p, q] - apq
+            for r in range(f):
+                if r in (p, q):
+                    continue
+                rp, rq = (min(r, p), max(r, p)), (min(r, q), max(r, q))
+                arp, arq = a[rp], a[rq]
+                a[rp] = c * arp - s * arq
+                a[rq] = s * arp + c * arq
+            for r in range(f):
+                vp, vq = v[r, p], v[r, q]
+                v[r, p] = c * vp - s * vq
+                v[r, q] = s * vp + c * vq
+        if not rotated:
             break
-        for p in range(f - 1):
-            for q in range(p + 1, f):
-                apq = A[:, p, q]
-                app, aqq = A[:, p, p], A[:, q, q]
-                rotate = apq != 0
-                # t = tan of the rotation angle; a denominator that overflows (entries near
-                # the largest float) is a rotation of 0, its limit.
-                delta = aqq - app
-                sign = np.where(delta >= 0, 1.0, -1.0)
-                with np.errstate(over="ignore"):
-                    t = np.where(rotate, 2 * apq * sign / np.where(
-                        rotate, np.abs(delta) + np.hypot(delta, 2 * apq), 1.0), 0.0)
-                c = 1.0 / np.sqrt(1.0 + t**2)
-                s_ = t * c
-                A[:, p, p] = app - t * apq
-                A[:, q, q] = aqq + t * apq
-                A[:, p, q] = A[:, q, p] = 0.0
-                for r in range(f):
-                    if r in (p, q):
-                        continue
-                    arp, arq = A[:, r, p].copy(), A[:, r, q].copy()
-                    A[:, r, p] = A[:, p, r] = c * arp - s_ * arq
-                    A[:, r, q] = A[:, q, r] = s_ * arp + c * arq
-                vp, vq = V[:, :, p].copy(), V[:, :, q].copy()
-                V[:, :, p] = c[:, None] * vp - s_[:, None] * vq
-                V[:, :, q] = s_[:, None] * vp + c[:, None] * vq
-    values = np.diagonal(A, axis1=1, axis2=2)
-    order = np.argsort(values, axis=1)
-    return values[rows[:, None], order], V[rows[:, None, None], np.arange(f)[None, :, None],
-                                            order[:, None, :]]
+    values = np.stack([a[i, i] for i in range(f)])
+    vectors = np.stack([np.stack([v[i, j] for j in range(f)]) for i in range(f)])
+    order = np.argsort(values, axis=0)
+    return (np.take_along_axis(values, order, axis=0),
+            np.take_along_axis(vectors, order[None], axis=1))
 
 
 #: A spring (or a preload term along one axis of a contact) this many times stiffer than
@@ -89,22 +124,26 @@ STIFF_RATIO = 1e8
 class Terms:
     """The stiffness of every grasp about its contacts' centroid, as the verdict takes it.
 
-    ``b`` holds rows (one per spring) of the displacement along the spring per unit
-    motion ``(dx, dy, L dtheta)``; ``k`` their stiffness (``inf``: a constraint);
-    ``G`` the sum of the remaining, preload-driven terms and ``A_G`` a bound on the
-    magnitudes summed into it. ``stiff`` marks the springs far stiffer than the rest.
+    ``b`` holds rows (one per spring, contact by contact) of the displacement along the
+    spring per unit motion ``(dx, dy, L dtheta)``; ``k`` their stiffness (``inf``: a
+    constraint); ``G`` the sum of the remaining, preload-driven terms and ``A_G`` a bound
+    on the magnitudes summed into it. ``stiff`` marks the springs far stiffer than the
+    rest. ``rows`` is the number of spring rows the rank of the constraints is judged
+    against: one per local axis of every contact (and per preload term taken out), the
+    rows of axes with no spring in any grasp included, though ``b`` leaves them out (they
+    add exactly nothing).
     """
 
-    centroid: np.ndarray  # (m, 2)
+    centroid: np.ndarray  # (m, d)
     length: np.ndarray  # (m,)
-    T: np.ndarray  # (m, n, 3, 3)
-    b: np.ndarray  # (m, s, 3)
-    k: np.ndarray  # (m, s)
-    stiff: np.ndarray  # (m, s)
-    G: np.ndarray  # (m, 3, 3)
-    A_G: np.ndarray  # (m, 3, 3)
+    b: np.ndarray  # (s, d, m)
+    k: np.ndarray  # (s, m)
+    stiff: np.ndarray  # (s, m)
+    G: np.ndarray  # (d, d, m)
+    A_G: np.ndarray  # (d, d, m)
     gamma: np.ndarray  # (m,)
     spring_norm: np.ndarray  # (m,)
+    rows: int
     #: In space, the rotation vector per unit of the rotation coordinates, (m, 3, 3);
     #: None in the plane (there it is 1 / length).
     turn: np.ndarray | None = None
@@ -127,34 +166,53 @@ class Verdicts:
     modes: np.ndarray
 
 
+def _congruence_sum(T, K):
+    """``sum_i T_i^T K_i T_i`` over the contacts: T and K (d, d, n, m), result (d, d, m).
+
+    Rows and columns of K that are zero in every contact add exact zeros and are left out;
+    an entry beyond float64 takes the careful product of
+    :func:`graspnb.model.grasp.congruence` (no NaN from its zeros).
+    """
+    if not np.isfinite(K).all():
+        return congruence(T.transpose(3, 2, 0, 1), K.transpose(3, 2, 0, 1)).sum(
+            axis=1).transpose(1, 2, 0)
+    nonzero = K != 0
+    rows = np.flatnonzero(nonzero.any(axis=(1, 2, 3)))
+    columns = np.flatnonzero(nonzero.any(axis=(0, 2, 3)))
+    KT = np.einsum("pqnm,qbnm->pbnm", K[rows][:, columns], T[columns])
+    return np.einsum("panm,pbnm->abm", T[rows], KT)
+
+
 def verdict_terms(grasps: Grasps, active, shared=None) -> Terms:
     """Springs and the rest of every contact, about the centroid, in the plane or in space.
 
     Step 1 of :func:`graspnb.model.stability.assess_many`. The grasp gives its frame
     (``_verdict_frame``: T about the centroid in coordinates whose norm is the RMS contact
-    motion, and a frame-free bound on T's entries) and its contact terms
-    (``_verdict_springs``); terms far stiffer than the rest are taken out as exact limits
-    (:func:`_split_planar` or :func:`_split_spatial`: the terms that can grow without
-    bound differ). ``shared`` (a dict, see :func:`graspnb.model.stability.assess_variants`)
-    keeps what depends only on the points.
+    motion, and a frame-free bound on T's entries, both (d, d, n, m)) and its contact
+    terms (``_verdict_springs``); terms far stiffer than the rest are taken out as exact
+    limits (:func:`_split_planar` or :func:`_split_spatial`: the terms that can grow
+    without bound differ). ``shared`` (a dict, see
+    :func:`graspnb.model.stability.assess_variants`) keeps what depends only on the points.
     """
     shared = {} if shared is None else shared
     if "frame" not in shared:
         shared["frame"] = grasps._verdict_frame()
     centroid, length, T, T_bar, turn = shared["frame"]
-    G_local, b, k = grasps._verdict_springs(T, active)
+    G_local, b, k, rows = grasps._verdict_springs(T, active)
     split = _split_planar if grasps.dimension == 2 else _split_spatial
-    G_local, b, k, stiff = split(grasps, T, G_local, b, k, active)
-    G = congruence(T, G_local).sum(axis=1)
-    A_G = congruence(T_bar, np.abs(G_local)).sum(axis=1)
+    G_local, b, k, stiff, rows = split(grasps, T, G_local, b, k, rows, active)
+    G = _congruence_sum(T, G_local)
+    A_G = _congruence_sum(T_bar, np.abs(G_local))
     # Conditioning of the data: points given far from their centroid, and curvatures
     # cancelling on a concave surface, cost digits before any of this starts.
+    if "far" not in shared:
+        shared["far"] = 1.0 + np.max(_norm(grasps.position), axis=1) / length
+    far = shared["far"]
     n = grasps.n_contacts
-    far = 1.0 + np.max(_norm(grasps.position), axis=1) / length
     gamma = (20 * n + 10) * _EPS * far * np.max(grasps.cancellation(), axis=1)
     soft = np.where(np.isinf(k) | stiff, 0.0, np.abs(k))
-    spring_norm = 10 * _EPS * far * np.sqrt(np.sum(soft * np.sum(b**2, axis=-1), axis=1))
-    return Terms(centroid, length, T, b, k, stiff, G, A_G, gamma, spring_norm, turn)
+    spring_norm = 10 * _EPS * far * np.sqrt(np.sum(soft * np.sum(b**2, axis=1), axis=0))
+    return Terms(centroid, length, b, k, stiff, G, A_G, gamma, spring_norm, rows, turn)
 
 
 def stiff_terms(mags, fixed) -> np.ndarray:
@@ -180,7 +238,22 @@ def stiff_terms(mags, fixed) -> np.ndarray:
     return stiff
 
 
-def _split_planar(grasps, T, G_local, b, k, active):
+def _stiff_marks(mags, fixed) -> np.ndarray:
+    """:func:`stiff_terms` of terms (t, m), the grasps last.
+
+    A term can be stiff only when the largest is :data:`STIFF_RATIO` times ``fixed`` or
+    more (it beats every split the smaller ones make), so only those grasps are sorted:
+    in most batches none.
+    """
+    stiff = np.zeros(mags.shape, dtype=bool)
+    if mags.shape[0] > 1:
+        some = np.flatnonzero(np.max(mags, axis=0) > STIFF_RATIO * fixed)
+        if some.size:
+            stiff[:, some] = stiff_terms(mags[:, some].T, fixed[some]).T
+    return stiff
+
+
+def _split_planar(grasps, T, G_local, b, k, rows, active):
     """Take springs and preload terms far stiffer than the rest out of the sum (the plane).
 
     A spring of stiffness 1e100 among ones of 30 N/mm, or the turn of a tip of radius
@@ -194,97 +267,99 @@ def _split_planar(grasps, T, G_local, b, k, active):
 
     Returns
     -------
-    G_local, b, k, stiff
-        ``b`` and ``k`` with two more rows per contact (its local x and theta
-        preload terms, zero unless stiff).
+    G_local, b, k, stiff, rows
+        ``b`` and ``k`` with two more rows per contact where a preload term is stiff
+        somewhere in the batch (its local x and theta preload terms, zero unless stiff).
     """
-    m = b.shape[0]
-    diagonal = np.stack([G_local[..., 0, 0], G_local[..., 2, 2]], axis=-1)  # (m, n, 2)
-    rows = T[..., [0, 2], :]  # (m, n, 2, 3)
-    size = np.sum(b**2, axis=-1)
-    finite_k = np.where(np.isinf(k), 0.0, k)
-    spring_mag = finite_k * size
-    geometric_mag = np.abs(np.where(np.isinf(diagonal), 0.0, diagonal)) * np.sum(
-        rows**2, axis=-1)
-    off = np.abs(G_local[..., 0, 2]) + np.abs(G_local[..., 2, 0]) + np.abs(G_local[..., 0, 1])
-    fixed = np.max(off * np.sqrt(np.sum(rows[..., 0, :] ** 2, axis=-1)
-                                 * np.sum(rows[..., 1, :] ** 2, axis=-1)), axis=1)
-    mags = np.concatenate([spring_mag, geometric_mag.reshape(m, -1)], axis=1)
-    overflow = np.isinf(diagonal).reshape(m, -1)
-    stiff = stiff_terms(mags, fixed)
-    stiff |= np.concatenate([np.zeros(spring_mag.shape, dtype=bool), overflow], axis=1)
-    n_springs = k.shape[1]
-    geometric_stiff = stiff[:, n_springs:].reshape(diagonal.shape)
+    _, _, n, m = T.shape
+    diagonal = np.stack([G_local[0, 0], G_local[2, 2]])  # (2, n, m)
+    local_rows = T[[0, 2]]  # (2, 3, n, m): the rows of the local x and theta axes
+    size = np.sum(local_rows**2, axis=1)
+    spring_mag = np.where(np.isinf(k), 0.0, k) * np.sum(b**2, axis=1)
+    overflow = np.isinf(diagonal)
+    geometric_mag = np.abs(np.where(overflow, 0.0, diagonal)) * size
+    off = np.abs(G_local[0, 2]) + np.abs(G_local[2, 0]) + np.abs(G_local[0, 1])
+    fixed = np.max(off * np.sqrt(size[0] * size[1]), axis=0)
+    stiff = _stiff_marks(np.concatenate([spring_mag, geometric_mag.reshape(2 * n, m)]), fixed)
+    s = k.shape[0]
+    geometric_stiff = stiff[s:].reshape(2, n, m) | overflow
     if not geometric_stiff.any():
-        return G_local, b, k, stiff[:, :n_springs] & ~np.isinf(k)
+        return G_local, b, k, stiff[:s] & ~np.isinf(k), rows
     weights = np.where(geometric_stiff, diagonal, 0.0)
     weights = np.where(np.isneginf(weights), -np.finfo(float).max, weights)
     G_local = G_local.copy()
-    G_local[..., 0, 0] = np.where(geometric_stiff[..., 0], 0.0, G_local[..., 0, 0])
-    G_local[..., 2, 2] = np.where(geometric_stiff[..., 1], 0.0, G_local[..., 2, 2])
-    b = np.concatenate([b, rows.reshape(m, -1, 3)], axis=1)
-    k = np.concatenate([k, weights.reshape(m, -1)], axis=1)
-    stiff = stiff & ~np.isinf(k)
-    return G_local, b, k, stiff
+    G_local[0, 0] = np.where(geometric_stiff[0], 0.0, G_local[0, 0])
+    G_local[2, 2] = np.where(geometric_stiff[1], 0.0, G_local[2, 2])
+
+    def by_contact(x):  # (2, ..., n, m) -> (n * 2, ..., m), as the springs are ordered
+        return np.moveaxis(x, -2, 0).reshape(2 * n, *x.shape[1:-2], m)
+
+    b = np.concatenate([b, by_contact(local_rows)])
+    k = np.concatenate([k, by_contact(weights)])
+    stiff = np.concatenate([stiff[:s], by_contact(geometric_stiff)]) & ~np.isinf(k)
+    return G_local, b, k, stiff, rows + 2 * n
 
 
-def _split_spatial(grasps, T, G_local, b, k, active):
+def _split_spatial(grasps, T, G_local, b, k, rows, active):
     r"""Springs and rolling terms far stiffer than the rest, taken out as exact limits.
 
     As in the plane (:func:`_split_planar`). Of a contact's preload terms only
     the rolling block :math:`\mathbf{K}_{rr} = F_{n0}\mathbf{J}\mathbf{P}\mathbf{J}^T`
     (:math:`\mathbf{P}` the relative compliance) is unbounded: a flat finger on a nearly
-    flat face rolls with stiffness :math:`F_{n0}
-ho_B`. With :math:`\mathbf{P}`'s
+    flat face rolls with stiffness :math:`F_{n0}\rho_B`. With :math:`\mathbf{P}`'s
     eigenvalues :math:`p_1 \ge p_2` (:math:`p_2 = \det\mathbf{P}/p_1`, exactly) and
     directions :math:`q_1, q_2`, a term :math:`F_{n0} p_1` that is
     :data:`STIFF_RATIO` times every other term becomes a signed
     spring along its row :math:`(0, \mathbf{J}q_1, 0)^T\mathbf{T}_i`, and the block keeps
     :math:`F_{n0} p_2 (\mathbf{J}q_2)(\mathbf{J}q_2)^T`, so the two never meet in a sum.
     """
-    m, n = k.shape
-    preload = np.where(active, grasps.preload, 0.0)
-    spring_mag = np.where(np.isinf(k), 0.0, k) * np.sum(b**2, axis=-1)
-    P = grasps.relative_compliance()
-    a, d = P[..., 0, 0], P[..., 1, 1]
-    c = 0.5 * (P[..., 0, 1] + P[..., 1, 0])
+    _, _, n, m = T.shape
+    preload = np.where(active, grasps.preload, 0.0).T  # (n, m)
+    spring_mag = np.where(np.isinf(k), 0.0, k) * np.sum(b**2, axis=1)
+    P = grasps.relative_compliance().transpose(2, 3, 1, 0)  # (2, 2, n, m)
+    a, d = P[0, 0], P[1, 1]
+    c = 0.5 * (P[0, 1] + P[1, 0])
     # Halves first: entries near the largest float must not overflow in a sum.
     diff = 0.5 * a - 0.5 * d
     half = np.hypot(diff, c)
     p1 = 0.5 * a + 0.5 * d + half
     # The eigenvector of p1 from whichever row is the larger (stable for any split).
     first = np.abs(diff + half) >= np.abs(half - diff)
-    q = np.where(first[..., None], np.stack([diff + half, c], -1),
-                 np.stack([c, half - diff], -1))
-    norm = np.hypot(q[..., 0], q[..., 1])[..., None]  # no squares: entries may be huge
-    q = np.where(norm > 0, q / np.where(norm > 0, norm, 1.0), np.array([1.0, 0.0]))
-    Jq1 = q @ _J.T
-    Jq2 = np.stack([-Jq1[..., 1], Jq1[..., 0]], axis=-1)
-    local_row = np.zeros((m, n, 6))
-    local_row[..., 3:5] = Jq1
-    row = np.einsum("mnk,mnkj->mnj", local_row, T)
+    q = np.where(first, np.stack([diff + half, c]), np.stack([c, half - diff]))
+    norm = np.hypot(q[0], q[1])  # no squares: entries may be huge
+    q = np.where(norm > 0, q / np.where(norm > 0, norm, 1.0), np.array([1.0, 0.0])[:, None, None])
+    Jq1 = np.stack([-q[1], q[0]])  # J q1
+    Jq2 = np.stack([-Jq1[1], Jq1[0]])
+    row = Jq1[0] * T[3] + Jq1[1] * T[4]  # (6, n, m): (0, J q1, 0)^T T_i
     with np.errstate(over="ignore"):
         weight = preload * p1  # inf past the largest float: then that roll is a constraint
     overflow = np.isinf(weight)
-    geometric_mag = np.where(overflow, 0.0, np.abs(weight)) * np.sum(row**2, axis=-1)
-    rows_size = np.sum(T**2, axis=-1)
+    geometric_mag = np.where(overflow, 0.0, np.abs(weight)) * np.sum(row**2, axis=0)
     rest = G_local.copy()
-    rest[..., 3:5, 3:5] = 0.0
-    rough = np.max(np.abs(rest) * np.sqrt(rows_size[..., :, None] * rows_size[..., None, :]),
-                   axis=(-2, -1))
-    mags = np.concatenate([spring_mag, geometric_mag], axis=1)
-    marks = stiff_terms(mags, np.max(rough, axis=1))
-    springs, geometric = marks[:, :n] & ~np.isinf(k), marks[:, n:] | overflow
+    rest[3:5, 3:5] = 0.0
+    # The largest of the other preload terms, each by its rows' sizes; the entries that are
+    # zero in every contact count nothing.
+    nonzero = rest != 0
+    r_rows = np.flatnonzero(nonzero.any(axis=(1, 2, 3)))
+    r_cols = np.flatnonzero(nonzero.any(axis=(0, 2, 3)))
+    rows_size = np.sum(T**2, axis=1)  # (6, n, m)
+    rough = np.max(np.abs(rest[r_rows][:, r_cols]) * np.sqrt(
+        rows_size[r_rows][:, None] * rows_size[r_cols][None, :]), axis=(0, 1),
+        initial=0.0)
+    marks = _stiff_marks(np.concatenate([spring_mag, geometric_mag]), np.max(rough, axis=0))
+    springs, geometric = marks[:n] & ~np.isinf(k), marks[n:] | overflow
     if not geometric.any():
-        return G_local, b, k, springs
+        return G_local, b, k, springs, rows
     with np.errstate(invalid="ignore", divide="ignore"):
-        p2 = np.where(p1 > 0, grasps.relative_compliance_det() / np.where(p1 > 0, p1, 1.0), 0.0)
-    kept = (preload * p2)[..., None, None] * Jq2[..., :, None] * Jq2[..., None, :]
+        p2 = np.where(p1 > 0, grasps.relative_compliance_det().T / np.where(p1 > 0, p1, 1.0),
+                      0.0)
+    kept = (preload * p2) * Jq2[:, None] * Jq2[None, :]
     G_local = G_local.copy()
-    G_local[..., 3:5, 3:5] = np.where(geometric[..., None, None], kept, G_local[..., 3:5, 3:5])
-    return (G_local, np.concatenate([b, np.where(geometric[..., None], row, 0.0)], axis=1),
-            np.concatenate([k, np.where(geometric, weight, 0.0)], axis=1),
-            np.concatenate([springs, geometric & ~overflow], axis=1))
+    G_local[3:5, 3:5] = np.where(geometric, kept, G_local[3:5, 3:5])
+    return (G_local, np.concatenate([b, np.where(geometric[:, None], row.transpose(1, 0, 2),
+                                                 0.0)]),
+            np.concatenate([k, np.where(geometric, weight, 0.0)]),
+            np.concatenate([springs, geometric & ~overflow]), rows + n)
 
 
 def _right_svd(C):
@@ -304,155 +379,172 @@ def _free_motions(terms: Terms, equilibrium_tolerance: float):
     """First-order degrees of freedom left by the constraints.
 
     Step 2 of :func:`graspnb.model.stability.assess_many`. Rigid springs are first-order
-    constraints ``b . q = 0``. Returns ``dof`` (m,) and a basis ``V`` (m, d, d) with the
-    free motions first (d = 3 in the plane, 6 in space).
+    constraints ``b . q = 0``. Returns ``dof`` (m,) and a basis ``V`` (d, d, m) with the
+    free motions first (d = 3 in the plane, 6 in space), or None where no grasp has a
+    constraint (the identity).
     """
     b, k = terms.b, terms.k
-    m, _, d = b.shape
+    _, d, m = b.shape
     rigid = np.isinf(k)
-    C = np.where(rigid[..., None], b, 0.0)
-    if C.shape[1] < d:
-        C = np.concatenate([C, np.zeros((m, d - C.shape[1], d))], axis=1)
     dof = np.full(m, d)
-    V = np.broadcast_to(np.eye(d), (m, d, d)).copy()
-    constrained = np.flatnonzero(rigid.any(axis=1))  # most grasps of a survey have none
-    if constrained.size:
-        sv, Vt = _right_svd(C[constrained])
-        top = sv[:, 0]
-        rank_tol = max(100 * _EPS, 10.0 * np.sqrt(C.shape[1]) * equilibrium_tolerance)
-        dof[constrained] = d - np.sum(sv > rank_tol * top[:, None], axis=1)
-        V[constrained] = np.swapaxes(Vt, 1, 2)[:, :, ::-1]
+    constrained = np.flatnonzero(rigid.any(axis=0))  # most grasps of a survey have none
+    if constrained.size == 0:
+        return dof, None
+    V = np.zeros((d, d, m))
+    V[np.arange(d), np.arange(d)] = 1.0
+    C = np.where(rigid[:, None, constrained], b[:, :, constrained], 0.0).transpose(2, 0, 1)
+    sv, Vt = _right_svd(C)
+    top = sv[:, 0]
+    rank_tol = max(100 * _EPS, 10.0 * np.sqrt(max(terms.rows, d)) * equilibrium_tolerance)
+    dof[constrained] = d - np.sum(sv > rank_tol * top[:, None], axis=1)
+    V[:, :, constrained] = Vt[:, ::-1].transpose(2, 1, 0)
     return dof, V
 
 
-def _reduced(terms: Terms, g, Y, shared=None):
-    """Stiffness on the free motions ``Y`` (d, f) of grasps ``g`` (step 3).
+def _part(array, g):
+    """The grasps ``g`` (None: all) of an array with the grasps last."""
+    return array if g is None else array[..., g]
 
-    Returns the basis W (columns: motions about the centroid, orthonormal), the
-    stiffness K in it [N/mm], the magnitudes A of the terms summed into K, the
-    weighted spring rows S and the asymmetric part left by inexact balance.
+
+def _reduced(terms: Terms, g, Y, shared=None):
+    """Stiffness on the free motions ``Y`` (d, f, m_g) of grasps ``g`` (step 3).
+
+    ``g`` None is every grasp, ``Y`` None the identity (no constraint). Returns the basis
+    W (d, f, m_g; columns: motions about the centroid, orthonormal), the stiffness K in
+    it [N/mm], the magnitudes A of the terms summed into K, the weighted spring rows S and
+    the asymmetric part left by inexact balance.
     """
-    b, k, stiff = terms.b[g], terms.k[g], terms.stiff[g]
+    b, k, stiff = _part(terms.b, g), _part(terms.k, g), _part(terms.stiff, g)
     soft = np.where(np.isinf(k) | stiff, 0.0, k)
-    root_k = np.sqrt(soft)
-    key = ("basis", Y.shape[2])
-    reuse = (shared is not None and not stiff.any() and key in shared
-             and np.array_equal(shared[key][0], g) and np.array_equal(shared[key][1], k))
+    root_k = np.sqrt(soft)[:, None]
+    f = b.shape[1] if Y is None else Y.shape[1]
+    key = ("basis", f)
+    any_stiff = stiff.any()
+    reuse = (shared is not None and not any_stiff and key in shared
+             and _same_rows(shared[key][0], g) and np.array_equal(shared[key][1], k))
     if reuse:  # the same springs on the same free motions: the same basis
         W, S, stiff_part, stiff_bound, stiff_columns = shared[key][2:]
-    elif not stiff.any():
+    elif not any_stiff:
         # A basis adapted to the springs: the right singular vectors of the weighted
         # rows B. Their products with the rows are formed before squaring, so a soft
         # motion among very stiff springs keeps its digits (error k u^2, not k u).
         # The eigenvectors of B^T B are as accurate (to u) wherever each squared
         # singular value is either negligible or well above u times the largest; only
         # grasps with a spring scale in between pay for the SVD.
-        B = root_k[..., None] * (b @ Y)
-        gram, Ws = np.linalg.eigh(np.swapaxes(B, 1, 2) @ B)
-        ratio = gram / np.maximum(gram[:, -1:], np.finfo(float).tiny)
-        between = np.any((ratio > 1e-15) & (ratio < 1e-6), axis=1)
-        if between.any():
-            Ws[between] = np.swapaxes(_right_svd(B[between])[1], 1, 2)
-        W = Y @ Ws
+        B = root_k * (b if Y is None else np.einsum("sim,ifm->sfm", b, Y))
+        gram, Ws = _jacobi_eigh(np.einsum("sim,sjm->ijm", B, B))
+        ratio = gram / np.maximum(gram[-1:], np.finfo(float).tiny)
+        between = np.flatnonzero(np.any((ratio > 1e-15) & (ratio < 1e-6), axis=0))
+        if between.size:
+            Ws[:, :, between] = _right_svd(B[:, :, between].transpose(2, 0, 1))[1].transpose(
+                2, 1, 0)
+        W = Ws if Y is None else np.einsum("ikm,kjm->ijm", Y, Ws)
         stiff_part = stiff_bound = 0.0
-        stiff_columns = np.zeros(W.shape[::2], dtype=bool)
-        S = root_k[..., None] * (b @ W)
+        stiff_columns = np.zeros(W.shape[1:], dtype=bool)
+        S = root_k * np.einsum("sim,ijm->sjm", b, W)
         if shared is not None:
             shared[key] = (g, k, W, S, stiff_part, stiff_bound, stiff_columns)
     else:
         # The stiff rows' range R and null space N within Y: their stiffness is summed
         # on R only, so it never meets the soft terms on N (see _split_planar).
-        C = np.where(stiff[..., None], b @ Y, 0.0)
-        sv, Qt = _right_svd(C)
-        W = Y @ np.swapaxes(Qt, 1, 2)
-        rank = sv > 1e-12 * np.maximum(sv[:, :1], np.finfo(float).tiny)
-        stiff_columns = np.zeros(W.shape[::2], dtype=bool)
-        stiff_columns[:, :rank.shape[1]] = rank
-        R = stiff_columns[:, None, :] & stiff_columns[:, :, None]
-        rows = np.where(stiff[..., None], b @ W, 0.0)
+        C = np.where(stiff[:, None], b if Y is None else np.einsum("sim,ifm->sfm", b, Y), 0.0)
+        sv, Qt = _right_svd(C.transpose(2, 0, 1))
+        Q = Qt.transpose(2, 1, 0)
+        W = Q if Y is None else np.einsum("ikm,kjm->ijm", Y, Q)
+        # The rank of the stiff rows on the free motions, relative to the rows themselves
+        # (not only to their projections): a stiff row that the constraints leave no part
+        # of projects to the rounding of Y, which its stiffness must not amplify. Without
+        # constraints (Y the identity) the largest singular value is the larger one.
+        size = np.max(np.where(stiff, np.sqrt(np.sum(b**2, axis=1)), 0.0), axis=0)
+        top = np.maximum(np.maximum(sv[:, 0], size), np.finfo(float).tiny)
+        stiff_columns = (sv > 1e-12 * top[:, None]).T
+        R = stiff_columns[None, :] & stiff_columns[:, None]
+        rows = np.where(stiff[:, None], np.einsum("sim,ijm->sjm", b, W), 0.0)
         w = np.where(stiff, k, 0.0)
-        stiff_part = np.where(R, np.einsum("ms,msi,msj->mij", w, rows, rows), 0.0)
-        stiff_bound = np.where(R, np.einsum("ms,msi,msj->mij", np.abs(w), np.abs(rows),
+        stiff_part = np.where(R, np.einsum("sm,sim,sjm->ijm", w, rows, rows), 0.0)
+        stiff_bound = np.where(R, np.einsum("sm,sim,sjm->ijm", np.abs(w), np.abs(rows),
                                             np.abs(rows)), 0.0)
-    if stiff.any():
-        S = root_k[..., None] * (b @ W)
-    Gw = np.swapaxes(W, 1, 2) @ terms.G[g] @ W
-    K = np.swapaxes(S, 1, 2) @ S + 0.5 * (Gw + np.swapaxes(Gw, 1, 2)) + stiff_part
-    skew = 0.5 * (Gw - np.swapaxes(Gw, 1, 2))  # a net force left by inexact balance
-    absW = np.abs(W)
-    A = (np.swapaxes(np.abs(S), 1, 2) @ np.abs(S) + np.swapaxes(absW, 1, 2) @ terms.A_G[g]
-         @ absW + stiff_bound)
+        S = root_k * np.einsum("sim,ijm->sjm", b, W)
+    Gw = np.einsum("aim,ajm->ijm", W, np.einsum("abm,bjm->ajm", _part(terms.G, g), W))
+    K = (np.einsum("sim,sjm->ijm", S, S) + 0.5 * (Gw + _transpose(Gw))) + stiff_part
+    skew = 0.5 * (Gw - _transpose(Gw))  # a net force left by inexact balance
+    absW, absS = np.abs(W), np.abs(S)
+    A = (np.einsum("sim,sjm->ijm", absS, absS) + np.einsum(
+        "aim,ajm->ijm", absW, np.einsum("abm,bjm->ajm", _part(terms.A_G, g), absW))
+        + stiff_bound)
     return W, K, A, S, skew, stiff_columns
+
+
+def _same_rows(a, b) -> bool:
+    return (a is None and b is None) or (a is not None and b is not None
+                                         and np.array_equal(a, b))
 
 
 def _decide(terms: Terms, g, K, A, S, skew, stiff_columns):
     """The sign of the smallest eigenvalue and its rounding bound (step 4).
 
     Returns the smallest eigenvalue of the equilibrated D K D (``relative_margin``)
-    and its bound (``tolerance``).
+    and its bound (``tolerance``), shape (m_g,) each.
     """
-    f = K.shape[1]
-    eps = terms.spring_norm[g][:, None]
-    column = np.sqrt(np.sum(S**2, axis=1))
-    E = (terms.gamma[g][:, None, None] * A + eps[:, :, None] * (column[:, :, None]
-         + column[:, None, :]) + eps[:, :, None] ** 2)
-    diagonal = np.diagonal(A, axis1=1, axis2=2) + eps**2
-    row = np.max(A, axis=2)
+    f, _, m = K.shape
+    eps = _part(terms.spring_norm, g)
+    column = np.sqrt(np.sum(S**2, axis=0))
+    E = (_part(terms.gamma, g) * A + eps * (column[:, None] + column[None, :]) + eps**2)
+    diagonal = _diagonal(A) + eps**2
+    row = np.max(A, axis=1)
     scale = np.where(diagonal > 0, diagonal, row)
     # A motion that nothing resists (free to slide along frictionless fingers) has
     # only rounding in its row; scaling that up to 1 would swamp every other motion,
     # so no scale goes below the working precision of the largest (of the motions that
     # no stiff term touches: those are resolved apart, see _split_planar).
-    soft_scale = np.where(stiff_columns & ~np.all(stiff_columns, axis=1, keepdims=True), 0.0,
-                          scale)
-    floor = _EPS * np.max(soft_scale, axis=1, keepdims=True)
+    soft_scale = np.where(stiff_columns & ~np.all(stiff_columns, axis=0), 0.0, scale)
+    floor = _EPS * np.max(soft_scale, axis=0)
     scale = np.maximum(scale, floor)
     d = 1.0 / np.sqrt(np.where(scale > 0, scale, 1.0))
-    dd = d[:, :, None] * d[:, None, :]
-    hat, x = np.linalg.eigh(dd * K)
+    dd = d[:, None] * d[None, :]
+    hat, x = _jacobi_eigh(dd * K)
     # Perturbation bound of the smallest eigenvalue: |x|^T |E| |x| to first order,
     # plus |E|^2 / gap (Weyl's |E| when the gap is too small). Errors in a coupling
     # between a soft and a stiff motion enter only at second order.
     E_hat = dd * E + 10 * _EPS * dd * A
     size = _frobenius(E_hat)
-    x0 = np.abs(x[:, :, 0])
-    first = np.einsum("mi,mij,mj->m", x0, E_hat, x0)
-    gap = hat[:, 1] - hat[:, 0] if f > 1 else np.full(K.shape[0], np.inf)
+    x0 = np.abs(x[:, 0])
+    first = np.einsum("im,ijm,jm->m", x0, E_hat, x0)
+    gap = hat[1] - hat[0] if f > 1 else np.full(m, np.inf)
     bound = np.where(size < 0.5 * gap, first + size**2 / np.where(gap > 0, gap, 1.0), size)
-    return hat[:, 0], bound + _frobenius(dd * skew)
+    return hat[0], bound + _frobenius(dd * skew)
 
 
 def _spectrum(terms: Terms, g, K, W):
-    """Eigenvalues [N/mm] of K and its modes about O (step 5)."""
-    w, vectors = np.linalg.eigh(K)
-    # LAPACK loses the small eigenvalues of a graded matrix (soft among very stiff
-    # springs); Jacobi keeps them. Only those grasps pay for it.
-    diag = np.abs(np.diagonal(K, axis1=1, axis2=2))
-    graded = np.max(diag, axis=1) / 1e4 > np.maximum(np.min(diag, axis=1), 1e-300)
-    if graded.any():
-        w[graded], vectors[graded] = _jacobi_eigh(K[graded])
-    modes_c = W @ vectors
+    """Eigenvalues [N/mm] of K (f, m_g) and its modes about O (d, f, m_g) (step 5).
+
+    Jacobi (:func:`_jacobi_eigh`) keeps the small eigenvalues of a graded matrix (soft
+    among very stiff springs), which LAPACK loses.
+    """
+    w, vectors = _jacobi_eigh(K)
+    modes_c = np.einsum("ikm,kjm->ijm", W, vectors)
     # Motions (translations, L * rotations) about the centroid: (dx, dy, L dtheta) in the
     # plane, (dx, dy, dz, L dphi) in space.
-    d = modes_c.shape[1]
+    d = modes_c.shape[0]
     move, turn = (slice(0, 2), slice(2, 3)) if d == 3 else (slice(0, 3), slice(3, 6))
     # An eigenvector's sign is arbitrary: turn each mode so that its largest rotation (or,
     # for a translation, its largest component) is positive, and drop -0.
-    rot = modes_c[:, turn]
-    big = np.take_along_axis(rot, np.argmax(np.abs(rot), axis=1)[:, None], axis=1)[:, 0]
-    largest = np.take_along_axis(modes_c[:, move], np.argmax(np.abs(modes_c[:, move]),
-                                                             axis=1)[:, None], axis=1)[:, 0]
+    rot, shift_part = modes_c[turn], modes_c[move]
+    big = np.take_along_axis(rot, np.argmax(np.abs(rot), axis=0)[None], axis=0)[0]
+    largest = np.take_along_axis(shift_part, np.argmax(np.abs(shift_part), axis=0)[None],
+                                 axis=0)[0]
     lead = np.where(np.abs(big) > 1e-9, big, largest)
-    modes_c = modes_c * np.where(lead < 0, -1.0, 1.0)[:, None, :] + 0.0
+    modes_c = modes_c * np.where(lead < 0, -1.0, 1.0) + 0.0
     # Back to motions about O: the rotation is (L phi) / L; O moves by phi x (O - c).
-    centroid, length = terms.centroid[g], terms.length[g]
-    phi = (modes_c[:, turn] / length[:, None, None] if terms.turn is None
-           else terms.turn[g] @ modes_c[:, turn])
-    if d == 3:
-        shift = np.stack([phi[:, 0] * centroid[:, 1:2], -phi[:, 0] * centroid[:, 0:1]], axis=1)
+    centroid = terms.centroid if g is None else terms.centroid[g]
+    if terms.turn is None:
+        phi = modes_c[turn] / _part(terms.length, g)
+        shift = np.stack([phi[0] * centroid[:, 1], -phi[0] * centroid[:, 0]])
     else:
-        shift = -np.cross(phi, centroid[:, :, None], axis=1)
-    modes = np.concatenate([modes_c[:, move] + shift, phi], axis=1) + 0.0
+        phi = np.einsum("mij,jfm->ifm", terms.turn if g is None else terms.turn[g],
+                        modes_c[turn])
+        shift = -np.cross(phi, centroid.T[:, None, :], axis=0)
+    modes = np.concatenate([modes_c[move] + shift, phi]) + 0.0
     return w, modes
 
 
@@ -471,9 +563,9 @@ def definiteness(grasps: Grasps, active, spectrum: bool = True,
 def decide(terms: Terms, equilibrium_tolerance: float, spectrum: bool = True,
            shared=None) -> Verdicts:
     """Steps 2 to 5 on the terms of a batch of grasps, planar (d = 3) or spatial (d = 6)."""
-    m, _, d = terms.b.shape
+    _, d, m = terms.b.shape
     dof, V = _free_motions(terms, equilibrium_tolerance)
-    status = np.full(m, "immobilised", dtype=object)
+    code = np.full(m, _IMMOBILISED)
     margin = np.full(m, np.inf)
     low = np.full(m, np.inf)
     tolerance = np.zeros(m)
@@ -483,14 +575,19 @@ def decide(terms: Terms, equilibrium_tolerance: float, spectrum: bool = True,
         g = np.flatnonzero(dof == f)
         if g.size == 0:
             continue
-        W, K, A, S, skew, stiff_columns = _reduced(terms, g, V[g][:, :, :f], shared)
-        low[g], tolerance[g] = _decide(terms, g, K, A, S, skew, stiff_columns)
+        Y = None if V is None else V[:, :f, g]
+        if g.size == m:
+            g = None  # every grasp: no copies
+        W, K, A, S, skew, stiff_columns = _reduced(terms, g, Y, shared)
+        at = slice(None) if g is None else g
+        low[at], tolerance[at] = _decide(terms, g, K, A, S, skew, stiff_columns)
         if spectrum:
-            w, modes[g, :, :f] = _spectrum(terms, g, K, W)
-            values[g, :f] = w
-            margin[g] = w[:, 0]
+            w, mode = _spectrum(terms, g, K, W)
+            values[at, :f] = w.T
+            modes[at, :, :f] = mode.transpose(2, 0, 1)
+            margin[at] = w[0]
         else:
-            margin[g] = np.nan
-        status[g] = np.select([low[g] > tolerance[g], low[g] < -tolerance[g]],
-                              ["stable", "unstable"], "marginal")
-    return Verdicts(status.astype(str), dof, margin, low, tolerance, values, modes)
+            margin[at] = np.nan
+        code[at] = np.where(low[at] > tolerance[at], _STABLE,
+                            np.where(low[at] < -tolerance[at], _UNSTABLE, _MARGINAL))
+    return Verdicts(_NAMES[code], dof, margin, low, tolerance, values, modes)

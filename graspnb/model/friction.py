@@ -499,6 +499,11 @@ class StickingGraspArray(GraspArray):
         springs[..., 0] = np.where(on, self.tangential_stiffness, springs[..., 0])
         return G, springs
 
+    def _local_terms(self, active):
+        """:meth:`contact_terms` with the matrix axes first, as the verdict takes them."""
+        G, springs = self.contact_terms(active)
+        return G.transpose(2, 3, 1, 0), springs.transpose(2, 1, 0)
+
     def local_stiffnesses(self, rigid_as_zero: bool = False) -> np.ndarray:
         """:math:`\\mathbf{K}_i` of every contact (sticking or Eq. 5), shape (m, n, 3, 3)."""
         G, springs = self.contact_terms()

@@ -346,7 +346,15 @@ class Grasps:
         length : numpy.ndarray, shape (m,)  [mm]
             RMS distance of the contact points from it (1 mm where all coincide).
         """
-        return centroid_and_length(self.position)
+        # Computed once: the equilibrium test and the verdict both need it, and the
+        # positions are read-only. The arrays returned are read-only too.
+        cached = self.__dict__.get("_reference")
+        if cached is None:
+            cached = centroid_and_length(self.position)
+            for array in cached:
+                array.setflags(write=False)
+            object.__setattr__(self, "_reference", cached)
+        return cached
 
     def net_wrench(self) -> np.ndarray:
         """Net preload wrench on the object about O: ``(F, M_O)`` [N, N mm].
@@ -573,18 +581,22 @@ class GraspArray(Grasps):
         """
         if about not in ("O", "centroid"):
             raise ValueError(f"about must be 'O' or 'centroid', got {about!r}")
-        p = self.position
+        return np.ascontiguousarray(self._transformations_first(about).transpose(3, 2, 0, 1))
+
+    def _transformations_first(self, about: str) -> np.ndarray:
+        """:meth:`transformations` with the matrix axes first, shape (3, 3, n, m)."""
+        # Transposed once here, so that every entry below is a contiguous (n, m) array.
+        p = np.ascontiguousarray(self.position.transpose(2, 1, 0))
         if about == "centroid":
             centroid, length = self.reference()
-            p = p - centroid[:, None]
-        n = self.direction
-        angle = np.arctan2(n[..., 0], n[..., 1])
+            p = p - centroid.T[:, None, :]
+        n = np.ascontiguousarray(self.direction.transpose(2, 1, 0))
+        angle = np.arctan2(n[0], n[1])
         c, s = np.cos(angle), np.sin(angle)
-        T = _numeric_transformation()(angle, -(c * p[..., 0] - s * p[..., 1]),
-                                      -(s * p[..., 0] + c * p[..., 1]))
+        T = _numeric_transformation()(angle, -(c * p[0] - s * p[1]), -(s * p[0] + c * p[1]),
+                                      first=True)
         if about == "centroid":
-            T = T / np.stack([np.ones_like(length), np.ones_like(length), length],
-                             axis=-1)[:, None, None, :]
+            T[:, 2] /= length  # the column of dtheta: (dx, dy, L dtheta)
         return T
 
     def local_stiffnesses(self, rigid_as_zero: bool = False) -> np.ndarray:
@@ -612,12 +624,27 @@ class GraspArray(Grasps):
         springs : numpy.ndarray, shape (m, n, 3)  [N/mm, N/mm, N mm]
             Along the local x, y and theta axes; ``inf`` for a constraint.
         """
-        active = np.ones(self.preload.shape, dtype=bool) if active is None else np.asarray(active)
-        G = local_stiffness_array(self.finger_curvature, self.object_curvature, 0.0,
-                                  np.where(active, self.preload, 0.0))
-        zero = np.zeros(self.preload.shape)
-        springs = np.stack([zero, np.where(active, self.stiffness, 0.0), zero], axis=-1)
+        G, springs = GraspArray._eq5_terms(self, active)
+        return (np.ascontiguousarray(G.transpose(3, 2, 0, 1)),
+                np.ascontiguousarray(springs.transpose(2, 1, 0)))
+
+    def _eq5_terms(self, active):
+        """:meth:`contact_terms` of Eq. 5, the matrix axes first: (3, 3, n, m), (3, n, m)."""
+        def last(array):  # contact by contact, grasps along the contiguous axis
+            return np.ascontiguousarray(array.T if active is None
+                                        else np.where(active, array, 0.0).T)
+
+        f = last(self.preload)
+        G = local_stiffness_array(np.ascontiguousarray(self.finger_curvature.T),
+                                  np.ascontiguousarray(self.object_curvature.T), 0.0, f,
+                                  first=True)
+        springs = np.zeros((3, *f.shape))
+        springs[1] = last(self.stiffness)
         return G, springs
+
+    def _local_terms(self, active):
+        """The contact terms the verdict takes, the matrix axes first (:meth:`_eq5_terms`)."""
+        return self._eq5_terms(active)
 
     def stiffness_matrices(self, require_equilibrium: bool = True, rigid_as_zero: bool = False,
                            about: str = "O") -> np.ndarray:
@@ -658,19 +685,26 @@ class GraspArray(Grasps):
     def _verdict_frame(self):
         """``(centroid, length, T, T_bar, turn)`` of the verdict (see
         :func:`graspnb.model.definiteness.verdict_terms`): T about the centroid in
-        (dx, dy, L dtheta), and a bound on its entries that holds in every frame."""
+        (dx, dy, L dtheta), shape (3, 3, n, m), and a bound on its entries that holds in
+        every frame."""
         centroid, length = self.reference()
-        T = self.transformations("centroid")
+        T = self._transformations_first("centroid")
         T_bar = np.abs(T)
-        T_bar[..., :2, :2] = 1.0  # |cos|, |sin| <= 1
+        T_bar[:2, :2] = 1.0  # |cos|, |sin| <= 1
         return centroid, length, T, T_bar, None
 
     def _verdict_springs(self, T, active):
-        """``(G_local, b, k)``: the preload-driven local terms, and one spring row per local
-        axis of each contact (k = 0 where there is none) in the coordinates of T."""
-        m, n = self.preload.shape
-        G_local, springs = self.contact_terms(active)
-        return G_local, T.reshape(m, 3 * n, 3), springs.reshape(m, 3 * n)
+        """``(G_local, b, k, rows)``: the preload-driven local terms (3, 3, n, m), a spring
+        row (s, 3, m) in the coordinates of T and its stiffness (s, m) for each local axis
+        of each contact, contact by contact, and ``rows = 3 n``, their number. The axes
+        with no spring in any grasp (k = 0: a row that adds exactly nothing) are left out.
+        """
+        G_local, springs = self._local_terms(active)
+        axes = np.flatnonzero(np.any(springs != 0, axis=(1, 2)))
+        _, _, n, m = T.shape
+        b = T[axes].transpose(2, 0, 1, 3).reshape(n * axes.size, 3, m)
+        k = springs[axes].transpose(1, 0, 2).reshape(n * axes.size, m)
+        return G_local, b, k, 3 * n
 
 
 class Grasp:

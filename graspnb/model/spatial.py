@@ -742,15 +742,16 @@ class SpatialGraspArray(Grasps):
     def _verdict_frame(self):
         """``(centroid, length, T, T_bar, turn)`` of the verdict (see
         :func:`graspnb.model.definiteness.verdict_terms`): T about the centroid in the
-        coordinates ``(dt, J^(1/2) dphi)`` (:func:`turn_scale`), and a bound on its
-        entries that holds in every frame (``|R| <= 1`` entrywise)."""
+        coordinates ``(dt, J^(1/2) dphi)`` (:func:`turn_scale`), shape (6, 6, n, m), and a
+        bound on its entries that holds in every frame (``|R| <= 1`` entrywise)."""
         centroid, length = self.reference()
         turn, bound = turn_scale(self.position - centroid[:, None], length)
         T = transformation_array(self.position - centroid[:, None], self.frames())
         T[..., 3:] = T[..., 3:] @ turn[:, None]
+        T = np.ascontiguousarray(T.transpose(2, 3, 1, 0))
         T_bar = np.abs(T)
-        T_bar[..., :3, :3] = 1.0
-        T_bar[..., 3:, 3:] = bound[:, None, None, None]
+        T_bar[:3, :3] = 1.0
+        T_bar[3:, 3:] = bound
         return centroid, length, T, T_bar, turn
 
     def contact_terms(self, active=None) -> tuple[np.ndarray, np.ndarray]:
@@ -779,10 +780,14 @@ class SpatialGraspArray(Grasps):
         return G, springs
 
     def _verdict_springs(self, T, active):
-        """``(G_local, b, k)``: the preload-driven local terms (:math:`k_n = 0`), and each
-        contact's normal spring as a row in the coordinates of T."""
+        """``(G_local, b, k, rows)``: the preload-driven local terms (:math:`k_n = 0`;
+        6, 6, n, m), each contact's normal spring as a row (n, 6, m) in the coordinates of
+        T with its stiffness (n, m), and their number n."""
         G_local, springs = self.contact_terms(active)
-        return G_local, T[..., 2, :], springs[..., 2]
+        return (np.ascontiguousarray(G_local.transpose(2, 3, 1, 0)),
+                np.ascontiguousarray(T[2].transpose(1, 0, 2)),
+                np.ascontiguousarray(springs[..., 2].T), self.n_contacts)
+
 
 def from_planar(grasps, finger_out_of_plane_radius=0.0, object_out_of_plane_radius=np.inf,
                 ) -> SpatialGraspArray:

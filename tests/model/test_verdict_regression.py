@@ -13,6 +13,7 @@ centroid, assembled from the public stiffness matrices by plain linear algebra.
 
 from __future__ import annotations
 
+import dataclasses
 import zlib
 from math import inf
 
@@ -544,24 +545,61 @@ FROZEN = {
 }
 
 
+#: Frozen verdicts that were wrong, and are corrected: ``case: (frozen status, status,
+#: grasps)``. Planar grasps in space (from_planar) leave the z translation exactly free (no
+#: contact resists it), so none of them is stable; the frozen code called these 29 stable,
+#: having taken a rolling term of up to 1e210 N mm (tip radii of 1e160 mm and more) to act on
+#: the free motions through the rounding (about 1e-17) of their basis, which rigid contacts
+#: had left with no part of it. The rank of the stiff rows on the free motions is now judged
+#: against the rows themselves (graspnb.model.definiteness._reduced).
+CORRECTED = {"spatial-planar-huge": ("stable", "marginal", (
+    7, 76, 108, 138, 157, 230, 250, 288, 310, 316, 361, 524, 793, 805, 839, 925, 946, 992,
+    1021, 1107, 1176, 1264, 1283, 1366, 1368, 1393, 1402, 1427, 1461))}
+
+
 @pytest.mark.parametrize("name", sorted(CASES))
 def test_verdicts_are_the_frozen_ones(name):
+    """The same statuses and dofs, and the same numbers to rounding.
+
+    Margins within 1e-9 of their value or 1e-12 of the grasp's largest eigenvalue (the
+    rounding of K: where huge springs or tip radii meet soft ones, the smallest eigenvalue
+    of a marginal grasp is rounding, and so is that of K there); relative margins within
+    1e-9; tolerances within 1 % (they include the asymmetry that rounding leaves in the
+    preload terms' sum, which any other order of the sums changes).
+    """
     grasps = CASES[name]()
     v = assess_many(grasps)
-    counts, check, _ = summary(v)
+    status = v.status.copy()
+    if name in CORRECTED:
+        before, now, at = CORRECTED[name]
+        assert np.all(status[list(at)] == now)
+        status[list(at)] = before
+    counts, check, _ = summary(dataclasses.replace(v, status=status))
     want_counts, want_check, sample = FROZEN[name]
     assert counts == want_counts
     assert check == want_check
     for i, margin, relative, tolerance in sample:
-        np.testing.assert_allclose(v.margin[i], margin, rtol=1e-9, atol=0)
+        if status[i] != v.status[i]:
+            continue
+        scale = np.max(np.abs(v.eigenvalues[i]), where=np.isfinite(v.eigenvalues[i]),
+                       initial=0.0)
+        np.testing.assert_allclose(v.margin[i], margin, rtol=1e-9, atol=1e-12 * scale)
         np.testing.assert_allclose(v.relative_margin[i], relative, rtol=0,
                                    atol=1e-9 * max(1.0, abs(relative)))
-        np.testing.assert_allclose(v.tolerance[i], tolerance, rtol=1e-6, atol=0)
+        np.testing.assert_allclose(v.tolerance[i], tolerance, rtol=1e-2, atol=0)
     # The verdict alone decides the same, and leaves the spectrum out.
     alone = assess_many(grasps, spectrum=False)
     np.testing.assert_array_equal(alone.status, v.status)
     np.testing.assert_array_equal(alone.relative_margin, v.relative_margin)
     np.testing.assert_array_equal(alone.tolerance, v.tolerance)
+    assert np.all(np.isnan(alone.margin[np.isfinite(v.margin)]))
+
+
+def test_planar_grasps_in_space_are_never_stable():
+    """Nothing resists their z translation (the reason for CORRECTED)."""
+    for name in ("spatial-planar", "spatial-planar-huge"):
+        v = assess_many(CASES[name]())
+        assert not np.any(v.stable)
 
 
 @pytest.mark.parametrize("name", ["mixed", "round", "huge-round", "partly-rigid", "sticking",
