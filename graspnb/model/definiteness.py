@@ -47,14 +47,19 @@ def _transpose(M):
     return M.transpose(1, 0, *range(2, M.ndim))
 
 
-def _jacobi_eigh(K, sweeps: int = 12):
-    """Eigenvalues (ascending) and eigenvectors of symmetric matrices, shape (f, f, m).
+#: Grasps per block of :func:`_jacobi_eigh`: its two dozen working arrays then stay in the
+#: cache (each grasp's rotations are its own, so the blocks change no number).
+_BLOCK = 8192
+
+
+def _jacobi_eigh(K, sweeps: int = 12, order: bool = True):
+    """Eigenvalues and eigenvectors of symmetric matrices, shape (f, f, m).
 
     Cyclic two-sided Jacobi with Rutishauser's updates: unlike LAPACK's eigh, it
     keeps the relative accuracy of the small eigenvalues of a graded matrix (a
     soft motion among very stiff springs), because each rotation changes the
     diagonal only by t * a_pq (Demmel and Veselic 1992). Each entry is its own
-    contiguous array of m grasps, so a rotation is a few dozen operations on long
+    contiguous array of grasps, so a rotation is a few dozen operations on long
     arrays; f <= 3 converges in a few sweeps, f = 6 in about eight.
 
     Each grasp is rotated until every coupling is negligible against its own two
@@ -64,10 +69,17 @@ def _jacobi_eigh(K, sweeps: int = 12):
     Returns
     -------
     values : numpy.ndarray, shape (f, m)
+        Ascending (in the order of the diagonal they end on, with ``order=False``).
     vectors : numpy.ndarray, shape (f, f, m)
         Column j (``vectors[:, j]``) is the unit eigenvector of ``values[j]``.
     """
     f, _, m = K.shape
+    if m > _BLOCK:
+        values, vectors = np.empty((f, m)), np.empty((f, f, m))
+        for start in range(0, m, _BLOCK):
+            part = slice(start, start + _BLOCK)
+            values[:, part], vectors[:, :, part] = _jacobi_eigh(K[:, :, part], sweeps, order)
+        return values, vectors
     a = {(i, j): np.array(K[i, j], dtype=float) for i in range(f) for j in range(i, f)}
     v = {(i, j): np.full(m, float(i == j)) for i in range(f) for j in range(f)}
     pairs = [(p, q) for p in range(f - 1) for q in range(p + 1, f)]
@@ -86,8 +98,9 @@ def _jacobi_eigh(K, sweeps: int = 12):
             # entry overflows or underflows (theta past 1e154: t = 0, its limit).
             with np.errstate(over="ignore"):
                 theta = (0.5 * a[q, q] - 0.5 * a[p, p]) / (apq + ~rotate)
-                t = rotate * np.copysign(1.0 / (np.abs(theta) + np.sqrt(1.0 + theta * theta)),
-                                         theta)
+                t = np.sqrt(1.0 + theta * theta)
+            t += np.abs(theta)
+            t = rotate * np.copysign(1.0 / t, theta)
             c = 1.0 / np.sqrt(1.0 + t * t)
             s = t * c
             shift = t * apq
@@ -98,20 +111,44 @@ def _jacobi_eigh(K, sweeps: int = 12):
                 if r in (p, q):
                     continue
                 rp, rq = (min(r, p), max(r, p)), (min(r, q), max(r, q))
-                arp, arq = a[rp], a[rq]
-                a[rp] = c * arp - s * arq
-                a[rq] = s * arp + c * arq
+                a[rp], a[rq] = _rotated(a[rp], a[rq], c, s)
             for r in range(f):
-                vp, vq = v[r, p], v[r, q]
-                v[r, p] = c * vp - s * vq
-                v[r, q] = s * vp + c * vq
+                v[r, p], v[r, q] = _rotated(v[r, p], v[r, q], c, s)
         if not rotated:
             break
     values = np.stack([a[i, i] for i in range(f)])
     vectors = np.stack([np.stack([v[i, j] for j in range(f)]) for i in range(f)])
-    order = np.argsort(values, axis=0)
-    return (np.take_along_axis(values, order, axis=0),
-            np.take_along_axis(vectors, order[None], axis=1))
+    if not order:
+        return values, vectors
+    index = np.argsort(values, axis=0)
+    return (np.take_along_axis(values, index, axis=0),
+            np.take_along_axis(vectors, index[None], axis=1))
+
+
+def _rotated(x, y, c, s):
+    """``(c x - s y, s x + c y)``."""
+    first = c * x
+    first -= s * y
+    second = s * x
+    second += c * y
+    return first, second
+
+
+def _lowest(values, vectors):
+    """The smallest eigenvalue (m,), its eigenvector (f, m) and the next eigenvalue (m,)
+    (``inf`` for f = 1), from unordered ones (f, m) and (f, f, m)."""
+    f = values.shape[0]
+    low = np.argmin(values, axis=0)
+    first = np.take_along_axis(values, low[None], axis=0)[0]
+    x = np.take_along_axis(vectors, low[None, None], axis=1)[:, 0]
+    if f == 1:
+        return first, x, np.full(first.shape, np.inf)
+    if f == 2:
+        return first, x, np.maximum(values[0], values[1])
+    if f == 3:  # the median, by comparisons only
+        a, b, c = values
+        return first, x, np.maximum(np.minimum(a, b), np.minimum(np.maximum(a, b), c))
+    return first, x, np.partition(values, 1, axis=0)[1]
 
 
 #: A spring (or a preload term along one axis of a contact) this many times stiffer than
@@ -169,18 +206,23 @@ class Verdicts:
 def _congruence_sum(T, K):
     """``sum_i T_i^T K_i T_i`` over the contacts: T and K (d, d, n, m), result (d, d, m).
 
-    Rows and columns of K that are zero in every contact add exact zeros and are left out;
-    an entry beyond float64 takes the careful product of
+    Entries of K that are zero in every contact add exact zeros and are left out; an entry
+    beyond float64 takes the careful product of
     :func:`graspnb.model.grasp.congruence` (no NaN from its zeros).
     """
     if not np.isfinite(K).all():
         return congruence(T.transpose(3, 2, 0, 1), K.transpose(3, 2, 0, 1)).sum(
             axis=1).transpose(1, 2, 0)
-    nonzero = K != 0
-    rows = np.flatnonzero(nonzero.any(axis=(1, 2, 3)))
-    columns = np.flatnonzero(nonzero.any(axis=(0, 2, 3)))
-    KT = np.einsum("pqnm,qbnm->pbnm", K[rows][:, columns], T[columns])
-    return np.einsum("panm,pbnm->abm", T[rows], KT)
+    d = K.shape[0]
+    # The products K T, row by row, from the entries of K that are not zero everywhere.
+    KT = {}
+    for entry in np.flatnonzero(np.any(K != 0, axis=(2, 3))):
+        p, q = divmod(int(entry), d)
+        KT[p] = K[p, q] * T[q] if p not in KT else KT[p] + K[p, q] * T[q]
+    if not KT:
+        return np.zeros((d, d, K.shape[3]))
+    rows = sorted(KT)
+    return np.einsum("panm,pbnm->abm", T[rows], np.stack([KT[p] for p in rows]))
 
 
 def verdict_terms(grasps: Grasps, active, shared=None) -> Terms:
@@ -432,8 +474,8 @@ def _reduced(terms: Terms, g, Y, shared=None):
         # singular value is either negligible or well above u times the largest; only
         # grasps with a spring scale in between pay for the SVD.
         B = root_k * (b if Y is None else np.einsum("sim,ifm->sfm", b, Y))
-        gram, Ws = _jacobi_eigh(np.einsum("sim,sjm->ijm", B, B))
-        ratio = gram / np.maximum(gram[-1:], np.finfo(float).tiny)
+        gram, Ws = _jacobi_eigh(np.einsum("sim,sjm->ijm", B, B), order=False)
+        ratio = gram / np.maximum(np.max(gram, axis=0), np.finfo(float).tiny)
         between = np.flatnonzero(np.any((ratio > 1e-15) & (ratio < 1e-6), axis=0))
         if between.size:
             Ws[:, :, between] = _right_svd(B[:, :, between].transpose(2, 0, 1))[1].transpose(
@@ -502,17 +544,17 @@ def _decide(terms: Terms, g, K, A, S, skew, stiff_columns):
     scale = np.maximum(scale, floor)
     d = 1.0 / np.sqrt(np.where(scale > 0, scale, 1.0))
     dd = d[:, None] * d[None, :]
-    hat, x = _jacobi_eigh(dd * K)
+    low, x, second = _lowest(*_jacobi_eigh(dd * K, order=False))
     # Perturbation bound of the smallest eigenvalue: |x|^T |E| |x| to first order,
     # plus |E|^2 / gap (Weyl's |E| when the gap is too small). Errors in a coupling
     # between a soft and a stiff motion enter only at second order.
     E_hat = dd * E + 10 * _EPS * dd * A
     size = _frobenius(E_hat)
-    x0 = np.abs(x[:, 0])
+    x0 = np.abs(x)
     first = np.einsum("im,ijm,jm->m", x0, E_hat, x0)
-    gap = hat[1] - hat[0] if f > 1 else np.full(m, np.inf)
+    gap = second - low
     bound = np.where(size < 0.5 * gap, first + size**2 / np.where(gap > 0, gap, 1.0), size)
-    return hat[0], bound + _frobenius(dd * skew)
+    return low, bound + _frobenius(dd * skew)
 
 
 def _spectrum(terms: Terms, g, K, W):
@@ -529,10 +571,7 @@ def _spectrum(terms: Terms, g, K, W):
     move, turn = (slice(0, 2), slice(2, 3)) if d == 3 else (slice(0, 3), slice(3, 6))
     # An eigenvector's sign is arbitrary: turn each mode so that its largest rotation (or,
     # for a translation, its largest component) is positive, and drop -0.
-    rot, shift_part = modes_c[turn], modes_c[move]
-    big = np.take_along_axis(rot, np.argmax(np.abs(rot), axis=0)[None], axis=0)[0]
-    largest = np.take_along_axis(shift_part, np.argmax(np.abs(shift_part), axis=0)[None],
-                                 axis=0)[0]
+    big, largest = _largest(modes_c[turn]), _largest(modes_c[move])
     lead = np.where(np.abs(big) > 1e-9, big, largest)
     modes_c = modes_c * np.where(lead < 0, -1.0, 1.0) + 0.0
     # Back to motions about O: the rotation is (L phi) / L; O moves by phi x (O - c).
@@ -546,6 +585,14 @@ def _spectrum(terms: Terms, g, K, W):
         shift = -np.cross(phi, centroid.T[:, None, :], axis=0)
     modes = np.concatenate([modes_c[move] + shift, phi]) + 0.0
     return w, modes
+
+
+def _largest(x):
+    """The entry of largest magnitude along the first axis (the first of equal ones)."""
+    out = x[0]
+    for part in x[1:]:
+        out = np.where(np.abs(part) > np.abs(out), part, out)
+    return out
 
 
 def definiteness(grasps: Grasps, active, spectrum: bool = True,

@@ -290,9 +290,16 @@ def congruence(T, K) -> np.ndarray:
 def _norm(v) -> np.ndarray:
     """Euclidean norm over the last axis, scaled first so that huge entries do not overflow."""
     v = np.asarray(v, dtype=float)
-    big = np.max(np.abs(v), axis=-1)
+    # Component by component (the axis is short): the sums of numpy's reduction, in its order.
+    parts = [v[..., i] for i in range(v.shape[-1])]
+    big = np.abs(parts[0])
+    for part in parts[1:]:
+        big = np.maximum(big, np.abs(part))
     safe = np.where(big > 0, big, 1.0)
-    return np.where(big > 0, safe * np.sqrt(np.sum((v / safe[..., None]) ** 2, axis=-1)), 0.0)
+    total = (parts[0] / safe) ** 2
+    for part in parts[1:]:
+        total = total + (part / safe) ** 2
+    return np.where(big > 0, safe * np.sqrt(total), 0.0)
 
 
 def _moment(arm, force) -> np.ndarray:
@@ -593,8 +600,13 @@ class GraspArray(Grasps):
         n = np.ascontiguousarray(self.direction.transpose(2, 1, 0))
         angle = np.arctan2(n[0], n[1])
         c, s = np.cos(angle), np.sin(angle)
-        T = _numeric_transformation()(angle, -(c * p[0] - s * p[1]), -(s * p[0] + c * p[1]),
-                                      first=True)
+        # The entries of Eq. 7 (graspnb.model._numeric_forms.transformation) with its cosine
+        # and sine evaluated once; a test checks that they are the generated form's, bit for
+        # bit.
+        T = np.empty((3, 3, *angle.shape))
+        T[0, 0], T[0, 1], T[0, 2] = c, -s, -(s * p[0] + c * p[1])
+        T[1, 0], T[1, 1], T[1, 2] = s, c, c * p[0] - s * p[1]
+        T[2, :2], T[2, 2] = 0.0, 1.0
         if about == "centroid":
             T[:, 2] /= length  # the column of dtheta: (dx, dy, L dtheta)
         return T
