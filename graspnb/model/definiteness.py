@@ -26,7 +26,6 @@ import numpy as np
 from .grasp import Grasps, _norm, congruence
 
 _EPS = np.finfo(float).eps
-_J = np.array([[0.0, -1.0], [1.0, 0.0]])
 #: Status codes of :func:`decide`, in this order (a subset of
 #: :data:`graspnb.model.stability.STATUSES`).
 _NAMES = np.array(("stable", "immobilised", "unstable", "marginal"))
@@ -181,7 +180,7 @@ class Terms:
     gamma: np.ndarray  # (m,)
     spring_norm: np.ndarray  # (m,)
     rows: int
-    #: In space, the rotation vector per unit of the rotation coordinates, (m, 3, 3);
+    #: In space, the rotation vector per unit of the rotation coordinates, (3, 3, m);
     #: None in the plane (there it is 1 / length).
     turn: np.ndarray | None = None
 
@@ -254,7 +253,8 @@ def verdict_terms(grasps: Grasps, active, shared=None) -> Terms:
     gamma = (20 * n + 10) * _EPS * far * np.max(grasps.cancellation(), axis=1)
     soft = np.where(np.isinf(k) | stiff, 0.0, np.abs(k))
     spring_norm = 10 * _EPS * far * np.sqrt(np.sum(soft * np.sum(b**2, axis=1), axis=0))
-    return Terms(centroid, length, b, k, stiff, G, A_G, gamma, spring_norm, rows, turn)
+    return Terms(centroid, length, b, k, stiff, G, A_G, gamma, spring_norm, rows,
+                 None if turn is None else turn.transpose(1, 2, 0))
 
 
 def stiff_terms(mags, fixed) -> np.ndarray:
@@ -358,7 +358,36 @@ def _split_spatial(grasps, T, G_local, b, k, rows, active):
     _, _, n, m = T.shape
     preload = np.where(active, grasps.preload, 0.0).T  # (n, m)
     spring_mag = np.where(np.isinf(k), 0.0, k) * np.sum(b**2, axis=1)
-    P = grasps.relative_compliance().transpose(2, 3, 1, 0)  # (2, 2, n, m)
+    rows_size = {}
+
+    def size(i):  # |row i of T|^2, (n, m)
+        if i not in rows_size:
+            rows_size[i] = np.sum(T[i] ** 2, axis=0)
+        return rows_size[i]
+
+    # The largest of the other preload terms, each by its rows' sizes (the entries that are
+    # zero in every contact count nothing).
+    rough = np.zeros((n, m))
+    for i in range(6):
+        for j in range(6):
+            if 3 <= i < 5 and 3 <= j < 5 or not G_local[i, j].any():
+                continue
+            rough = np.maximum(rough, np.abs(G_local[i, j]) * np.sqrt(size(i) * size(j)))
+    fixed = np.max(rough, axis=0)
+    # The rolling terms need P's eigen-decomposition only where one can be stiff: their
+    # magnitude is at most F (|P_11| + |P_22| + |P_12|) (|T_3|^2 + |T_4|^2) (p1 <= the sum of
+    # the entries' sizes, |row|^2 <= the sum of the two rows' sizes).
+    X = grasps.kinematics()
+    P11, P22, P12 = X[..., 0, 3].T, -X[..., 1, 2].T, 0.5 * (X[..., 1, 3].T - X[..., 0, 2].T)
+    with np.errstate(over="ignore", invalid="ignore"):
+        bound = 1.01 * np.abs(preload) * (np.abs(P11) + np.abs(P22) + np.abs(P12)) * (
+            size(3) + size(4))
+        top = np.maximum(np.max(spring_mag, axis=0, initial=0.0), np.max(bound, axis=0))
+        some = np.flatnonzero(~(top <= STIFF_RATIO * fixed))
+    springs = np.zeros(k.shape, dtype=bool)
+    if some.size == 0:
+        return G_local, b, k, springs, rows
+    P = grasps.relative_compliance()[some].transpose(2, 3, 1, 0)  # (2, 2, n, m_some)
     a, d = P[0, 0], P[1, 1]
     c = 0.5 * (P[0, 1] + P[1, 0])
     # Halves first: entries near the largest float must not overflow in a sum.
@@ -372,36 +401,29 @@ def _split_spatial(grasps, T, G_local, b, k, rows, active):
     q = np.where(norm > 0, q / np.where(norm > 0, norm, 1.0), np.array([1.0, 0.0])[:, None, None])
     Jq1 = np.stack([-q[1], q[0]])  # J q1
     Jq2 = np.stack([-Jq1[1], Jq1[0]])
-    row = Jq1[0] * T[3] + Jq1[1] * T[4]  # (6, n, m): (0, J q1, 0)^T T_i
+    row = Jq1[0] * T[3][..., some] + Jq1[1] * T[4][..., some]  # (0, J q1, 0)^T T_i
     with np.errstate(over="ignore"):
-        weight = preload * p1  # inf past the largest float: then that roll is a constraint
+        weight = preload[:, some] * p1  # inf past the largest float: that roll is a constraint
     overflow = np.isinf(weight)
     geometric_mag = np.where(overflow, 0.0, np.abs(weight)) * np.sum(row**2, axis=0)
-    rest = G_local.copy()
-    rest[3:5, 3:5] = 0.0
-    # The largest of the other preload terms, each by its rows' sizes; the entries that are
-    # zero in every contact count nothing.
-    nonzero = rest != 0
-    r_rows = np.flatnonzero(nonzero.any(axis=(1, 2, 3)))
-    r_cols = np.flatnonzero(nonzero.any(axis=(0, 2, 3)))
-    rows_size = np.sum(T**2, axis=1)  # (6, n, m)
-    rough = np.max(np.abs(rest[r_rows][:, r_cols]) * np.sqrt(
-        rows_size[r_rows][:, None] * rows_size[r_cols][None, :]), axis=(0, 1),
-        initial=0.0)
-    marks = _stiff_marks(np.concatenate([spring_mag, geometric_mag]), np.max(rough, axis=0))
-    springs, geometric = marks[:n] & ~np.isinf(k), marks[n:] | overflow
+    marks = stiff_terms(np.concatenate([spring_mag[:, some], geometric_mag]).T, fixed[some]).T
+    springs[:, some] = marks[:n] & ~np.isinf(k[:, some])
+    geometric = marks[n:] | overflow
     if not geometric.any():
         return G_local, b, k, springs, rows
     with np.errstate(invalid="ignore", divide="ignore"):
-        p2 = np.where(p1 > 0, grasps.relative_compliance_det().T / np.where(p1 > 0, p1, 1.0),
-                      0.0)
-    kept = (preload * p2) * Jq2[:, None] * Jq2[None, :]
+        p2 = np.where(p1 > 0, grasps.relative_compliance_det()[some].T / np.where(p1 > 0, p1,
+                                                                                  1.0), 0.0)
+    kept = (preload[:, some] * p2) * Jq2[:, None] * Jq2[None, :]
     G_local = G_local.copy()
-    G_local[3:5, 3:5] = np.where(geometric, kept, G_local[3:5, 3:5])
-    return (G_local, np.concatenate([b, np.where(geometric[:, None], row.transpose(1, 0, 2),
-                                                 0.0)]),
-            np.concatenate([k, np.where(geometric, weight, 0.0)]),
-            np.concatenate([springs, geometric & ~overflow]), rows + n)
+    G_local[3:5, 3:5, :, some] = np.where(geometric, kept, G_local[3:5, 3:5, :, some])
+    extra_rows, extra_k = np.zeros((n, 6, m)), np.zeros((n, m))
+    extra_rows[..., some] = np.where(geometric[:, None], row.transpose(1, 0, 2), 0.0)
+    extra_k[:, some] = np.where(geometric, weight, 0.0)
+    extra_stiff = np.zeros((n, m), dtype=bool)
+    extra_stiff[:, some] = geometric & ~overflow
+    return (G_local, np.concatenate([b, extra_rows]), np.concatenate([k, extra_k]),
+            np.concatenate([springs, extra_stiff]), rows + n)
 
 
 def _right_svd(C):
@@ -580,8 +602,7 @@ def _spectrum(terms: Terms, g, K, W):
         phi = modes_c[turn] / _part(terms.length, g)
         shift = np.stack([phi[0] * centroid[:, 1], -phi[0] * centroid[:, 0]])
     else:
-        phi = np.einsum("mij,jfm->ifm", terms.turn if g is None else terms.turn[g],
-                        modes_c[turn])
+        phi = np.einsum("ijm,jfm->ifm", _part(terms.turn, g), modes_c[turn])
         shift = -np.cross(phi, centroid.T[:, None, :], axis=0)
     modes = np.concatenate([modes_c[move] + shift, phi]) + 0.0
     return w, modes

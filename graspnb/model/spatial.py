@@ -745,10 +745,9 @@ class SpatialGraspArray(Grasps):
         coordinates ``(dt, J^(1/2) dphi)`` (:func:`turn_scale`), shape (6, 6, n, m), and a
         bound on its entries that holds in every frame (``|R| <= 1`` entrywise)."""
         centroid, length = self.reference()
-        turn, bound = turn_scale(self.position - centroid[:, None], length)
-        T = transformation_array(self.position - centroid[:, None], self.frames())
-        T[..., 3:] = T[..., 3:] @ turn[:, None]
-        T = np.ascontiguousarray(T.transpose(2, 3, 1, 0))
+        arms = self.position - centroid[:, None]
+        turn, bound = turn_scale(arms, length)
+        T = _scaled_transformations(arms, self.frames(), turn)
         T_bar = np.abs(T)
         T_bar[:3, :3] = 1.0
         T_bar[3:, 3:] = bound
@@ -783,10 +782,37 @@ class SpatialGraspArray(Grasps):
         """``(G_local, b, k, rows)``: the preload-driven local terms (:math:`k_n = 0`;
         6, 6, n, m), each contact's normal spring as a row (n, 6, m) in the coordinates of
         T with its stiffness (n, m), and their number n."""
-        G_local, springs = self.contact_terms(active)
-        return (np.ascontiguousarray(G_local.transpose(2, 3, 1, 0)),
-                np.ascontiguousarray(T[2].transpose(1, 0, 2)),
-                np.ascontiguousarray(springs[..., 2].T), self.n_contacts)
+        preload = self.preload if active is None else np.where(active, self.preload, 0.0)
+        k = self.stiffness if active is None else np.where(active, self.stiffness, 0.0)
+        return (_preload_terms(self.kinematics(), preload), np.ascontiguousarray(
+            T[2].transpose(1, 0, 2)), np.ascontiguousarray(k.T), self.n_contacts)
+
+
+def _scaled_transformations(arms, frame, turn) -> np.ndarray:
+    """:func:`transformation_array` of the arms with its rotation columns times ``turn``
+    (m, 3, 3), the matrix axes first: shape (6, 6, n, m)."""
+    RT = np.ascontiguousarray(frame.transpose(3, 2, 1, 0))  # R^T, (3, 3, n, m)
+    p = np.ascontiguousarray(arms.transpose(2, 1, 0))
+    scale = np.ascontiguousarray(turn.transpose(1, 2, 0))
+    T = np.zeros((6, 6, *p.shape[1:]))
+    T[:3, :3] = RT
+    # -R^T [p]x, row by row: -(row of R^T)^T [p]x = -(row x p)^T = (p x row)^T.
+    T[:3, 3:] = np.einsum("iknm,kjm->ijnm", np.cross(p[None], RT, axis=1), scale)
+    T[3:, 3:] = np.einsum("iknm,kjm->ijnm", RT, scale)
+    return T
+
+
+def _preload_terms(X, preload) -> np.ndarray:
+    """:func:`stiffness_from_kinematics` with k = 0, the matrix axes first (6, 6, n, m)."""
+    Xt = X.transpose(2, 3, 1, 0)
+    f = preload.T
+    K = np.zeros((6, 6, *f.shape))
+    with np.errstate(over="ignore"):
+        for column, q in enumerate((0, 1, 3, 4)):
+            K[0:2, q] = -f * Xt[2:4, column]
+            K[3, q] = f * -Xt[1, column]
+            K[4, q] = f * Xt[0, column]
+    return K
 
 
 def from_planar(grasps, finger_out_of_plane_radius=0.0, object_out_of_plane_radius=np.inf,

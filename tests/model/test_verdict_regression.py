@@ -156,6 +156,9 @@ CASES = {
                                                      _rng(30))),
 }
 
+#: The cases whose relative margins and tolerances are compared closely.
+SHARP = {name for name in CASES if "huge" not in name and name != "spatial-planar"}
+
 #: Statuses as codes, in the order of STATUSES.
 CODES = {name: i for i, name in enumerate(STATUSES)}
 
@@ -563,9 +566,14 @@ def test_verdicts_are_the_frozen_ones(name):
 
     Margins within 1e-9 of their value or 1e-12 of the grasp's largest eigenvalue (the
     rounding of K: where huge springs or tip radii meet soft ones, the smallest eigenvalue
-    of a marginal grasp is rounding, and so is that of K there); relative margins within
-    1e-9; tolerances within 1 % (they include the asymmetry that rounding leaves in the
-    preload terms' sum, which any other order of the sums changes).
+    of a marginal grasp is rounding, and so is that of K there). Relative margins within
+    1e-9 and tolerances within 1 % (they include the asymmetry that rounding leaves in the
+    preload terms' sum, which any other order of the sums changes) where the verdict is
+    decided, in the cases without huge terms or free motions (``SHARP``): elsewhere the
+    basis of the motions is partly any orthonormal basis of a subspace (the null space of
+    stiff rows, the eigenvectors of springs that vanish to rounding beside huge ones, the
+    free z translation of planar grasps in space), and the equilibrated margin, unlike its
+    sign, and its bound depend on the basis.
     """
     grasps = CASES[name]()
     v = assess_many(grasps)
@@ -584,9 +592,10 @@ def test_verdicts_are_the_frozen_ones(name):
         scale = np.max(np.abs(v.eigenvalues[i]), where=np.isfinite(v.eigenvalues[i]),
                        initial=0.0)
         np.testing.assert_allclose(v.margin[i], margin, rtol=1e-9, atol=1e-12 * scale)
-        np.testing.assert_allclose(v.relative_margin[i], relative, rtol=0,
-                                   atol=1e-9 * max(1.0, abs(relative)))
-        np.testing.assert_allclose(v.tolerance[i], tolerance, rtol=1e-2, atol=0)
+        if name in SHARP and v.status[i] in ("stable", "unstable"):
+            np.testing.assert_allclose(v.relative_margin[i], relative, rtol=0,
+                                       atol=1e-9 * max(1.0, abs(relative)))
+            np.testing.assert_allclose(v.tolerance[i], tolerance, rtol=1e-2, atol=0)
     # The verdict alone decides the same, and leaves the spectrum out.
     alone = assess_many(grasps, spectrum=False)
     np.testing.assert_array_equal(alone.status, v.status)
