@@ -32,8 +32,24 @@ _NAMES = np.array(("stable", "immobilised", "unstable", "marginal"))
 _STABLE, _IMMOBILISED, _UNSTABLE, _MARGINAL = range(4)
 
 
+def _sum_leading(x, axes: int = 1):
+    """``x`` summed over its first ``axes`` axes, term by term in C order.
+
+    numpy sums a contiguous run of eight or more terms pairwise, a strided one term by
+    term: with the grasps last, a lone grasp's terms are contiguous, and it would round
+    otherwise than in a batch.
+    """
+    x = x.reshape(-1, *x.shape[axes:])
+    if x.shape[-1] > 1 or x.shape[0] < 8:
+        return np.add.reduce(x, axis=0)
+    total = x[0].copy()
+    for part in x[1:]:
+        total += part
+    return total
+
+
 def _frobenius(M):
-    return np.sqrt(np.sum(M**2, axis=(0, 1)))
+    return np.sqrt(_sum_leading(M**2, 2))
 
 
 def _diagonal(M):
@@ -221,7 +237,8 @@ def _congruence_sum(T, K):
     if not KT:
         return np.zeros((d, d, K.shape[3]))
     rows = sorted(KT)
-    return np.einsum("panm,pbnm->abm", T[rows], np.stack([KT[p] for p in rows]))
+    terms = np.einsum("panm,pbnm->abnm", T[rows], np.stack([KT[p] for p in rows]))
+    return _sum_leading(np.moveaxis(terms, 2, 0))
 
 
 def verdict_terms(grasps: Grasps, active, shared=None) -> Terms:
@@ -252,7 +269,7 @@ def verdict_terms(grasps: Grasps, active, shared=None) -> Terms:
     n = grasps.n_contacts
     gamma = (20 * n + 10) * _EPS * far * np.max(grasps.cancellation(), axis=1)
     soft = np.where(np.isinf(k) | stiff, 0.0, np.abs(k))
-    spring_norm = 10 * _EPS * far * np.sqrt(np.sum(soft * np.sum(b**2, axis=1), axis=0))
+    spring_norm = 10 * _EPS * far * np.sqrt(_sum_leading(soft * np.sum(b**2, axis=1)))
     return Terms(centroid, length, b, k, stiff, G, A_G, gamma, spring_norm, rows,
                  None if turn is None else turn.transpose(1, 2, 0))
 
@@ -374,38 +391,17 @@ def _split_spatial(grasps, T, G_local, b, k, rows, active):
                 continue
             rough = np.maximum(rough, np.abs(G_local[i, j]) * np.sqrt(size(i) * size(j)))
     fixed = np.max(rough, axis=0)
-    # The rolling terms need P's eigen-decomposition only where one can be stiff: their
-    # magnitude is at most F (|P_11| + |P_22| + |P_12|) (|T_3|^2 + |T_4|^2) (p1 <= the sum of
-    # the entries' sizes, |row|^2 <= the sum of the two rows' sizes).
-    X = grasps.kinematics()
-    P11, P22, P12 = X[..., 0, 3].T, -X[..., 1, 2].T, 0.5 * (X[..., 1, 3].T - X[..., 0, 2].T)
-    with np.errstate(over="ignore", invalid="ignore"):
-        bound = 1.01 * np.abs(preload) * (np.abs(P11) + np.abs(P22) + np.abs(P12)) * (
-            size(3) + size(4))
-        top = np.maximum(np.max(spring_mag, axis=0, initial=0.0), np.max(bound, axis=0))
+    # The rolling terms need P's eigen-decomposition only where one can be stiff (the
+    # largest term beats STIFF_RATIO times fixed): elsewhere a bound of them is enough.
+    with np.errstate(invalid="ignore"):
+        top = np.maximum(np.max(spring_mag, axis=0, initial=0.0),
+                         np.max(_rolling_bound(grasps, T, preload), axis=0))
         some = np.flatnonzero(~(top <= STIFF_RATIO * fixed))
     springs = np.zeros(k.shape, dtype=bool)
     if some.size == 0:
         return G_local, b, k, springs, rows
-    P = grasps.relative_compliance()[some].transpose(2, 3, 1, 0)  # (2, 2, n, m_some)
-    a, d = P[0, 0], P[1, 1]
-    c = 0.5 * (P[0, 1] + P[1, 0])
-    # Halves first: entries near the largest float must not overflow in a sum.
-    diff = 0.5 * a - 0.5 * d
-    half = np.hypot(diff, c)
-    p1 = 0.5 * a + 0.5 * d + half
-    # The eigenvector of p1 from whichever row is the larger (stable for any split).
-    first = np.abs(diff + half) >= np.abs(half - diff)
-    q = np.where(first, np.stack([diff + half, c]), np.stack([c, half - diff]))
-    norm = np.hypot(q[0], q[1])  # no squares: entries may be huge
-    q = np.where(norm > 0, q / np.where(norm > 0, norm, 1.0), np.array([1.0, 0.0])[:, None, None])
-    Jq1 = np.stack([-q[1], q[0]])  # J q1
-    Jq2 = np.stack([-Jq1[1], Jq1[0]])
-    row = Jq1[0] * T[3][..., some] + Jq1[1] * T[4][..., some]  # (0, J q1, 0)^T T_i
-    with np.errstate(over="ignore"):
-        weight = preload[:, some] * p1  # inf past the largest float: that roll is a constraint
+    p1, Jq2, row, weight, geometric_mag = _rolling_terms(grasps, T, preload, some)
     overflow = np.isinf(weight)
-    geometric_mag = np.where(overflow, 0.0, np.abs(weight)) * np.sum(row**2, axis=0)
     marks = stiff_terms(np.concatenate([spring_mag[:, some], geometric_mag]).T, fixed[some]).T
     springs[:, some] = marks[:n] & ~np.isinf(k[:, some])
     geometric = marks[n:] | overflow
@@ -424,6 +420,46 @@ def _split_spatial(grasps, T, G_local, b, k, rows, active):
     extra_stiff[:, some] = geometric & ~overflow
     return (G_local, np.concatenate([b, extra_rows]), np.concatenate([k, extra_k]),
             np.concatenate([springs, extra_stiff]), rows + n)
+
+
+def _rolling_terms(grasps, T, preload, some):
+    """Each contact's largest rolling term, for the grasps ``some`` (see :func:`_split_spatial`).
+
+    Returns ``p1`` (the larger eigenvalue of P), ``J q2`` (2, n, m_some), the term's row
+    (6, n, m_some), its weight ``F p1`` (``inf`` past the largest float) and magnitude.
+    """
+    P = grasps.relative_compliance()[some].transpose(2, 3, 1, 0)  # (2, 2, n, m_some)
+    a, d = P[0, 0], P[1, 1]
+    c = 0.5 * (P[0, 1] + P[1, 0])
+    # Halves first: entries near the largest float must not overflow in a sum.
+    diff = 0.5 * a - 0.5 * d
+    half = np.hypot(diff, c)
+    p1 = 0.5 * a + 0.5 * d + half
+    # The eigenvector of p1 from whichever row is the larger (stable for any split).
+    first = np.abs(diff + half) >= np.abs(half - diff)
+    q = np.where(first, np.stack([diff + half, c]), np.stack([c, half - diff]))
+    norm = np.hypot(q[0], q[1])  # no squares: entries may be huge
+    q = np.where(norm > 0, q / np.where(norm > 0, norm, 1.0), np.array([1.0, 0.0])[:, None, None])
+    Jq1 = np.stack([-q[1], q[0]])  # J q1
+    Jq2 = np.stack([-Jq1[1], Jq1[0]])
+    row = Jq1[0] * T[3][..., some] + Jq1[1] * T[4][..., some]  # (0, J q1, 0)^T T_i
+    with np.errstate(over="ignore"):
+        weight = preload[:, some] * p1  # inf past the largest float: that roll is a constraint
+    magnitude = np.where(np.isinf(weight), 0.0, np.abs(weight)) * np.sum(row**2, axis=0)
+    return p1, Jq2, row, weight, magnitude
+
+
+def _rolling_bound(grasps, T, preload):
+    """An upper bound (n, m) of the magnitudes of :func:`_rolling_terms`, from P's entries.
+
+    ``p1`` is at most ``|P_11| + |P_22| + |P_12|`` and ``|row|^2`` at most ``|T_3|^2 +
+    |T_4|^2`` (``J q1`` is a unit vector); 1 % more covers their rounding.
+    """
+    X = grasps.kinematics()
+    P11, P22, P12 = X[..., 0, 3].T, -X[..., 1, 2].T, 0.5 * (X[..., 1, 3].T - X[..., 0, 2].T)
+    with np.errstate(over="ignore", invalid="ignore"):
+        return 1.01 * np.abs(preload) * (np.abs(P11) + np.abs(P22) + np.abs(P12)) * (
+            np.sum(T[3] ** 2, axis=0) + np.sum(T[4] ** 2, axis=0))
 
 
 def _right_svd(C):
@@ -552,7 +588,7 @@ def _decide(terms: Terms, g, K, A, S, skew, stiff_columns):
     """
     f, _, m = K.shape
     eps = _part(terms.spring_norm, g)
-    column = np.sqrt(np.sum(S**2, axis=0))
+    column = np.sqrt(_sum_leading(S**2))
     E = (_part(terms.gamma, g) * A + eps * (column[:, None] + column[None, :]) + eps**2)
     diagonal = _diagonal(A) + eps**2
     row = np.max(A, axis=1)

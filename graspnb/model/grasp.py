@@ -714,8 +714,9 @@ class GraspArray(Grasps):
         G_local, springs = self._local_terms(active)
         axes = np.flatnonzero(np.any(springs != 0, axis=(1, 2)))
         _, _, n, m = T.shape
-        b = T[axes].transpose(2, 0, 1, 3).reshape(n * axes.size, 3, m)
-        k = springs[axes].transpose(1, 0, 2).reshape(n * axes.size, m)
+        # Contiguous: einsum's order of summation follows the layout.
+        b = np.ascontiguousarray(T[axes].transpose(2, 0, 1, 3)).reshape(n * axes.size, 3, m)
+        k = np.ascontiguousarray(springs[axes].transpose(1, 0, 2)).reshape(n * axes.size, m)
         return G_local, b, k, 3 * n
 
 
