@@ -13,8 +13,8 @@ Layout: inside this module the matrix (or row) axes come first and the grasps la
 the contiguous axis: a batch of d x d matrices has shape (d, d, m), the contacts'
 transformations (d, d, n, m), the spring rows (s, d, m). Each step is then a few
 operations on long arrays (``einsum`` over the small axes, the entrywise rotations of
-:func:`_jacobi_eigh`) instead of one small matrix call per grasp, and one grasp and many
-take the same path. :class:`Verdicts` has the grasps first again.
+:func:`graspnb.model._batch.jacobi_eigh`) instead of one small matrix call per grasp, and
+one grasp and many take the same path. :class:`Verdicts` has the grasps first again.
 """
 
 from __future__ import annotations
@@ -23,6 +23,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
+from ._batch import jacobi_eigh, sum_leading
 from .grasp import Grasps, _norm, congruence
 
 _EPS = np.finfo(float).eps
@@ -32,24 +33,8 @@ _NAMES = np.array(("stable", "immobilised", "unstable", "marginal"))
 _STABLE, _IMMOBILISED, _UNSTABLE, _MARGINAL = range(4)
 
 
-def _sum_leading(x, axes: int = 1):
-    """``x`` summed over its first ``axes`` axes, term by term in C order.
-
-    numpy sums a contiguous run of eight or more terms pairwise, a strided one term by
-    term: with the grasps last, a lone grasp's terms are contiguous, and it would round
-    otherwise than in a batch.
-    """
-    x = x.reshape(-1, *x.shape[axes:])
-    if x.shape[-1] > 1 or x.shape[0] < 8:
-        return np.add.reduce(x, axis=0)
-    total = x[0].copy()
-    for part in x[1:]:
-        total += part
-    return total
-
-
 def _frobenius(M):
-    return np.sqrt(_sum_leading(M**2, 2))
+    return np.sqrt(sum_leading(M**2, 2))
 
 
 def _diagonal(M):
@@ -60,93 +45,6 @@ def _diagonal(M):
 
 def _transpose(M):
     return M.transpose(1, 0, *range(2, M.ndim))
-
-
-#: Grasps per block of :func:`_jacobi_eigh`: its two dozen working arrays then stay in the
-#: cache (each grasp's rotations are its own, so the blocks change no number).
-_BLOCK = 8192
-
-
-def _jacobi_eigh(K, sweeps: int = 12, order: bool = True):
-    """Eigenvalues and eigenvectors of symmetric matrices, shape (f, f, m).
-
-    Cyclic two-sided Jacobi with Rutishauser's updates: unlike LAPACK's eigh, it
-    keeps the relative accuracy of the small eigenvalues of a graded matrix (a
-    soft motion among very stiff springs), because each rotation changes the
-    diagonal only by t * a_pq (Demmel and Veselic 1992). Each entry is its own
-    contiguous array of grasps, so a rotation is a few dozen operations on long
-    arrays; f <= 3 converges in a few sweeps, f = 6 in about eight.
-
-    Each grasp is rotated until every coupling is negligible against its own two
-    diagonal entries, and then no more: its result does not depend on the others in the
-    batch (a batch of one gives the same numbers).
-
-    Returns
-    -------
-    values : numpy.ndarray, shape (f, m)
-        Ascending (in the order of the diagonal they end on, with ``order=False``).
-    vectors : numpy.ndarray, shape (f, f, m)
-        Column j (``vectors[:, j]``) is the unit eigenvector of ``values[j]``.
-    """
-    f, _, m = K.shape
-    if m > _BLOCK:
-        values, vectors = np.empty((f, m)), np.empty((f, f, m))
-        for start in range(0, m, _BLOCK):
-            part = slice(start, start + _BLOCK)
-            values[:, part], vectors[:, :, part] = _jacobi_eigh(K[:, :, part], sweeps, order)
-        return values, vectors
-    a = {(i, j): np.array(K[i, j], dtype=float) for i in range(f) for j in range(i, f)}
-    v = {(i, j): np.full(m, float(i == j)) for i in range(f) for j in range(f)}
-    pairs = [(p, q) for p in range(f - 1) for q in range(p + 1, f)]
-    for _ in range(sweeps):
-        root = [np.sqrt(np.abs(a[i, i])) for i in range(f)]
-        rotated = False
-        for p, q in pairs:
-            # Converged when every coupling is negligible against its own two diagonal
-            # entries (not against the largest: a soft pair among stiff springs still counts).
-            rotate = np.abs(a[p, q]) > (1e-3 * _EPS) * (root[p] * root[q])
-            if not rotate.any():
-                continue
-            rotated = True
-            apq = a[p, q] * rotate  # 0 where this pair is left alone: t = 0 there
-            # t = tan of the rotation angle, from cot(2 angle) = theta: scale-free, so no
-            # entry overflows or underflows (theta past 1e154: t = 0, its limit).
-            with np.errstate(over="ignore"):
-                theta = (0.5 * a[q, q] - 0.5 * a[p, p]) / (apq + ~rotate)
-                t = np.sqrt(1.0 + theta * theta)
-            t += np.abs(theta)
-            t = rotate * np.copysign(1.0 / t, theta)
-            c = 1.0 / np.sqrt(1.0 + t * t)
-            s = t * c
-            shift = t * apq
-            a[p, p] = a[p, p] - shift
-            a[q, q] = a[q, q] + shift
-            a[p, q] = a[p, q] - apq
-            for r in range(f):
-                if r in (p, q):
-                    continue
-                rp, rq = (min(r, p), max(r, p)), (min(r, q), max(r, q))
-                a[rp], a[rq] = _rotated(a[rp], a[rq], c, s)
-            for r in range(f):
-                v[r, p], v[r, q] = _rotated(v[r, p], v[r, q], c, s)
-        if not rotated:
-            break
-    values = np.stack([a[i, i] for i in range(f)])
-    vectors = np.stack([np.stack([v[i, j] for j in range(f)]) for i in range(f)])
-    if not order:
-        return values, vectors
-    index = np.argsort(values, axis=0)
-    return (np.take_along_axis(values, index, axis=0),
-            np.take_along_axis(vectors, index[None], axis=1))
-
-
-def _rotated(x, y, c, s):
-    """``(c x - s y, s x + c y)``."""
-    first = c * x
-    first -= s * y
-    second = s * x
-    second += c * y
-    return first, second
 
 
 def _lowest(values, vectors):
@@ -218,27 +116,32 @@ class Verdicts:
     modes: np.ndarray
 
 
-def _congruence_sum(T, K):
+def _congruence_sum(T, K, absolute: bool = False):
     """``sum_i T_i^T K_i T_i`` over the contacts: T and K (d, d, n, m), result (d, d, m).
 
-    Entries of K that are zero in every contact add exact zeros and are left out; an entry
-    beyond float64 takes the careful product of
+    With ``absolute``, of ``|K_i|`` instead. Entries of K that are zero in every contact add
+    exact zeros and are left out; an entry beyond float64 takes the careful product of
     :func:`graspnb.model.grasp.congruence` (no NaN from its zeros).
     """
     if not np.isfinite(K).all():
+        K = np.abs(K) if absolute else K
         return congruence(T.transpose(3, 2, 0, 1), K.transpose(3, 2, 0, 1)).sum(
             axis=1).transpose(1, 2, 0)
-    d = K.shape[0]
+    d, _, n, m = K.shape
     # The products K T, row by row, from the entries of K that are not zero everywhere.
     KT = {}
     for entry in np.flatnonzero(np.any(K != 0, axis=(2, 3))):
         p, q = divmod(int(entry), d)
-        KT[p] = K[p, q] * T[q] if p not in KT else KT[p] + K[p, q] * T[q]
+        term = (np.abs(K[p, q]) if absolute else K[p, q]) * T[q]
+        KT[p] = term if p not in KT else KT[p] + term
     if not KT:
-        return np.zeros((d, d, K.shape[3]))
+        return np.zeros((d, d, m))
     rows = sorted(KT)
-    terms = np.einsum("panm,pbnm->abnm", T[rows], np.stack([KT[p] for p in rows]))
-    return _sum_leading(np.moveaxis(terms, 2, 0))
+
+    def by_row(x):  # (p, d, n, m) -> (p n, d, m): one axis of terms to sum, in order
+        return np.ascontiguousarray(x.transpose(0, 2, 1, 3)).reshape(-1, d, m)
+
+    return np.einsum("sam,sbm->abm", by_row(T[rows]), by_row(np.stack([KT[p] for p in rows])))
 
 
 def verdict_terms(grasps: Grasps, active, shared=None) -> Terms:
@@ -260,7 +163,7 @@ def verdict_terms(grasps: Grasps, active, shared=None) -> Terms:
     split = _split_planar if grasps.dimension == 2 else _split_spatial
     G_local, b, k, stiff, rows = split(grasps, T, G_local, b, k, rows, active)
     G = _congruence_sum(T, G_local)
-    A_G = _congruence_sum(T_bar, np.abs(G_local))
+    A_G = _congruence_sum(T_bar, G_local, absolute=True)
     # Conditioning of the data: points given far from their centroid, and curvatures
     # cancelling on a concave surface, cost digits before any of this starts.
     if "far" not in shared:
@@ -269,9 +172,8 @@ def verdict_terms(grasps: Grasps, active, shared=None) -> Terms:
     n = grasps.n_contacts
     gamma = (20 * n + 10) * _EPS * far * np.max(grasps.cancellation(), axis=1)
     soft = np.where(np.isinf(k) | stiff, 0.0, np.abs(k))
-    spring_norm = 10 * _EPS * far * np.sqrt(_sum_leading(soft * np.sum(b**2, axis=1)))
-    return Terms(centroid, length, b, k, stiff, G, A_G, gamma, spring_norm, rows,
-                 None if turn is None else turn.transpose(1, 2, 0))
+    spring_norm = 10 * _EPS * far * np.sqrt(sum_leading(soft * np.sum(b**2, axis=1)))
+    return Terms(centroid, length, b, k, stiff, G, A_G, gamma, spring_norm, rows, turn)
 
 
 def stiff_terms(mags, fixed) -> np.ndarray:
@@ -532,7 +434,7 @@ def _reduced(terms: Terms, g, Y, shared=None):
         # singular value is either negligible or well above u times the largest; only
         # grasps with a spring scale in between pay for the SVD.
         B = root_k * (b if Y is None else np.einsum("sim,ifm->sfm", b, Y))
-        gram, Ws = _jacobi_eigh(np.einsum("sim,sjm->ijm", B, B), order=False)
+        gram, Ws = jacobi_eigh(np.einsum("sim,sjm->ijm", B, B), order=False)
         ratio = gram / np.maximum(np.max(gram, axis=0), np.finfo(float).tiny)
         between = np.flatnonzero(np.any((ratio > 1e-15) & (ratio < 1e-6), axis=0))
         if between.size:
@@ -588,7 +490,7 @@ def _decide(terms: Terms, g, K, A, S, skew, stiff_columns):
     """
     f, _, m = K.shape
     eps = _part(terms.spring_norm, g)
-    column = np.sqrt(_sum_leading(S**2))
+    column = np.sqrt(sum_leading(S**2))
     E = (_part(terms.gamma, g) * A + eps * (column[:, None] + column[None, :]) + eps**2)
     diagonal = _diagonal(A) + eps**2
     row = np.max(A, axis=1)
@@ -602,7 +504,7 @@ def _decide(terms: Terms, g, K, A, S, skew, stiff_columns):
     scale = np.maximum(scale, floor)
     d = 1.0 / np.sqrt(np.where(scale > 0, scale, 1.0))
     dd = d[:, None] * d[None, :]
-    low, x, second = _lowest(*_jacobi_eigh(dd * K, order=False))
+    low, x, second = _lowest(*jacobi_eigh(dd * K, order=False))
     # Perturbation bound of the smallest eigenvalue: |x|^T |E| |x| to first order,
     # plus |E|^2 / gap (Weyl's |E| when the gap is too small). Errors in a coupling
     # between a soft and a stiff motion enter only at second order.
@@ -618,10 +520,10 @@ def _decide(terms: Terms, g, K, A, S, skew, stiff_columns):
 def _spectrum(terms: Terms, g, K, W):
     """Eigenvalues [N/mm] of K (f, m_g) and its modes about O (d, f, m_g) (step 5).
 
-    Jacobi (:func:`_jacobi_eigh`) keeps the small eigenvalues of a graded matrix (soft
-    among very stiff springs), which LAPACK loses.
+    Jacobi (:func:`graspnb.model._batch.jacobi_eigh`) keeps the small eigenvalues of a
+    graded matrix (soft among very stiff springs), which LAPACK loses.
     """
-    w, vectors = _jacobi_eigh(K)
+    w, vectors = jacobi_eigh(K)
     modes_c = np.einsum("ikm,kjm->ijm", W, vectors)
     # Motions (translations, L * rotations) about the centroid: (dx, dy, L dtheta) in the
     # plane, (dx, dy, dz, L dphi) in space.

@@ -69,6 +69,7 @@ from functools import cache
 import numpy as np
 
 from .. import _validate
+from ._batch import jacobi_eigh, sum_leading
 from .curvature import curvature_from_radius, inside_model, surface_kind
 from .grasp import Grasps, _first_bad, checked_common
 
@@ -535,12 +536,20 @@ def turn_scale(arms, length):
     bound : numpy.ndarray, shape (m,)  [1/mm]
         The largest entry's bound, ``1 / sqrt(smallest eigenvalue of J)``.
     """
-    J = np.sum(arms**2, axis=-1).mean(axis=1)[:, None, None] * np.eye(3) - np.einsum(
-        "mni,mnj->mij", arms, arms) / arms.shape[1]
-    j, U = np.linalg.eigh(J)
-    j = np.maximum(j, (DEGENERATE_TURN * length[:, None]) ** 2)
-    turn = (U / np.sqrt(j)[:, None, :]) @ np.swapaxes(U, 1, 2)
-    return turn, 1.0 / np.sqrt(j[:, 0])
+    turn, bound = _turn_scale(np.ascontiguousarray(arms.transpose(2, 1, 0)), length)
+    return turn.transpose(2, 0, 1), bound
+
+
+def _turn_scale(arms, length):
+    """:func:`turn_scale` of arms (3, n, m), the matrix axes first: turn (3, 3, m)."""
+    n = arms.shape[1]
+    square = arms[0] ** 2 + arms[1] ** 2 + arms[2] ** 2
+    J = (np.eye(3)[:, :, None] * (sum_leading(square) / n)
+         - sum_leading(np.einsum("inm,jnm->nijm", arms, arms)) / n)
+    j, U = jacobi_eigh(J)
+    j = np.maximum(j, (DEGENERATE_TURN * length) ** 2)
+    turn = np.einsum("ikm,km,jkm->ijm", U, 1.0 / np.sqrt(j), U)
+    return turn, 1.0 / np.sqrt(j[0])
 
 
 def _local_axis(axis, frame):
@@ -745,8 +754,8 @@ class SpatialGraspArray(Grasps):
         coordinates ``(dt, J^(1/2) dphi)`` (:func:`turn_scale`), shape (6, 6, n, m), and a
         bound on its entries that holds in every frame (``|R| <= 1`` entrywise)."""
         centroid, length = self.reference()
-        arms = self.position - centroid[:, None]
-        turn, bound = turn_scale(arms, length)
+        arms = np.ascontiguousarray((self.position - centroid[:, None]).transpose(2, 1, 0))
+        turn, bound = _turn_scale(arms, length)
         T = _scaled_transformations(arms, self.frames(), turn)
         T_bar = np.abs(T)
         T_bar[:3, :3] = 1.0
@@ -789,16 +798,14 @@ class SpatialGraspArray(Grasps):
 
 
 def _scaled_transformations(arms, frame, turn) -> np.ndarray:
-    """:func:`transformation_array` of the arms with its rotation columns times ``turn``
-    (m, 3, 3), the matrix axes first: shape (6, 6, n, m)."""
+    """:func:`transformation_array` of the arms (3, n, m) with its rotation columns times
+    ``turn`` (3, 3, m), the matrix axes first: shape (6, 6, n, m)."""
     RT = np.ascontiguousarray(frame.transpose(3, 2, 1, 0))  # R^T, (3, 3, n, m)
-    p = np.ascontiguousarray(arms.transpose(2, 1, 0))
-    scale = np.ascontiguousarray(turn.transpose(1, 2, 0))
-    T = np.zeros((6, 6, *p.shape[1:]))
+    T = np.zeros((6, 6, *arms.shape[1:]))
     T[:3, :3] = RT
     # -R^T [p]x, row by row: -(row of R^T)^T [p]x = -(row x p)^T = (p x row)^T.
-    T[:3, 3:] = np.einsum("iknm,kjm->ijnm", np.cross(p[None], RT, axis=1), scale)
-    T[3:, 3:] = np.einsum("iknm,kjm->ijnm", RT, scale)
+    T[:3, 3:] = np.einsum("iknm,kjm->ijnm", np.cross(arms[None], RT, axis=1), turn)
+    T[3:, 3:] = np.einsum("iknm,kjm->ijnm", RT, turn)
     return T
 
 

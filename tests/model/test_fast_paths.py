@@ -12,7 +12,7 @@ import numpy as np
 import pytest
 
 from graspnb import assess_many
-from graspnb.model import _numeric_forms, definiteness
+from graspnb.model import _batch, _numeric_forms, definiteness
 from graspnb.model.contact import local_stiffness_array
 from graspnb.model.grasp import _numeric_transformation, congruence
 from graspnb.model.spatial import (
@@ -49,7 +49,7 @@ def _symmetric(rng, f, m, kind):
 def test_jacobi_agrees_with_lapack(f, kind):
     rng = np.random.default_rng(f)
     A = _symmetric(rng, f, 500, kind)
-    values, vectors = definiteness._jacobi_eigh(A)
+    values, vectors = _batch.jacobi_eigh(A)
     reference = np.linalg.eigvalsh(A.transpose(2, 0, 1)).T
     size = np.max(np.abs(reference), axis=0)
     assert np.all(np.diff(values, axis=0) >= 0)
@@ -71,7 +71,7 @@ def test_jacobi_keeps_the_small_eigenvalues_of_a_graded_matrix():
     C = 0.5 * (C + C.transpose(1, 0, 2))
     C[[0, 1, 2], [0, 1, 2]] = 1.0  # scaled diagonally dominant
     A = np.sqrt(d[:, None] * d[None, :]) * C
-    values, _ = definiteness._jacobi_eigh(A)
+    values, _ = _batch.jacobi_eigh(A)
     # The smallest is about det(A) / (product of the two others), to the relative digits.
     exact = np.linalg.det(C.transpose(2, 0, 1)) * np.prod(d, axis=0) / (values[1] * values[2])
     np.testing.assert_allclose(values[0], exact, rtol=1e-8)
@@ -83,10 +83,10 @@ def test_jacobi_of_one_grasp_is_its_jacobi_in_a_batch():
     rng = np.random.default_rng(4)
     A = np.concatenate([_symmetric(rng, 3, 6000, kind) for kind in
                         ("random", "graded", "dominant", "degenerate")], axis=2)
-    values, vectors = definiteness._jacobi_eigh(A)
-    assert A.shape[2] > definiteness._BLOCK
+    values, vectors = _batch.jacobi_eigh(A)
+    assert A.shape[2] > _batch.BLOCK
     for i in rng.choice(A.shape[2], 40, replace=False):
-        w, v = definiteness._jacobi_eigh(A[:, :, i:i + 1])
+        w, v = _batch.jacobi_eigh(A[:, :, i:i + 1])
         assert np.array_equal(w[:, 0], values[:, i])
         assert np.array_equal(v[:, :, 0], vectors[:, :, i])
 
@@ -95,7 +95,7 @@ def test_the_lowest_of_unordered_eigenvalues():
     rng = np.random.default_rng(5)
     for f in (1, 2, 3, 5):
         A = _symmetric(rng, f, 300, "degenerate" if f > 1 else "random")
-        values, vectors = definiteness._jacobi_eigh(A, order=False)
+        values, vectors = _batch.jacobi_eigh(A, order=False)
         low, x, second = definiteness._lowest(values, vectors)
         ordered = np.sort(values, axis=0)
         assert np.array_equal(low, ordered[0])
@@ -184,9 +184,11 @@ def test_congruence_sums_without_the_zero_entries():
     K[1, 1, 2, 3] = np.inf  # an overflowing term: the careful product of congruence
     T[:, 1, 2, 3] = 0.0
     for A in (K, np.where(np.isinf(K), 0.0, K), np.zeros_like(K)):
-        want = congruence(T.transpose(3, 2, 0, 1), A.transpose(3, 2, 0, 1)).sum(axis=1)
-        got = definiteness._congruence_sum(T, A).transpose(2, 0, 1)
-        np.testing.assert_allclose(got, want, rtol=1e-13, atol=1e-13)
+        for absolute in (False, True):
+            B = np.abs(A) if absolute else A
+            want = congruence(T.transpose(3, 2, 0, 1), B.transpose(3, 2, 0, 1)).sum(axis=1)
+            got = definiteness._congruence_sum(T, A, absolute).transpose(2, 0, 1)
+            np.testing.assert_allclose(got, want, rtol=1e-13, atol=1e-13)
 
 
 def test_the_spatial_terms_are_the_public_arrays():
@@ -196,8 +198,15 @@ def test_the_spatial_terms_are_the_public_arrays():
     turn, _ = turn_scale(arms, length)
     T = transformation_array(arms, g.frames())
     T[..., 3:] = T[..., 3:] @ turn[:, None]
-    np.testing.assert_allclose(_scaled_transformations(arms, g.frames(), turn),
-                               T.transpose(2, 3, 1, 0), rtol=0, atol=1e-14)
+    np.testing.assert_allclose(_scaled_transformations(
+        np.ascontiguousarray(arms.transpose(2, 1, 0)), g.frames(), turn.transpose(1, 2, 0)),
+        T.transpose(2, 3, 1, 0), rtol=0, atol=1e-14)
+    # J^(-1/2) with J the contacts' second moment, against LAPACK's.
+    J = (np.sum(arms**2, axis=-1).mean(axis=1)[:, None, None] * np.eye(3)
+         - np.einsum("mni,mnj->mij", arms, arms) / arms.shape[1])
+    j, U = np.linalg.eigh(J)
+    np.testing.assert_allclose(turn, (U / np.sqrt(j)[:, None, :]) @ np.swapaxes(U, 1, 2),
+                               rtol=1e-13, atol=1e-16)
     K = stiffness_from_kinematics(g.kinematics(), 0.0, g.preload)
     assert np.array_equal(_preload_terms(g.kinematics(), g.preload), K.transpose(2, 3, 1, 0))
 
@@ -207,10 +216,10 @@ def test_sums_term_by_term_whatever_the_batch():
     for shape in ((3, 50), (9, 50), (40, 50), (40, 4, 50), (3, 3, 50), (6, 6, 50)):
         x = rng.normal(size=shape) * 10.0 ** rng.uniform(-8, 8, shape)
         axes = 2 if len(shape) == 3 and shape[0] == shape[1] else 1
-        batch = definiteness._sum_leading(x, axes)
+        batch = _batch.sum_leading(x, axes)
         for m in (1, 2, 3):
             for i in range(0, 50 - m, 7):
-                part = definiteness._sum_leading(x[..., i:i + m], axes)
+                part = _batch.sum_leading(x[..., i:i + m], axes)
                 assert np.array_equal(part, batch[..., i:i + m])
 
 
