@@ -4,6 +4,7 @@ Run from the repository root with the project's venv:
 
     PYTHONPATH=. .venv/bin/python benchmarks/verdicts.py [--samples 100000] [--repeat 5]
         [--tips mixed pointed] [--spatial pointed "round 5 mm" flat] [--loop 300]
+        [--baseline DIR]
 
 For each sample (planar: :func:`graspnb.studies.survey.sample_grasps`, three contacts;
 spatial: :func:`graspnb.studies.spatial_survey.sample_geometry`, six fingers on ellipsoids)
@@ -18,7 +19,10 @@ it times, interleaved round by round, and prints the medians (and minima) per gr
 * the spatial floor: K_tot (6 x 6) about the centroid in the verdict's coordinates
   (translations and J^(1/2) times rotations, J the contacts' second moment), from the
   contacts' kinematics that the grasp holds, and its ``eigvalsh``;
-* with ``--loop``, ``assess_stability`` one grasp at a time on the first grasps.
+* with ``--loop``, ``assess_stability`` one grasp at a time on the first grasps;
+* with ``--baseline DIR`` (another checkout, e.g. ``git archive`` of an older commit),
+  that tree's ``assess_many`` on the same grasps, in the same rounds (its package is
+  loaded under another name, so both run in this process).
 
 The floors are written here for comparison only; they share no code with the verdict. The
 agreement of their signs with the verdicts is printed (they have no marginal verdict, so
@@ -28,9 +32,13 @@ they can differ only where the verdict is not stable or unstable).
 from __future__ import annotations
 
 import argparse
+import importlib
+import importlib.util
 import os
 import statistics
+import sys
 import time
+from pathlib import Path
 
 import numpy as np
 
@@ -105,6 +113,26 @@ def spatial_floor(g):
     return np.linalg.eigvalsh(0.5 * (Kt + np.swapaxes(Kt, 1, 2)))[:, 0]
 
 
+def load_tree(path: Path, name: str = "graspnb_baseline"):
+    """The graspnb package of another checkout, imported as ``name``."""
+    spec = importlib.util.spec_from_file_location(
+        name, path / "graspnb" / "__init__.py", submodule_search_locations=[str(path / "graspnb")])
+    module = importlib.util.module_from_spec(spec)
+    sys.modules[name] = module
+    spec.loader.exec_module(module)
+    return module
+
+
+def as_baseline(base, grasps):
+    """The same grasps as the baseline's arrays."""
+    if grasps.dimension == 2:
+        cls = importlib.import_module(f"{base.__name__}.model.grasp").GraspArray
+    else:
+        cls = importlib.import_module(f"{base.__name__}.model.spatial").SpatialGraspArray
+    return cls(**{name: getattr(grasps, name) for name in grasps._field_names},
+               equilibrium_tolerance=grasps.equilibrium_tolerance)
+
+
 def rounds(functions, repeat):
     """Median and minimum time [s] of each function, called in turn ``repeat`` times."""
     times = {name: [] for name in functions}
@@ -133,6 +161,7 @@ def main():
     parser.add_argument("--tips", nargs="*", default=["mixed", "pointed"])
     parser.add_argument("--spatial", nargs="*", default=["pointed", "round 5 mm", "flat"])
     parser.add_argument("--loop", type=int, default=0, help="grasps timed one at a time")
+    parser.add_argument("--baseline", type=Path, help="another checkout to time beside this one")
     args = parser.parse_args()
 
     from graspnb import assess_many, assess_stability
@@ -141,15 +170,25 @@ def main():
 
     print(f"load average {' '.join(f'{x:.2f}' for x in os.getloadavg())} at the start, "
           f"{os.cpu_count()} cores")
+    base = None if args.baseline is None else load_tree(args.baseline.resolve())
+
+    def with_baseline(functions, g):
+        if base is not None:
+            old = as_baseline(base, g)
+            functions["baseline assess_many"] = lambda: base.assess_many(old)
+            functions["baseline (spectrum=False)"] = lambda: base.assess_many(old,
+                                                                              spectrum=False)
+        return functions
+
     m = args.samples
     for tips in args.tips:
         g = sample_grasps(tips, 3, m, seed=7).grasps
-        results = rounds({
+        results = rounds(with_baseline({
             "assess_many": lambda g=g: assess_many(g),
             "assess_many(spectrum=False)": lambda g=g: assess_many(g, spectrum=False),
             "margin floor (eigvalsh)": lambda g=g: planar_margin_floor(g),
             "sign floor (minors)": lambda g=g: planar_sign_floor(g),
-        }, args.repeat)
+        }, g), args.repeat)
         v = assess_many(g)
         agree = np.mean(v.stable == (planar_margin_floor(g) > 0))
         report(f"planar, {tips} tips (sign agreement {agree:.6f})", m, results,
@@ -165,11 +204,11 @@ def main():
     geometry = spatial_survey.sample_geometry(np.random.default_rng(7), m)
     for tip in args.spatial:
         g = geometry.grasps(spatial_survey.TIPS[tip])
-        results = rounds({
+        results = rounds(with_baseline({
             "assess_many": lambda g=g: assess_many(g),
             "assess_many(spectrum=False)": lambda g=g: assess_many(g, spectrum=False),
             "spatial floor (eigvalsh)": lambda g=g: spatial_floor(g),
-        }, args.repeat)
+        }, g), args.repeat)
         v = assess_many(g)
         agree = np.mean(v.stable == (spatial_floor(g) > 0))
         report(f"spatial, {tip} tips (sign agreement {agree:.6f})", m, results,
