@@ -13,6 +13,12 @@ import numpy as np
 _EPS = np.finfo(float).eps
 
 
+def grasps_last(x):
+    """An array indexed by grasp first, (m, ...), as a contiguous (..., m)."""
+    m = x.shape[0]
+    return np.ascontiguousarray(x.reshape(m, -1).T).reshape(*x.shape[1:], m)
+
+
 def sum_leading(x, axes: int = 1):
     """``x`` summed over its first ``axes`` axes, term by term in C order.
 

@@ -23,7 +23,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from ._batch import jacobi_eigh, sum_leading
+from ._batch import BLOCK, jacobi_eigh, sum_leading
 from .grasp import Grasps, _norm, congruence
 
 _EPS = np.finfo(float).eps
@@ -128,20 +128,28 @@ def _congruence_sum(T, K, absolute: bool = False):
         return congruence(T.transpose(3, 2, 0, 1), K.transpose(3, 2, 0, 1)).sum(
             axis=1).transpose(1, 2, 0)
     d, _, n, m = K.shape
-    # The products K T, row by row, from the entries of K that are not zero everywhere.
-    KT = {}
-    for entry in np.flatnonzero(np.any(K != 0, axis=(2, 3))):
-        p, q = divmod(int(entry), d)
-        term = (np.abs(K[p, q]) if absolute else K[p, q]) * T[q]
-        KT[p] = term if p not in KT else KT[p] + term
-    if not KT:
-        return np.zeros((d, d, m))
-    rows = sorted(KT)
-
+    entries = [divmod(int(e), d) for e in np.flatnonzero(np.any(K != 0, axis=(2, 3)))]
+    out = np.zeros((d, d, m))
+    if not entries:
+        return out
+    rows = sorted({p for p, _ in entries})
+    # In blocks of grasps that stay in the cache (each grasp's sum is its own).
+    step = max(1, BLOCK // (4 * n))
     def by_row(x):  # (p, d, n, m) -> (p n, d, m): one axis of terms to sum, in order
-        return np.ascontiguousarray(x.transpose(0, 2, 1, 3)).reshape(-1, d, m)
+        return np.ascontiguousarray(x.transpose(0, 2, 1, 3)).reshape(-1, d, x.shape[-1])
 
-    return np.einsum("sam,sbm->abm", by_row(T[rows]), by_row(np.stack([KT[p] for p in rows])))
+    for start in range(0, m, step):
+        part = slice(start, start + step)
+        Tp = T[..., part]
+        # The products K T, row by row, from the entries of K that are not zero everywhere.
+        KT = {}
+        for p, q in entries:
+            Kpq = K[p, q, :, part]
+            term = (np.abs(Kpq) if absolute else Kpq) * Tp[q]
+            KT[p] = term if p not in KT else KT[p] + term
+        out[..., part] = np.einsum("sam,sbm->abm", by_row(Tp[rows]),
+                                   by_row(np.stack([KT[p] for p in rows])))
+    return out
 
 
 def verdict_terms(grasps: Grasps, active, shared=None) -> Terms:

@@ -69,7 +69,7 @@ from functools import cache
 import numpy as np
 
 from .. import _validate
-from ._batch import jacobi_eigh, sum_leading
+from ._batch import grasps_last, jacobi_eigh, sum_leading
 from .curvature import curvature_from_radius, inside_model, surface_kind
 from .grasp import Grasps, _first_bad, checked_common
 
@@ -536,7 +536,8 @@ def turn_scale(arms, length):
     bound : numpy.ndarray, shape (m,)  [1/mm]
         The largest entry's bound, ``1 / sqrt(smallest eigenvalue of J)``.
     """
-    turn, bound = _turn_scale(np.ascontiguousarray(arms.transpose(2, 1, 0)), length)
+    turn, bound = _turn_scale(np.ascontiguousarray(grasps_last(arms).transpose(1, 0, 2)),
+                              length)
     return turn.transpose(2, 0, 1), bound
 
 
@@ -754,7 +755,8 @@ class SpatialGraspArray(Grasps):
         coordinates ``(dt, J^(1/2) dphi)`` (:func:`turn_scale`), shape (6, 6, n, m), and a
         bound on its entries that holds in every frame (``|R| <= 1`` entrywise)."""
         centroid, length = self.reference()
-        arms = np.ascontiguousarray((self.position - centroid[:, None]).transpose(2, 1, 0))
+        arms = np.ascontiguousarray(grasps_last(self.position - centroid[:, None]).transpose(
+            1, 0, 2))  # (3, n, m)
         turn, bound = _turn_scale(arms, length)
         T = _scaled_transformations(arms, self.frames(), turn)
         T_bar = np.abs(T)
@@ -800,7 +802,7 @@ class SpatialGraspArray(Grasps):
 def _scaled_transformations(arms, frame, turn) -> np.ndarray:
     """:func:`transformation_array` of the arms (3, n, m) with its rotation columns times
     ``turn`` (3, 3, m), the matrix axes first: shape (6, 6, n, m)."""
-    RT = np.ascontiguousarray(frame.transpose(3, 2, 1, 0))  # R^T, (3, 3, n, m)
+    RT = np.ascontiguousarray(grasps_last(frame).transpose(2, 1, 0, 3))  # R^T, (3, 3, n, m)
     T = np.zeros((6, 6, *arms.shape[1:]))
     T[:3, :3] = RT
     # -R^T [p]x, row by row: -(row of R^T)^T [p]x = -(row x p)^T = (p x row)^T.
@@ -811,8 +813,8 @@ def _scaled_transformations(arms, frame, turn) -> np.ndarray:
 
 def _preload_terms(X, preload) -> np.ndarray:
     """:func:`stiffness_from_kinematics` with k = 0, the matrix axes first (6, 6, n, m)."""
-    Xt = X.transpose(2, 3, 1, 0)
-    f = preload.T
+    Xt = grasps_last(X).transpose(1, 2, 0, 3)  # (4, 4, n, m)
+    f = grasps_last(preload)
     K = np.zeros((6, 6, *f.shape))
     with np.errstate(over="ignore"):
         for column, q in enumerate((0, 1, 3, 4)):
