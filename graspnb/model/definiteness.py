@@ -490,11 +490,14 @@ def _same_rows(a, b) -> bool:
                                          and np.array_equal(a, b))
 
 
-def _decide(terms: Terms, g, K, A, S, skew, stiff_columns):
+def _decide(terms: Terms, g, K, A, S, skew, stiff_columns, spectrum: bool = False):
     """The sign of the smallest eigenvalue and its rounding bound (step 4).
 
     Returns the smallest eigenvalue of the equilibrated D K D (``relative_margin``)
-    and its bound (``tolerance``), shape (m_g,) each.
+    and its bound (``tolerance``), shape (m_g,) each, and with ``spectrum`` the
+    eigenvalues and eigenvectors of K, unordered (for :func:`_spectrum`; both
+    eigenproblems in one call of :func:`graspnb.model._batch.jacobi_eigh`, each grasp's
+    its own).
     """
     f, _, m = K.shape
     eps = _part(terms.spring_norm, g)
@@ -512,7 +515,13 @@ def _decide(terms: Terms, g, K, A, S, skew, stiff_columns):
     scale = np.maximum(scale, floor)
     d = 1.0 / np.sqrt(np.where(scale > 0, scale, 1.0))
     dd = d[:, None] * d[None, :]
-    low, x, second = _lowest(*jacobi_eigh(dd * K, order=False))
+    if spectrum:
+        values, vectors = jacobi_eigh(np.concatenate([dd * K, K], axis=-1), order=False)
+        low, x, second = _lowest(values[:, :m], vectors[..., :m])
+        eigen = values[:, m:], vectors[..., m:]
+    else:
+        low, x, second = _lowest(*jacobi_eigh(dd * K, order=False))
+        eigen = None
     # Perturbation bound of the smallest eigenvalue: |x|^T |E| |x| to first order,
     # plus |E|^2 / gap (Weyl's |E| when the gap is too small). Errors in a coupling
     # between a soft and a stiff motion enter only at second order.
@@ -522,16 +531,19 @@ def _decide(terms: Terms, g, K, A, S, skew, stiff_columns):
     first = np.einsum("im,ijm,jm->m", x0, E_hat, x0)
     gap = second - low
     bound = np.where(size < 0.5 * gap, first + size**2 / np.where(gap > 0, gap, 1.0), size)
-    return low, bound + _frobenius(dd * skew)
+    return low, bound + _frobenius(dd * skew), eigen
 
 
-def _spectrum(terms: Terms, g, K, W):
-    """Eigenvalues [N/mm] of K (f, m_g) and its modes about O (d, f, m_g) (step 5).
+def _spectrum(terms: Terms, g, W, values, vectors):
+    """Eigenvalues [N/mm] of K (f, m_g), ascending, and its modes about O (d, f, m_g)
+    (step 5), from K's eigenvalues and eigenvectors in any order.
 
     Jacobi (:func:`graspnb.model._batch.jacobi_eigh`) keeps the small eigenvalues of a
     graded matrix (soft among very stiff springs), which LAPACK loses.
     """
-    w, vectors = jacobi_eigh(K)
+    index = np.argsort(values, axis=0)
+    w = np.take_along_axis(values, index, axis=0)
+    vectors = np.take_along_axis(vectors, index[None], axis=1)
     modes_c = np.einsum("ikm,kjm->ijm", W, vectors)
     # Motions (translations, L * rotations) about the centroid: (dx, dy, L dtheta) in the
     # plane, (dx, dy, dz, L dphi) in space.
@@ -594,9 +606,10 @@ def decide(terms: Terms, equilibrium_tolerance: float, spectrum: bool = True,
             g = None  # every grasp: no copies
         W, K, A, S, skew, stiff_columns = _reduced(terms, g, Y, shared)
         at = slice(None) if g is None else g
-        low[at], tolerance[at] = _decide(terms, g, K, A, S, skew, stiff_columns)
+        low[at], tolerance[at], eigen = _decide(terms, g, K, A, S, skew, stiff_columns,
+                                                spectrum)
         if spectrum:
-            w, mode = _spectrum(terms, g, K, W)
+            w, mode = _spectrum(terms, g, W, *eigen)
             values[at, :f] = w.T
             modes[at, :, :f] = mode.transpose(2, 0, 1)
             margin[at] = w[0]

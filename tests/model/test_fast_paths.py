@@ -91,6 +91,25 @@ def test_jacobi_of_one_grasp_is_its_jacobi_in_a_batch():
         assert np.array_equal(v[:, :, 0], vectors[:, :, i])
 
 
+def test_jacobi_of_one_matrix_in_floats_is_its_jacobi_on_arrays():
+    """A batch of one is rotated in Python floats: the same operations, the same bits."""
+    rng = np.random.default_rng(16)
+    cases = [_symmetric(rng, f, 300, kind) for f in (1, 2, 3, 6)
+             for kind in ("random", "graded", "dominant", "degenerate")]
+    special = np.zeros((3, 3, 4))
+    special[:, :, 1] = np.diag([1e300, 1.0, -1e-300])
+    special[0, 1, 1] = special[1, 0, 1] = 1e150
+    special[:, :, 2] = [[0.0, 1e-300, 0.0], [1e-300, -0.0, 2.0], [0.0, 2.0, 0.0]]
+    special[:, :, 3] = [[1e308, 1e-308, 0.0], [1e-308, -1e308, 0.0], [0.0, 0.0, 5e-324]]
+    for A in cases + [special]:
+        for order in (True, False):
+            values, vectors = _batch.jacobi_eigh(A, order=order)
+            for i in range(A.shape[2]):
+                w, v = _batch.jacobi_eigh(A[:, :, i:i + 1], order=order)
+                assert np.array_equal(w[:, 0], values[:, i])
+                assert np.array_equal(v[:, :, 0], vectors[:, :, i])
+
+
 def test_the_lowest_of_unordered_eigenvalues():
     rng = np.random.default_rng(5)
     for f in (1, 2, 3, 5):
