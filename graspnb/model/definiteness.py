@@ -13,7 +13,7 @@ Layout: inside this module the matrix (or row) axes come first and the grasps la
 the contiguous axis: a batch of d x d matrices has shape (d, d, m), the contacts'
 transformations (d, d, n, m), the spring rows (s, d, m). Each step is then a few
 operations on long arrays (``einsum`` over the small axes, the entrywise rotations of
-:func:`graspnb.model._batch.jacobi_eigh`) instead of one small matrix call per grasp, and
+``graspnb.model._batch.jacobi_eigh``) instead of one small matrix call per grasp, and
 one grasp and many take the same path. :class:`Verdicts` has the grasps first again.
 """
 
@@ -496,7 +496,7 @@ def _decide(terms: Terms, g, K, A, S, skew, stiff_columns, spectrum: bool = Fals
     Returns the smallest eigenvalue of the equilibrated D K D (``relative_margin``)
     and its bound (``tolerance``), shape (m_g,) each, and with ``spectrum`` the
     eigenvalues and eigenvectors of K, unordered (for :func:`_spectrum`; both
-    eigenproblems in one call of :func:`graspnb.model._batch.jacobi_eigh`, each grasp's
+    eigenproblems in one call of ``graspnb.model._batch.jacobi_eigh``, each grasp's
     its own).
     """
     f, _, m = K.shape
@@ -538,7 +538,7 @@ def _spectrum(terms: Terms, g, W, values, vectors):
     """Eigenvalues [N/mm] of K (f, m_g), ascending, and its modes about O (d, f, m_g)
     (step 5), from K's eigenvalues and eigenvectors in any order.
 
-    Jacobi (:func:`graspnb.model._batch.jacobi_eigh`) keeps the small eigenvalues of a
+    Jacobi (``graspnb.model._batch.jacobi_eigh``) keeps the small eigenvalues of a
     graded matrix (soft among very stiff springs), which LAPACK loses.
     """
     index = np.argsort(values, axis=0)
