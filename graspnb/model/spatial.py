@@ -544,9 +544,11 @@ def turn_scale(arms, length):
 def _turn_scale(arms, length):
     """:func:`turn_scale` of arms (3, n, m), the matrix axes first: turn (3, 3, m)."""
     n = arms.shape[1]
-    square = arms[0] ** 2 + arms[1] ** 2 + arms[2] ** 2
-    J = (np.eye(3)[:, :, None] * (sum_leading(square) / n)
-         - sum_leading(np.einsum("inm,jnm->nijm", arms, arms)) / n)
+    mean = sum_leading(arms[0] ** 2 + arms[1] ** 2 + arms[2] ** 2) / n
+    J = np.empty((3, 3, arms.shape[2]))
+    for i in range(3):
+        for k in range(i, 3):
+            J[i, k] = J[k, i] = (mean if i == k else 0.0) - sum_leading(arms[i] * arms[k]) / n
     j, U = jacobi_eigh(J)
     j = np.maximum(j, (DEGENERATE_TURN * length) ** 2)
     turn = np.einsum("ikm,km,jkm->ijm", U, 1.0 / np.sqrt(j), U)
@@ -805,9 +807,14 @@ def _scaled_transformations(arms, frame, turn) -> np.ndarray:
     RT = np.ascontiguousarray(grasps_last(frame).transpose(2, 1, 0, 3))  # R^T, (3, 3, n, m)
     T = np.zeros((6, 6, *arms.shape[1:]))
     T[:3, :3] = RT
-    # -R^T [p]x, row by row: -(row of R^T)^T [p]x = -(row x p)^T = (p x row)^T.
-    T[:3, 3:] = np.einsum("iknm,kjm->ijnm", np.cross(arms[None], RT, axis=1), turn)
-    T[3:, 3:] = np.einsum("iknm,kjm->ijnm", RT, turn)
+    x, y, z = arms
+    for i in range(3):
+        # -R^T [p]x, row by row: -(row of R^T)^T [p]x = -(row x p)^T = (p x row)^T.
+        r = RT[i]
+        arm = (y * r[2] - z * r[1], z * r[0] - x * r[2], x * r[1] - y * r[0])
+        for j in range(3):
+            T[i, 3 + j] = arm[0] * turn[0, j] + arm[1] * turn[1, j] + arm[2] * turn[2, j]
+            T[3 + i, 3 + j] = r[0] * turn[0, j] + r[1] * turn[1, j] + r[2] * turn[2, j]
     return T
 
 
