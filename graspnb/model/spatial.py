@@ -69,6 +69,7 @@ from functools import cache
 import numpy as np
 
 from .. import _validate
+from ._batch import grasps_last, jacobi_eigh, sum_leading
 from .curvature import curvature_from_radius, inside_model, surface_kind
 from .grasp import Grasps, _first_bad, checked_common
 
@@ -535,12 +536,23 @@ def turn_scale(arms, length):
     bound : numpy.ndarray, shape (m,)  [1/mm]
         The largest entry's bound, ``1 / sqrt(smallest eigenvalue of J)``.
     """
-    J = np.sum(arms**2, axis=-1).mean(axis=1)[:, None, None] * np.eye(3) - np.einsum(
-        "mni,mnj->mij", arms, arms) / arms.shape[1]
-    j, U = np.linalg.eigh(J)
-    j = np.maximum(j, (DEGENERATE_TURN * length[:, None]) ** 2)
-    turn = (U / np.sqrt(j)[:, None, :]) @ np.swapaxes(U, 1, 2)
-    return turn, 1.0 / np.sqrt(j[:, 0])
+    turn, bound = _turn_scale(np.ascontiguousarray(grasps_last(arms).transpose(1, 0, 2)),
+                              length)
+    return turn.transpose(2, 0, 1), bound
+
+
+def _turn_scale(arms, length):
+    """:func:`turn_scale` of arms (3, n, m), the matrix axes first: turn (3, 3, m)."""
+    n = arms.shape[1]
+    mean = sum_leading(arms[0] ** 2 + arms[1] ** 2 + arms[2] ** 2) / n
+    J = np.empty((3, 3, arms.shape[2]))
+    for i in range(3):
+        for k in range(i, 3):
+            J[i, k] = J[k, i] = (mean if i == k else 0.0) - sum_leading(arms[i] * arms[k]) / n
+    j, U = jacobi_eigh(J)
+    j = np.maximum(j, (DEGENERATE_TURN * length) ** 2)
+    turn = np.einsum("ikm,km,jkm->ijm", U, 1.0 / np.sqrt(j), U)
+    return turn, 1.0 / np.sqrt(j[0])
 
 
 def _local_axis(axis, frame):
@@ -742,15 +754,16 @@ class SpatialGraspArray(Grasps):
     def _verdict_frame(self):
         """``(centroid, length, T, T_bar, turn)`` of the verdict (see
         :func:`graspnb.model.definiteness.verdict_terms`): T about the centroid in the
-        coordinates ``(dt, J^(1/2) dphi)`` (:func:`turn_scale`), and a bound on its
-        entries that holds in every frame (``|R| <= 1`` entrywise)."""
+        coordinates ``(dt, J^(1/2) dphi)`` (:func:`turn_scale`), shape (6, 6, n, m), and a
+        bound on its entries that holds in every frame (``|R| <= 1`` entrywise)."""
         centroid, length = self.reference()
-        turn, bound = turn_scale(self.position - centroid[:, None], length)
-        T = transformation_array(self.position - centroid[:, None], self.frames())
-        T[..., 3:] = T[..., 3:] @ turn[:, None]
+        arms = np.ascontiguousarray(grasps_last(self.position - centroid[:, None]).transpose(
+            1, 0, 2))  # (3, n, m)
+        turn, bound = _turn_scale(arms, length)
+        T = _scaled_transformations(arms, self.frames(), turn)
         T_bar = np.abs(T)
-        T_bar[..., :3, :3] = 1.0
-        T_bar[..., 3:, 3:] = bound[:, None, None, None]
+        T_bar[:3, :3] = 1.0
+        T_bar[3:, 3:] = bound
         return centroid, length, T, T_bar, turn
 
     def contact_terms(self, active=None) -> tuple[np.ndarray, np.ndarray]:
@@ -779,10 +792,44 @@ class SpatialGraspArray(Grasps):
         return G, springs
 
     def _verdict_springs(self, T, active):
-        """``(G_local, b, k)``: the preload-driven local terms (:math:`k_n = 0`), and each
-        contact's normal spring as a row in the coordinates of T."""
-        G_local, springs = self.contact_terms(active)
-        return G_local, T[..., 2, :], springs[..., 2]
+        """``(G_local, b, k, rows)``: the preload-driven local terms (:math:`k_n = 0`;
+        6, 6, n, m), each contact's normal spring as a row (n, 6, m) in the coordinates of
+        T with its stiffness (n, m), and their number n."""
+        preload = self.preload if active is None else np.where(active, self.preload, 0.0)
+        k = self.stiffness if active is None else np.where(active, self.stiffness, 0.0)
+        return (_preload_terms(self.kinematics(), preload), np.ascontiguousarray(
+            T[2].transpose(1, 0, 2)), np.ascontiguousarray(k.T), self.n_contacts)
+
+
+def _scaled_transformations(arms, frame, turn) -> np.ndarray:
+    """:func:`transformation_array` of the arms (3, n, m) with its rotation columns times
+    ``turn`` (3, 3, m), the matrix axes first: shape (6, 6, n, m)."""
+    RT = np.ascontiguousarray(grasps_last(frame).transpose(2, 1, 0, 3))  # R^T, (3, 3, n, m)
+    T = np.zeros((6, 6, *arms.shape[1:]))
+    T[:3, :3] = RT
+    x, y, z = arms
+    for i in range(3):
+        # -R^T [p]x, row by row: -(row of R^T)^T [p]x = -(row x p)^T = (p x row)^T.
+        r = RT[i]
+        arm = (y * r[2] - z * r[1], z * r[0] - x * r[2], x * r[1] - y * r[0])
+        for j in range(3):
+            T[i, 3 + j] = arm[0] * turn[0, j] + arm[1] * turn[1, j] + arm[2] * turn[2, j]
+            T[3 + i, 3 + j] = r[0] * turn[0, j] + r[1] * turn[1, j] + r[2] * turn[2, j]
+    return T
+
+
+def _preload_terms(X, preload) -> np.ndarray:
+    """:func:`stiffness_from_kinematics` with k = 0, the matrix axes first (6, 6, n, m)."""
+    Xt = grasps_last(X).transpose(1, 2, 0, 3)  # (4, 4, n, m)
+    f = grasps_last(preload)
+    K = np.zeros((6, 6, *f.shape))
+    with np.errstate(over="ignore"):
+        for column, q in enumerate((0, 1, 3, 4)):
+            K[0:2, q] = -f * Xt[2:4, column]
+            K[3, q] = f * -Xt[1, column]
+            K[4, q] = f * Xt[0, column]
+    return K
+
 
 def from_planar(grasps, finger_out_of_plane_radius=0.0, object_out_of_plane_radius=np.inf,
                 ) -> SpatialGraspArray:
