@@ -97,6 +97,9 @@ class Terms:
     #: In space, the rotation vector per unit of the rotation coordinates, (3, 3, m);
     #: None in the plane (there it is 1 / length).
     turn: np.ndarray | None = None
+    #: Each contact's local motion per unit motion in the verdict's coordinates,
+    #: (d, d, n, m): row ``normal_axis`` of contact i is its compression row.
+    T: np.ndarray | None = None
 
 
 @dataclass(frozen=True, eq=False)
@@ -181,7 +184,7 @@ def verdict_terms(grasps: Grasps, active, shared=None) -> Terms:
     gamma = (20 * n + 10) * _EPS * far * np.max(grasps.cancellation(), axis=1)
     soft = np.where(np.isinf(k) | stiff, 0.0, np.abs(k))
     spring_norm = 10 * _EPS * far * np.sqrt(sum_leading(soft * np.sum(b**2, axis=1)))
-    return Terms(centroid, length, b, k, stiff, G, A_G, gamma, spring_norm, rows, turn)
+    return Terms(centroid, length, b, k, stiff, G, A_G, gamma, spring_norm, rows, turn, T)
 
 
 def stiff_terms(mags, fixed) -> np.ndarray:

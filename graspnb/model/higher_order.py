@@ -87,6 +87,8 @@ from dataclasses import dataclass, field
 import mpmath as mp
 import numpy as np
 
+from .definiteness import STIFF_RATIO
+
 #: Decimal digits of the exact energy (more for grasps far from O).
 DIGITS = 50
 #: Pairs of points of the stencil along each line or curve.
@@ -1609,6 +1611,18 @@ def _digits(grasps, index) -> int:
     return DIGITS + int(math.ceil(math.log10(far)))
 
 
+def _radii(grasps, index, active) -> np.ndarray:
+    """The finite nonzero radii [mm] of the kept contacts' surfaces, as magnitudes."""
+    if grasps.dimension == 2:
+        K = np.concatenate([grasps.finger_curvature[index][active],
+                            grasps.object_curvature[index][active]])
+        K = np.abs(K[np.isfinite(K) & (K != 0)])
+        return 1.0 / K
+    R = np.abs(np.concatenate([np.ravel(grasps.finger_radii[index][active]),
+                               np.ravel(grasps.object_radii[index][active])]))
+    return R[np.isfinite(R) & (R != 0)]
+
+
 def _length_scale(grasps, index) -> float:
     """The grasp's smallest length [mm]: its contacts' RMS spread, its finite radii."""
     _, L = grasps.reference()
@@ -1679,6 +1693,22 @@ def _analyse(grasps, verdicts, i, outline, active, start) -> HigherOrder:
     lam = np.asarray(verdicts.eigenvalues[i][:dof], dtype=float)
     modes = np.asarray(verdicts.modes[i][:, :dof], dtype=float)
     rigid = np.flatnonzero(np.isinf(grasps.stiffness[i]) & active)
+    springs = np.abs(grasps.stiffness[i][active & np.isfinite(grasps.stiffness[i])])
+    springs = springs[springs > 0]
+    if springs.size > 1 and springs.max() >= STIFF_RATIO * springs.min():
+        # The verdict took such springs out as limits; their energy beside the soft ones
+        # would need the precision of their ratio at every step of the expansion.
+        raise Unsupported(f"springs of {springs.max():.3g} and {springs.min():.3g} N/mm (a "
+                          f"ratio of {STIFF_RATIO:.0e} or more) are not expanded: give the "
+                          "stiff ones as rigid (stiffness = inf)")
+    radii = _radii(grasps, i, active)
+    _, L = grasps.reference()
+    far = radii[(radii >= STIFF_RATIO * L[i]) | (radii <= L[i] / STIFF_RATIO)]
+    if far.size:
+        raise Unsupported(f"a surface radius of {far[0]:.3g} mm against a grasp of size "
+                          f"{L[i]:.3g} mm (a ratio of {STIFF_RATIO:.0e} or more) is not "
+                          "expanded: give nearly flat surfaces as flat and sharp ones as "
+                          "pointed")
     if rigid.size > size - dof:
         raise Unsupported(f"{rigid.size} rigid contacts fix only {size - dof} motions: "
                           "redundant constraints are not expanded")
@@ -1751,7 +1781,9 @@ def _analyse(grasps, verdicts, i, outline, active, start) -> HigherOrder:
         _, L = grasps.reference()
         far = 1.0 + float(np.max(np.abs(grasps.position[i]))) / float(L[i])
         data = ZERO_ROUNDING * _EPS * far * float(max(np.max(sizes), np.max(np.abs(lam))))
-        found = _reduce(free, Wa, positive, lam, h, rounding, angle, gap, ell, data)
+        # An overflow (springs or radii far beyond the rest) is no answer: analyse reports it.
+        with np.errstate(over="raise", invalid="raise", divide="raise"):
+            found = _reduce(free, Wa, positive, lam, h, rounding, angle, gap, ell, data)
         found["curve_q"] = about @ modes @ found["y"]
     return _verdict(found, base, named, grasps, modes, Wa, residual, positive.size, free.count,
                     gap, start)
@@ -1938,6 +1970,8 @@ def _reduce(free, Wa, positive, lam, h, rounding, angle, gap, ell, data):
         cubic_form, res3 = fit_form(dirs, [f.c3 for f in found], 3)
         quartic_form, res4 = fit_form(dirs, [f.quartic for f in found], 4)
         value, v = _sphere_minimum(quartic_form, r)
+        if v is None:
+            raise Unsupported("the quartic form has no finite value on the zero directions")
         best = direction(Wa @ v)
         best.e4 += SAFETY * res4
         for f in found:
@@ -1986,7 +2020,7 @@ def _verdict(found, base, named, grasps, modes, Wa, residual, n_positive, count,
     if abs(cubic.c3) > cubic.e3:
         if r > 1:
             value, v = _sphere_minimum(found["cubic_form"], r)
-            u = Wa @ v
+            u = Wa @ v if v is not None else cubic.u * (-1.0 if cubic.c3 > 0 else 1.0)
         else:
             u = cubic.u * (-1.0 if cubic.c3 > 0 else 1.0)
         d = modes @ u

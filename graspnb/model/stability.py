@@ -238,7 +238,7 @@ def _beyond_second_order(grasps: Grasps, verdicts: StabilityArray, outline) -> S
                                stable=np.isin(status, STABLE_STATUSES), higher_order=higher)
 
 
-def assess_variants(variants, spectrum: bool = True) -> list:
+def assess_variants(variants, spectrum: bool = True, higher_order: bool = True) -> list:
     """:func:`assess_many` on versions of the same grasps that differ only in curvatures.
 
     The tip shapes of a paired survey, say: the same points, directions, springs and
@@ -254,6 +254,8 @@ def assess_variants(variants, spectrum: bool = True) -> list:
     spectrum : bool
         Compute the eigenvalues, ``margin`` and modes (False: the verdict alone, faster;
         those fields are ``nan``).
+    higher_order : bool
+        Decide the marginal verdicts beyond second order, as :func:`assess_many` does.
 
     Returns
     -------
@@ -273,7 +275,11 @@ def assess_variants(variants, spectrum: bool = True) -> list:
             raise ValueError("variants must share their points, directions, springs and "
                              "preloads, and differ only in curvatures")
     shared = {}
-    return [_assess(v, spectrum, shared) for v in variants]
+    verdicts = [_assess(v, spectrum, shared) for v in variants]
+    if higher_order:
+        verdicts = [_beyond_second_order(g, v, None) for g, v in zip(variants, verdicts,
+                                                                     strict=True)]
+    return verdicts
 
 
 def _assess(grasps: Grasps, spectrum: bool, shared) -> StabilityArray:

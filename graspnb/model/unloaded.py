@@ -177,11 +177,17 @@ def check_size(grasps: Grasps) -> None:
             "energy); give contacts at zero preload a preload, or assess fewer grasps at once")
 
 
+#: Fields of :class:`Terms` indexed by grasp first; the others have the grasp last.
+_GRASP_FIRST = ("centroid", "length", "gamma", "spring_norm")
+
+
 def _repeat(terms: Terms, rep) -> dict:
     out = {}
     for f in dataclasses.fields(terms):
         value = getattr(terms, f.name)
-        out[f.name] = value[rep] if isinstance(value, np.ndarray) else value
+        if isinstance(value, np.ndarray):
+            value = value[rep] if f.name in _GRASP_FIRST else value[..., rep]
+        out[f.name] = value
     return out
 
 
@@ -191,15 +197,21 @@ def _faces_terms(terms: Terms, rows, touching) -> Terms:
     ``rows`` (mg, c, d) are the candidates' normal rows; the batch is face-major
     (index ``face * mg + grasp``).
     """
-    mg = terms.b.shape[0]
+    mg = terms.length.shape[0]
     F, c = touching.shape
     rep = np.tile(np.arange(mg), F)
     fields = _repeat(terms, rep)
-    extra_k = np.where(np.repeat(touching, mg, axis=0), np.inf, 0.0)
-    fields["b"] = np.concatenate([fields["b"], rows[rep]], axis=1)
-    fields["k"] = np.concatenate([fields["k"], extra_k], axis=1)
-    fields["stiff"] = np.concatenate([fields["stiff"], np.zeros((F * mg, c), dtype=bool)], 1)
+    extra_k = np.where(np.repeat(touching, mg, axis=0), np.inf, 0.0).T  # (c, F mg)
+    fields["b"] = np.concatenate([fields["b"], rows[rep].transpose(1, 2, 0)], axis=0)
+    fields["k"] = np.concatenate([fields["k"], extra_k], axis=0)
+    fields["stiff"] = np.concatenate([fields["stiff"], np.zeros((c, F * mg), dtype=bool)], 0)
+    fields["rows"] = terms.rows + c
     return Terms(**fields)
+
+
+def _normal_rows(terms: Terms, axis, cols, grid):
+    """Rows ``axis`` of contacts ``cols`` (mg, c) of grasps ``grid`` (mg, 1), (mg, c, d)."""
+    return terms.T[axis][:, cols, grid].transpose(1, 2, 0)
 
 
 def _slack(w, states):
@@ -283,7 +295,7 @@ def _piecewise_group(sub, gi, u, r, d, rows_O, far, out):
         active = ~unloaded
         active[grid, cols[:, :u]] |= pressed[None, :]
         terms = verdict_terms(sub, active)
-        rows = terms.T[grid, cols, sub.normal_axis, :]  # (mg, c, d) in the verdict's frame
+        rows = _normal_rows(terms, sub.normal_axis, cols, grid)  # in the verdict's frame
         v = decide(_faces_terms(terms, rows, face == TOUCHING), sub.equilibrium_tolerance,
                    True)
         parts.append((face, v))
@@ -358,7 +370,7 @@ def _piecewise_group(sub, gi, u, r, d, rows_O, far, out):
 
 def _verdict_rows(sub, j, contacts):
     terms = verdict_terms(take(sub, [j]), np.ones((1, sub.n_contacts), dtype=bool))
-    return terms, terms.T[0, contacts, sub.normal_axis, :]
+    return terms, terms.T[sub.normal_axis][:, np.asarray(contacts, dtype=int), 0].T
 
 
 def _null_basis(rows, d, tol):
@@ -402,7 +414,7 @@ def _about_O(terms: Terms, x):
         phi = x[2:3] / length
         shift = np.stack([phi[0] * c[1], -phi[0] * c[0]])
         return np.concatenate([x[:2] + shift, phi]) + 0.0
-    phi = terms.turn[0] @ x[3:]
+    phi = terms.turn[..., 0] @ x[3:]
     shift = -np.cross(phi.T, c).T
     return np.concatenate([x[:3] + shift, phi]) + 0.0
 
@@ -469,20 +481,21 @@ def _second_order_one(one: Grasps):
         return None
     # The grasp must have no first-order stiffness on these motions: springs and preload
     # terms all vanish there, to rounding.
-    k = np.where(np.isinf(terms.k[0]), 0.0, terms.k[0])
-    b = terms.b[0]
-    K1 = (b.T * k) @ b + 0.5 * (terms.G[0] + terms.G[0].T)
-    A1 = (np.abs(b).T * np.abs(k)) @ np.abs(b) + terms.A_G[0]
+    k = np.where(np.isinf(terms.k[:, 0]), 0.0, terms.k[:, 0])
+    b = terms.b[:, :, 0]
+    G = terms.G[..., 0]
+    K1 = (b.T * k) @ b + 0.5 * (G + G.T)
+    A1 = (np.abs(b).T * np.abs(k)) @ np.abs(b) + terms.A_G[..., 0]
     bound = 1e3 * terms.gamma[0] * float(np.max(np.abs(N).T @ A1 @ np.abs(N))) + 1e3 * _EPS * \
         float(np.max(np.abs(K1), initial=0.0))
-    if np.any(terms.stiff[0]) or float(np.max(np.abs(N.T @ K1 @ N))) > bound:
+    if np.any(terms.stiff[:, 0]) or float(np.max(np.abs(N.T @ K1 @ N))) > bound:
         return None
     # Each rigid contact's preload term at 1 N, on the free motions.
     unit = one.replace(preload=np.where(one.rigid, 1.0, 0.0))
     G_local = unit.contact_terms()[0][0]
     M = []
     for j in rigid:
-        Gj = congruence(terms.T[0, j], G_local[j])
+        Gj = congruence(terms.T[:, :, j, 0], G_local[j])
         if not np.all(np.isfinite(Gj)):
             return None
         M.append(N.T @ (0.5 * (Gj + Gj.T)) @ N)

@@ -125,13 +125,17 @@ def test_a_drawing_of_many_contacts_leaves_out_their_numbers():
 
 def test_critical_on_a_grasp_marginal_everywhere_is_no_answer():
     """Found: exit 2 with "the verdict changes 73 times on the grid of family 0 (more than
-    max_boundaries=64)", no file named, and --json printed nothing."""
+    max_boundaries=64)", no file named, and --json printed nothing. Since the zero
+    directions are classified (the pinch's slide is a symmetry at every radius), the
+    verdict no longer flips on rounding: it is undecided everywhere, which is no answer."""
     path = EXAMPLES / "fig6_pinch_pointed.toml"
     out = run_cli("analyze", path, "--critical", "contact.1.finger_radius", "--json")
-    assert out.returncode == 1 and str(path) in out.stderr and "flips" in out.stderr
+    assert out.returncode == 1 and str(path) in out.stderr
+    assert "undecided for every valid value" in out.stderr
     assert "family 0" not in out.stderr and "max_boundaries" not in out.stderr
     data = json.loads(out.stdout)
-    assert data["critical"] is None and "flips" in data["critical_reason"]
+    assert data["critical"] is None
+    assert "undecided for every valid value" in data["critical_reason"]
 
 
 def test_placed_contacts_are_exact_at_a_tolerance_of_zero():
