@@ -13,17 +13,24 @@ LOCK_VENV := _build/.lock-venv
 # (pytest sets MPLBACKEND=Agg in tests/conftest.py; the notebooks pin the inline backend.)
 # The kernels run by nbmake and the book build warn about debugger file validation otherwise.
 export PYDEVD_DISABLE_FILE_VALIDATION := 1
-# Everything a chapter's outputs depend on: a new state of any of it is a new, empty cache.
-STATE := $(shell cat $(sort $(wildcard graspnb/*.py graspnb/*/*.py graspnb/*/*.html \
-	graspnb/*/*.mplstyle examples/*.toml book/*.ipynb _ext/*.py)) requirements.lock | \
-	cksum | cut -d' ' -f1)
+# Everything a chapter's outputs depend on besides the chapter itself (its code cells, which
+# jupyter-cache matches one chapter at a time): the package, the examples, the book's
+# extensions, the lock. A new state of any of it (a file's name or its bytes) is a new, empty
+# cache, shared by `make test` and `make book`, so no page can show an earlier state of the code.
+STATE_FILES := $(sort $(wildcard graspnb/*.py graspnb/*/*.py graspnb/*/*.html \
+	graspnb/*/*.mplstyle examples/*.toml _ext/*.py)) requirements.lock
+STATE := $(shell { echo $(STATE_FILES); cat $(STATE_FILES); } | cksum | cut -d' ' -f1)
+CACHE := _build/.jupyter_cache/$(STATE)
 # nbmake skips anything under a folder named _build, so the executed copies live here.
 EXECUTED := .chapters
-CACHE := _build/.jupyter_cache/$(STATE)
 TEST_BOOK := _build/test
+# The configuration of a book built from the cache: _config.yml's `force` turned to `cache`.
+CACHED_CONFIG = sed -e 's|execute_notebooks: force|execute_notebooks: cache\n  cache: $(CURDIR)/$(CACHE)|' \
+	-e 's|: _ext$$|: $(CURDIR)/_ext|' _config.yml > $(1)
 WORKERS ?= 2
 
-.PHONY: book test quick lint unit notebooks test-book book-checks bench clean lock
+.PHONY: book book-fresh test quick lint unit notebooks test-book book-checks \
+	chapters-chain untouched bench clean lock
 
 $(STAMP):
 	$(PYTHON) -m venv $(VENV)
@@ -44,47 +51,72 @@ lock:
 		> requirements.lock
 	rm -rf $(LOCK_VENV)
 
-# The reader's book, in _build/html. `make clean` first, so that Sphinx starts without its
-# saved environment: every chapter is executed against the current graspnb.
-book: $(STAMP) clean
-	$(BIN)/jupyter-book build . --all -W -n --keep-going
+# The reader's book, in _build/html, built from the cache of this STATE: the chapters it
+# lacks (all of them after a change of the code, only those whose code cells changed
+# otherwise) are executed first, side by side, on copies in .chapters/book. Sphinx then
+# starts without its saved environment (--all) and renders every page from the cache.
+book: $(STAMP)
+	$(BIN)/python tools/cache_chapters.py execute --workers $(WORKERS) book $(CACHE) \
+		$(EXECUTED)/book
+	rm -rf _build/html _build/.doctrees _build/jupyter_execute _build/book-config.yml
+	$(call CACHED_CONFIG,_build/book-config.yml)
+	$(BIN)/jupyter-book build . --config _build/book-config.yml --all -W -n --keep-going
+	@$(MAKE) --no-print-directory untouched
+
+# The same from nothing: no cache, every chapter executed.
+book-fresh: clean
+	@$(MAKE) --no-print-directory book
 
 lint: $(STAMP)
 	$(BIN)/ruff check graspnb tests book benchmarks _ext tools
 	$(BIN)/lint-imports
 
-# The inner loop (about a minute): lint, import contracts, unit tests without the slow ones.
+# The inner loop: lint, import contracts, unit tests without the slow ones.
 quick: lint
 	$(BIN)/python -m pytest -n $(WORKERS) -m "not book and not slow" -p no:cacheprovider
 
+# Unit tests. `make test` leaves out those that read the chapters nbmake executed (marked
+# chapters) and runs them after nbmake, in book-checks; alone they execute their own copy.
+UNIT := not book
 unit: $(STAMP)
-	$(BIN)/python -m pytest -n $(WORKERS) -m "not book" -p no:cacheprovider
+	$(BIN)/python -m pytest -n $(WORKERS) -m "$(UNIT)" -p no:cacheprovider
 
-# nbmake tests every chapter, on copies in .chapters (never in book/), and keeps
-# their outputs for the test book: each chapter runs once per `make test`.
+# nbmake tests every chapter, on copies in .chapters/test (never in book/), and stores them
+# in the cache of this STATE, which the test book is built from: each chapter runs once per
+# `make test`, and a `make book` after it executes nothing.
 notebooks: $(STAMP)
-	rm -rf $(EXECUTED) && mkdir -p $(EXECUTED)
-	cp -r book examples $(EXECUTED)/
-	$(BIN)/python -m pytest --nbmake --overwrite -n $(WORKERS) -p no:cacheprovider \
-		$(EXECUTED)/book
-	$(BIN)/python tools/cache_chapters.py book $(EXECUTED)/book $(CACHE)
+	$(BIN)/python tools/cache_chapters.py execute --all --workers $(WORKERS) book $(CACHE) \
+		$(EXECUTED)/test
 
 # The test book, from the chapters nbmake ran (built in _build/test: a reader's _build/html
 # stays as it is). Strict: any warning fails.
 test-book: $(STAMP)
 	rm -rf $(TEST_BOOK) && mkdir -p $(TEST_BOOK)
-	sed -e 's|execute_notebooks: force|execute_notebooks: cache\n  cache: $(CURDIR)/$(CACHE)|' \
-		-e 's|: _ext$$|: $(CURDIR)/_ext|' _config.yml > $(TEST_BOOK)/config.yml
+	$(call CACHED_CONFIG,$(TEST_BOOK)/config.yml)
 	$(BIN)/jupyter-book build . --config $(TEST_BOOK)/config.yml --path-output $(TEST_BOOK) \
 		--all -W -n --keep-going
 
+# The checks of the test book's HTML (one Chromium, pages side by side), and the tests that
+# read the chapters nbmake executed.
 book-checks: $(STAMP)
-	GRASPNB_BOOK_HTML=$(CURDIR)/$(TEST_BOOK)/_build/html $(BIN)/python -m pytest -m book \
-		-p no:cacheprovider
+	GRASPNB_BOOK_HTML=$(CURDIR)/$(TEST_BOOK)/_build/html \
+		GRASPNB_EXECUTED_CHAPTERS=$(CURDIR)/$(EXECUTED)/test/book \
+		$(BIN)/python -m pytest -m "book or chapters" -p no:cacheprovider
+	@$(MAKE) --no-print-directory untouched
+
+untouched:
 	@untracked="$$(git ls-files --others --exclude-standard book)"; \
 	if [ -n "$$untracked" ]; then echo "running the notebooks wrote into book/: $$untracked"; exit 1; fi
 
-test: lint unit notebooks test-book book-checks
+# Everything, on both cores at once: the unit tests beside the chapters' chain (nbmake, the
+# strict test book, its checks). Each part's output is printed when it ends.
+test: lint
+	@$(MAKE) --no-print-directory -j 2 --output-sync=target unit chapters-chain \
+		UNIT="not book and not chapters"
+
+# In this order, one at a time (`make -k test` goes on past a failure, as make would).
+chapters-chain: $(STAMP)
+	@$(MAKE) --no-print-directory -j 1 notebooks test-book book-checks
 
 bench: $(STAMP)
 	$(BIN)/python benchmarks/static_analysis.py

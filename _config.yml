@@ -19,9 +19,11 @@ exclude_patterns:
   - "LICENSE"
 
 execute:
-  # Every chapter runs on every build: "cache" would not notice a change inside
-  # graspnb, and `make book` also starts Sphinx without its saved environment
-  # (--all), so no page is ever served from an earlier build.
+  # A plain `jupyter-book build .` runs every chapter: jupyter-book's own cache
+  # would not notice a change inside graspnb. `make book` and `make test` turn this
+  # to "cache", with a cache named after a checksum of the package, the examples,
+  # _ext and the lock (the Makefile's STATE), and start Sphinx without its saved
+  # environment (--all), so no page is ever served from an earlier state of the code.
   execute_notebooks: force
   timeout: 300
   allow_errors: false

@@ -1,37 +1,70 @@
-"""Put chapters that nbmake executed into the cache the test book is built from.
+"""Execute the chapters into the jupyter-cache that the books are built from.
 
-``make test`` executes every chapter once: nbmake runs copies of them (in
-``.chapters``, never in ``book/``) with ``--overwrite``, and this script stores those
-executed copies in a jupyter-cache folder whose name is a checksum of the package, the
-examples and the chapters (the Makefile's ``STATE``). The test book is then built in
-``cache`` mode from that folder, so no chapter runs twice, and a page can never come from
-another state of the package: a change anywhere gives a new, empty folder.
+Both books are built in jupyter-book's ``cache`` mode from one cache folder, named after a
+checksum of everything a chapter's outputs depend on besides the chapter itself: the
+package, the examples, the book's extensions and the lock (the Makefile's ``STATE``). A
+change anywhere there gives a new, empty folder, so no page can come from another state of
+the code. Within the folder, jupyter-cache matches each chapter by its code cells and their
+metadata: a chapter whose code changed is missing from the cache, one whose text alone
+changed is not (its outputs are the same).
 
-The cache matches a chapter by its code and its cells' metadata; nbmake adds timing
-metadata to every cell it runs, so each executed cell gets its chapter's own metadata back.
+``execute`` runs the chapters with nbmake, side by side, on copies (never in ``book/``: in
+``WORK_DIR/book``, with the examples beside them, as the chapters expect), and stores the
+executed copies in the cache; nbmake adds timing metadata to every cell it runs, so each
+executed cell gets its chapter's own metadata back before it is stored. ``make test`` runs
+every chapter (``--all``: it tests them, each once); ``make book`` only those the cache lacks.
+Beside ``CACHE_DIR``, only the caches of the two other states used last are kept.
 
-Usage: ``python tools/cache_chapters.py SOURCE_DIR EXECUTED_DIR CACHE_DIR``
+Usage:
+  ``python tools/cache_chapters.py execute [--all] [--workers N] SOURCE_DIR CACHE_DIR WORK_DIR``
+  ``python tools/cache_chapters.py missing SOURCE_DIR CACHE_DIR``  (prints one chapter a line)
+  ``python tools/cache_chapters.py store SOURCE_DIR EXECUTED_DIR CACHE_DIR``
 """
 
 from __future__ import annotations
 
+import argparse
+import os
+import shutil
+import subprocess
 import sys
+import time
 from pathlib import Path
 
 import nbformat
 from jupyter_cache import get_cache
 from jupyter_cache.base import CacheBundleIn
 
+#: Copied beside the chapters: what they read (``../examples/...``).
+BESIDE = ("examples",)
+#: How many caches (of the last states used) are kept.
+KEEP = 3
 
-def main(source: str, executed: str, cache_dir: str) -> int:
-    notebooks = sorted(Path(executed).glob("*.ipynb"))
+
+def missing(source: Path, cache_dir: Path) -> list[Path]:
+    """The chapters of ``source`` that the cache has no execution of."""
+    cache = get_cache(str(cache_dir))
+    lacking = []
+    for path in sorted(source.glob("*.ipynb")):
+        try:
+            cache.match_cache_notebook(nbformat.read(path, as_version=4))
+        except KeyError:
+            lacking.append(path)
+    return lacking
+
+
+def store(source: Path, executed: Path, cache_dir: Path, names=None) -> int:
+    """Store the executed copies in ``executed`` (those named, or all) in the cache."""
+    notebooks = sorted(executed.glob("*.ipynb"))
+    if names is not None:
+        notebooks = [p for p in notebooks if p.name in names]
     if not notebooks:
         print(f"no executed chapters in {executed}", file=sys.stderr)
         return 2
-    cache = get_cache(cache_dir)
+    cache = get_cache(str(cache_dir))
     for path in notebooks:
         notebook = nbformat.read(path, as_version=4)
-        original = nbformat.read(Path(source) / path.name, as_version=4)
+        original = nbformat.read(source / path.name, as_version=4)
         if [c.source for c in original.cells] != [c.source for c in notebook.cells]:
             print(f"{path} is not an executed copy of {source}/{path.name}", file=sys.stderr)
             return 2
@@ -46,8 +79,70 @@ def main(source: str, executed: str, cache_dir: str) -> int:
     return 0
 
 
+def prune(cache_dir: Path, keep: int = KEEP) -> None:
+    """Mark ``cache_dir`` as used now and remove all but the ``keep`` caches (of other states
+    beside it) used last: a branch switched back to finds its cache, the disk stays bounded."""
+    cache_dir.mkdir(parents=True, exist_ok=True)
+    os.utime(cache_dir)
+    others = [p for p in cache_dir.parent.iterdir() if p.is_dir() and p.name.isdigit()]
+    others.sort(key=lambda p: (p == cache_dir, p.stat().st_mtime), reverse=True)
+    for other in others[keep:]:
+        shutil.rmtree(other)
+
+
+def execute(source: Path, cache_dir: Path, work: Path, every: bool, workers: int) -> int:
+    start = time.perf_counter()
+    prune(cache_dir)
+    chapters = sorted(source.glob("*.ipynb")) if every else missing(source, cache_dir)
+    if not chapters:
+        print(f"every chapter is in {cache_dir}: none executed")
+        return 0
+    shutil.rmtree(work, ignore_errors=True)
+    work.mkdir(parents=True)
+    shutil.copytree(source, work / source.name)
+    for name in BESIDE:
+        if (source.parent / name).is_dir():
+            shutil.copytree(source.parent / name, work / name)
+    copies = [work / source.name / path.name for path in chapters]
+    print(f"executing {len(copies)} of {len(list(source.glob('*.ipynb')))} chapters: "
+          + " ".join(path.stem for path in chapters), flush=True)
+    workers = max(0, min(workers, len(copies)))
+    command = [sys.executable, "-m", "pytest", "--nbmake", "--overwrite", "-p",
+               "no:cacheprovider", "-n", str(workers if workers > 1 else 0),
+               *map(str, copies)]
+    done = subprocess.run(command)
+    if done.returncode != 0:
+        return done.returncode
+    status = store(source, work / source.name, cache_dir, {path.name for path in chapters})
+    print(f"executed and cached {len(copies)} chapters in {time.perf_counter() - start:.1f} s")
+    return status
+
+
+def main(argv=None) -> int:
+    parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    commands = parser.add_subparsers(dest="command", required=True)
+    run = commands.add_parser("execute", help="execute chapters into the cache")
+    run.add_argument("--all", action="store_true", help="every chapter, cached or not")
+    run.add_argument("--workers", type=int, default=2)
+    run.add_argument("source", type=Path)
+    run.add_argument("cache", type=Path)
+    run.add_argument("work", type=Path)
+    lack = commands.add_parser("missing", help="the chapters the cache lacks")
+    lack.add_argument("source", type=Path)
+    lack.add_argument("cache", type=Path)
+    keep = commands.add_parser("store", help="store executed copies in the cache")
+    keep.add_argument("source", type=Path)
+    keep.add_argument("executed", type=Path)
+    keep.add_argument("cache", type=Path)
+    args = parser.parse_args(argv)
+    if args.command == "execute":
+        return execute(args.source, args.cache, args.work, args.all, args.workers)
+    if args.command == "missing":
+        for path in missing(args.source, args.cache):
+            print(path.name)
+        return 0
+    return store(args.source, args.executed, args.cache)
+
+
 if __name__ == "__main__":
-    if len(sys.argv) != 4:
-        print(__doc__.strip().splitlines()[-1], file=sys.stderr)
-        sys.exit(2)
-    sys.exit(main(*sys.argv[1:]))
+    sys.exit(main())

@@ -1,12 +1,14 @@
 """The built book, checked after `jupyter-book build` (``make book``).
 
 The pages are read from ``_build/html``, or from ``$GRASPNB_BOOK_HTML`` when
-set. The browser tests drive Debian's headless Chromium over the DevTools
-protocol (``--remote-debugging-pipe``, so no driver package is needed), with
-every network host made unreachable, and read the rendered DOM at a desktop
-width (1280 px) and a phone width (400 px): nothing overflows its column,
-figure text is shown at 11 CSS px or more, code is hidden until asked for,
-titles are plain text, the interactive figure responds.
+set. The browser tests drive one headless Chromium (Debian's) over the DevTools
+protocol (``tests/book/book_browser.py``), with every network host made
+unreachable, and read the rendered DOM at a desktop width (1280 px) and a phone
+width (400 px): nothing overflows its column, figure text is shown at 11 CSS px
+or more, code is hidden until asked for, titles are plain text, the interactive
+figure responds. Each page is loaded once per width, for every check that reads
+it, and ``$GRASPNB_BROWSER_TABS`` pages (default: one per core, at most 4) load
+side by side. A check waits for MathJax only where it needs the page at rest.
 Set ``$GRASPNB_SCREENSHOTS`` to a folder to keep a screenshot of each page.
 Locally the tests skip when the book or Chromium is missing; under
 ``CI=true`` they fail.
@@ -15,14 +17,15 @@ Locally the tests skip when the book or Chromium is missing; under
 import base64
 import json
 import os
+import queue
 import re
 import shutil
-import subprocess
-import time
+from concurrent.futures import ThreadPoolExecutor
 from pathlib import Path
 from urllib.parse import unquote, urlparse
 
 import pytest
+from book_browser import DevTools, visit
 
 from graspnb.plotting import FONT_KEY, png_text
 
@@ -63,72 +66,6 @@ def test_no_page_loads_remote_assets(html_dir):
     assert offenders == []
 
 
-class DevTools:
-    """A minimal Chrome DevTools Protocol client over --remote-debugging-pipe."""
-
-    def __init__(self, chromium: str, profile: Path):
-        to_chrome_r, self._to_chrome = os.pipe()
-        self._from_chrome, from_chrome_w = os.pipe()
-        # Chrome reads commands on fd 3 and writes replies on fd 4.
-        high_r, high_w = (os.dup(fd) for fd in (to_chrome_r, from_chrome_w))
-
-        def child_fds():
-            os.dup2(high_r, 3)
-            os.dup2(high_w, 4)
-
-        self.process = subprocess.Popen(
-            [chromium, "--headless", "--no-sandbox", "--disable-gpu", "--disable-quic",
-             "--no-first-run", "--disable-background-networking", "--disable-component-update",
-             "--disable-sync", "--disable-extensions", f"--user-data-dir={profile}",
-             # The network is off: no proxy answers and no host name resolves.
-             "--proxy-server=http://127.0.0.1:9", "--host-resolver-rules=MAP * ~NOTFOUND",
-             "--allow-file-access-from-files", "--remote-debugging-pipe", "about:blank"],
-            preexec_fn=child_fds, pass_fds=(3, 4), stdout=subprocess.DEVNULL,
-            stderr=subprocess.DEVNULL)
-        for fd in (to_chrome_r, from_chrome_w, high_r, high_w):
-            os.close(fd)
-        self._buffer = b""
-        self._next_id = 0
-        self.events = []
-
-    def send(self, method, params=None, session=None, timeout=30.0):
-        self._next_id += 1
-        message = {"id": self._next_id, "method": method, "params": params or {}}
-        if session:
-            message["sessionId"] = session
-        os.write(self._to_chrome, json.dumps(message).encode() + b"\0")
-        deadline = time.monotonic() + timeout
-        while time.monotonic() < deadline:
-            reply = self._read()
-            if reply.get("id") == self._next_id:
-                if "error" in reply:
-                    raise RuntimeError(f"{method}: {reply['error']}")
-                return reply["result"]
-            self.events.append(reply)
-        raise TimeoutError(method)
-
-    def _read(self):
-        while b"\0" not in self._buffer:
-            chunk = os.read(self._from_chrome, 1 << 16)
-            if not chunk:
-                raise RuntimeError("Chromium closed the DevTools pipe")
-            self._buffer += chunk
-        raw, self._buffer = self._buffer.split(b"\0", 1)
-        return json.loads(raw)
-
-    def close(self):
-        try:
-            self.send("Browser.close", timeout=5.0)
-        except Exception:
-            pass
-        try:
-            self.process.wait(timeout=10)
-        except subprocess.TimeoutExpired:
-            self.process.kill()
-        os.close(self._to_chrome)
-        os.close(self._from_chrome)
-
-
 PROBE = """
 (async () => {
   const deadline = Date.now() + 20000;
@@ -153,32 +90,27 @@ PROBE = """
 """
 
 
-def test_chapter_renders_offline_in_chromium(html_dir, tmp_path):
-    chromium = shutil.which("chromium") or shutil.which("chromium-browser")
-    _need(chromium is not None, "headless Chromium is not installed (Debian package chromium)")
-    browser = DevTools(chromium, tmp_path / "profile")
-    try:
-        target = browser.send("Target.createTarget", {"url": "about:blank"})["targetId"]
-        session = browser.send("Target.attachToTarget", {"targetId": target, "flatten": True})[
-            "sessionId"]
-        browser.send("Network.enable", session=session)
-        browser.send("Page.enable", session=session)
-        browser.send("Page.navigate", {"url": CHAPTER.as_uri()}, session=session)
-        result = browser.send("Runtime.evaluate", {"expression": PROBE, "awaitPromise": True,
-                                                   "returnByValue": True}, session=session,
-                              timeout=60.0)
-        page = json.loads(result["result"]["value"])
-        requested = [e["params"]["request"]["url"] for e in browser.events
-                     if e.get("method") == "Network.requestWillBeSent"]
-    finally:
-        browser.close()
+def _in_browser(step, name=None, width=1280):
+    """Marks a test that reads ``step``'s result for a page (its ``name`` and ``width``
+    parameters, or these defaults): the ``rendered`` fixture loads the pages that the
+    selected tests need, once each, side by side."""
+    def mark(test):
+        test.browser_step = (step, name, width)
+        return test
+    return mark
+
+
+@_in_browser("offline", "02_contact_model")
+def test_chapter_renders_offline_in_chromium(html_dir, rendered):
+    page, load = rendered("02_contact_model", 1280, "offline")
     assert page["mathjax"], "MathJax did not load"
     assert page["version"].startswith("3.")
     assert page["typeset"] >= 10 and page["svg"] == page["typeset"], page
     assert page["errors"] == 0 and page["raw"] == 0, page
     assert len(page["images"]) >= 2, page["images"]
     assert all(i["width"] > 0 for i in page["images"]), page["images"]
-    remote = [u for u in requested + page["resources"] if not u.startswith(("file:", "data:"))]
+    remote = [u for u in load["requested"] + page["resources"]
+              if not u.startswith(("file:", "data:"))]
     assert remote == [], remote
 
 
@@ -401,15 +333,10 @@ def test_no_page_points_outside_the_book(html_dir):
 
 # --- Layout in the browser ----------------------------------------------------------------
 
+# Run on a page at rest (book_browser.READY: its math typeset, where it loads MathJax).
 LAYOUT_PROBE = """
-(async () => {
-  const deadline = Date.now() + 30000;
-  const ready = () => window.MathJax && MathJax.startup && MathJax.startup.promise;
-  while (!ready() && Date.now() < deadline) await new Promise(r => setTimeout(r, 100));
-  if (ready()) await MathJax.startup.promise;
+(() => {
   const images = [...document.querySelectorAll('main img')];
-  await Promise.all(images.map(i => i.complete ? null
-                                   : new Promise(r => { i.onload = i.onerror = r; })));
   const column = document.querySelector('main article') || document.querySelector('main');
   const right = column.getBoundingClientRect().right;
   const wide = (e) => {
@@ -432,59 +359,41 @@ LAYOUT_PROBE = """
     images: images.filter(i => i.offsetParent !== null).map(i => ({
       src: i.currentSrc, natural: i.naturalWidth, shown: i.getBoundingClientRect().width})),
     mathErrors: document.querySelectorAll('mjx-merror, [data-mjx-error]').length,
+    // Math that MathJax left as TeX (or a page with math that does not load MathJax).
+    rawMath: [...document.querySelectorAll('main .math')]
+      .filter(e => !e.querySelector('mjx-container')).length,
   });
 })()
 """
 
 
+def _tabs():
+    """How many pages load side by side: $GRASPNB_BROWSER_TABS, or one per core (at most 4)."""
+    wanted = os.environ.get("GRASPNB_BROWSER_TABS")
+    return max(1, int(wanted)) if wanted else max(1, min(4, os.cpu_count() or 1))
+
+
 @pytest.fixture(scope="module")
 def browser(tmp_path_factory):
+    """The one Chromium of the browser checks."""
     chromium = shutil.which("chromium") or shutil.which("chromium-browser")
     _need(chromium is not None, "headless Chromium is not installed (Debian package chromium)")
     client = DevTools(chromium, tmp_path_factory.mktemp("profile"))
-    target = client.send("Target.createTarget", {"url": "about:blank"})["targetId"]
-    client.session = client.send("Target.attachToTarget", {"targetId": target, "flatten": True})[
-        "sessionId"]
-    client.send("Page.enable", session=client.session)
     yield client
     client.close()
 
 
-def _open(browser, url, width):
-    s = browser.session
-    browser.send("Emulation.setDeviceMetricsOverride",
-                 {"width": width, "height": 900, "deviceScaleFactor": 1, "mobile": width < 600},
-                 session=s)
-    browser.send("Page.navigate", {"url": url}, session=s)
-    for _ in range(200):  # until the new document has loaded
-        state = browser.send("Runtime.evaluate", {
-            "expression": "document.readyState + location.href", "returnByValue": True},
-            session=s)
-        if state["result"]["value"] == "complete" + url:
-            break
-        time.sleep(0.05)
-
-
-def _evaluate(browser, expression):
-    result = browser.send("Runtime.evaluate", {"expression": expression, "awaitPromise": True,
-                                               "returnByValue": True},
-                          session=browser.session, timeout=60.0)
-    if "exceptionDetails" in result:
-        raise RuntimeError(result["exceptionDetails"])
-    return result["result"]["value"]
-
-
-def _screenshot(browser, name):
+def _screenshot(browser, session, name):
     folder = os.environ.get("GRASPNB_SCREENSHOTS")
     if not folder:
         return
     try:
         shot = browser.send("Page.captureScreenshot", {"format": "png",
                                                        "captureBeyondViewport": True},
-                            session=browser.session, timeout=60.0)
+                            session=session, timeout=60.0)
     except RuntimeError:  # "Page is too large" (the API page at 400 px): the first screen
         shot = browser.send("Page.captureScreenshot", {"format": "png"},
-                            session=browser.session, timeout=60.0)
+                            session=session, timeout=60.0)
     Path(folder).mkdir(parents=True, exist_ok=True)
     (Path(folder) / f"{name}.png").write_bytes(base64.b64decode(shot["data"]))
 
@@ -510,23 +419,107 @@ def _rendered_font_px(html_dir, image):
 
 
 WIDTHS = (1280, 400)
-_PROBED = {}
 
 
-def _layout(html_dir, browser, name, width):
-    """The page's layout probe at ``width``, read once for all the tests that need it."""
-    if (name, width) not in _PROBED:
-        _open(browser, _page(html_dir, name).as_uri(), width)
-        _PROBED[name, width] = json.loads(_evaluate(browser, LAYOUT_PROBE))
-        _screenshot(browser, f"{name}-{width}px")
-    return _PROBED[name, width]
+def _steps():
+    """What each browser check runs on a page, in the order they run on one load of it: the
+    probes that read it unchanged first, the hidden-code check (which opens every toggle)
+    last. All but that one need the page at rest: its math typeset, its images loaded (the
+    slider and animation checks too, so that no typesetting moves or delays them)."""
+    return {"layout": LAYOUT_PROBE, "offline": PROBE, "slide": SLIDE, "play": PLAY,
+            "hidden": HIDDEN}
+
+
+AT_REST = {"layout", "offline", "slide", "play"}
+
+
+def _load_pages(html_dir, browser, plan):
+    """Load every (page, width) of ``plan`` once, ``_tabs()`` at a time, each in a browser
+    context of its own; the largest pages first, so that the last to finish is a small one."""
+    order = sorted(plan, key=lambda key: -_page(html_dir, key[0]).stat().st_size)
+    steps = _steps()
+
+    def run(key, context):
+        name, width = key
+        wanted = {step: steps[step] for step in steps if step in plan[key]}
+
+        def after(step, session):
+            if step == "layout":
+                _screenshot(browser, session, f"{name}-{width}px")
+
+        try:
+            return visit(browser, context, _page(html_dir, name).as_uri(), width, wanted,
+                         ready_for=AT_REST, after=after)
+        except Exception as error:  # every check of this page reports it
+            return {step: error for step in wanted}
+
+    tabs = max(1, min(_tabs(), len(order)))
+    contexts = [browser.send("Target.createBrowserContext")["browserContextId"]
+                for _ in range(tabs)]
+    free = queue.SimpleQueue()
+    for context in contexts:
+        free.put(context)
+
+    def task(key):
+        context = free.get()
+        try:
+            return key, run(key, context)
+        finally:
+            free.put(context)
+
+    try:
+        with ThreadPoolExecutor(tabs) as pool:
+            results = dict(pool.map(task, order))
+    finally:
+        for context in contexts:
+            try:
+                browser.send("Target.disposeBrowserContext", {"browserContextId": context})
+            except RuntimeError:
+                pass
+    return results
+
+
+@pytest.fixture(scope="module")
+def rendered(request, html_dir, browser):
+    """``rendered(name, width, step)``: ``step``'s result for the page at ``width``, and the
+    whole load's results. Every page that the selected tests read is loaded up front, once
+    per width for all its checks, several at a time."""
+    plan = {}
+    for item in request.session.items:
+        spec = getattr(getattr(item, "function", None), "browser_step", None)
+        if spec is None:
+            continue
+        step, name, width = spec
+        params = getattr(item, "callspec", None)
+        params = params.params if params else {}
+        key = (params.get("name", name), params.get("width", width))
+        page = html_dir / ("" if key[0] in GENERATED else "book") / f"{key[0]}.html"
+        if page.is_file():
+            plan.setdefault(key, set()).add(step)
+    results = _load_pages(html_dir, browser, plan)
+
+    def lookup(name, width, step):
+        _page(html_dir, name)
+        if step not in results.get((name, width), {}):  # a load the plan did not foresee
+            results[name, width] = _load_pages(html_dir, browser, {(name, width): {step}})[
+                name, width]
+        value = results[name, width][step]
+        if isinstance(value, BaseException):
+            raise value
+        return value, results[name, width]
+
+    return lookup
 
 
 @pytest.mark.parametrize("width", WIDTHS)
 @pytest.mark.parametrize("name", PAGES + GENERATED)
-def test_layout_fits_the_column(html_dir, browser, name, width):
-    page = _layout(html_dir, browser, name, width)
+@_in_browser("layout")
+def test_layout_fits_the_column(html_dir, rendered, name, width):
+    page, load = rendered(name, width, "layout")
     assert page["mathErrors"] == 0
+    assert page["rawMath"] == 0, "math left as TeX: MathJax did not typeset this page"
+    remote = [u for u in load["requested"] if not u.startswith(("file:", "data:"))]
+    assert remote == [], remote
     # A mobile viewport widens to the content (innerWidth follows it), so compare with the width.
     assert page["pageWidth"] <= width, f"the page is {page['pageWidth']} px wide: it scrolls"
     assert page["wideEquations"] == [], page["wideEquations"]
@@ -538,8 +531,9 @@ MIN_FONT_PX = 11.0
 
 @pytest.mark.parametrize("width", WIDTHS)
 @pytest.mark.parametrize("name", PAGES)
-def test_figure_text_is_at_least_11_css_px(html_dir, browser, name, width):
-    page = _layout(html_dir, browser, name, width)
+@_in_browser("layout")
+def test_figure_text_is_at_least_11_css_px(html_dir, rendered, name, width):
+    page, _ = rendered(name, width, "layout")
     sizes = {image["src"][-40:]: _rendered_font_px(html_dir, image) for image in page["images"]}
     unrecorded = [src for src, px in sizes.items() if px is None]
     assert unrecorded == [], f"figures without a font record (use plotting.png): {unrecorded}"
@@ -570,11 +564,10 @@ HIDDEN = """
 
 
 @pytest.mark.parametrize("name", CHAPTERS)
-def test_code_is_hidden_until_asked_for(html_dir, browser, name):
+@_in_browser("hidden")
+def test_code_is_hidden_until_asked_for(html_dir, rendered, name):
     """Every code cell sits closed in a toggle; its output shows, and the toggle opens it."""
-    _open(browser, _page(html_dir, name).as_uri(), 1280)
-    json.loads(_evaluate(browser, LAYOUT_PROBE))
-    page = json.loads(_evaluate(browser, HIDDEN))
+    page, _ = rendered(name, 1280, "hidden")
     assert page["inputs"] >= 3 and page["outputs"] >= 1, page
     assert page["shown"] == 0 and page["loose"] == 0, page
     assert page["toggles"] == page["closed"] == page["inputs"] == page["opened"], page
@@ -625,10 +618,9 @@ SLIDE = """
 
 
 @pytest.mark.parametrize("width", WIDTHS)
-def test_interactive_figure_responds_to_its_sliders(html_dir, browser, width):
-    _open(browser, _page(html_dir, "01_introduction").as_uri(), width)
-    json.loads(_evaluate(browser, LAYOUT_PROBE))  # wait until the page is typeset
-    result = json.loads(_evaluate(browser, SLIDE))
+@_in_browser("slide", "01_introduction")
+def test_interactive_figure_responds_to_its_sliders(html_dir, rendered, width):
+    result, _ = rendered("01_introduction", width, "slide")
     assert result["sliders"] == 2  # the tip radius, then r
     seen = [result["before"][0]] + [m[0] for m in result["moved"]]
     assert len(set(seen)) == len(seen), "moving a slider did not change the picture"
@@ -674,11 +666,10 @@ PLAY = """
 
 
 @pytest.mark.parametrize("width", WIDTHS)
-def test_animation_plays_and_follows_its_slider(html_dir, browser, width):
+@_in_browser("play", "05_dynamic_check")
+def test_animation_plays_and_follows_its_slider(html_dir, rendered, width):
     """Chapter 5's animation: play advances the frame, pause stops it, the slider moves it."""
-    _open(browser, _page(html_dir, "05_dynamic_check").as_uri(), width)
-    json.loads(_evaluate(browser, LAYOUT_PROBE))  # wait until the page is typeset
-    result = json.loads(_evaluate(browser, PLAY))
+    result, _ = rendered("05_dynamic_check", width, "play")
     assert result["start"][1] == "0"
     assert result["playing"][1] != "0" and result["playing"][0] != result["start"][0], result
     assert result["playing"][2] != result["start"][2]  # the caption follows the frame

@@ -2,6 +2,7 @@
 
 import ast
 import json
+import os
 import re
 import shutil
 from pathlib import Path
@@ -105,18 +106,33 @@ def test_outputs_are_shown_where_they_are_made(path):
     assert "glue(" not in text and "{glue" not in text
 
 
-@pytest.mark.slow
-def test_chapter_1_shows_its_explorer_when_run_in_jupyter(tmp_path):
-    """Executed as JupyterLab would (nbclient, in a copy), the explorer is its cell's output."""
+def _executed(path, tmp_path):
+    """``path`` executed as JupyterLab would (nbclient, in a copy): the copy that nbmake ran
+    in ``make test`` (``$GRASPNB_EXECUTED_CHAPTERS``, when it holds this chapter's cells),
+    so that no chapter runs twice; else run here."""
     import nbclient
     import nbformat
 
-    for folder in ("book", "examples"):  # as the Makefile copies them for nbmake
-        shutil.copytree(BOOK.parent / folder, tmp_path / folder)
-    path = tmp_path / "book" / "01_introduction.ipynb"
-    notebook = nbformat.read(path, as_version=4)
-    nbclient.NotebookClient(notebook, timeout=600, kernel_name="python3",
-                            resources={"metadata": {"path": str(path.parent)}}).execute()
+    source = nbformat.read(path, as_version=4)
+    folder = os.environ.get("GRASPNB_EXECUTED_CHAPTERS")
+    if folder and (Path(folder) / path.name).is_file():
+        executed = nbformat.read(Path(folder) / path.name, as_version=4)
+        assert [c.source for c in executed.cells] == [c.source for c in source.cells], \
+            f"{folder}/{path.name} is not an executed copy of {path}"
+        return executed
+    for name in ("book", "examples"):  # as the Makefile copies them for nbmake
+        shutil.copytree(BOOK.parent / name, tmp_path / name)
+    copy = tmp_path / "book" / path.name
+    nbclient.NotebookClient(source, timeout=600, kernel_name="python3",
+                            resources={"metadata": {"path": str(copy.parent)}}).execute()
+    return source
+
+
+@pytest.mark.slow
+@pytest.mark.chapters
+def test_chapter_1_shows_its_explorer_when_run_in_jupyter(tmp_path):
+    """Executed as JupyterLab would (nbclient, in a copy), the explorer is its cell's output."""
+    notebook = _executed(BOOK / "01_introduction.ipynb", tmp_path)
     shown = [(cell, output) for cell in notebook.cells if cell.cell_type == "code"
              for output in cell.outputs
              if 'class="graspnb-player"' in output.get("data", {}).get("text/html", "")]

@@ -120,6 +120,7 @@ def test_negative_exponent_bracket_is_parsed():
     assert args.bracket == [-1000.0, 100.0]
 
 
+@pytest.mark.slow
 def test_simulation_reports_its_uncertainty():
     out = run("threshold", "ffp", "--method", "simulation", "--k", "inf", "inf", "30", "--json")
     data = json.loads(out.stdout)

@@ -20,6 +20,7 @@ def ellipse():
     return read_grasp_file(EXAMPLES / "ellipse_three_fingers.toml").grasp.as_array()
 
 
+@pytest.mark.slow
 @pytest.mark.parametrize("finger_curvature, stable", [(math.inf, False), (0.0, True)])
 def test_force_model_measures_the_margin_of_the_ellipse_reversal(ellipse, finger_curvature,
                                                                  stable):

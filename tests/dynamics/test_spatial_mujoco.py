@@ -70,6 +70,7 @@ def test_rest_pose_is_an_equilibrium():
     assert drift < 1e-6  # mm over 160 ms, unkicked
 
 
+@pytest.mark.slow
 @pytest.mark.parametrize("changes, tolerance", [
     ({}, 2e-3),
     ({"object_mass": 5.0}, 2e-3),

@@ -58,6 +58,7 @@ def test_plot_draws_the_outline_of_the_file(tmp_path):
     assert target.read_bytes()[:8] == PNG
 
 
+@pytest.mark.slow
 @pytest.mark.parametrize("name", ["fig1_ffp_r50.toml", "concave_tip.toml"])
 def test_simulation_confirms_the_verdict(name):
     """The force model's slow mode: its sign is the verdict, and with the object's mass

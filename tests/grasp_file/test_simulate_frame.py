@@ -40,6 +40,7 @@ def check_every_frame(tmp_path, name):
     return seen
 
 
+@pytest.mark.slow
 @pytest.mark.parametrize("name", PLANAR)
 def test_the_planar_simulated_status_is_the_same_in_every_frame_and_unit(tmp_path, name):
     """Found: the pointed Fig. 6 pinch, moved 1e4 mm away and turned 37 degrees (or written

@@ -156,6 +156,7 @@ def test_counts_match_a_direct_count(monkeypatch, family, friction):
     assert sum(result.curvature["count"]) == 600
 
 
+@pytest.mark.slow
 def test_same_seed_same_numbers_for_any_number_of_workers(monkeypatch):
     monkeypatch.setattr(paired, "CHUNK", 200)
     runs = [paired.paired_survey("smooth", 3, 700, seed=9, tip_radii=(5.0,), workers=w)

@@ -36,6 +36,7 @@ def test_the_batch_is_the_per_grasp_verdict():
             assert one.status[0] == batch.status[i]
 
 
+@pytest.mark.slow
 def test_the_numbers_depend_on_the_seed_not_on_the_workers():
     one = ss.spatial_survey(25_000, seed=3, workers=1)
     two = ss.spatial_survey(25_000, seed=3, workers=2)
@@ -44,6 +45,7 @@ def test_the_numbers_depend_on_the_seed_not_on_the_workers():
     assert other.stable != one.stable
 
 
+@pytest.mark.slow
 def test_on_a_smooth_convex_object_flat_tips_hold_whenever_pointed_ones_do():
     """A flat tip's local stiffness exceeds a pointed one's at the same point (convex object)."""
     r = ss.spatial_survey(20_000, seed=5, workers=1)
