@@ -59,6 +59,7 @@ book: $(STAMP)
 	$(BIN)/python tools/cache_chapters.py execute --workers $(WORKERS) book $(CACHE) \
 		$(EXECUTED)/book
 	rm -rf _build/html _build/.doctrees _build/jupyter_execute _build/book-config.yml
+	$(BIN)/python tools/cache_chapters.py check book $(CACHE)
 	$(call CACHED_CONFIG,_build/book-config.yml)
 	$(BIN)/jupyter-book build . --config _build/book-config.yml --all -W -n --keep-going
 	@$(MAKE) --no-print-directory untouched
@@ -92,6 +93,7 @@ notebooks: $(STAMP)
 # stays as it is). Strict: any warning fails.
 test-book: $(STAMP)
 	rm -rf $(TEST_BOOK) && mkdir -p $(TEST_BOOK)
+	$(BIN)/python tools/cache_chapters.py check book $(CACHE)
 	$(call CACHED_CONFIG,$(TEST_BOOK)/config.yml)
 	$(BIN)/jupyter-book build . --config $(TEST_BOOK)/config.yml --path-output $(TEST_BOOK) \
 		--all -W -n --keep-going

@@ -13,11 +13,14 @@ changed is not (its outputs are the same).
 executed copies in the cache; nbmake adds timing metadata to every cell it runs, so each
 executed cell gets its chapter's own metadata back before it is stored. ``make test`` runs
 every chapter (``--all``: it tests them, each once); ``make book`` only those the cache lacks.
+Those that pass are stored even when another fails. ``check`` fails when the cache lacks a
+chapter: the books are built only from a full cache, so jupyter-book never executes one.
 Beside ``CACHE_DIR``, only the caches of the two other states used last are kept.
 
 Usage:
   ``python tools/cache_chapters.py execute [--all] [--workers N] SOURCE_DIR CACHE_DIR WORK_DIR``
   ``python tools/cache_chapters.py missing SOURCE_DIR CACHE_DIR``  (prints one chapter a line)
+  ``python tools/cache_chapters.py check SOURCE_DIR CACHE_DIR``  (status 1 if one is missing)
   ``python tools/cache_chapters.py store SOURCE_DIR EXECUTED_DIR CACHE_DIR``
 """
 
@@ -30,6 +33,7 @@ import subprocess
 import sys
 import time
 from pathlib import Path
+from xml.etree import ElementTree
 
 import nbformat
 from jupyter_cache import get_cache
@@ -107,15 +111,40 @@ def execute(source: Path, cache_dir: Path, work: Path, every: bool, workers: int
     print(f"executing {len(copies)} of {len(list(source.glob('*.ipynb')))} chapters: "
           + " ".join(path.stem for path in chapters), flush=True)
     workers = max(0, min(workers, len(copies)))
+    report = work / "nbmake.xml"
     command = [sys.executable, "-m", "pytest", "--nbmake", "--overwrite", "-p",
                "no:cacheprovider", "-n", str(workers if workers > 1 else 0),
-               *map(str, copies)]
+               f"--junitxml={report}", *map(str, copies)]
     done = subprocess.run(command)
-    if done.returncode != 0:
-        return done.returncode
-    status = store(source, work / source.name, cache_dir, {path.name for path in chapters})
-    print(f"executed and cached {len(copies)} chapters in {time.perf_counter() - start:.1f} s")
-    return status
+    # The chapters that passed are stored even when another failed: the next run executes
+    # only the failed ones.
+    passed = _passed(report) & {path.name for path in chapters}
+    status = store(source, work / source.name, cache_dir, passed) if passed else 0
+    print(f"executed {len(copies)} chapters ({len(passed)} passed, cached) in "
+          f"{time.perf_counter() - start:.1f} s")
+    return done.returncode or status
+
+
+def _passed(report: Path) -> set[str]:
+    """The notebooks that nbmake's items passed, from its JUnit report."""
+    if not report.is_file():
+        return set()
+    passed = set()
+    for case in ElementTree.parse(report).getroot().iter("testcase"):
+        if not any(child.tag in ("failure", "error", "skipped") for child in case):
+            passed.add(case.get("name"))
+    return passed
+
+
+def check(source: Path, cache_dir: Path) -> int:
+    """Status 1, naming them, if the cache lacks a chapter: a book is never built from a
+    cache that would make jupyter-book execute a chapter itself (in ``book/``)."""
+    lacking = missing(source, cache_dir) if cache_dir.is_dir() else sorted(source.glob("*.ipynb"))
+    if lacking:
+        print(f"{cache_dir} has no run of " + ", ".join(p.name for p in lacking)
+              + " (did nbmake fail on it?)", file=sys.stderr)
+        return 1
+    return 0
 
 
 def main(argv=None) -> int:
@@ -130,6 +159,9 @@ def main(argv=None) -> int:
     lack = commands.add_parser("missing", help="the chapters the cache lacks")
     lack.add_argument("source", type=Path)
     lack.add_argument("cache", type=Path)
+    full = commands.add_parser("check", help="status 1 if the cache lacks a chapter")
+    full.add_argument("source", type=Path)
+    full.add_argument("cache", type=Path)
     keep = commands.add_parser("store", help="store executed copies in the cache")
     keep.add_argument("source", type=Path)
     keep.add_argument("executed", type=Path)
@@ -137,6 +169,8 @@ def main(argv=None) -> int:
     args = parser.parse_args(argv)
     if args.command == "execute":
         return execute(args.source, args.cache, args.work, args.all, args.workers)
+    if args.command == "check":
+        return check(args.source, args.cache)
     if args.command == "missing":
         for path in missing(args.source, args.cache):
             print(path.name)
