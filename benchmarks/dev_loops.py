@@ -113,7 +113,8 @@ def main():
     groups = {}
     for r in results:
         groups.setdefault(re.sub(r" \d+ ", " ", r["label"]), []).append(r)
-    print("\n| run | median [s] | runs [s] | exit status | load (1 min) before | chapters executed |")
+    print("\n| run | median [s] | runs [s] | exit status | load (1 min) before "
+          "| chapters executed |")
     print("|---|---|---|---|---|---|")
     for label, rs in groups.items():
         times = [r["seconds"] for r in rs]

@@ -668,6 +668,11 @@ def outline_surface(outline, point, normal) -> tuple[Surface, float]:
     if feature == "arc":
         r = outline.radius
         return Round(place.point + r * place.normal, r), gap
+    if kind in ("ellipse", "ellipsoid") and len(set(map(float, (
+            outline.axes if kind == "ellipse" else outline.semi_axes)))) == 1:
+        # Equal semi-axes: a circle or a sphere, with their symmetries.
+        radius = float((outline.axes if kind == "ellipse" else outline.semi_axes)[0])
+        return Round(outline.centre, radius), gap
     if kind == "ellipse":
         c, s = math.cos(outline.angle), math.sin(outline.angle)
         return Ellipsoidal(outline.centre, outline.axes, np.array([[c, s], [-s, c]])), gap
@@ -2065,7 +2070,7 @@ def decide(grasps, verdicts, indices, outline=None) -> list:
     energy leaves them out too; the grasp they belong to has at least that energy (a
     one-sided spring adds none where it opens, and a rigid one only restricts the motion),
     so only *stable at fourth order* carries over; anything else stays marginal.
-    Verdicts without the spectrum get it first.
+    The verdicts need the spectrum (their modes).
 
     Returns
     -------
@@ -2073,16 +2078,9 @@ def decide(grasps, verdicts, indices, outline=None) -> list:
     """
     indices = np.asarray(indices, dtype=int)
     if indices.size and np.isnan(verdicts.modes[indices[0]][0, 0]):
-        from .stability import assess_many
-
-        sub = _take(grasps, indices)
-        again = assess_many(sub, spectrum=True, higher_order=False)
-        verdicts, where = again, np.arange(indices.size)
-        grasps = sub
-    else:
-        where = indices
+        raise ValueError("verdicts must have the spectrum (assess_many with spectrum=True)")
     out = []
-    for i in where:
+    for i in indices:
         unloaded = np.asarray(verdicts.unloaded[i], dtype=bool)
         if unloaded.any():
             result = analyse(grasps, verdicts, i, outline, ~unloaded)
@@ -2101,10 +2099,3 @@ def decide(grasps, verdicts, indices, outline=None) -> list:
             result = analyse(grasps, verdicts, i, outline)
         out.append(result)
     return out
-
-
-def _take(grasps, indices):
-    """Grasps ``indices`` of an array, as an array of the same class."""
-    fields = {name: getattr(grasps, name)[indices] for name in grasps._field_names
-              if getattr(grasps, name) is not None}
-    return type(grasps)(**fields, equilibrium_tolerance=grasps.equilibrium_tolerance)

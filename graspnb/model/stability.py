@@ -228,7 +228,11 @@ def _beyond_second_order(grasps: Grasps, verdicts: StabilityArray, outline) -> S
         return verdicts
     from .higher_order import decide
 
-    found = decide(grasps, verdicts, marginal, outline)
+    if np.isnan(verdicts.modes[marginal[0]][0, 0]):  # the verdict alone: the spectrum first
+        sub = take(grasps, marginal)
+        found = decide(sub, _assess(sub, True, None), np.arange(marginal.size), outline)
+    else:
+        found = decide(grasps, verdicts, marginal, outline)
     status = verdicts.status.astype(object)
     higher = np.full(len(verdicts), None, dtype=object)
     for i, result in zip(marginal, found, strict=True):

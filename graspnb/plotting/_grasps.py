@@ -199,10 +199,13 @@ def _draw_origin(ax):
 
 
 def _outline_points(outline) -> np.ndarray:
+    if hasattr(outline, "boundary_points"):  # an outline of graspnb.model.outlines
+        outline = outline.boundary_points()
     points = np.asarray(outline, dtype=float)
     if points.ndim != 2 or points.shape[1] != 2 or len(points) < 3 or not np.all(
             np.isfinite(points)):
-        raise ValueError(f"outline must be 'local' or at least 3 finite points (k, 2) [mm], "
+        raise ValueError(f"outline must be 'local', a planar outline of "
+                         f"graspnb.model.outlines or at least 3 finite points (k, 2) [mm], "
                          f"got shape {points.shape}")
     return points
 
