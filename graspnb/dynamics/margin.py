@@ -12,7 +12,7 @@ centroid at the origin and their RMS distance from it made ``STANDARD_SIZE`` by 
 of the length unit (positions and radii times s, stiffness divided by s, preloads kept),
 which leaves the model's verdict as it is. So the simulated status cannot depend on
 where the user put O or which length unit the file uses. The object's mass is fixed
-there (``MASS``), and the time step follows the stiffest spring (:func:`force_settings`):
+there (``MASS``), and the time step follows the stiffest spring (:func:`settings_for`):
 stiff springs cost more steps, estimated up front and refused beyond ``MAX_SECONDS``,
 instead of a heavier object whose slow mode the record could no longer resolve. (Found:
 with one spring of 1e6 N/mm the mass grew to 1e4 g, the slow mode fell below the record's

@@ -93,7 +93,7 @@ WRENCH = {2: ("(F_x, F_y, M)", "N, N, N mm"),
 
 @dataclass(frozen=True, eq=False)
 class GraspFile:
-    """A checked grasp file, planar or spatial (:attr:`dimension`).
+    """A checked grasp file, planar or spatial (``dimension``).
 
     Attributes
     ----------
@@ -169,7 +169,7 @@ class GraspFile:
     @cached_property
     def grasp(self) -> Grasp:
         """The planar grasp as a :class:`graspnb.Grasp` (a spatial file has none: use
-        :attr:`grasps`)."""
+        ``grasps``)."""
         if self.spatial:
             raise ValueError(f"{self.path} is spatial: its grasp is .grasps, a "
                              "SpatialGraspArray of one (graspnb.Grasp is planar)")

@@ -20,8 +20,9 @@ import numpy as np
 
 #: What a surface is at a contact, by its signed radius: the one vocabulary.
 SURFACE_KINDS = ("sharp", "convex", "flat", "concave")
-#: The same kinds said of a finger's tip, and of the object's surface.
+#: The same kinds said of a finger's tip.
 TIP_WORDS = {"sharp": "pointed", "convex": "round", "flat": "flat", "concave": "concave"}
+#: The object-side words of :data:`SURFACE_KINDS`.
 OBJECT_WORDS = {"sharp": "vertex", "convex": "convex", "flat": "face", "concave": "concave"}
 
 

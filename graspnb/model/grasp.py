@@ -420,7 +420,7 @@ class Grasps:
         """Net preload wrench relative to the total preload, shape (m,), dimensionless.
 
         ``max(|F_net|, |M_net| / L) / sum(F_n0)``, with the moment about the contacts'
-        centroid and L of :meth:`reference`: the same in every frame and unit.
+        centroid and L of :meth:`Grasps.reference`: the same in every frame and unit.
         """
         centroid, length = self.reference()
         force = self.preload[..., None] * self.direction
@@ -486,7 +486,7 @@ class Grasps:
         """Versions of grasp 0 with one field of one contact set to many values.
 
         Give one of the keywords, an array with one row per variant; the other contacts
-        and fields stay as they are. The radii are those of :meth:`radii_inside`.
+        and fields stay as they are. The radii are those of :meth:`Grasps.radii_inside`.
 
         Parameters
         ----------
@@ -548,7 +548,7 @@ class GraspArray(Grasps):
     preload : array_like, shape (m, n)  [N]
         :math:`F_{n0} \\ge 0`, finite.
     equilibrium_tolerance : float
-        Relative tolerance of :meth:`in_equilibrium`.
+        Relative tolerance of :meth:`Grasps.in_equilibrium`.
     """
 
     position: np.ndarray
@@ -627,7 +627,7 @@ class GraspArray(Grasps):
         about : {'O', 'centroid'}
             ``'O'``: the paper's Eq. 7, motions ``(dx [mm], dy [mm], dtheta [rad])``
             about O. ``'centroid'``: motions ``(dx, dy, L dtheta)`` [mm] about the
-            centroid of the contacts, L of :meth:`reference`.
+            centroid of the contacts, L of :meth:`Grasps.reference`.
         """
         if about not in ("O", "centroid"):
             raise ValueError(f"about must be 'O' or 'centroid', got {about!r}")
@@ -770,7 +770,7 @@ class Grasp:
     ----------
     contacts : sequence of Contact
     equilibrium_tolerance : float
-        Relative tolerance on the net preload wrench for :meth:`in_equilibrium`.
+        Relative tolerance on the net preload wrench for :meth:`Grasps.in_equilibrium`.
     """
 
     def __init__(self, contacts, equilibrium_tolerance: float = 1e-9):

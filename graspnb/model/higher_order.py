@@ -36,7 +36,7 @@ of the finger's surface (fixed) and the object's (moving): the Howard–Kumar mo
 :math:`V_i = F_{n0} w_i + \tfrac12 k_n w_i^2` with :math:`w_i` the overlap (the planar
 potential of :mod:`graspnb.model.potential`). The overlap of two surfaces near a contact is
 the critical value of :math:`h_A(u) + h_B(-u)` over unit normals u, with h the (local)
-support functions (:meth:`ExactEnergy.overlaps`): exact for points, edges and rims (whose
+support functions (``ExactEnergy.overlaps``): exact for points, edges and rims (whose
 normals fill a cone) as for smooth surfaces, for concave ones too (a saddle, not a
 minimum). Its
 Hessian at rest is :math:`\mathbf{K}_{tot}` (Eq. 6, and its spatial form), which the
@@ -114,7 +114,7 @@ ZERO_ROUNDING = 1e3
 #: grasp and nothing is decided.
 CONSISTENCY = 1e-6
 
-#: The statuses this step gives (the verdict's vocabulary, :data:`graspnb.STATUSES`).
+#: The statuses this step gives (the verdict's vocabulary, :data:`graspnb.model.words.STATUSES`).
 FOURTH_ORDER = "stable at fourth order"
 NEUTRAL = "neutral (symmetry)"
 
@@ -239,7 +239,7 @@ class Surface:
     """A surface near a contact, exact: its support function and its symmetric twists.
 
     Subclasses are the kinds. Coordinates are those of frame O at rest [mm] (the object's
-    surfaces move with it). :meth:`h` is the support function of the body the surface
+    surfaces move with it). ``h`` is the support function of the body the surface
     bounds, in the direction of a unit normal u (pointing out of that body), where the
     surface has such a normal: a point, an edge or a rim has a cone of them, a face one.
     For a concave surface h is the local critical value (through the Gauss map's inverse),
@@ -257,7 +257,7 @@ class Surface:
 
     def exact_twists(self, d: int) -> list:
         """Twists ``(v_O, omega)`` (mpmath vectors) whose one-parameter groups map the
-        surface, as :meth:`h` describes it to the working precision, into itself."""
+        surface, as ``h`` describes it to the working precision, into itself."""
         return []
 
     def twists(self, d: int) -> np.ndarray:
@@ -888,7 +888,7 @@ class ExactEnergy:
 
     def pose(self, q):
         """``(R, t)`` (the pose ``x -> R x + t`` about O, mpmath) of the coordinates q:
-        ``(x, y, theta)`` or ``(t, phi)``, a turn about :attr:`centre` (default O) and the
+        ``(x, y, theta)`` or ``(t, phi)``, a turn about ``centre`` (default O) and the
         translation of that point."""
         if self.dimension == 2:
             R, t = rotation_2d(q[2]), [q[0], q[1]]

@@ -583,7 +583,7 @@ class SpatialGraspArray(Grasps):
     preload : array_like, shape (m, n)  [N]
         :math:`F_{n0} \\ge 0`, finite.
     equilibrium_tolerance : float
-        Relative tolerance of :meth:`in_equilibrium`.
+        Relative tolerance of :meth:`graspnb.model.grasp.Grasps.in_equilibrium`.
     """
 
     position: np.ndarray

@@ -67,9 +67,9 @@ class StabilityArray:
     Attributes
     ----------
     status : numpy.ndarray of str, shape (m,)
-        One of :data:`STATUSES`.
+        One of :data:`graspnb.model.words.STATUSES`.
     stable : numpy.ndarray of bool, shape (m,)
-        ``status`` is one of :data:`STABLE_STATUSES`.
+        ``status`` is one of :data:`graspnb.model.words.STABLE_STATUSES`.
     dof : numpy.ndarray of int, shape (m,)
         First-order degrees of freedom left by the rigid contacts (the loaded ones; those
         at zero preload are one-sided, see :func:`assess_many`; at second order, the
@@ -218,8 +218,8 @@ def assess_many(grasps: Grasps, spectrum: bool = True, higher_order: bool = True
 def _beyond_second_order(grasps: Grasps, verdicts: StabilityArray, outline) -> StabilityArray:
     """Step 5 of :func:`assess_many`: the marginal verdicts decided at higher order.
 
-    Only ``'marginal'`` changes (to a status of :data:`STATUSES` with its reason in
-    ``higher_order``); grasps with contacts that stick are left as they are.
+    Only ``'marginal'`` changes (to a status of :data:`graspnb.model.words.STATUSES` with
+    its reason in ``higher_order``); grasps with contacts that stick are left as they are.
     """
     marginal = np.flatnonzero(verdicts.status == "marginal")
     from .spatial import SpatialGraspArray
@@ -339,9 +339,9 @@ class Stability:
     Attributes
     ----------
     stable : bool
-        True when ``status`` is one of :data:`STABLE_STATUSES`.
+        True when ``status`` is one of :data:`graspnb.model.words.STABLE_STATUSES`.
     status : str
-        One of :data:`STATUSES`: ``'immobilised'`` is first-order form closure
+        One of :data:`graspnb.model.words.STATUSES`: ``'immobilised'`` is first-order form closure
         (the rigid contacts leave no motion); ``'immobilised at second order'`` is
         Rimon and Burdick's (the contacts' curvature holds the motions the rigid
         contacts leave free); ``'marginal'`` is zero to rounding and undecided beyond;

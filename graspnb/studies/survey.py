@@ -605,7 +605,7 @@ class SurveyResult:
     seconds : float
         Wall time of sampling and classifying [s].
     statuses : dict
-        Count of every verdict status (see :data:`graspnb.model.stability.STATUSES`).
+        Count of every verdict status (see :data:`graspnb.model.words.STATUSES`).
     acceptance : float
         Share of the drawn candidates that were in equilibrium with usable preloads.
     """
