@@ -486,7 +486,7 @@ class Grasps:
         """Versions of grasp 0 with one field of one contact set to many values.
 
         Give one of the keywords, an array with one row per variant; the other contacts
-        and fields stay as they are. The radii are those of :meth:`Grasps.radii_inside`.
+        and fields stay as they are. The radii are those of ``radii_inside``.
 
         Parameters
         ----------

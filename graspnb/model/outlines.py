@@ -22,7 +22,7 @@ normal; a radius is signed, positive convex, ``inf`` flat, 0 sharp, negative con
     how a contact's point, normal and object radius (radii and direction) disagree
     with the outline there: a list of :class:`Disagreement`, empty when they agree.
 
-Features (:attr:`Place.feature`) and what a contact there has:
+Features (``Place.feature``) and what a contact there has:
 
 =================  =====================================  ============================
 feature            where                                  object radius (radii)
@@ -47,7 +47,7 @@ feature            where                                  object radius (radii)
 =================  =====================================  ============================
 
 At a vertex, notch, edge, rim or corner the boundary has no normal: ``normal`` is None
-and :attr:`Place.normal_cone` holds the inward unit normals of the faces that meet
+and ``Place.normal_cone`` holds the inward unit normals of the faces that meet
 there; a contact's normal may be any direction in the cone they span, which the caller
 must give (:meth:`Place.with_normal`). Along a rim the radius depends on it: the rim
 is a circle of radius R, so a normal at angle b from the side's has the radius
@@ -112,7 +112,7 @@ reported by :meth:`~Outline.check` is still the true one, ``inf`` where the rati
 the size overflows).
 
 The ellipsoid's surface geometry for many ellipsoids at once (:func:`surface_point`,
-:func:`surface_geometry`, :func:`form_matrix`) lives here too: :mod:`graspnb.studies`
+:func:`surface_geometry`, :func:`form_matrix`) lives here too: ``graspnb.studies``
 imports it.
 """
 
@@ -202,7 +202,7 @@ class Place:
         return self.point.shape[0]
 
     def with_normal(self, normal, tolerance: float = TOLERANCE) -> Place:
-        """This place with a contact's normal, which must lie in :attr:`normal_cone`.
+        """This place with a contact's normal, which must lie in ``normal_cone``.
 
         Where the boundary has a normal the place is returned unchanged (the given
         normal must be within ``tolerance`` rad of it). At a rim the first radius
@@ -548,7 +548,7 @@ class Outline:
 
     # Set by every subclass: _c (centre, tuple of floats [mm]), _S (scale [mm]),
     # _size [mm]. Every outline has a ``centre`` (shape (d,) [mm], where the rays of
-    # :meth:`place` start): a field, or a polygon's area centroid.
+    # ``place`` start): a field, or a polygon's area centroid.
 
     @property
     def size(self) -> float:
@@ -558,7 +558,7 @@ class Outline:
     # -- public questions --
 
     def place(self, at):
-        """Where the ray from :attr:`centre` in direction ``at`` meets the boundary.
+        """Where the ray from ``centre`` in direction ``at`` meets the boundary.
 
         Parameters
         ----------
@@ -973,7 +973,7 @@ class Polygon(Outline):
 
     @property
     def centre(self) -> np.ndarray:
-        """The area centroid [mm], shape (2,): where the rays of :meth:`place` start."""
+        """The area centroid [mm], shape (2,): where the rays of ``place`` start."""
         return _read_only(self._c)
 
     @property
@@ -1297,7 +1297,7 @@ class RoundedPolygon(Outline):
     """A convex polygon whose every corner is an arc of one radius tangent to both sides.
 
     Each arc lies inside the polygon; its straight sides are the parts of the polygon's
-    sides between the arcs. The centre of :meth:`place` is the rounded shape's own area
+    sides between the arcs. The centre of ``place`` is the rounded shape's own area
     centroid.
 
     Parameters
@@ -1379,7 +1379,7 @@ class RoundedPolygon(Outline):
     @property
     def centre(self) -> np.ndarray:
         """The rounded shape's area centroid [mm], shape (2,): where the rays of
-        :meth:`place` start."""
+        ``place`` start."""
         return _read_only(self._c)
 
     def _arc(self, k, outward) -> _Local:
@@ -1557,7 +1557,7 @@ class Superellipse(Outline):
     kind: ClassVar[str] = "superellipse"
     dimension: ClassVar[int] = 2
 
-    #: Samples per octant where :meth:`nearest` looks for the feet of normals.
+    #: Samples per octant where ``nearest`` looks for the feet of normals.
     SAMPLES: ClassVar[int] = 32
 
     def __post_init__(self):
