@@ -22,8 +22,11 @@ along that motion. This module says, in two steps, for every zero direction.
    motions' eigenbasis, a zero direction z and the positive ones y,
    :math:`q = s z + y`, minimising over y gives
 
-   .. math:: E_{red}(s) = \frac{C[z^3]}{6} s^3 + \Big(\frac{D[z^4]}{24}
-      - \frac18 C[z^2, \cdot]^T K^+ C[z^2, \cdot]\Big) s^4 + O(s^5),
+   .. math::
+      \begin{aligned}
+      E_{red}(s) &= \frac{C[z^3]}{6} s^3 + c_4 s^4 + O(s^5), \\
+      c_4 &= \frac{D[z^4]}{24} - \frac18 C[z^2, \cdot]^T K^+ C[z^2, \cdot],
+      \end{aligned}
 
    reached along the best nearby curve :math:`y = -\tfrac12 K^+ C[z^2,\cdot]\, s^2`. A
    nonzero cubic term is unstable; otherwise the quartic decides: positive is **stable at

@@ -7,8 +7,11 @@ the finger's force, per unit motion q, in the verdict's coordinates) stores
 contact at zero preload allows :math:`b\cdot q \ge 0` (the object leaves it, or slides or
 rolls on it) and nothing else. The energy of the grasp to second order is then
 
-.. math:: E(q) = \tfrac12 q^T \mathbf{K}_L q + \sum_{i\ \mathrm{unloaded}}
-          \tfrac12 k_i \max(0, -b_i\cdot q)^2 ,
+.. math::
+   \begin{aligned}
+   E(q) = {}& \tfrac12 q^T \mathbf{K}_L q \\
+   &+ \sum_{i\ \mathrm{unloaded}} \tfrac12 k_i \max(0, -b_i\cdot q)^2 ,
+   \end{aligned}
 
 on the cone of motions that the rigid unloaded contacts allow (:math:`\mathbf{K}_L`: the
 loaded contacts, with their rigid contacts as two-sided constraints, as in the linear
