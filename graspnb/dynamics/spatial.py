@@ -3,8 +3,8 @@ r"""The dynamic check of spatial grasps in MuJoCo: the slow mode from simulated 
 The scene is the physical version of the exact potential of
 ``tests/model/test_spatial_potential.py``: the object is a free rigid body (an ellipsoid
 or a box, no gravity); each finger is a body on a slide joint along its contact normal at
-rest, whose spring (joint ``stiffness`` :math:`k_n`, ``springref`` :math:`F_{n0}/k_n`)
-pushes with the preload at the rest pose; a rigid finger is fixed to the world. Contacts
+rest, whose spring (joint ``stiffness``, :math:`k_n` in series with the contact, see
+below) pushes with the preload at the rest pose; a rigid finger is fixed to the world. Contacts
 are MuJoCo's own, frictionless (``condim`` 1).
 
 Tips. A sphere tip of radius R is a sphere geom of radius ``(1 - margin_fraction) R``
@@ -18,11 +18,24 @@ margin. Tips of two different radii are refused (MuJoCo has no such primitive).
 
 Contact softness. The contact is a soft constraint: ``solref = (-contact_stiffness, 0)``
 (no damping: the step below is exact only for undamped motion) and a constant impedance
-``solimp = (d, d, ...)``, ``d = impedance``; in one direction its acceleration obeys
-:math:`a_1 + d\,k\,r = (1 - d)\,a_0`. It penetrates by about :math:`(1-d)\,a_0 / (d\,k)`
-at rest, and the slow mode sees a fraction :math:`1 - d` of the unconstrained dynamics
-along the contact normals: both shift r* by small terms that vanish as ``d -> 1``
-(measured in the tests and benchmarks/spatial_mujoco.py).
+``solimp = (d, d, ...)``, ``d = impedance``. MuJoCo's contact force is
+:math:`f = R^{-1}(a_{ref} - J\,\ddot q)` with :math:`a_{ref} = -K d\,r` (r: the distance
+less the margin, :math:`K = k_c / d^2`) and :math:`R = (1 - d)/d\;\hat A`, where
+:math:`\hat A` is the sum of the two bodies' ``body_invweight0`` (fixed at compile time).
+At rest it is a spring of stiffness :math:`K_c = K d / R = k_c / ((1 - d)\hat A)` [N/mm]
+(about 2.3e4 N/mm here) in series with the finger's; the term in :math:`\ddot q` only adds
+inertia, which does not move a threshold (where :math:`\lambda = 0` the motion is static).
+Left alone, the series pair is softer than the model's :math:`k_n`, by :math:`k_n / K_c`,
+the contacts penetrate by :math:`F_{n0} / K_c` (a sphere tip then acts as one smaller by
+that), and the preloads at rest fall by :math:`k_n F_{n0} / K_c`: with equal springs these
+scale every contact alike and nearly cancel in r*, with unequal ones they do not (+0.9 %
+on a grasp whose r* is sensitive to the springs). So each contact's :math:`K_c` is read from
+its constraint row (:func:`contact_stiffness`) and compensated (``compensate``): the finger
+spring is :math:`k_f = 1/(1/k_n - 1/K_c)`, so that the series pair is :math:`k_n`; the
+contact's margin is widened by the rest penetration :math:`F_{n0}/K_c`, so that at the rest
+pose (every ``qpos`` 0) the tip's centre stands where the model has it and the contact
+carries :math:`F_{n0}`, which the spring (``springref`` :math:`F_{n0}/k_f`) balances. Only a
+rigid finger keeps its contact's compliance (nothing in series can cancel it).
 
 Step. MuJoCo's ``Euler`` integrator is semi-implicit (symplectic) Euler: velocities from
 the forces at the start of the step, positions from the new velocities; its joint
@@ -117,6 +130,54 @@ class Ellipsoid:
         return (f'type="ellipsoid" size="{_list(self.semi_axes)}" pos="{_list(self.centre)}" '
                 f'quat="{_list(_quaternion(self.rotation))}"')
 
+    def surface(self, point) -> tuple[float, np.ndarray, np.ndarray, np.ndarray]:
+        r"""The surface's geometry at a point of it: how far off it is, normal, curvatures.
+
+        With :math:`\mathbf{A} = \mathbf{Q}\,\mathrm{diag}(a^{-2}, b^{-2}, c^{-2})\,\mathbf{Q}^T`
+        and :math:`\mathbf{g} = \mathbf{A}(\mathbf{p} - \mathbf{c})`: the outward normal is
+        :math:`\mathbf{g}/|\mathbf{g}|` and the shape operator
+        :math:`\mathbf{E}^T\mathbf{A}\mathbf{E}/|\mathbf{g}|` on a tangent basis
+        :math:`\mathbf{E}`.
+
+        Returns
+        -------
+        off : float
+            :math:`|(\mathbf{p} - \mathbf{c})^T\mathbf{A}(\mathbf{p} - \mathbf{c}) - 1|`,
+            about twice the relative distance from the surface.
+        normal : numpy.ndarray, shape (3,)
+            Outward.
+        radii : numpy.ndarray, shape (2,)  [mm]
+            The principal radii of curvature, ascending.
+        directions : numpy.ndarray, shape (3, 2)
+            Their unit tangents (columns).
+        """
+        x = np.asarray(point, dtype=float) - np.asarray(self.centre)
+        A = self.rotation @ np.diag(np.asarray(self.semi_axes) ** -2.0) @ self.rotation.T
+        g = A @ x
+        normal = g / np.linalg.norm(g)
+        E = _frame(normal)[:, :2]
+        curvatures, vectors = np.linalg.eigh(E.T @ A @ E / np.linalg.norm(g))
+        return (abs(float(x @ A @ x) - 1.0), normal, 1.0 / curvatures[::-1],
+                E @ vectors[:, ::-1])
+
+    def patch(self, point) -> str:
+        r"""An ellipsoid geom osculating this one at a point of it, centred on its normal.
+
+        Semi-axes :math:`\sqrt{c\rho_1}, \sqrt{c\rho_2}` along the principal directions and
+        :math:`c = \sqrt{\rho_1\rho_2}` along the normal: the same point, normal and
+        principal curvatures (a sphere stays itself). MuJoCo's convex collider (libccd's
+        MPR) measures the penetration along the line between the two geoms' centres; on
+        this patch that line is the contact's normal, where it is exact.
+        """
+        _, u, (r1, r2), t = self.surface(point)
+        c = math.sqrt(r1 * r2)
+        frame = np.c_[t, u]
+        if np.linalg.det(frame) < 0:
+            frame[:, 1] *= -1.0
+        return (f'type="ellipsoid" size="{_list([math.sqrt(c * r1), math.sqrt(c * r2), c])}" '
+                f'pos="{_list(np.asarray(point, dtype=float) - c * u)}" '
+                f'quat="{_list(_quaternion(frame))}"')
+
 
 @dataclass(frozen=True)
 class Box:
@@ -137,6 +198,10 @@ class Box:
     def geom(self) -> str:
         return (f'type="box" size="{_list(self.half_sizes)}" pos="{_list(self.centre)}" '
                 f'quat="{_list(_quaternion(self.rotation))}"')
+
+    def patch(self, point) -> None:
+        """None: a box's contacts are with the box itself (MuJoCo's box colliders are exact)."""
+        return None
 
 
 SHAPES = (Ellipsoid, Box)
@@ -207,6 +272,17 @@ class SpatialSettings:
         than the step; see :func:`graspnb.dynamics.base.slow_mode_from_records`).
     max_steps : float
         Steps one estimate (two records) may take; more is refused (RunTooLong).
+    patches : bool
+        Each contact against its own patch of an ellipsoid object, osculating it there
+        (:meth:`Ellipsoid.patch`), instead of the whole ellipsoid: libccd measures the
+        penetration along the line between the geoms' centres, off by up to a few % of
+        it (and the normal by ~3e-7) where that line is not the normal, as at any contact
+        off the ellipsoid's axes; the threshold needs only the surface's curvatures there.
+    compensate : bool
+        Cancel each contact's own compliance (see the module's docstring): the finger
+        springs and margins are set so that the series pair is the model's :math:`k_n`,
+        at the model's rest pose, with the model's preloads. Off: the scene of the bare
+        springs, softer and deeper by :math:`1/K_c` (to measure what that does).
     """
 
     time_step: float = 0.02
@@ -234,6 +310,8 @@ class SpatialSettings:
     settle: float = 0.0
     decimation: int = 25
     max_steps: float = 2e6
+    patches: bool = True
+    compensate: bool = True
 
     def __post_init__(self):
         for name in ("time_step", "kick", "rotation_scale", "object_mass", "slider_mass",
@@ -271,6 +349,9 @@ class SpatialSettings:
             raise ValueError(f"object_inertia must be positive definite, got {I6.tolist()}")
         _validate.vector(self.centre_of_mass, "centre_of_mass", 3)
         _validate.choice(self.integrator, "integrator", INTEGRATORS)
+        for name in ("patches", "compensate"):
+            if not isinstance(getattr(self, name), bool):
+                raise ValueError(f"{name} must be True or False, got {getattr(self, name)!r}")
 
 
 def inertia_tensor(values) -> np.ndarray:
@@ -308,7 +389,7 @@ def _frame(n) -> np.ndarray:
 
 
 def scene_xml(grasp: SpatialGraspArray, shape, settings: SpatialSettings = DEFAULT_SETTINGS,
-              ) -> str:
+              compliance=None) -> str:
     """The MJCF of a grasp: the object, the fingers on their sliders, the contacts.
 
     Parameters
@@ -319,18 +400,37 @@ def scene_xml(grasp: SpatialGraspArray, shape, settings: SpatialSettings = DEFAU
     shape : Ellipsoid or Box
         The object's surface, on which the contact points should lie.
     settings : SpatialSettings
+    compliance : array_like, shape (n_contacts,), optional  [mm/N]
+        Each contact's own compliance :math:`1/K_c` to compensate
+        (:func:`contact_stiffness`); default 0, the bare springs: finger i's spring is
+        :math:`k_n`, its tip just touches at ``qpos`` 0, where the spring pushes with
+        :math:`F_{n0}`. Otherwise the spring is :math:`1/(1/k_n - c_i)` and the contact's
+        margin is wider by :math:`c_i F_{n0}`: at ``qpos`` 0 the contact carries
+        :math:`F_{n0}` too.
 
     Returns
     -------
     str
         MJCF. The object's body is ``object`` (a free joint, its frame O at rest), finger
-        i's body ``finger<i>`` and its joint ``slide<i>`` (absent for a rigid finger).
+        i's body ``finger<i>``, its joint ``slide<i>`` (absent for a rigid finger) and its
+        tip's geom ``tip<i>``.
+
+    Raises
+    ------
+    ValueError
+        Also if a spring is too stiff to compensate: :math:`k_n c_i` must be below 1/2.
     """
     _check_inputs(grasp, shape, settings)
     s = settings
+    n_contacts = grasp.n_contacts
+    c = np.zeros(n_contacts) if compliance is None else _validate.vector(
+        compliance, "compliance", n_contacts)
+    if not np.all(c >= 0):
+        raise ValueError(f"compliance must be >= 0 [mm/N], got {c.tolist()}")
     k_c, d = s.contact_stiffness, s.impedance
-    default = (f'<geom condim="1" solref="{-k_c!r} 0" solimp="{d!r} {d!r} 0.001 0.5 2" '
-               'friction="0 0 0" gap="0"/>')
+    # Every contact is an explicit pair (a tip with its patch, or with the object).
+    default = '<geom contype="0" conaffinity="0" condim="1" friction="0 0 0"/>'
+    soft = f'condim="1" solref="{-k_c!r} 0" solimp="{d!r} {d!r} 0.001 0.5 2" gap="0"'
     inertia = np.asarray(s.object_inertia, dtype=float)
     full = inertia if inertia.size == 6 else np.r_[inertia, 0.0, 0.0, 0.0]
     lines = [
@@ -346,29 +446,54 @@ def scene_xml(grasp: SpatialGraspArray, shape, settings: SpatialSettings = DEFAU
         '      <freejoint name="object"/>',
         f'      <inertial pos="{_list(s.centre_of_mass)}" mass="{s.object_mass!r}" '
         f'fullinertia="{_list(full)}"/>',
-        f'      <geom name="object" {shape.geom()} contype="1" conaffinity="2" margin="0"/>',
-        '    </body>',
+        f'      <geom name="object" {shape.geom()} margin="0"/>',
     ]
-    for i in range(grasp.n_contacts):
+    partners = []
+    for i in range(n_contacts):
+        patch = shape.patch(grasp.position[0, i]) if s.patches else None
+        if patch is None:
+            partners.append("object")
+            continue
+        off, normal, _, _ = shape.surface(grasp.position[0, i])
+        wrong = float(np.linalg.norm(normal + grasp.direction[0, i]))
+        if not (off < 1e-6 and wrong < 1e-6):
+            raise ValueError(f"contact {i} is not on the shape's surface with its normal: "
+                             f"off by {off:.2g} (level set), normal by {wrong:.2g} (both must "
+                             "be below 1e-6)")
+        lines.append(f'      <geom name="patch{i}" {patch} margin="0"/>')
+        partners.append(f"patch{i}")
+    lines.append('    </body>')
+    pairs = []
+    for i in range(n_contacts):
         p, n = grasp.position[0, i], grasp.direction[0, i]
         k, f = float(grasp.stiffness[0, i]), float(grasp.preload[0, i])
         tip = _tip(grasp.finger_radii[0, i], i)
+        # The contact carries f at rest once it is this much inside its margin.
+        depth = float(c[i]) * f
         if tip == "flat":
             h = s.flat_half_width
             thick = 0.5 * h
             centre = p - (s.flat_margin + thick) * n
+            margin = s.flat_margin
             geom = (f'type="box" size="{h!r} {h!r} {thick!r}" pos="{_list(centre)}" '
-                    f'quat="{_list(_quaternion(_frame(n)))}" margin="{s.flat_margin!r}"')
+                    f'quat="{_list(_quaternion(_frame(n)))}"')
         else:
             radius = s.pointed_radius if tip == "pointed" else float(grasp.finger_radii[0, i, 0])
             margin = s.margin_fraction * radius
             centre = p - radius * n
-            geom = (f'type="sphere" size="{radius - margin!r}" pos="{_list(centre)}" '
-                    f'margin="{margin!r}"')
-        geom = f'<geom name="tip{i}" {geom} contype="2" conaffinity="1"/>'
+            geom = f'type="sphere" size="{radius - margin!r}" pos="{_list(centre)}"'
+        pairs.append(f'    <pair name="contact{i}" geom1="{partners[i]}" geom2="tip{i}" {soft} '
+                     f'margin="{margin + depth!r}"/>')
+        geom = f'<geom name="tip{i}" {geom}/>'
         if math.isinf(k):
             lines.append(f'    <body name="finger{i}">{geom}</body>')
             continue
+        if not k * c[i] < 0.5:
+            raise ValueError(
+                f"stiffness[{i}] = {k:g} N/mm is too stiff for the contact's own stiffness "
+                f"{1.0 / c[i]:.4g} N/mm to be compensated (it must be more than twice the "
+                "spring's): raise contact_stiffness (and lower time_step) or soften the spring")
+        k = 1.0 / (1.0 / k - float(c[i]))  # in series with the contact: the model's k_n
         lines += [
             f'    <body name="finger{i}" pos="0 0 0">',
             f'      <inertial pos="{_list(centre)}" mass="{s.slider_mass!r}" '
@@ -379,7 +504,7 @@ def scene_xml(grasp: SpatialGraspArray, shape, settings: SpatialSettings = DEFAU
             f'      {geom}',
             '    </body>',
         ]
-    lines += ['  </worldbody>', '</mujoco>']
+    lines += ['  </worldbody>', '  <contact>', *pairs, '  </contact>', '</mujoco>']
     return "\n".join(lines) + "\n"
 
 
@@ -397,6 +522,56 @@ def _check_inputs(grasp, shape, settings):
                          f"{np.flatnonzero(k == 0).tolist()} have 0): a spring is what pushes")
     for i in range(grasp.n_contacts):
         _tip(grasp.finger_radii[0, i], i)
+
+
+def contact_stiffness(grasp: SpatialGraspArray, shape,
+                      settings: SpatialSettings = DEFAULT_SETTINGS) -> np.ndarray:
+    r"""Each contact's own stiffness :math:`K_c` [N/mm] in MuJoCo's soft contact, from its row.
+
+    The scene of the bare springs (:func:`scene_xml` without ``compliance``), every tip's
+    margin widened by a millionth so that each contact is active at ``qpos`` 0, one
+    ``mj_forward``; then :math:`K_c = K I / R` from contact i's constraint row (K and I of
+    ``efc_KBIP``, ``efc_R``): with :math:`a_{ref} = -K I r` and
+    :math:`f = R^{-1}(a_{ref} - J\ddot q)` the force at rest is :math:`-K_c r`. MuJoCo
+    computes R from the bodies' ``body_invweight0``, fixed at compile time, so
+    :math:`K_c` depends on the masses and the softness settings, not on the pose or the
+    springs; it is :math:`k_c / ((1 - d)\hat A)` (module docstring), read from MuJoCo
+    rather than from that formula.
+
+    Parameters
+    ----------
+    grasp, shape, settings
+        As for :func:`scene_xml`.
+
+    Returns
+    -------
+    numpy.ndarray, shape (n_contacts,)  [N/mm]
+
+    Raises
+    ------
+    ValueError
+        If a tip does not make exactly one contact with the object at the rest pose.
+    """
+    model = mujoco.MjModel.from_xml_string(scene_xml(grasp, shape, settings))
+    tips = [mujoco.mj_name2id(model, mujoco.mjtObj.mjOBJ_GEOM, f"tip{i}")
+            for i in range(grasp.n_contacts)]
+    model.pair_margin[:] *= 1.0 + 1e-6
+    data = mujoco.MjData(model)
+    mujoco.mj_forward(model, data)
+    KBIP = data.efc_KBIP.reshape(-1, 4)
+    found = [[] for _ in tips]
+    for row in range(data.nefc):
+        if data.efc_type[row] != mujoco.mjtConstraint.mjCNSTR_CONTACT_FRICTIONLESS:
+            continue
+        for geom in data.contact[data.efc_id[row]].geom:
+            if geom in tips:
+                found[tips.index(geom)].append(KBIP[row, 0] * KBIP[row, 2] / data.efc_R[row])
+    bad = [i for i, rows in enumerate(found) if len(rows) != 1]
+    if bad:
+        raise ValueError(f"tips {bad} make {[len(found[i]) for i in bad]} contacts with the "
+                         "object at the rest pose, not one each: is every contact point on "
+                         "the shape's surface, and every normal the surface's?")
+    return np.array([rows[0] for rows in found])
 
 
 def _rotation_vectors(quaternions) -> np.ndarray:
@@ -434,7 +609,10 @@ class SpatialModel:
 
     def __init__(self, grasp: SpatialGraspArray, shape, settings: SpatialSettings =
                  DEFAULT_SETTINGS):
-        self.xml = scene_xml(grasp, shape, settings)
+        #: Each contact's own stiffness [N/mm] (:func:`contact_stiffness`).
+        self.contact_stiffness = contact_stiffness(grasp, shape, settings)
+        self.xml = scene_xml(grasp, shape, settings, 1.0 / self.contact_stiffness
+                             if settings.compensate else None)
         self.grasp, self.shape, self.settings = grasp, shape, settings
         self.sliders = int(np.sum(~grasp.rigid[0]))
         # Every contact is a stiff spring, not a constraint: 6 + sliders modes in all, of
@@ -463,12 +641,12 @@ class SpatialModel:
 
         :math:`\omega^2 \le d\,k_c + \sum_i k_i a_i`: a contact's soft constraint adds
         :math:`d\,k_c` in its own direction whatever the masses, and each finger spring
-        :math:`k_i` over its slider's mass (:math:`a_i = 1/m_s`; the object only lowers
-        it, the preloads' small geometric terms are left out).
+        :math:`k_i` (as built: compensated, a little stiffer than :math:`k_n`) over its
+        slider's mass (:math:`a_i = 1/m_s`; the object only lowers it, the preloads' small
+        geometric terms are left out).
         """
         s = self.settings
-        k = self.grasp.stiffness[0]
-        springs = float(np.sum(k[np.isfinite(k)])) / s.slider_mass
+        springs = float(np.sum(self.model.jnt_stiffness)) / s.slider_mass
         return math.sqrt(s.impedance * s.contact_stiffness + springs)
 
     def _check_time_step(self):
@@ -483,11 +661,12 @@ class SpatialModel:
     def equilibrium(self) -> tuple[np.ndarray, float]:
         """The scene's rest pose: qpos where the accelerations vanish, by Newton's method.
 
-        The scene is built with every contact just touching, where MuJoCo's soft contact
-        does not yet act; it carries the preload once it penetrates by a small depth
-        (the softness). Starting from the sliders pushed in by the one-contact estimate
-        of that depth, Newton steps on the net generalized forces (differences over
-        ``mj_forward``) find the rest pose.
+        Compensated (``settings.compensate``), the rest pose is ``qpos`` 0 by construction
+        (:func:`scene_xml`), and Newton's method only polishes what the collider's
+        distances leave. Otherwise each slider starts pushed in by its share
+        :math:`F_{n0}/(k_n + K_c)` of the preload's compression, and the object moves
+        where the unequal forces balance. Newton steps on the net generalized forces
+        (differences over ``mj_forward``).
 
         Returns
         -------
@@ -499,10 +678,12 @@ class SpatialModel:
             return self._equilibrium
         m, s = self.model, self.settings
         data = mujoco.MjData(m)
-        softness = (1.0 - s.impedance) / (s.impedance * s.contact_stiffness)
-        for j in range(1, m.njnt):
-            push = m.jnt_stiffness[j] * m.qpos_spring[m.jnt_qposadr[j]] / s.slider_mass
-            data.qpos[m.jnt_qposadr[j]] = 2.0 * softness * push + 1e-12
+        preload = self.grasp.preload[0]
+        depth = preload / self.contact_stiffness  # each contact's rest penetration [mm]
+        if not s.compensate:
+            sprung = np.flatnonzero(~self.grasp.rigid[0])
+            k = self.grasp.stiffness[0, sprung]
+            data.qpos[7:] = preload[sprung] / (k + self.contact_stiffness[sprung])
         nv = m.nv
 
         def force(qpos):  # M qacc: the net generalized force, whatever the masses
@@ -515,9 +696,9 @@ class SpatialModel:
 
         qpos = data.qpos.copy()
         a = force(qpos)
-        total = float(np.sum(self.grasp.preload))
-        # Steps far below the depth, so that no contact lets go in the differences.
-        h = 1e-3 * softness * max(1.0, float(np.abs(a).max()) / s.slider_mass)
+        total = float(np.sum(preload))
+        # Steps far below the penetrations, so that no contact lets go in the differences.
+        h = 1e-3 * float(np.min(depth[depth > 0], initial=1e-6))
         for _ in range(40):
             if np.abs(a).max() < 1e-12 * total:
                 break
