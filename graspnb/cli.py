@@ -640,7 +640,10 @@ def _analyze(args) -> int:
             return 1
     if args.simulate:
         report["simulation"] = grasp_file.simulate(loaded, report["stable"], report["status"])
-        status = 1 if report["simulation"]["eigenvalue"] is None else 0
+        simulated = report["simulation"]
+        # Not run, or run without deciding: no confirmation either way.
+        status = 1 if simulated["eigenvalue"] is None or simulated.get(
+            "status") == "undecided" else 0
     if args.plot is not None:
         report["plot"] = grasp_file.plot(loaded, args.plot)
         print(f"python -m graspnb analyze: plot written to {report['plot']}"

@@ -74,12 +74,15 @@ from .. import _validate
 from ..model.curvature import tip_word
 from ..model.spatial import COORDINATES, SpatialGraspArray
 from .base import (
+    RecordTooShort,
     RunTooLong,
     SlowMode,
     StepTooLarge,
+    _decimated,
     check_record_length,
     slow_mode_from_records,
 )
+from .identification import matrix_pencil_poles_and_halves, pair_eigenvalue, slow_mode_poles
 
 #: MuJoCo's largest impedance (mjMAXIMP).
 MAX_IMPEDANCE = 0.9999
@@ -90,6 +93,10 @@ STEPS_PER_SECOND = 2.8e4
 #: record's fitted window: measured, the axis grasp's pair failed at 0.9 rad and was
 #: paired at 2.3 rad (tests/dynamics/test_spatial_mujoco.py).
 RESOLVED_TURN = 1.6
+#: Poles nearer 1 than the slow mode's pair are a slower motion if they carry at least this
+#: share of its amplitude: the neutral slide of examples/ellipsoid_four_flat.toml carried
+#: 125 times the pair's, fitting artefacts at most 1e-3 of the largest (measured).
+SLOWER_SHARE = 0.1
 
 
 def _rotation(value, name):
@@ -825,8 +832,52 @@ class SpatialModel:
         check_record_length(s.steps // s.decimation, s.time_step * s.decimation, s.settle,
                             order)
         plus, minus = self.records((1.0, -1.0))
-        return slow_mode_from_records(plus, minus, s.steps, s.time_step, order, s.settle,
-                                      s.growth_limit, s.decimation)
+        found = slow_mode_from_records(plus, minus, s.steps, s.time_step, order, s.settle,
+                                       s.growth_limit, s.decimation)
+        if found.grew:
+            return found
+        return self._slowest(0.5 * (plus - minus), found, order)
+
+    def _slowest(self, response, found: SlowMode, order: int) -> SlowMode:
+        r"""The slow mode found, unless the record holds a slower motion it left unpaired.
+
+        The fit pairs only reciprocal poles (:func:`~graspnb.dynamics.identification.
+        slow_mode_poles`): a motion that nothing resists, a drift, gives two real poles
+        about 1 that are not, and the fit would report the next mode instead. So the
+        poles nearer 1 than the pair found are weighed by their amplitudes in the record
+        (least squares on the decimated response): carrying at least ``SLOWER_SHARE`` of
+        the pair's, they are a slower motion. Inside the resolution circle,
+        :math:`|1 - z| < \sqrt{\text{resolution}}\,\Delta t` per sample, it turns by less
+        than a resolved mode: its eigenvalue (from the two nearest poles, with itself as
+        the noise) stands for the slow mode. Outside it, the record is not understood.
+        """
+        s = self.settings
+        every, dt = s.decimation, s.time_step
+        y = _decimated(response[round(s.settle / dt):], every)
+        poles = matrix_pencil_poles_and_halves(y, order)[0]
+        w1, w2 = slow_mode_poles(poles, reciprocal=True)
+        V = poles[None, :] ** np.arange(len(y))[:, None]
+        c = np.linalg.lstsq(V, y.astype(complex), rcond=None)[0]
+        amplitude = np.linalg.norm(c, axis=1) * np.maximum(1.0, np.abs(poles) ** len(y))
+        pair = max(amplitude[np.argmin(np.abs(poles - w1))],
+                   amplitude[np.argmin(np.abs(poles - w2))])
+        slower = np.flatnonzero((np.abs(1.0 - poles) < abs(1.0 - w1))
+                                & (amplitude >= SLOWER_SHARE * pair))
+        if slower.size == 0:
+            return found
+        nearest = slower[np.argsort(np.abs(1.0 - poles[slower]))]
+        circle = math.sqrt(self.resolution) * dt * every
+        z = poles[nearest]
+        if nearest.size < 2 or not np.all(np.abs(1.0 - z[:2]) < circle):
+            raise RecordTooShort(
+                f"the record holds a motion slower than the slow mode's pair (poles "
+                f"{', '.join(f'{v:.6g}' for v in z[:2])} per {every} steps, "
+                f"{amplitude[nearest[0]] / pair:.3g} times its amplitude) that is not a "
+                "conservative pair and turns faster than the resolution: the fit cannot "
+                "resolve it")
+        a, b = (complex(v) ** (1.0 / every) for v in z[:2])
+        value = pair_eigenvalue(a, b, dt)
+        return SlowMode(value, abs(value), found.steps, False)
 
     def slow_mode_eigenvalue(self) -> tuple[float, int]:
         r""":math:`\lambda` [1/ms²] of the slowest mode, and the steps simulated."""

@@ -8,6 +8,8 @@ secant steps on the simulated eigenvalue, not :mod:`graspnb.model.search`.
 
 from __future__ import annotations
 
+import dataclasses
+import itertools
 import math
 import numbers
 import time
@@ -17,7 +19,15 @@ from dataclasses import dataclass, field
 import numpy as np
 
 from .. import _validate
-from .base import Model, NotConverged, RecordTooShort, RunTooLong, ThresholdOutsideBracket
+from ..errors import NoAnswer
+from .base import (
+    Model,
+    NotConverged,
+    RecordTooShort,
+    RunTooLong,
+    SimulationError,
+    ThresholdOutsideBracket,
+)
 
 #: Steps a simulated threshold may take in all (about 150,000 steps/s here: some minutes).
 MAX_STEPS = 3e7
@@ -44,6 +54,8 @@ class SimulatedThreshold:
         Wall time.
     evaluations : list of (float, float, float)
         ``(r [mm], lambda [1/ms²], noise [1/ms²])`` in the order evaluated.
+    bracket : (float, float) or None  [mm]
+        Where :func:`scanned_threshold`'s scan found the change of sign.
     """
 
     r_star: float
@@ -52,6 +64,7 @@ class SimulatedThreshold:
     steps: int
     seconds: float
     evaluations: list = field(default_factory=list)
+    bracket: tuple | None = None
 
 
 def simulated_threshold(make_model: Callable[[float], Model], bracket=(-100.0, 100.0),
@@ -197,7 +210,7 @@ def resolved_threshold(make_model: Callable[[float], Model], bracket, resolution
     ends are that close, r* is the zero of the parabola through them and the nearest
     other point. An eigenvalue
     outside the range of the bracket's ends (:math:`\lambda(r)` is monotonic there) is
-    a misidentified mode and is refused.
+    a misidentified mode and is refused. Without a bracket, see :func:`scanned_threshold`.
 
     Parameters
     ----------
@@ -208,6 +221,7 @@ def resolved_threshold(make_model: Callable[[float], Model], bracket, resolution
         The smallest :math:`|\lambda|` the records resolve (``model.resolution`` for
         :class:`~graspnb.dynamics.spatial.SpatialModel`).
     max_evaluations : int
+        At most this many eigenvalues, the bracket's ends included.
     max_uncertainty : float  [mm]
     max_steps : float
 
@@ -232,23 +246,8 @@ def resolved_threshold(make_model: Callable[[float], Model], bracket, resolution
                                      strict=True, allow_inf=True)
     _validate.count(max_evaluations, "max_evaluations", minimum=3)
     max_steps = _validate.real(max_steps, "max_steps", minimum=0.0, strict=True, allow_inf=True)
-    start = time.perf_counter()
-    first = make_model(lo)
-    budget = 2.0 * first.settings.steps * max_evaluations
-    rate = getattr(first, "steps_per_second", STEPS_PER_SECOND)
-    if budget > max_steps:
-        raise RunTooLong(f"the search could take {budget:.3g} steps, about {budget / rate:.3g} "
-                         f"s, more than max_steps = {max_steps:.3g}")
-    steps, history = 0, []
-
-    def lam(r, model=None):
-        nonlocal steps
-        found = (make_model(r) if model is None else model).slow_mode_estimate()
-        steps += found.steps
-        history.append((r, found.eigenvalue, found.noise))
-        return found.eigenvalue, found.noise
-
-    (f_lo, n_lo), (f_hi, n_hi) = lam(lo, first), lam(hi)
+    lam = _Evaluations(make_model, lo, max_evaluations, max_steps)
+    (f_lo, n_lo), (f_hi, n_hi) = lam(lo), lam(hi)
     for r, f, noise in ((lo, f_lo, n_lo), (hi, f_hi, n_hi)):
         if not abs(f) > max(3.0 * noise, resolution):
             raise RecordTooShort(f"at r = {r:g} mm (an end of the bracket) the eigenvalue "
@@ -258,7 +257,42 @@ def resolved_threshold(make_model: Callable[[float], Model], bracket, resolution
         raise ThresholdOutsideBracket(
             f"the simulated eigenvalue has the same sign at both ends of bracket {(lo, hi)} "
             f"({f_lo:.3g}, {f_hi:.3g} 1/ms^2): r* is outside it; give a bracket around r*")
+    return _refine(lam, (lo, f_lo, n_lo), (hi, f_hi, n_hi), resolution, max_evaluations - 2,
+                   max_uncertainty)
+
+
+class _Evaluations:
+    """The simulated eigenvalue at r, counted: steps, history, the budget checked up front."""
+
+    def __init__(self, make_model, first_r, evaluations, max_steps):
+        self.make_model, self.start = make_model, time.perf_counter()
+        self.first = make_model(first_r)
+        self.steps, self.history = 0, []
+        budget = 2.0 * self.first.settings.steps * evaluations
+        rate = getattr(self.first, "steps_per_second", STEPS_PER_SECOND)
+        if budget > max_steps:
+            raise RunTooLong(f"the search could take {budget:.3g} steps, about "
+                             f"{budget / rate:.3g} s, more than max_steps = {max_steps:.3g}")
+
+    def __call__(self, r):
+        model, self.first = (self.first, None) if self.first is not None else (
+            self.make_model(r), None)
+        try:
+            found = model.slow_mode_estimate()
+        except RecordTooShort:
+            self.history.append((r, math.nan, math.nan))
+            raise
+        self.steps += found.steps
+        self.history.append((r, found.eigenvalue, found.noise))
+        return found.eigenvalue, found.noise
+
+
+def _refine(lam, low, high, resolution, max_evaluations, max_uncertainty,
+            ) -> SimulatedThreshold:
+    """The bracket (r, lambda, noise) at both ends closed beside the root, then the parabola."""
+    (lo, f_lo, n_lo), (hi, f_hi, n_hi) = low, high
     relation = ">" if f_hi > 0 else "<"
+    evaluations = 0
     while True:
         slope = (f_hi - f_lo) / (hi - lo)
         root = lo - f_lo / slope
@@ -267,12 +301,13 @@ def resolved_threshold(make_model: Callable[[float], Model], bracket, resolution
             break
         # lambda(r) is curved: far from r* the line's root may be off by a tenth.
         offset = max(offset, 0.1 * (hi - lo))
-        if len(history) >= max_evaluations:
+        if evaluations >= max_evaluations:
             raise NotConverged(f"the bracket ({lo:.8g}, {hi:.8g}) mm did not close to 3 x "
-                               f"{offset:.3g} mm in {max_evaluations} evaluations")
+                               f"{offset:.3g} mm in {max_evaluations} evaluations inside it")
         # Beside the root, inside the bracket, on the side of the farther end.
         r = root - offset if root - lo > hi - root else root + offset
         r = min(max(r, lo + 0.25 * offset), hi - 0.25 * offset)
+        evaluations += 1
         f, noise = lam(r)
         if not min(f_lo, f_hi) < f < max(f_lo, f_hi):
             raise RecordTooShort(
@@ -286,7 +321,7 @@ def resolved_threshold(make_model: Callable[[float], Model], bracket, resolution
     line = lo - f_lo * (hi - lo) / (f_hi - f_lo)
     # lambda(r) is curved across the last bracket (its ends stand 2 x resolution off zero):
     # r* is the root of the parabola through its ends and the nearest other point.
-    others = [(r, f) for r, f, _ in history if r not in (lo, hi)]
+    others = [(r, f) for r, f, _ in lam.history if r not in (lo, hi) and math.isfinite(f)]
     r_star, curvature = line, 0.0
     if others:
         third = min(others, key=lambda p: abs(p[0] - line))
@@ -301,5 +336,95 @@ def resolved_threshold(make_model: Callable[[float], Model], bracket, resolution
     if not uncertainty <= max_uncertainty:
         raise RecordTooShort(f"r* = {r_star:.10g} mm is uncertain by {uncertainty:.2g} mm, more "
                              f"than max_uncertainty = {max_uncertainty:g} mm")
-    return SimulatedThreshold(float(r_star), relation, float(uncertainty), steps,
-                              time.perf_counter() - start, history)
+    return SimulatedThreshold(float(r_star), relation, float(uncertainty), lam.steps,
+                              time.perf_counter() - lam.start, lam.history)
+
+
+class SeveralThresholds(SimulationError, NoAnswer):
+    """The scan found more than one change of sign of the slow mode's eigenvalue."""
+
+
+def scanned_threshold(make_model: Callable[[float], Model], grid, resolution: float | None = None,
+                      max_evaluations: int = 12, max_uncertainty: float = 1e-2,
+                      max_steps: float = MAX_STEPS) -> SimulatedThreshold:
+    r"""r* without a bracket: a scan over ``grid``, then :func:`resolved_threshold`'s closing.
+
+    Blind: nothing but the simulated eigenvalue places the bracket. The eigenvalue is
+    evaluated at every point of ``grid`` (a coarse grid over a range the caller derives
+    from the geometry alone, such as tip radii from a fiftieth to five times the
+    grasp's size); a point counts where it is resolved, :math:`|\lambda|` above both
+    ``resolution`` and three times its noise (a record cut short by a growing mode is
+    resolved). Between the two neighbouring resolved points of opposite sign the
+    bracket is closed beside the secant's root and r* taken from the parabola, as in
+    :func:`resolved_threshold` (the scan's points count as the parabola's third).
+
+    Parameters
+    ----------
+    make_model : callable
+        ``r -> model`` as for :func:`simulated_threshold`.
+    grid : array_like, shape (n,)
+        At least 3 increasing values of the parameter (any unit; the messages say mm).
+    resolution : float, optional  [1/ms²]
+        Default: ``resolution`` of the model at ``grid[0]``.
+    max_evaluations : int
+        Evaluations after the scan (closing the bracket).
+    max_uncertainty, max_steps : float
+        As for :func:`resolved_threshold`; ``max_steps`` counts the scan too.
+
+    Returns
+    -------
+    SimulatedThreshold
+        ``evaluations`` starts with the scan's points (``nan`` where the fit found no
+        slow mode), ``bracket`` is the scan's.
+
+    Raises
+    ------
+    ThresholdOutsideBracket
+        If the resolved eigenvalues never change sign over the grid.
+    SeveralThresholds
+        If they change sign more than once (the message lists the brackets; scan each).
+    RecordTooShort
+        If fewer than two points are resolved, or as :func:`resolved_threshold`.
+    RunTooLong, NotConverged
+        As :func:`resolved_threshold`.
+    """
+    if not callable(make_model):
+        raise ValueError(f"make_model must be a callable r -> model, got {make_model!r}")
+    r_grid = _validate.real_array(grid, "grid")
+    if r_grid.ndim != 1 or r_grid.size < 3 or not np.all(np.isfinite(r_grid)) or not np.all(
+            np.diff(r_grid) > 0):
+        raise ValueError(f"grid must be at least 3 finite increasing values, got {grid!r}")
+    _validate.count(max_evaluations, "max_evaluations", minimum=3)
+    max_uncertainty = _validate.real(max_uncertainty, "max_uncertainty", minimum=0.0,
+                                     strict=True, allow_inf=True)
+    max_steps = _validate.real(max_steps, "max_steps", minimum=0.0, strict=True, allow_inf=True)
+    lam = _Evaluations(make_model, float(r_grid[0]), r_grid.size + max_evaluations, max_steps)
+    if resolution is None:
+        resolution = lam.first.resolution
+    resolution = _validate.real(resolution, "resolution", minimum=0.0, strict=True)
+    resolved = []
+    for r in r_grid:
+        try:
+            f, noise = lam(float(r))
+        except RecordTooShort:
+            continue  # no slow mode paired here: unresolved
+        if abs(f) > max(3.0 * noise, resolution):
+            resolved.append((float(r), f, noise))
+    if len(resolved) < 2:
+        raise RecordTooShort(f"the slow mode is resolved at {len(resolved)} of the {r_grid.size} "
+                             f"points of the scan over ({r_grid[0]:g}, {r_grid[-1]:g}) "
+                             f"(resolution {resolution:.2g} 1/ms^2): use longer records")
+    changes = [(a, b) for a, b in itertools.pairwise(resolved) if np.sign(a[1]) != np.sign(b[1])]
+    if not changes:
+        raise ThresholdOutsideBracket(
+            f"the simulated eigenvalue keeps its sign ({'+' if resolved[0][1] > 0 else '-'}) "
+            f"over the scan ({r_grid[0]:g}, {r_grid[-1]:g}) mm at all {len(resolved)} points "
+            "where it is resolved: no threshold there")
+    if len(changes) > 1:
+        raise SeveralThresholds(
+            f"the simulated eigenvalue changes sign {len(changes)} times over the scan, in "
+            + ", ".join(f"({a[0]:.6g}, {b[0]:.6g})" for a, b in changes)
+            + " mm: scan each of them alone")
+    low, high = changes[0]
+    found = _refine(lam, low, high, resolution, max_evaluations, max_uncertainty)
+    return dataclasses.replace(found, bracket=(low[0], high[0]))

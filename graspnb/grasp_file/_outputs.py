@@ -4,6 +4,7 @@ from __future__ import annotations
 
 import io
 import math
+import time
 
 import numpy as np
 
@@ -218,22 +219,27 @@ def simulate_spatial(grasp_file, stable: bool | None = None, status: str | None 
     slide joint along its normal, its spring the contact's stiffness, pushing with the
     preload. The scene is built in the canonical frame of :func:`_spatial_canonical`
     (centroid at the origin, a standard size), so that the simulated status depends
-    neither on the frame nor on the length unit. The object is kicked from rest and the
-    slow mode's eigenvalue :math:`\lambda` [1/ms²] of its recorded pose is fitted:
-    ``'stable'`` if it stands above the records' resolution and noise, ``'unstable'`` if
-    below minus that, ``'marginal'`` otherwise. Pointed tips are spheres of radius
-    ``pointed_radius`` [mm, the file's unit] in MuJoCo: then ``pointed_verdict`` is the
-    model's status with that tip, for comparison (the report's own verdict is of the
-    pointed tips).
+    neither on the frame nor on the length unit, and again turned by ``TURN``. The object
+    is kicked from rest and the slow mode's eigenvalue :math:`\lambda` [1/ms²] of its
+    recorded pose is fitted; its status (:func:`spatial_status`) is ``'stable'``,
+    ``'unstable'``, ``'marginal'`` or ``'undecided'``: the simulation could not decide,
+    because the record does not resolve the slowest motion (the fit found no slow mode, or
+    a slower motion it cannot pair, or a noise above the resolution), or because the two
+    frames' statuses differ; ``reason`` then says which. Pointed tips are spheres of
+    radius ``pointed_radius`` [mm, the file's unit] in MuJoCo: then ``pointed_verdict``
+    is the model's status with that tip, for comparison (the report's own verdict is of
+    the pointed tips).
 
     Returns
     -------
     dict
         As :func:`simulate`, with ``resolution`` [1/ms²] instead of ``mass`` /
-        ``noise`` in N/mm (``noise`` is of the eigenvalue [1/ms²] here), and
-        ``pointed_radius`` / ``pointed_verdict`` where some tip is pointed.
+        ``noise`` in N/mm (``noise`` is of the eigenvalue [1/ms²] here; both None where
+        the fit found no slow mode), ``reason`` where ``'undecided'`` (``agrees`` is
+        then None), and ``pointed_radius`` / ``pointed_verdict`` where some tip is
+        pointed.
     """
-    from ..dynamics.base import SimulationError
+    from ..dynamics.base import RecordTooShort, SimulationError
     from ..dynamics.spatial import Ellipsoid, SpatialModel, timed_estimate
     from ..model.stability import assess_many
 
@@ -256,19 +262,32 @@ def simulate_spatial(grasp_file, stable: bool | None = None, status: str | None 
                 Q[:, 2] *= -1.0
             model = SpatialModel(moved, Ellipsoid(tuple(semi_axes), Q, tuple(centre)),
                                  settings)
-            found, seconds = timed_estimate(model)
-            bound = max(model.resolution, 3.0 * found.noise)
-            runs.append((found, seconds, model.resolution, "stable" if found.eigenvalue > bound
-                         else "unstable" if found.eigenvalue < -bound else "marginal"))
+            start = time.perf_counter()
+            try:
+                found, seconds = timed_estimate(model)
+            except RecordTooShort as err:  # the record, not the scene: undecided
+                runs.append((None, time.perf_counter() - start, model.resolution,
+                             "undecided", f"the fit found no slow mode: {err}"))
+                continue
+            runs.append((found, seconds, model.resolution,
+                         *spatial_status(found.eigenvalue, found.noise, model.resolution)))
     except (SimulationError, ValueError) as err:
         return {"eigenvalue": None, "reason": f"the simulation failed: {err}"}
-    (found, seconds, resolution, simulated), turned = runs
-    out = {"eigenvalue": found.eigenvalue, "status": simulated,
+    (found, seconds, resolution, simulated, reason), turned = runs
+    out = {"eigenvalue": None if found is None else found.eigenvalue, "status": simulated,
            "stable": simulated == "stable", "agrees": _agrees(simulated, stable, status),
-           "noise": found.noise, "resolution": resolution,
-           "steps": found.steps + turned[0].steps, "seconds": seconds + turned[1],
-           "unit": "1/ms^2", "model": "mujoco"}
-    out |= _frame_check(simulated, turned[3], turned[0].eigenvalue)
+           "noise": None if found is None else found.noise, "resolution": resolution,
+           "steps": sum(0 if r[0] is None else r[0].steps for r in runs),
+           "seconds": seconds + turned[1], "unit": "1/ms^2", "model": "mujoco"}
+    out |= _frame_check(simulated, turned[3],
+                        None if turned[0] is None else turned[0].eigenvalue)
+    if simulated != "undecided" and turned[3] == "undecided":
+        reason = f"in the turned frame ({TURN:g} degrees) {turned[4]}"
+    elif simulated != turned[3] and reason is None:
+        reason = (f"the two frames differ: {simulated} here, {turned[3]} turned by {TURN:g} "
+                  "degrees")
+    if reason is not None:
+        out |= {"status": "undecided", "stable": False, "agrees": None, "reason": reason}
     pointed = radii[:, 0] == 0
     if pointed.any():
         r = settings.pointed_radius / scale  # the scene's sphere, in the file's unit
@@ -276,6 +295,28 @@ def simulate_spatial(grasp_file, stable: bool | None = None, status: str | None 
             pointed[None, :, None], r, grasp.finger_radii)))
         out |= {"pointed_radius": r, "pointed_verdict": str(verdict.status[0])}
     return out
+
+
+def spatial_status(eigenvalue: float, noise: float, resolution: float,
+                   ) -> tuple[str, str | None]:
+    r"""The simulated status of a slow-mode eigenvalue [1/ms²], and why where undecided.
+
+    ``'stable'`` / ``'unstable'`` where :math:`\pm\lambda` stands above both the
+    resolution and three times the noise; ``'marginal'`` where :math:`|\lambda|` is below
+    the resolution and so is three times the noise (the slowest motion turns by less than
+    the records resolve: neutral as far as they can tell); ``'undecided'`` otherwise, where
+    the noise is too large to tell the sign.
+    """
+    bound = max(resolution, 3.0 * noise)
+    if eigenvalue > bound:
+        return "stable", None
+    if eigenvalue < -bound:
+        return "unstable", None
+    if 3.0 * noise <= resolution:
+        return "marginal", None
+    return "undecided", (f"the eigenvalue {eigenvalue:.3g} 1/ms^2 is within three times its "
+                         f"noise {noise:.2g}, which is above the resolution {resolution:.2g}: "
+                         "the records cannot tell its sign")
 
 
 def _agrees(simulated: str, stable: bool | None, status: str | None) -> bool | None:

@@ -290,6 +290,12 @@ def _simulation_text(report: dict) -> str:
         tips = (f"; pointed tips simulated as spheres of {s['pointed_radius']:g} mm, "
                 f"where the model says {s['pointed_verdict'].upper()}"
                 if "pointed_radius" in s else "")
+        if s.get("status") == "undecided":  # never an agreement or a disagreement
+            found = ("" if s.get("eigenvalue") is None else
+                     f" (slow-mode eigenvalue {s['eigenvalue']:.6g} 1/ms^2, resolution "
+                     f"{s['resolution']:.2g})")
+            return (f"simulation (MuJoCo): could not decide{found}: {s['reason']}{tips}; "
+                    f"{s['steps']} steps, {s['seconds']:.2f} s")
         return simulation_line(s, lambda agree: (
             f"simulation (MuJoCo): slow-mode eigenvalue {s['eigenvalue']:.6g} "
             f"1/ms^2 ({s['status']}: resolution {s['resolution']:.2g}, noise "
