@@ -23,7 +23,7 @@ Contact softness. The contact is a soft constraint: ``solref = (-contact_stiffne
 less the margin, :math:`K = k_c / d^2`) and :math:`R = (1 - d)/d\;\hat A`, where
 :math:`\hat A` is the sum of the two bodies' ``body_invweight0`` (fixed at compile time).
 At rest it is a spring of stiffness :math:`K_c = K d / R = k_c / ((1 - d)\hat A)` [N/mm]
-(about 2.3e4 N/mm here) in series with the finger's; the term in :math:`\ddot q` only adds
+(about 9e4 N/mm here) in series with the finger's; the term in :math:`\ddot q` only adds
 inertia, which does not move a threshold (where :math:`\lambda = 0` the motion is static).
 Left alone, the series pair is softer than the model's :math:`k_n`, by :math:`k_n / K_c`,
 the contacts penetrate by :math:`F_{n0} / K_c` (a sphere tip then acts as one smaller by
@@ -302,8 +302,8 @@ class SpatialSettings:
     object_inertia: tuple = (100.0, 120.0, 140.0)
     centre_of_mass: tuple = (0.0, 0.0, 0.0)
     slider_mass: float = 0.1
-    contact_stiffness: float = 1e3
-    impedance: float = 0.99
+    contact_stiffness: float = 2e3
+    impedance: float = 0.995
     pointed_radius: float = 0.5
     margin_fraction: float = 0.9
     flat_margin: float = 1.0
@@ -835,49 +835,97 @@ class SpatialModel:
         found = slow_mode_from_records(plus, minus, s.steps, s.time_step, order, s.settle,
                                        s.growth_limit, s.decimation)
         if found.grew:
-            return found
+            return self._grown(0.5 * (plus - minus), found, order)
         return self._slowest(0.5 * (plus - minus), found, order)
 
-    def _slowest(self, response, found: SlowMode, order: int) -> SlowMode:
-        r"""The slow mode found, unless the record holds a slower motion it left unpaired.
-
-        The fit pairs only reciprocal poles (:func:`~graspnb.dynamics.identification.
-        slow_mode_poles`): a motion that nothing resists, a drift, gives two real poles
-        about 1 that are not, and the fit would report the next mode instead. So the
-        poles nearer 1 than the pair found are weighed by their amplitudes in the record
-        (least squares on the decimated response): carrying at least ``SLOWER_SHARE`` of
-        the pair's, they are a slower motion. Inside the resolution circle,
-        :math:`|1 - z| < \sqrt{\text{resolution}}\,\Delta t` per sample, it turns by less
-        than a resolved mode: its eigenvalue (from the two nearest poles, with itself as
-        the noise) stands for the slow mode. Outside it, the record is not understood.
-        """
+    def _poles(self, response, order):
+        """The decimated response's poles (record, halves) and their amplitudes in it."""
         s = self.settings
-        every, dt = s.decimation, s.time_step
-        y = _decimated(response[round(s.settle / dt):], every)
-        poles = matrix_pencil_poles_and_halves(y, order)[0]
-        w1, w2 = slow_mode_poles(poles, reciprocal=True)
+        y = _decimated(response[round(s.settle / s.time_step):], s.decimation)
+        if len(y) < 2 * max(100, 3 * order):
+            return None
+        poles, *halves = matrix_pencil_poles_and_halves(y, order)
         V = poles[None, :] ** np.arange(len(y))[:, None]
         c = np.linalg.lstsq(V, y.astype(complex), rcond=None)[0]
         amplitude = np.linalg.norm(c, axis=1) * np.maximum(1.0, np.abs(poles) ** len(y))
-        pair = max(amplitude[np.argmin(np.abs(poles - w1))],
-                   amplitude[np.argmin(np.abs(poles - w2))])
-        slower = np.flatnonzero((np.abs(1.0 - poles) < abs(1.0 - w1))
-                                & (amplitude >= SLOWER_SHARE * pair))
-        if slower.size == 0:
+        return poles, halves, amplitude
+
+    def _diverging(self, z) -> float:
+        """lambda [1/ms²] of a real growing pole z (per block) and its exact reciprocal."""
+        s = self.settings
+        g = abs(complex(z).real) ** (1.0 / s.decimation)
+        return (1.0 - g) * (1.0 - 1.0 / g) / s.time_step**2
+
+    def _grown(self, response, found: SlowMode, order: int) -> SlowMode:
+        """A record cut short by a growing mode: lambda from its strongest growing pole.
+
+        The shared fit takes the growing pole nearest 1, which a fitting artefact just
+        above 1 can be (it reported -2e-5 for -1.55e-3 1/ms^2, measured); the mode that
+        grew past ``growth_limit`` is the one that dominates the record.
+        """
+        fitted = self._poles(response, order) if self.settings.decimation > 1 else None
+        if fitted is None:
             return found
-        nearest = slower[np.argsort(np.abs(1.0 - poles[slower]))]
-        circle = math.sqrt(self.resolution) * dt * every
-        z = poles[nearest]
-        if nearest.size < 2 or not np.all(np.abs(1.0 - z[:2]) < circle):
-            raise RecordTooShort(
-                f"the record holds a motion slower than the slow mode's pair (poles "
-                f"{', '.join(f'{v:.6g}' for v in z[:2])} per {every} steps, "
-                f"{amplitude[nearest[0]] / pair:.3g} times its amplitude) that is not a "
-                "conservative pair and turns faster than the resolution: the fit cannot "
-                "resolve it")
-        a, b = (complex(v) ** (1.0 / every) for v in z[:2])
-        value = pair_eigenvalue(a, b, dt)
-        return SlowMode(value, abs(value), found.steps, False)
+        poles, _, amplitude = fitted
+        growing = np.flatnonzero((np.abs(poles.imag) <= 1e-9 * np.abs(poles))
+                                 & (poles.real > 1.0))
+        if growing.size == 0:
+            return found
+        strongest = poles[growing[np.argmax(amplitude[growing])]]
+        return SlowMode(self._diverging(strongest), 0.0, found.steps, True)
+
+    def _slowest(self, response, found: SlowMode, order: int) -> SlowMode:
+        r"""The slow mode found, checked against the record, and a diverging one refined.
+
+        A slower motion left unpaired. The fit pairs only reciprocal poles
+        (:func:`~graspnb.dynamics.identification.slow_mode_poles`): a motion that nothing
+        resists, a drift, gives two real poles about 1 that are not, and the fit would
+        report the next mode instead. So the poles at most half as far from 1 as the pair
+        found (a quarter of its :math:`\lambda`) are weighed by their amplitudes in the
+        record (least squares on the decimated response): carrying at least
+        ``SLOWER_SHARE`` of the pair's, they are a slower motion. Inside the resolution
+        circle, :math:`|1 - z| < \sqrt{\text{resolution}}\,\Delta t` per sample, it
+        turns by less than a resolved mode: its eigenvalue (from the two nearest poles,
+        with itself as the noise) stands for the slow mode. Outside it, the record is not
+        understood (RecordTooShort).
+
+        A diverging slow mode. Its poles are real, :math:`z` and :math:`1/z` exactly (the
+        scene is conservative and the step symplectic), but the decaying one fades from
+        the record: :math:`\lambda = (1 - z)(1 - 1/z)/\Delta t^2` from the growing one
+        alone, in the record and in each half (its noise), is ten times steadier than
+        from the pair.
+        """
+        s = self.settings
+        every, dt = s.decimation, s.time_step
+        poles, halves, amplitude = self._poles(response, order)
+        w1, w2 = slow_mode_poles(poles, reciprocal=True)
+        own = [int(np.argmin(np.abs(poles - w))) for w in (w1, w2)]
+        pair = float(np.max(amplitude[own]))
+        # Slower by at least a factor 4 in lambda: a mode about as slow is a neighbour.
+        slower = np.flatnonzero((np.abs(1.0 - poles) < 0.5 * abs(1.0 - w1))
+                                & (amplitude >= SLOWER_SHARE * pair))
+        slower = slower[~np.isin(slower, own)]
+        if slower.size:
+            nearest = slower[np.argsort(np.abs(1.0 - poles[slower]))]
+            circle = math.sqrt(self.resolution) * dt * every
+            z = poles[nearest]
+            if nearest.size < 2 or not np.all(np.abs(1.0 - z[:2]) < circle):
+                raise RecordTooShort(
+                    f"the record holds a motion slower than the slow mode's pair (poles "
+                    f"{', '.join(f'{v:.6g}' for v in z[:2])} per {every} steps, "
+                    f"{amplitude[nearest[0]] / pair:.3g} times its amplitude) that is not a "
+                    "conservative pair and turns faster than the resolution: the fit cannot "
+                    "resolve it")
+            a, b = (complex(v) ** (1.0 / every) for v in z[:2])
+            value = pair_eigenvalue(a, b, dt)
+            return SlowMode(value, abs(value), found.steps, False)
+        if abs(w1.imag) > 1e-9 * abs(w1):
+            return found
+        grow = w1 if abs(w1) > abs(w2) else w2
+        value = self._diverging(grow)
+        noise = max(abs(value - self._diverging(h[np.argmin(np.abs(h - grow))]))
+                    for h in halves)
+        return SlowMode(value, noise, found.steps, False)
 
     def slow_mode_eigenvalue(self) -> tuple[float, int]:
         r""":math:`\lambda` [1/ms²] of the slowest mode, and the steps simulated."""

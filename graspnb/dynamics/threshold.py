@@ -207,9 +207,9 @@ def resolved_threshold(make_model: Callable[[float], Model], bracket, resolution
     poles and may report the next mode instead (a silent error). So each new point is
     placed beside the secant's root, where the predicted :math:`|\lambda|` is twice
     ``resolution``, on the side that shrinks the bracket most; once the bracket's
-    ends are that close, r* is the zero of the parabola through them and the nearest
-    other point. An eigenvalue
-    outside the range of the bracket's ends (:math:`\lambda(r)` is monotonic there) is
+    ends are that close, r* is the zero of the cubic through them and the two nearest
+    other points. An eigenvalue well outside the range of the bracket's ends
+    (:math:`\lambda(r)` is monotonic there, or flat where another mode is the slowest) is
     a misidentified mode and is refused. Without a bracket, see :func:`scanned_threshold`.
 
     Parameters
@@ -228,10 +228,10 @@ def resolved_threshold(make_model: Callable[[float], Model], bracket, resolution
     Returns
     -------
     SimulatedThreshold
-        ``r_star``: the zero of the parabola through the last bracket's ends and the
-        nearest other point (of the straight line if there is none). ``uncertainty``
-        [mm]: the larger of the ends' noise over the slope and the distance between
-        the parabola's zero and the line's (the curvature of :math:`\lambda(r)`).
+        ``r_star``: the zero of the cubic through the last bracket's ends and the two
+        nearest other points (the parabola's through one, the straight line's if there
+        is none). ``uncertainty`` [mm]: the larger of the ends' noise over the slope and
+        how far the last point moved the zero (from the parabola's to the cubic's).
 
     Raises
     ------
@@ -309,7 +309,10 @@ def _refine(lam, low, high, resolution, max_evaluations, max_uncertainty,
         r = min(max(r, lo + 0.25 * offset), hi - 0.25 * offset)
         evaluations += 1
         f, noise = lam(r)
-        if not min(f_lo, f_hi) < f < max(f_lo, f_hi):
+        # The smallest eigenvalue may stay flat beyond an end (another mode is the slowest
+        # there): only a value well outside the ends' range is another mode taken for it.
+        slack = max(3.0 * noise, 1e-2 * abs(f_hi - f_lo))
+        if not min(f_lo, f_hi) - slack < f < max(f_lo, f_hi) + slack:
             raise RecordTooShort(
                 f"at r = {r:.8g} mm the eigenvalue {f:.4g} 1/ms^2 is outside the range of the "
                 f"bracket's ends ({f_lo:.4g}, {f_hi:.4g}): the fit took another mode for the "
@@ -319,25 +322,35 @@ def _refine(lam, low, high, resolution, max_evaluations, max_uncertainty,
         else:
             hi, f_hi, n_hi = r, f, noise
     line = lo - f_lo * (hi - lo) / (f_hi - f_lo)
+    others = sorted(((r, f) for r, f, _ in lam.history if r not in (lo, hi)
+                     and math.isfinite(f)), key=lambda p: abs(p[0] - line))
     # lambda(r) is curved across the last bracket (its ends stand 2 x resolution off zero):
-    # r* is the root of the parabola through its ends and the nearest other point.
-    others = [(r, f) for r, f, _ in lam.history if r not in (lo, hi) and math.isfinite(f)]
+    # r* is the zero of the cubic through its ends and the two nearest other points (the
+    # parabola through one, the line), uncertain by what the last term moved it.
     r_star, curvature = line, 0.0
-    if others:
-        third = min(others, key=lambda p: abs(p[0] - line))
-        points = np.array([(lo, f_lo), (hi, f_hi), third])
-        roots = np.roots(np.polyfit(points[:, 0] - line, points[:, 1], 2))
-        roots = line + roots[np.isreal(roots)].real
-        inside = roots[(roots > lo) & (roots < hi)]
-        if inside.size:
-            r_star = float(inside[np.argmin(np.abs(inside - line))])
-            curvature = abs(r_star - line)  # a bound on what the curvature moved
+    lower = line
+    for k in (1, 2):
+        if len(others) < k:
+            break
+        root = _root([(lo, f_lo), (hi, f_hi), *others[:k]], lo, hi, line)
+        if root is None:
+            break
+        r_star, curvature, lower = root, abs(root - lower), root
     uncertainty = max(max(n_lo, n_hi) / abs(slope), curvature)
     if not uncertainty <= max_uncertainty:
         raise RecordTooShort(f"r* = {r_star:.10g} mm is uncertain by {uncertainty:.2g} mm, more "
                              f"than max_uncertainty = {max_uncertainty:g} mm")
     return SimulatedThreshold(float(r_star), relation, float(uncertainty), lam.steps,
                               time.perf_counter() - lam.start, lam.history)
+
+
+def _root(points, lo, hi, near):
+    """The zero in (lo, hi) nearest ``near`` of the polynomial through ``points``, or None."""
+    points = np.array(points)
+    roots = np.roots(np.polyfit(points[:, 0] - near, points[:, 1], len(points) - 1))
+    roots = near + roots[np.isreal(roots)].real
+    inside = roots[(roots > lo) & (roots < hi)]
+    return float(inside[np.argmin(np.abs(inside - near))]) if inside.size else None
 
 
 class SeveralThresholds(SimulationError, NoAnswer):

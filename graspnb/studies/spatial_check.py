@@ -9,8 +9,11 @@ puts the two next to each other:
   object about O, plus each sprung slider, which follows its contact's compression);
 - :func:`model_threshold`: where the verdict changes along a one-parameter family of
   spatial grasps, by the one search (:func:`graspnb.model.search.search`);
-- :func:`compare_threshold`: the MuJoCo threshold from simulated motion alone
-  (:func:`graspnb.dynamics.threshold.resolved_threshold`) beside the model's.
+- :func:`compare_threshold`: the MuJoCo threshold from simulated motion alone, found
+  blind (:func:`graspnb.dynamics.threshold.scanned_threshold` over a range from the
+  geometry), beside the model's;
+- :func:`families`: the one-parameter families the tests, the benchmark and chapter 10
+  check.
 
 Units: mm, g, ms, N.
 """
@@ -22,11 +25,12 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from ..dynamics.spatial import SpatialModel, SpatialSettings, inertia_tensor
-from ..dynamics.threshold import SimulatedThreshold, resolved_threshold
+from ..dynamics.spatial import Ellipsoid, SpatialModel, SpatialSettings, inertia_tensor
+from ..dynamics.threshold import SimulatedThreshold, scanned_threshold
 from ..model.search import Evaluation, NoSingleChange, search
 from ..model.spatial import SpatialGraspArray
 from ..model.stability import assess_many
+from . import ellipsoids
 
 _FIELDS = ("position", "direction", "finger_radii", "object_radii", "stiffness", "preload",
            "finger_axis", "object_axis")
@@ -108,18 +112,160 @@ class Comparison:
     error: float
 
 
-def compare_threshold(make_grasp, shape, bracket, model_bracket,
-                      settings: SpatialSettings | None = None) -> Comparison:
-    """MuJoCo's threshold in ``bracket`` beside the model's (searched in ``model_bracket``).
+def compare_threshold(make, grid, model_bracket, settings: SpatialSettings | None = None,
+                      ) -> Comparison:
+    """MuJoCo's threshold found blind over ``grid``, then the model's (in ``model_bracket``).
 
-    ``bracket`` must hold only the one change and lie where the slow mode is the one
-    that changes sign (see :func:`graspnb.dynamics.threshold.resolved_threshold`).
+    The simulation answers first (:func:`graspnb.dynamics.threshold.scanned_threshold`:
+    a scan over ``grid``, a range from the geometry alone, then the closing of the
+    bracket it finds); the model is searched afterwards, and only to compare.
+
+    Parameters
+    ----------
+    make : callable
+        ``r -> (grasp, shape)``: a :class:`~graspnb.model.spatial.SpatialGraspArray` of
+        one grasp and its :class:`~graspnb.dynamics.spatial.Ellipsoid` or ``Box``.
+    grid : array_like
+        The scan (increasing).
+    model_bracket : (float, float)
+        Holds the model's one change (:func:`model_threshold`).
+    settings : SpatialSettings, optional
     """
     settings = SpatialSettings() if settings is None else settings
-    model = model_threshold(make_grasp, model_bracket).value
+    found = scanned_threshold(lambda r: SpatialModel(*make(r), settings), grid)
+    model = model_threshold(lambda r: make(r)[0], model_bracket).value
+    return Comparison(found, model, found.r_star - model)
+
+
+# --- the families of the MuJoCo check: grasps, and where to scan them -------------------
+
+#: The axis grasps' preloads [N]: +a, -a, +b, -b, +c, -c (pairs balance).
+AXIS_PRELOAD = (1.0, 1.0, 1.5, 1.5, 1.5, 1.5)
+#: Unequal finger springs [N/mm], in the order of the contacts.
+UNEQUAL_SPRINGS = (10.0, 40.0, 20.0, 30.0, 15.0, 25.0)
+
+
+def axis_pair_grasp(r, semi_axes=(20.0, 15.0, 12.0), pair=0, others=50.0, springs=20.0,
+                    preload=AXIS_PRELOAD):
+    """Six sphere tips at an ellipsoid's axis ends; the pair on axis ``pair`` of radius r.
+
+    Returns ``(grasp, shape)``: a :class:`~graspnb.model.spatial.SpatialGraspArray` of one
+    grasp and its :class:`~graspnb.dynamics.spatial.Ellipsoid` (axes along frame O's).
+    """
+    semi = np.asarray(semi_axes, dtype=float)
+    points, _ = ellipsoids.axis_grasp(semi)
+    radii = np.full(6, float(others))
+    radii[2 * pair:2 * pair + 2] = r
+    grasp = ellipsoids.ellipsoid_grasp(semi[None], np.eye(3)[None], np.zeros((1, 3)),
+                                       points[None], radii[None],
+                                       np.broadcast_to(np.asarray(springs, float), (6,))[None],
+                                       np.asarray(preload, dtype=float)[None])
+    return grasp, Ellipsoid(tuple(semi))
+
+
+def antipodal_grasp_family(seed: int, semi_axes=(20.0, 15.0, 12.0), springs=UNEQUAL_SPRINGS,
+                           preload: float = 2.0):
+    """``r -> (grasp, shape)``: a random balanced grasp of a turned ellipsoid, every tip r.
+
+    Three antipodal pairs (:func:`graspnb.studies.ellipsoids.antipodal_pairs`) of the
+    ellipsoid turned by a random rotation, both drawn from ``numpy.random.default_rng(seed)``
+    (the first grasp found); preloads ``preload`` times the balanced weights [N]. The
+    contacts lie off the axes, so their normals miss the centre and the springs enter the
+    threshold.
+    """
+    rng = np.random.default_rng(seed)
+    semi = np.asarray(semi_axes, dtype=float)
+    for _ in range(100):
+        Q, R = np.linalg.qr(rng.normal(size=(3, 3)))
+        Q = Q * np.sign(np.diag(R))
+        if np.linalg.det(Q) < 0:
+            Q[:, 0] *= -1.0
+        keep, points, weights = ellipsoids.antipodal_pairs(rng, semi[None], Q[None])
+        if keep.size:
+            break
+    else:  # pragma: no cover
+        raise RuntimeError(f"no antipodal grasp found from seed {seed}")
+    shape = Ellipsoid(tuple(semi), Q)
 
     def make(r):
-        return SpatialModel(make_grasp(r), shape, settings)
+        grasp = ellipsoids.ellipsoid_grasp(semi[None], Q[None], np.zeros((1, 3)), points,
+                                           np.full((1, 6), float(r)),
+                                           np.asarray(springs, dtype=float)[None],
+                                           preload * weights)
+        return grasp, shape
 
-    found = resolved_threshold(make, bracket, make(bracket[0]).resolution)
-    return Comparison(found, model, found.r_star - model)
+    return make
+
+
+def radius_grid(size: float, points: int = 13) -> np.ndarray:
+    """A scan of tip radii from the object's size alone: ``size / 50`` to ``5 size``, log."""
+    return np.geomspace(size / 50.0, 5.0 * size, points)
+
+
+@dataclass(frozen=True)
+class Family:
+    """A one-parameter family of spatial grasps for the MuJoCo check.
+
+    Attributes
+    ----------
+    make : callable
+        ``r -> (grasp, shape)``.
+    grid : numpy.ndarray
+        Where the simulation scans (from the geometry alone, never from r*).
+    model_bracket : (float, float)
+        Where the model's one change is searched (afterwards).
+    settings : SpatialSettings
+    relation : {'>', '<'}
+        The model's: stable for ``r <relation> r*``.
+    unequal_springs : bool
+    """
+
+    make: Callable
+    grid: np.ndarray
+    model_bracket: tuple
+    settings: SpatialSettings = SpatialSettings()
+    relation: str = ">"
+    unequal_springs: bool = False
+
+
+#: Records of 320 ms (resolution 2.5e-5 1/ms^2): a second rotation lies near the slow one.
+LONG_RECORDS = SpatialSettings(steps=16000)
+
+
+def families() -> dict:
+    """The families of the MuJoCo check (tests, benchmark, chapter 10), by name.
+
+    Tip radii are scanned over :func:`radius_grid` of the largest semi-axis; the long
+    semi-axis a over 1.02 to 3 times the middle one (a > b keeps it the long one).
+    """
+    semi = (20.0, 15.0, 12.0)
+    grid = radius_grid(20.0)
+    return {
+        "long pair of (20, 15, 12)": Family(lambda r: axis_pair_grasp(r), grid, (0.5, 49.0)),
+        "long pair of (25, 12, 10)": Family(
+            lambda r: axis_pair_grasp(r, (25.0, 12.0, 10.0)), radius_grid(25.0), (0.5, 49.0)),
+        "middle pair of (20, 15, 12)": Family(lambda r: axis_pair_grasp(r, pair=1), grid,
+                                              (0.5, 49.0)),
+        "short pair of (20, 15, 12)": Family(lambda r: axis_pair_grasp(r, pair=2), grid,
+                                             (0.5, 49.0)),
+        "long pair, preloads 0.7 and 1 N": Family(
+            lambda r: axis_pair_grasp(r, preload=(0.7, 0.7, 1.0, 1.0, 1.0, 1.0)), grid,
+            (0.5, 49.0), LONG_RECORDS),
+        "long semi-axis, tips 8 mm": Family(
+            lambda a: axis_pair_grasp(8.0, (a, 15.0, 12.0)), np.geomspace(15.3, 45.0, 13),
+            (16.0, 30.0), LONG_RECORDS, "<"),
+        "long pair, unequal springs": Family(
+            lambda r: axis_pair_grasp(r, springs=UNEQUAL_SPRINGS), grid, (0.5, 49.0),
+            unequal_springs=True),
+        # Contacts off the axes: r* moves with the springs (equal ones at 20 N/mm: 9.320,
+        # 32.94, 54.82 and 14.83 mm).
+        "turned (20, 15, 12), seed 21, unequal springs": Family(
+            antipodal_grasp_family(21, semi), grid, (2.0, 40.0), unequal_springs=True),
+        "turned (20, 15, 12), seed 14, unequal springs": Family(
+            antipodal_grasp_family(14, semi), grid, (5.0, 60.0), unequal_springs=True),
+        "turned (20, 15, 12), seed 5, unequal springs": Family(
+            antipodal_grasp_family(5, semi), grid, (20.0, 100.0), unequal_springs=True),
+        "turned (40, 30, 20), seed 0, unequal springs": Family(
+            antipodal_grasp_family(0, (40.0, 30.0, 20.0)), radius_grid(40.0), (4.0, 60.0),
+            unequal_springs=True),
+    }

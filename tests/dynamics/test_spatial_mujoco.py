@@ -1,11 +1,16 @@
-"""The MuJoCo check of spatial grasps against the model's K_tot (the comparison lives here)."""
+"""The MuJoCo check of spatial grasps against the model's K_tot (the comparison lives here).
+
+Every threshold is found blind (``scanned_threshold`` over a range from the geometry); the
+model's r* is computed only afterwards, to compare.
+"""
 
 import dataclasses
 
+import mujoco
 import numpy as np
 import pytest
 
-from graspnb.dynamics.base import RunTooLong, StepTooLarge
+from graspnb.dynamics.base import RecordTooShort, RunTooLong, StepTooLarge
 from graspnb.dynamics.spatial import (
     Box,
     Ellipsoid,
@@ -13,61 +18,99 @@ from graspnb.dynamics.spatial import (
     SpatialSettings,
     scene_xml,
 )
-from graspnb.dynamics.threshold import resolved_threshold, simulated_threshold
-from graspnb.studies import ellipsoids
-from graspnb.studies.spatial_check import mass_matrix, model_eigenvalue
+from graspnb.dynamics.threshold import resolved_threshold, scanned_threshold, simulated_threshold
+from graspnb.studies import ellipsoids, spatial_check
+from graspnb.studies.spatial_check import (
+    UNEQUAL_SPRINGS,
+    antipodal_grasp_family,
+    axis_pair_grasp,
+    compare_threshold,
+    mass_matrix,
+    model_eigenvalue,
+)
 
 SEMI = (20.0, 15.0, 12.0)
 PRELOAD = (1.0, 1.0, 1.5, 1.5, 1.5, 1.5)
 SETTINGS = SpatialSettings()
+FAMILIES = spatial_check.families()
 
 
 def axis_grasp(r, semi=SEMI, others=50.0, k=20.0, preload=PRELOAD):
     """Six sphere tips at the axis ends; the pair on the long axis has radius r [mm]."""
-    semi = np.asarray(semi, dtype=float)
-    points, _ = ellipsoids.axis_grasp(semi)
-    radii = np.array([r, r] + [others] * 4)
-    grasp = ellipsoids.ellipsoid_grasp(semi[None], np.eye(3)[None], np.zeros((1, 3)),
-                                       points[None], radii[None], np.full((1, 6), k),
-                                       np.asarray(preload, dtype=float)[None])
-    return grasp, Ellipsoid(tuple(semi))
-
-
-def pair_grasp(r, semi=SEMI, pair=0, others=50.0, k=20.0, preload=PRELOAD):
-    """Six sphere tips at the axis ends; the pair on axis ``pair`` has radius r [mm]."""
-    semi = np.asarray(semi, dtype=float)
-    points, _ = ellipsoids.axis_grasp(semi)
-    radii = np.full(6, others)
-    radii[2 * pair:2 * pair + 2] = r
-    grasp = ellipsoids.ellipsoid_grasp(semi[None], np.eye(3)[None], np.zeros((1, 3)),
-                                       points[None], radii[None], np.full((1, 6), k),
-                                       np.asarray(preload, dtype=float)[None])
-    return grasp, Ellipsoid(tuple(semi))
-
-
-def model_threshold(make, lo, hi):
-    """Bisection on the sign of K_tot's smallest eigenvalue."""
-    f_lo = np.linalg.eigvalsh(make(lo)[0].stiffness_matrices()[0])[0]
-    for _ in range(60):
-        mid = 0.5 * (lo + hi)
-        f = np.linalg.eigvalsh(make(mid)[0].stiffness_matrices()[0])[0]
-        if np.sign(f) == np.sign(f_lo):
-            lo, f_lo = mid, f
-        else:
-            hi = mid
-    return 0.5 * (lo + hi)
+    return axis_pair_grasp(r, semi, 0, others, k, preload)
 
 
 def test_rest_pose_is_an_equilibrium():
-    """The soft contacts carry the preloads at a rest pose a softness away from the model's."""
+    """Compensated, the scene rests at qpos 0: the object where the model has it."""
     model = SpatialModel(*axis_grasp(12.0))
     qpos, residual = model.equilibrium()
-    assert residual < 1e-8  # N, N mm
-    assert np.abs(qpos[:3]).max() < 1e-9  # mm: the object stays where the model has it
-    # Each slider moved in by the contacts' penetration, about (1 - d) a0 / (d k) = 1e-4 mm.
-    assert np.all(np.abs(qpos[7:]) < 1e-3)
+    assert residual < 1e-10  # N, N mm
+    assert np.abs(qpos[:3]).max() < 1e-12 and np.abs(qpos[7:]).max() < 1e-12  # mm
     drift = np.abs(model.record(0.0)).max()
-    assert drift < 1e-6  # mm over 160 ms, unkicked
+    assert drift < 1e-7  # mm over 160 ms, unkicked
+
+
+def _rest_forces(model):
+    data = mujoco.MjData(model.model)
+    data.qpos[:] = model.equilibrium()[0]
+    mujoco.mj_forward(model.model, data)
+    return data
+
+
+def test_the_contact_is_a_spring_in_series_and_is_compensated():
+    """K_c = k_c / ((1 - d)(object's + slider's invweight0)), read from MuJoCo's rows; the
+    finger spring is k_f = 1/(1/k_n - 1/K_c), and at rest every contact carries F_n0."""
+    grasp, shape = axis_grasp(12.0, k=np.array(UNEQUAL_SPRINGS))
+    model = SpatialModel(grasp, shape)
+    m, s = model.model, SETTINGS
+    weights = m.body_invweight0[1, 0] + m.body_invweight0[2:, 0]  # object + each slider
+    np.testing.assert_allclose(model.contact_stiffness, s.contact_stiffness / (
+        (1.0 - s.impedance) * weights), rtol=1e-12)
+    np.testing.assert_allclose(weights, 1.0 / s.object_mass + 1.0 / (3.0 * s.slider_mass))
+    k_f = m.jnt_stiffness[1:]
+    np.testing.assert_allclose(1.0 / k_f + 1.0 / model.contact_stiffness,
+                               1.0 / grasp.stiffness[0], rtol=1e-12)
+    data = _rest_forces(model)
+    np.testing.assert_allclose(data.efc_force, grasp.preload[0], rtol=1e-10)
+    # The bare springs (the scene before): every preload falls by about k_n / K_c, unequally.
+    bare = SpatialModel(grasp, shape, dataclasses.replace(SETTINGS, compensate=False))
+    deficit = 1.0 - _rest_forces(bare).efc_force / grasp.preload[0]
+    ratio = grasp.stiffness[0] / model.contact_stiffness
+    assert np.all((deficit > 0.5 * ratio.min()) & (deficit < 1.5 * ratio.max()))
+
+
+def test_a_spring_too_stiff_for_its_contact_is_refused():
+    grasp, shape = axis_grasp(12.0, k=3e4)
+    with pytest.raises(ValueError, match="too stiff for the contact's own stiffness"):
+        SpatialModel(grasp, shape, dataclasses.replace(SETTINGS, contact_stiffness=500.0))
+
+
+def _contact_errors(model, grasp):
+    """Each contact's penetration and normal at rest against the design's [mm, 1]."""
+    data = _rest_forces(model)
+    names = [[mujoco.mj_id2name(model.model, mujoco.mjtObj.mjOBJ_GEOM, int(g))
+              for g in c.geom] for c in data.contact[:data.ncon]]
+    depth, normal = [], []
+    for c, pair, row in zip(data.contact[:data.ncon], names, range(data.ncon), strict=True):
+        i = int(next(n for n in pair if n.startswith("tip"))[3:])
+        depth.append(abs(data.efc_pos[row] - data.efc_margin[row]
+                         + grasp.preload[0, i] / model.contact_stiffness[i]))
+        n = grasp.direction[0, i]
+        normal.append(np.linalg.norm(c.frame[:3] * np.sign(c.frame[:3] @ n) - n))
+    return max(depth), max(normal)
+
+
+def test_patches_make_the_collider_exact_off_the_axes():
+    """libccd measures the penetration along the line between the geoms' centres: off the
+    ellipsoid's axes that line is not the normal, and its depth is off by ~5 % of the rest
+    penetration (the normal by 1e-7); on each contact's osculating patch it is exact."""
+    grasp, shape = antipodal_grasp_family(21)(9.0)
+    depth, normal = _contact_errors(SpatialModel(grasp, shape), grasp)
+    assert depth < 1e-12 and normal < 1e-12
+    whole = SpatialModel(grasp, shape, dataclasses.replace(SETTINGS, patches=False))
+    depth, normal = _contact_errors(whole, grasp)
+    assert depth > 1e-3 * float(np.min(grasp.preload[0] / whole.contact_stiffness))
+    assert normal > 1e-9
 
 
 @pytest.mark.parametrize("changes, tolerance", [
@@ -93,81 +136,83 @@ def test_the_sign_of_the_slow_mode_follows_the_model():
     assert SpatialModel(grasp, shape).slow_mode_estimate().eigenvalue < 0
 
 
-def mujoco_threshold(make, bracket, settings=SETTINGS, relation=">"):
-    found = resolved_threshold(lambda r: SpatialModel(*make(r), settings), bracket,
-                               SpatialModel(*make(bracket[0]), settings).resolution)
-    assert found.relation == relation
-    return found
+def test_a_diverging_slow_mode_is_measured_from_its_growing_pole():
+    """Just below r*: lambda < 0 as close to the model's as a stable one, and steady.
+
+    From the growing pole and its exact reciprocal (the decaying one fades from the
+    record), the record's and its halves' agree within 5e-3 of lambda.
+    """
+    grasp, shape = axis_grasp(7.62)
+    found = SpatialModel(grasp, shape).slow_mode_estimate()
+    expected = model_eigenvalue(grasp, SETTINGS)
+    assert expected < 0 and not found.grew
+    assert abs(found.eigenvalue / expected - 1.0) < 2e-3
+    assert found.noise < 5e-3 * abs(expected)
 
 
-# r* of the long-axis pair's tip radius [mm]: measured within 5e-6 of the model's
-# (7.683748 vs 7.683721 for the first, from the line between the last bracket's ends);
-# with MuJoCo's native collider it was -0.95 % and moved with the masses (its contact
-# normal is off by ~1e-8 whatever the pose).
-GRASPS = {
-    "long pair of (20, 15, 12)": (lambda r: pair_grasp(r), (7.0, 8.0)),
-    "long pair of (25, 12, 10)": (lambda r: pair_grasp(r, (25.0, 12.0, 10.0)), (16.0, 17.6)),
-    "long pair of (18, 14, 11)": (lambda r: pair_grasp(r, (18.0, 14.0, 11.0)), None),
-    "long pair of (22, 16, 10)": (lambda r: pair_grasp(r, (22.0, 16.0, 10.0)), None),
-    "long pair, others 80 mm": (lambda r: pair_grasp(r, others=80.0), None),
-}
-LONG_RECORDS = dataclasses.replace(SETTINGS, steps=16000)
-#: Thresholds of other kinds: (make, model bisection bracket, placement factors around the
-#: model's r* (only to place the bracket), settings, relation). Measured errors in the
-#: report of the test's print; the line between the last bracket's ends was off by up to
-#: 9e-5 for the middle and short pairs (lambda(r) curved), the parabola by ~1e-6.
-OTHER_KINDS = {
-    # The middle and short axes' pairs: their radius, the long pair at 50 mm.
-    "middle pair's radius": (lambda r: pair_grasp(r, pair=1), (0.5, 49.0), (0.92, 1.04),
-                             SETTINGS, ">"),
-    "short pair's radius": (lambda r: pair_grasp(r, pair=2), (0.5, 49.0), (0.92, 1.04),
-                            SETTINGS, ">"),
-    # Unequal preloads: the long pair's 0.7 N against 1 N. A rotation at 0.004 1/ms^2 lies
-    # next to the slow one: 160 ms records took it for the slow mode at 9.29 mm, 320 ms
-    # records (resolution 2.5e-5) separate them.
-    "long pair's radius, preloads 0.7 and 1 N": (
-        lambda r: pair_grasp(r, preload=(0.7, 0.7, 1.0, 1.0, 1.0, 1.0)), (0.5, 49.0),
-        (0.92, 1.04), LONG_RECORDS, ">"),
-    # The long semi-axis a [mm] with the long pair's tips at 8 mm: stable for a < a*. Below
-    # a* - 0.25 mm another rotation (0.0059 1/ms^2) is the slowest: a narrow bracket, and
-    # long records (with the default ones a change of 1e-14 mm in a* made the fit take
-    # the other mode at one point).
-    "long semi-axis, tips 8 mm": (lambda a: pair_grasp(8.0, (a, 15.0, 12.0)), (16.0, 30.0),
-                                  (0.99, 1.01), LONG_RECORDS, "<"),
-}
+def four_flat_grasp(semi=(40.0, 30.0, 20.0)):
+    """Four flat fingers at the ends of the two short axes: nothing resists a slide along a."""
+    semi = np.asarray(semi)
+    points, _ = ellipsoids.axis_grasp(semi)
+    grasp = ellipsoids.ellipsoid_grasp(semi[None], np.eye(3)[None], np.zeros((1, 3)),
+                                       points[None, 2:], np.full((1, 4), np.inf),
+                                       np.full((1, 4), 30.0), np.full((1, 4), 3.0))
+    return grasp, Ellipsoid(tuple(semi))
 
 
-def _bracket(make, bracket):
-    if bracket is not None:
-        return bracket
-    r = model_threshold(make, 0.5, 49.0)  # only to place a bracket around it
-    return (0.92 * r, 1.04 * r)
+def test_a_neutral_slide_is_not_taken_for_the_next_mode():
+    """The slide's drift gives two real poles about 1 that are no reciprocal pair; the fit
+    alone took the next mode (0.163 1/ms^2). It is slower than the records resolve."""
+    grasp, shape = four_flat_grasp()
+    s = dataclasses.replace(SETTINGS, object_inertia=(5000.0, 4000.0, 3000.0))
+    assert abs(model_eigenvalue(grasp, s)) < 1e-12
+    model = SpatialModel(grasp, shape, s)
+    found = model.slow_mode_estimate()
+    assert abs(found.eigenvalue) < model.resolution and 3 * found.noise <= model.resolution
 
 
-@pytest.mark.slow
-@pytest.mark.parametrize("name", list(GRASPS))
-def test_threshold_of_a_pair_tip_radius(name):
-    make, bracket = GRASPS[name]
-    expected = model_threshold(make, 0.5, 49.0)
-    found = mujoco_threshold(make, _bracket(make, bracket))
-    print(f"{name}: MuJoCo {found.r_star:.7f} model {expected:.7f} mm, "
-          f"{found.r_star / expected - 1:+.2e}, {found.seconds:.1f} s")
-    assert abs(found.r_star / expected - 1.0) < 1e-4
-    assert found.uncertainty < 1e-3 * expected
+def test_a_slower_motion_outside_the_resolution_is_not_resolved(monkeypatch):
+    """The same drift, with records so long that it turns faster than their resolution."""
+    import graspnb.dynamics.spatial as spatial
+
+    grasp, shape = four_flat_grasp()
+    s = dataclasses.replace(SETTINGS, object_inertia=(5000.0, 4000.0, 3000.0))
+    model = SpatialModel(grasp, shape, s)
+    monkeypatch.setattr(spatial.SpatialModel, "resolution", property(lambda self: 1e-12))
+    with pytest.raises(RecordTooShort, match="slower than the slow mode's pair"):
+        model.slow_mode_estimate()
+
+
+def _simulated(name, settings=None):
+    family = FAMILIES[name]
+    found = compare_threshold(family.make, family.grid, family.model_bracket,
+                              family.settings if settings is None else settings)
+    simulated = found.simulated
+    print(f"{name}: MuJoCo {simulated.r_star:.7f} (+- {simulated.uncertainty:.1e}) model "
+          f"{found.model:.7f} mm, {found.error / found.model:+.2e}, scan bracket "
+          f"{simulated.bracket}, {len(simulated.evaluations)} evaluations, "
+          f"{simulated.seconds:.1f} s")
+    return family, found
 
 
 @pytest.mark.slow
-@pytest.mark.parametrize("name", list(OTHER_KINDS))
-def test_threshold_of_other_kinds(name):
-    """Other pairs, unequal preloads, a semi-axis: MuJoCo's r* against the model's."""
-    make, model_bracket, (lo, hi), settings, relation = OTHER_KINDS[name]
-    expected = model_threshold(make, *model_bracket)
-    found = mujoco_threshold(make, (lo * expected, hi * expected), settings, relation)
-    print(f"{name}: MuJoCo {found.r_star:.7f} model {expected:.7f} mm, "
-          f"{found.r_star / expected - 1:+.2e} (+- {found.uncertainty:.1e} mm), "
-          f"{found.seconds:.1f} s")
-    assert abs(found.r_star / expected - 1.0) < 2e-5
-    assert found.uncertainty < 1e-3 * expected
+@pytest.mark.parametrize("name", list(FAMILIES))
+def test_threshold_found_blind_is_the_models(name):
+    """Blind (a scan over the geometry's range, then the closing): within 1e-5 of the model.
+
+    Among them four with unequal springs, three of them off the axes, where the springs
+    move r* (the bare springs were off by up to 1 %; benchmarks/RESULTS.md).
+    """
+    family, found = _simulated(name)
+    assert found.simulated.relation == family.relation
+    assert abs(found.error) < 1e-5 * found.model
+    assert found.simulated.uncertainty < 1e-4 * found.model
+
+
+def test_the_families_have_unequal_springs_off_the_axes():
+    unequal = [name for name, f in FAMILIES.items() if f.unequal_springs]
+    assert len(FAMILIES) >= 8 and len(unequal) >= 4
+    assert sum("turned" in name for name in unequal) >= 3
 
 
 @pytest.mark.slow
@@ -179,11 +224,9 @@ def test_threshold_of_other_kinds(name):
 ])
 def test_threshold_does_not_depend_on_masses_or_step(changes):
     """The threshold is static: the masses, centre of mass and step must not move it."""
-    expected = model_threshold(pair_grasp, 2.0, 20.0)
-    found = mujoco_threshold(pair_grasp, (7.0, 8.0), dataclasses.replace(SETTINGS, **changes))
-    print(f"{changes}: MuJoCo {found.r_star:.6f} model {expected:.6f} mm, "
-          f"{found.r_star / expected - 1:+.2e}")
-    assert abs(found.r_star / expected - 1.0) < 1e-4
+    name = "turned (20, 15, 12), seed 21, unequal springs"
+    _, found = _simulated(name, dataclasses.replace(FAMILIES[name].settings, **changes))
+    assert abs(found.error) < 1e-5 * found.model
 
 
 def test_scene_has_a_body_per_sprung_finger_and_a_fixed_rigid_one():
@@ -235,6 +278,9 @@ def test_step_too_large_and_run_too_long_are_refused_up_front():
     with pytest.raises(RunTooLong, match="about"):
         resolved_threshold(lambda r: SpatialModel(*axis_grasp(r)), (7.0, 8.0), 1e-4,
                            max_steps=1e5)
+    with pytest.raises(RunTooLong, match="about"):  # the scan counts too
+        scanned_threshold(lambda r: SpatialModel(*axis_grasp(r)), np.geomspace(1, 50, 13),
+                          max_steps=3e5)
 
 
 def _closest_on_ellipsoid(c, semi, R):
@@ -248,8 +294,8 @@ def _closest_on_ellipsoid(c, semi, R):
 
 @pytest.mark.parametrize("native, limit", [(False, 1e-10), (True, 1e-6)])
 def test_contact_normals_after_a_small_rotation(native, limit):
-    """libccd's normal is exact to ~1e-11 after 2e-5 rad; the native one is off by ~1e-8."""
-    import mujoco
+    """libccd's normal is exact to ~1e-11 after 2e-5 rad; the native one is off by ~1e-8
+    (each against the exact normal of the geom it touches: the patch at the contact)."""
     grasp, shape = axis_grasp(12.0)
     model = SpatialModel(grasp, shape, dataclasses.replace(SETTINGS, native_ccd=native))
     m, data = model.model, mujoco.MjData(model.model)
@@ -257,12 +303,13 @@ def test_contact_normals_after_a_small_rotation(native, limit):
     mujoco.mj_integratePos(m, qpos, np.r_[0, 0, 0, 1e-5, 2e-5, -1e-5, np.zeros(m.nv - 6)], 1.0)
     data.qpos[:] = qpos
     mujoco.mj_forward(m, data)
-    R = data.xmat[1].reshape(3, 3)
     errors = []
     for c in data.contact[:data.ncon]:
-        tip = c.geom[1] if c.geom[0] == 0 else c.geom[0]
+        patch, tip = sorted(c.geom, key=lambda g: m.geom_bodyid[g])
         centre = data.geom_xpos[tip]
-        exact = centre - _closest_on_ellipsoid(centre - data.xpos[1], shape.semi_axes, R)
+        R = data.geom_xmat[patch].reshape(3, 3)
+        exact = centre - data.geom_xpos[patch] - _closest_on_ellipsoid(
+            centre - data.geom_xpos[patch], m.geom_size[patch], R)
         exact /= np.linalg.norm(exact)
         errors.append(min(np.linalg.norm(c.frame[:3] - exact), np.linalg.norm(c.frame[:3] + exact)))
     assert data.ncon == 6

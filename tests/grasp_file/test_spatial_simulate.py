@@ -78,11 +78,10 @@ def test_a_run_that_would_take_too_long_is_refused_up_front(tmp_path):
     ("ellipsoid_six_pointed", "unstable"),  # pointed tips simulated as 0.5 mm spheres
     ("ellipsoid_six_flat", "stable"),
     ("sphere_six_fingers", "marginal"),  # three neutral rotations: lambda ~ 1e-16
-    # The slide along the long axis under four flat faces is neutral, but the fit of that
-    # drift reports about 0.16 1/ms^2 in one of the two frames (0.83 kicked along it
-    # alone): a known disagreement, never reported as agreement.
-    pytest.param("ellipsoid_four_flat", "marginal", marks=pytest.mark.xfail(
-        reason="the fit does not pair a neutral slide under flat box tips", strict=True)),
+    # The slide along the long axis under four flat faces is neutral: its drift is two real
+    # poles about 1, no reciprocal pair, which the fit alone passed over for the next mode
+    # (0.163 1/ms^2, "stable ... DISAGREES"); it is slower than the records resolve.
+    ("ellipsoid_four_flat", "marginal"),
 ])
 def test_simulate_confirms_the_examples_verdicts(name, status):
     out = run_cli("analyze", EXAMPLES / f"{name}.toml", "--simulate", "--json")
@@ -103,3 +102,52 @@ def test_simulate_report_says_mujoco_and_the_verdict():
     assert out.returncode == 0
     line = [x for x in out.stdout.splitlines() if x.startswith("simulation")][0]
     assert "MuJoCo" in line and "agrees with the static verdict" in line
+
+
+def _undecided(monkeypatch, estimates):
+    """Run ``analyze --simulate --json`` on the flat example with these slow-mode results."""
+    from graspnb.dynamics import spatial
+    from graspnb.dynamics.base import RecordTooShort, SlowMode
+
+    results = iter(estimates)
+
+    def estimate(self):
+        value = next(results)
+        if isinstance(value, str):
+            raise RecordTooShort(value)
+        return SlowMode(value[0], value[1], 100, False)
+
+    monkeypatch.setattr(spatial.SpatialModel, "slow_mode_estimate", estimate)
+    json_run = run_cli("analyze", EXAMPLES / "ellipsoid_six_flat.toml", "--simulate", "--json")
+    results = iter(estimates)
+    text_run = run_cli("analyze", EXAMPLES / "ellipsoid_six_flat.toml", "--simulate")
+    line = [x for x in text_run.stdout.splitlines() if x.startswith("simulation")][0]
+    return json_run, json.loads(json_run.stdout)["simulation"], text_run, line
+
+
+@pytest.mark.parametrize("estimates, phrase", [
+    (["no pair of reciprocal poles"] * 2, "the fit found no slow mode: no pair of reciprocal"),
+    ([(0.05, 0.1), (0.05, 0.1)], "within three times its noise 0.1, which is above the "
+     "resolution"),
+    ([(0.07, 1e-6), (1e-6, 1e-7)], "the two frames differ: stable here, marginal turned"),
+    ([(0.07, 1e-6), "no pair of reciprocal poles"], "in the turned frame (37 degrees) the "
+     "fit found no slow mode"),
+])
+def test_a_simulation_that_cannot_decide_says_so_with_status_1(monkeypatch, estimates, phrase):
+    """Never "DISAGREES" (or "agrees") where the records do not resolve the slowest motion."""
+    json_run, s, text_run, line = _undecided(monkeypatch, estimates)
+    assert json_run.returncode == 1 and text_run.returncode == 1
+    assert s["status"] == "undecided" and s["agrees"] is None and phrase in s["reason"]
+    assert line.startswith("simulation (MuJoCo): could not decide") and phrase in line
+    assert "agrees" not in line and "DISAGREES" not in line
+
+
+@pytest.mark.parametrize("eigenvalue, noise, status", [
+    (2e-3, 1e-6, "stable"), (-2e-3, 1e-6, "unstable"), (5e-5, 1e-6, "marginal"),
+    (-5e-5, 3e-5, "marginal"), (5e-4, 2e-4, "undecided"), (1e-6, 1e-4, "undecided"),
+])
+def test_the_simulated_status_of_an_eigenvalue(eigenvalue, noise, status):
+    from graspnb.grasp_file._outputs import spatial_status
+
+    found, reason = spatial_status(eigenvalue, noise, 1e-4)
+    assert found == status and (reason is None) == (status != "undecided")
