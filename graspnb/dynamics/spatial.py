@@ -46,16 +46,29 @@ any time step below the stability limit.
 Collider. MuJoCo 3.3's native convex collider reports the normal of a sphere on an
 ellipsoid off by about 1e-8 whatever the pose; the slow mode's torques are that small
 for the kicks here, and it moved r* by -0.95 % (with the masses). libccd's error is
-about 1e-7 of the rotation, so it is used (``native_ccd=False``).
+about 1e-7 of the rotation, so it is used (``native_ccd=False``). But libccd (MPR)
+measures the penetration along the line between the two geoms' centres: off the
+ellipsoid's axes, where that line is not the normal, its depth was off by up to 6 % of
+the rest penetration (forces off by as much) and its normal by 5e-7. So each contact is
+an explicit pair of its tip and a patch of the object, an ellipsoid osculating it at the
+contact and centred on its normal (``patches``; :meth:`Ellipsoid.patch`), where the depth
+and normal are exact to 1e-14: the threshold is a static, second-order property, which
+only the point, normal and curvatures at each contact decide. What is left is of the
+order of :math:`F_{n0}^2/K_c`: as the object moves the centres' line tilts, and the
+collider's normal with it by the depth over the radii; it moved r* by -1.2e-5 at
+:math:`K_c` = 2.3e4 N/mm and falls as :math:`1/K_c` (benchmarks/RESULTS.md).
 
 The slow mode. The object is kicked by a velocity along ``kick_direction``, ± kicked
 records of its pose (translation [mm] and rotation vector times ``rotation_scale``
 [mm], or the coordinates chosen) are fitted with the matrix pencil, and the pair of
 poles nearest 1 gives :math:`\lambda`, the slow mode's eigenvalue of stiffness over
-inertia [1/ms²]. Near r* it is resolved only if it turns by about a radian in a record
-(:attr:`SpatialModel.resolution`): search r* with
-:func:`graspnb.dynamics.threshold.resolved_threshold`. Nothing here evaluates the
-model's stiffness.
+inertia [1/ms²]; the record is checked for a slower motion the pair leaves out (a
+neutral drift), and a diverging mode is measured from its growing pole
+(:meth:`SpatialModel.slow_mode_estimate`). Near r* it is resolved only if it turns by
+about a radian in a record (:attr:`SpatialModel.resolution`): search r* with
+:func:`graspnb.dynamics.threshold.scanned_threshold` (blind, over a range from the
+geometry) or :func:`graspnb.dynamics.threshold.resolved_threshold` (in a bracket).
+Nothing here evaluates the model's stiffness.
 
 Units: mm, ms, g, N (1 g mm/ms² = 1 N); inertia g mm².
 """
@@ -820,10 +833,15 @@ class SpatialModel:
     def slow_mode_estimate(self) -> SlowMode:
         """The slow mode's eigenvalue [1/ms²], with its noise, from ± kicked records.
 
+        The shared fit (:func:`graspnb.dynamics.base.slow_mode_from_records`), checked
+        against the record for a slower motion it left unpaired, and refined for a
+        diverging mode (from its growing pole; for a record cut short, its strongest).
+
         Raises
         ------
         RecordTooShort
-            If the records cannot resolve the slow mode.
+            If the records cannot resolve the slow mode (also: a slower motion that they
+            resolve but the fit cannot pair).
         StepTooLarge
             If the motion diverges through a mode that flips sign every step.
         """

@@ -207,10 +207,11 @@ def resolved_threshold(make_model: Callable[[float], Model], bracket, resolution
     poles and may report the next mode instead (a silent error). So each new point is
     placed beside the secant's root, where the predicted :math:`|\lambda|` is twice
     ``resolution``, on the side that shrinks the bracket most; once the bracket's
-    ends are that close, r* is the zero of the cubic through them and the two nearest
-    other points. An eigenvalue well outside the range of the bracket's ends
-    (:math:`\lambda(r)` is monotonic there, or flat where another mode is the slowest) is
-    a misidentified mode and is refused. Without a bracket, see :func:`scanned_threshold`.
+    ends are that close, one more point beyond each (twice as far from the root) and r*
+    is the zero of the cubic fitted to the points nearest the root (by their noise). An
+    eigenvalue well outside the range of the bracket's ends (:math:`\lambda(r)` is
+    monotonic there, or flat where another mode is the slowest) is a misidentified mode
+    and is refused. Without a bracket, see :func:`scanned_threshold`.
 
     Parameters
     ----------
@@ -228,10 +229,11 @@ def resolved_threshold(make_model: Callable[[float], Model], bracket, resolution
     Returns
     -------
     SimulatedThreshold
-        ``r_star``: the zero of the cubic through the last bracket's ends and the two
-        nearest other points (the parabola's through one, the straight line's if there
-        is none). ``uncertainty`` [mm]: the larger of the ends' noise over the slope and
-        how far the last point moved the zero (from the parabola's to the cubic's).
+        ``r_star``: the zero of the cubic fitted to the ``POINTS`` points nearest the
+        root, weighted by their noise (``NOISE_FLOOR`` of lambda where a record was cut
+        short).
+        ``uncertainty`` [mm]: the larger of what their noise moves it (through the fit's
+        covariance) and the distance to the parabola's zero.
 
     Raises
     ------
@@ -290,7 +292,7 @@ class _Evaluations:
 def _refine(lam, low, high, resolution, max_evaluations, max_uncertainty,
             ) -> SimulatedThreshold:
     """The bracket (r, lambda, noise) at both ends closed beside the root, then the parabola."""
-    (lo, f_lo, n_lo), (hi, f_hi, n_hi) = low, high
+    (lo, f_lo, _), (hi, f_hi, _) = low, high
     relation = ">" if f_hi > 0 else "<"
     evaluations = 0
     while True:
@@ -318,25 +320,32 @@ def _refine(lam, low, high, resolution, max_evaluations, max_uncertainty,
                 f"bracket's ends ({f_lo:.4g}, {f_hi:.4g}): the fit took another mode for the "
                 "slow one; use longer records (a larger resolution)")
         if np.sign(f) == np.sign(f_lo):
-            lo, f_lo, n_lo = r, f, noise
+            lo, f_lo = r, f
         else:
-            hi, f_hi, n_hi = r, f, noise
+            hi, f_hi = r, f
     line = lo - f_lo * (hi - lo) / (f_hi - f_lo)
-    others = sorted(((r, f) for r, f, _ in lam.history if r not in (lo, hi)
-                     and math.isfinite(f)), key=lambda p: abs(p[0] - line))
+    # The cubic needs a point beyond each end, as near as the end: twice its distance from
+    # the root (where |lambda| is about twice as resolved), unless one is there already.
+    for end, f_end in ((lo, f_lo), (hi, f_hi)):
+        far = line + 2.0 * (end - line)
+        near = [r for r, f, _ in lam.history if math.isfinite(f) and r not in (lo, hi)
+                and 1.2 <= (r - line) / (end - line) <= 3.0]
+        if near:
+            continue
+        f, _ = lam(far)
+        if np.sign(f) != np.sign(f_end):
+            raise RecordTooShort(
+                f"at r = {far:.8g} mm, beyond the bracket's end {end:.8g} mm, the eigenvalue "
+                f"{f:.4g} 1/ms^2 has not the end's sign ({f_end:.4g}): the fit took another "
+                "mode for the slow one; use longer records")
     # lambda(r) is curved across the last bracket (its ends stand 2 x resolution off zero):
-    # r* is the zero of the cubic through its ends and the two nearest other points (the
-    # parabola through one, the line), uncertain by what the last term moved it.
-    r_star, curvature = line, 0.0
-    lower = line
-    for k in (1, 2):
-        if len(others) < k:
-            break
-        root = _root([(lo, f_lo), (hi, f_hi), *others[:k]], lo, hi, line)
-        if root is None:
-            break
-        r_star, curvature, lower = root, abs(root - lower), root
-    uncertainty = max(max(n_lo, n_hi) / abs(slope), curvature)
+    # r* is the zero of a cubic fitted to the points nearest the root, each weighted by its
+    # noise, which is uneven (a diverging mode's record is far noisier, and one cut short
+    # tells none: a thousandth of lambda stands for it).
+    window = 3.5 * max(abs(lo - line), abs(hi - line))  # the ends and one point beyond each
+    near = sorted(((r, f, n) for r, f, n in lam.history if math.isfinite(f)
+                   and abs(r - line) <= window), key=lambda p: abs(p[0] - line))[:POINTS]
+    r_star, uncertainty = _fitted_root(np.array(near), lo, hi, line)
     if not uncertainty <= max_uncertainty:
         raise RecordTooShort(f"r* = {r_star:.10g} mm is uncertain by {uncertainty:.2g} mm, more "
                              f"than max_uncertainty = {max_uncertainty:g} mm")
@@ -344,13 +353,50 @@ def _refine(lam, low, high, resolution, max_evaluations, max_uncertainty,
                               time.perf_counter() - lam.start, lam.history)
 
 
-def _root(points, lo, hi, near):
-    """The zero in (lo, hi) nearest ``near`` of the polynomial through ``points``, or None."""
-    points = np.array(points)
-    roots = np.roots(np.polyfit(points[:, 0] - near, points[:, 1], len(points) - 1))
-    roots = near + roots[np.isreal(roots)].real
-    inside = roots[(roots > lo) & (roots < hi)]
-    return float(inside[np.argmin(np.abs(inside - near))]) if inside.size else None
+#: Points of lambda(r) nearest the root that the final cubic is fitted to.
+POINTS = 6
+#: The noise of a point whose record was cut short (it reports none), relative to lambda.
+NOISE_FLOOR = 1e-3
+
+
+def _fitted_root(points, lo, hi, line) -> tuple[float, float]:
+    """r* from ``(r, lambda, noise)`` points about the root, and its uncertainty.
+
+    Weighted least squares (weights one over the noise; ``NOISE_FLOOR`` of lambda for a
+    record cut short, which reports none): the zero in (lo, hi) nearest ``line`` of the
+    cubic (of the parabola, the line where there are fewer points), uncertain by the
+    larger of what the noise moves it (through the fit's covariance, scaled up by the
+    misfit where the points scatter more than their noise) and the distance to the next
+    lower degree's zero.
+    """
+    x, f = points[:, 0] - line, points[:, 1]
+    sigma = np.where(points[:, 2] > 0, points[:, 2], NOISE_FLOOR * np.abs(f))
+    sigma = np.maximum(sigma, 1e-12 * np.abs(f).max())
+    roots = []
+    for degree in range(min(3, len(x) - 1), 0, -1):
+        A = np.vander(x, degree + 1) / sigma[:, None]
+        coefficients, *_ = np.linalg.lstsq(A, f / sigma, rcond=None)
+        zeros = np.roots(coefficients)
+        zeros = zeros[np.isreal(zeros)].real
+        inside = zeros[(zeros > lo - line) & (zeros < hi - line)]
+        if inside.size == 0:
+            continue
+        zero = float(inside[np.argmin(np.abs(inside))])
+        if not roots:
+            misfit = float(np.sum((A @ coefficients - f / sigma) ** 2))
+            dof = len(x) - degree - 1
+            covariance = np.linalg.pinv(A.T @ A) * (max(1.0, misfit / dof) if dof else 1.0)
+            powers = zero ** np.arange(degree, -1, -1)
+            derivative = np.polyval(np.polyder(coefficients), zero)
+            spread = math.sqrt(max(float(powers @ covariance @ powers), 0.0))
+            noise = spread / abs(derivative) if derivative else math.inf
+        roots.append(zero)
+        if len(roots) == 2:
+            break
+    if not roots:
+        return line, abs(hi - lo)
+    uncertainty = max(noise, abs(roots[0] - roots[1]) if len(roots) > 1 else abs(roots[0]))
+    return line + roots[0], uncertainty
 
 
 class SeveralThresholds(SimulationError, NoAnswer):

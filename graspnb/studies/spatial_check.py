@@ -258,14 +258,15 @@ def families() -> dict:
             lambda r: axis_pair_grasp(r, springs=UNEQUAL_SPRINGS), grid, (0.5, 49.0),
             unequal_springs=True),
         # Contacts off the axes: r* moves with the springs (equal ones at 20 N/mm: 9.320,
-        # 32.94, 54.82 and 14.83 mm).
+        # 32.94, 14.83 and 18.22 mm).
         "turned (20, 15, 12), seed 21, unequal springs": Family(
             antipodal_grasp_family(21, semi), grid, (2.0, 40.0), unequal_springs=True),
         "turned (20, 15, 12), seed 14, unequal springs": Family(
             antipodal_grasp_family(14, semi), grid, (5.0, 60.0), unequal_springs=True),
-        "turned (20, 15, 12), seed 5, unequal springs": Family(
-            antipodal_grasp_family(5, semi), grid, (20.0, 100.0), unequal_springs=True),
         "turned (40, 30, 20), seed 0, unequal springs": Family(
             antipodal_grasp_family(0, (40.0, 30.0, 20.0)), radius_grid(40.0), (4.0, 60.0),
+            unequal_springs=True),
+        "turned (40, 30, 20), seed 35, unequal springs": Family(
+            antipodal_grasp_family(35, (40.0, 30.0, 20.0)), radius_grid(40.0), (4.0, 60.0),
             unequal_springs=True),
     }

@@ -64,3 +64,28 @@ def test_the_generalised_eigenvalue_scales_with_the_inertia():
                             slider_mass=0.2)
     np.testing.assert_allclose(spatial_check.model_eigenvalue(grasp, heavy),
                                spatial_check.model_eigenvalue(grasp, s) / 2, rtol=1e-12)
+
+
+def test_each_family_has_one_model_threshold_inside_its_scan():
+    """The model side of the families: one change, of the stated relation, inside the
+    scan's range (from the geometry alone)."""
+    for name, family in spatial_check.families().items():
+        found = spatial_check.model_threshold(lambda r, f=family: f.make(r)[0],
+                                              family.model_bracket)
+        assert found.stable_above == (family.relation == ">"), name
+        assert family.grid[0] < found.value < family.grid[-1], name
+
+
+def test_the_turned_families_are_balanced_off_the_axes_and_repeatable():
+    make = spatial_check.antipodal_grasp_family(21)
+    grasp, shape = make(9.0)
+    again, _ = spatial_check.antipodal_grasp_family(21)(9.0)
+    np.testing.assert_array_equal(grasp.position, again.position)
+    assert grasp.in_equilibrium()[0]
+    # Normals that miss the centre: the springs enter r*.
+    miss = np.linalg.norm(np.cross(grasp.position[0], grasp.direction[0]), axis=1)
+    assert miss.min() > 0.5
+    assert not np.allclose(shape.rotation, np.eye(3))
+    equal = grasp.replace(stiffness=np.full((1, 6), 20.0))
+    assert abs(np.linalg.eigvalsh(equal.stiffness_matrices()[0])[0]
+               - np.linalg.eigvalsh(grasp.stiffness_matrices()[0])[0]) > 1e-3
