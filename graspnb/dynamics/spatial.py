@@ -150,14 +150,15 @@ class Ellipsoid:
         return (f'type="ellipsoid" size="{_list(self.semi_axes)}" pos="{_list(self.centre)}" '
                 f'quat="{_list(_quaternion(self.rotation))}"')
 
-    def surface(self, point) -> tuple[float, np.ndarray, np.ndarray, np.ndarray]:
+    def surface(self, point, normal=None) -> tuple[float, np.ndarray, np.ndarray, np.ndarray]:
         r"""The surface's geometry at a point of it: how far off it is, normal, curvatures.
 
         With :math:`\mathbf{A} = \mathbf{Q}\,\mathrm{diag}(a^{-2}, b^{-2}, c^{-2})\,\mathbf{Q}^T`
         and :math:`\mathbf{g} = \mathbf{A}(\mathbf{p} - \mathbf{c})`: the outward normal is
         :math:`\mathbf{g}/|\mathbf{g}|` and the shape operator
         :math:`\mathbf{E}^T\mathbf{A}\mathbf{E}/|\mathbf{g}|` on a tangent basis
-        :math:`\mathbf{E}`.
+        :math:`\mathbf{E}` (of the plane normal to ``normal``, outward, if given: a grasp's
+        own normal, which may differ from the surface's by its rounding).
 
         Returns
         -------
@@ -174,22 +175,23 @@ class Ellipsoid:
         x = np.asarray(point, dtype=float) - np.asarray(self.centre)
         A = self.rotation @ np.diag(np.asarray(self.semi_axes) ** -2.0) @ self.rotation.T
         g = A @ x
-        normal = g / np.linalg.norm(g)
+        normal = g / np.linalg.norm(g) if normal is None else np.asarray(normal, dtype=float)
         E = _frame(normal)[:, :2]
         curvatures, vectors = np.linalg.eigh(E.T @ A @ E / np.linalg.norm(g))
         return (abs(float(x @ A @ x) - 1.0), normal, 1.0 / curvatures[::-1],
                 E @ vectors[:, ::-1])
 
-    def patch(self, point) -> str:
+    def patch(self, point, normal=None) -> str:
         r"""An ellipsoid geom osculating this one at a point of it, centred on its normal.
 
         Semi-axes :math:`\sqrt{c\rho_1}, \sqrt{c\rho_2}` along the principal directions and
-        :math:`c = \sqrt{\rho_1\rho_2}` along the normal: the same point, normal and
-        principal curvatures (a sphere stays itself). MuJoCo's convex collider (libccd's
-        MPR) measures the penetration along the line between the two geoms' centres; on
-        this patch that line is the contact's normal, where it is exact.
+        :math:`c = \sqrt{\rho_1\rho_2}` along the normal (outward; ``normal`` if given, as
+        for :meth:`surface`): the same point, normal and principal curvatures (a sphere
+        stays itself). MuJoCo's convex collider (libccd's MPR) measures the penetration
+        along the line between the two geoms' centres; on this patch that line is the
+        contact's normal, where it is exact.
         """
-        _, u, (r1, r2), t = self.surface(point)
+        _, u, (r1, r2), t = self.surface(point, normal)
         c = math.sqrt(r1 * r2)
         frame = np.c_[t, u]
         if np.linalg.det(frame) < 0:
@@ -219,7 +221,7 @@ class Box:
         return (f'type="box" size="{_list(self.half_sizes)}" pos="{_list(self.centre)}" '
                 f'quat="{_list(_quaternion(self.rotation))}"')
 
-    def patch(self, point) -> None:
+    def patch(self, point, normal=None) -> None:
         """None: a box's contacts are with the box itself (MuJoCo's box colliders are exact)."""
         return None
 
@@ -470,16 +472,17 @@ def scene_xml(grasp: SpatialGraspArray, shape, settings: SpatialSettings = DEFAU
     ]
     partners = []
     for i in range(n_contacts):
-        patch = shape.patch(grasp.position[0, i]) if s.patches else None
+        # On the grasp's own point and normal (the finger's axis), the shape's curvatures.
+        patch = shape.patch(grasp.position[0, i], -grasp.direction[0, i]) if s.patches else None
         if patch is None:
             partners.append("object")
             continue
         off, normal, _, _ = shape.surface(grasp.position[0, i])
         wrong = float(np.linalg.norm(normal + grasp.direction[0, i]))
-        if not (off < 1e-6 and wrong < 1e-6):
+        if not (off < 2e-5 and wrong < 1e-5):  # a grasp file's own check is to 1e-5
             raise ValueError(f"contact {i} is not on the shape's surface with its normal: "
-                             f"off by {off:.2g} (level set), normal by {wrong:.2g} (both must "
-                             "be below 1e-6)")
+                             f"off by {off:.2g} (level set, twice the relative distance), "
+                             f"normal by {wrong:.2g} (at most 2e-5 and 1e-5)")
         lines.append(f'      <geom name="patch{i}" {patch} margin="0"/>')
         partners.append(f"patch{i}")
     lines.append('    </body>')

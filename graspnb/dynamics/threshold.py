@@ -291,29 +291,48 @@ class _Evaluations:
 
 def _refine(lam, low, high, resolution, max_evaluations, max_uncertainty,
             ) -> SimulatedThreshold:
-    """The bracket (r, lambda, noise) at both ends closed beside the root, then the parabola."""
+    r"""The bracket (r, lambda, noise) at both ends closed beside the root, then the cubic.
+
+    Only resolved points count (:math:`|\lambda|` above the resolution and three times its
+    noise): one that is not, too near the root for the records, is placed again farther
+    from it.
+    """
     (lo, f_lo, _), (hi, f_hi, _) = low, high
     relation = ">" if f_hi > 0 else "<"
     evaluations = 0
+
+    def evaluate(r):
+        nonlocal evaluations
+        if evaluations >= max_evaluations:
+            raise NotConverged(f"the bracket ({lo:.8g}, {hi:.8g}) mm did not close in "
+                               f"{max_evaluations} evaluations inside it")
+        evaluations += 1
+        try:
+            f, noise = lam(r)
+        except RecordTooShort:  # no slow mode paired there
+            return math.nan, False
+        return f, abs(f) > max(resolution, 3.0 * noise)
+
+    reach = 2.0  # where the points go: |lambda| about this many resolutions
     while True:
         slope = (f_hi - f_lo) / (hi - lo)
         root = lo - f_lo / slope
-        offset = 2.0 * resolution / abs(slope)
-        if hi - lo <= 3.0 * offset:
+        offset = reach * resolution / abs(slope)
+        if hi - lo <= 1.5 * offset:
             break
-        # lambda(r) is curved: far from r* the line's root may be off by a tenth.
-        offset = max(offset, 0.1 * (hi - lo))
-        if evaluations >= max_evaluations:
-            raise NotConverged(f"the bracket ({lo:.8g}, {hi:.8g}) mm did not close to 3 x "
-                               f"{offset:.3g} mm in {max_evaluations} evaluations inside it")
+        # lambda(r) is curved: far from r* the line's root may be off by a tenth (a point
+        # that was not resolved moves the next one farther from it, both ways).
+        offset = max(offset, 0.05 * reach * (hi - lo))
         # Beside the root, inside the bracket, on the side of the farther end.
         r = root - offset if root - lo > hi - root else root + offset
         r = min(max(r, lo + 0.25 * offset), hi - 0.25 * offset)
-        evaluations += 1
-        f, noise = lam(r)
+        f, resolved = evaluate(r)
+        if not resolved:
+            reach *= 1.5
+            continue
         # The smallest eigenvalue may stay flat beyond an end (another mode is the slowest
         # there): only a value well outside the ends' range is another mode taken for it.
-        slack = max(3.0 * noise, 1e-2 * abs(f_hi - f_lo))
+        slack = 1e-2 * abs(f_hi - f_lo)
         if not min(f_lo, f_hi) - slack < f < max(f_lo, f_hi) + slack:
             raise RecordTooShort(
                 f"at r = {r:.8g} mm the eigenvalue {f:.4g} 1/ms^2 is outside the range of the "
@@ -324,27 +343,33 @@ def _refine(lam, low, high, resolution, max_evaluations, max_uncertainty,
         else:
             hi, f_hi = r, f
     line = lo - f_lo * (hi - lo) / (f_hi - f_lo)
-    # The cubic needs a point beyond each end, as near as the end: twice its distance from
-    # the root (where |lambda| is about twice as resolved), unless one is there already.
+
+    def counts(r, f, noise):
+        return math.isfinite(f) and abs(f) > max(resolution, 3.0 * noise)
+
+    # The cubic needs a resolved point beyond each end, about as near: twice its distance
+    # from the root (where |lambda| is about twice as resolved), or three times.
     for end, f_end in ((lo, f_lo), (hi, f_hi)):
-        far = line + 2.0 * (end - line)
-        near = [r for r, f, _ in lam.history if math.isfinite(f) and r not in (lo, hi)
-                and 1.2 <= (r - line) / (end - line) <= 3.0]
-        if near:
+        if any(counts(*p) and p[0] not in (lo, hi) and 1.2 <= (p[0] - line) / (end - line)
+               <= 3.5 for p in lam.history):
             continue
-        f, _ = lam(far)
-        if np.sign(f) != np.sign(f_end):
+        for times in (2.0, 3.0):
+            far = line + times * (end - line)
+            f, resolved = evaluate(far)
+            if resolved:
+                break
+        if resolved and np.sign(f) != np.sign(f_end):
             raise RecordTooShort(
                 f"at r = {far:.8g} mm, beyond the bracket's end {end:.8g} mm, the eigenvalue "
                 f"{f:.4g} 1/ms^2 has not the end's sign ({f_end:.4g}): the fit took another "
                 "mode for the slow one; use longer records")
     # lambda(r) is curved across the last bracket (its ends stand 2 x resolution off zero):
-    # r* is the zero of a cubic fitted to the points nearest the root, each weighted by its
-    # noise, which is uneven (a diverging mode's record is far noisier, and one cut short
-    # tells none: a thousandth of lambda stands for it).
-    window = 3.5 * max(abs(lo - line), abs(hi - line))  # the ends and one point beyond each
-    near = sorted(((r, f, n) for r, f, n in lam.history if math.isfinite(f)
-                   and abs(r - line) <= window), key=lambda p: abs(p[0] - line))[:POINTS]
+    # r* is the zero of a cubic fitted to the resolved points nearest the root, each
+    # weighted by its noise, which is uneven (a diverging mode's record is far noisier, and
+    # one cut short tells none: a thousandth of lambda stands for it).
+    window = 4.0 * max(abs(lo - line), abs(hi - line))  # the ends and one point beyond each
+    near = sorted((p for p in lam.history if counts(*p) and abs(p[0] - line) <= window),
+                  key=lambda p: abs(p[0] - line))[:POINTS]
     r_star, uncertainty = _fitted_root(np.array(near), lo, hi, line)
     if not uncertainty <= max_uncertainty:
         raise RecordTooShort(f"r* = {r_star:.10g} mm is uncertain by {uncertainty:.2g} mm, more "
