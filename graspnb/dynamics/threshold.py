@@ -208,7 +208,7 @@ def resolved_threshold(make_model: Callable[[float], Model], bracket, resolution
     placed beside the secant's root, where the predicted :math:`|\lambda|` is twice
     ``resolution``, on the side that shrinks the bracket most; once the bracket's
     ends are that close, one more point beyond each (twice as far from the root) and r*
-    is the zero of the cubic fitted to the points nearest the root (by their noise). An
+    is the zero of the cubic through two resolved points on each side of the root. An
     eigenvalue well outside the range of the bracket's ends (:math:`\lambda(r)` is
     monotonic there, or flat where another mode is the slowest) is a misidentified mode
     and is refused. Without a bracket, see :func:`scanned_threshold`.
@@ -229,11 +229,9 @@ def resolved_threshold(make_model: Callable[[float], Model], bracket, resolution
     Returns
     -------
     SimulatedThreshold
-        ``r_star``: the zero of the cubic fitted to the ``POINTS`` points nearest the
-        root, weighted by their noise (``NOISE_FLOOR`` of lambda where a record was cut
-        short).
-        ``uncertainty`` [mm]: the larger of what their noise moves it (through the fit's
-        covariance) and the distance to the parabola's zero.
+        ``r_star``: the zero of the cubic through the two resolved points nearest the
+        root on each side. ``uncertainty`` [mm]: the larger of what their noise moves it
+        and the distance to the zero of the parabola through the three nearest.
 
     Raises
     ------
@@ -313,7 +311,10 @@ def _refine(lam, low, high, resolution, max_evaluations, max_uncertainty,
             return math.nan, False
         return f, abs(f) > max(resolution, 3.0 * noise)
 
-    reach = 2.0  # where the points go: |lambda| about this many resolutions
+    # Where the points go: |lambda| about this many resolutions. Nearer the root a point's
+    # error grows fast (the slow mode turns too little in the record): at 2 resolutions it
+    # was up to 1e-2 of lambda, at 8 3e-5 (measured).
+    reach = 4.0
     while True:
         slope = (f_hi - f_lo) / (hi - lo)
         root = lo - f_lo / slope
@@ -322,7 +323,7 @@ def _refine(lam, low, high, resolution, max_evaluations, max_uncertainty,
             break
         # lambda(r) is curved: far from r* the line's root may be off by a tenth (a point
         # that was not resolved moves the next one farther from it, both ways).
-        offset = max(offset, 0.05 * reach * (hi - lo))
+        offset = max(offset, 0.025 * reach * (hi - lo))
         # Beside the root, inside the bracket, on the side of the farther end.
         r = root - offset if root - lo > hi - root else root + offset
         r = min(max(r, lo + 0.25 * offset), hi - 0.25 * offset)
@@ -364,13 +365,9 @@ def _refine(lam, low, high, resolution, max_evaluations, max_uncertainty,
                 f"{f:.4g} 1/ms^2 has not the end's sign ({f_end:.4g}): the fit took another "
                 "mode for the slow one; use longer records")
     # lambda(r) is curved across the last bracket (its ends stand 2 x resolution off zero):
-    # r* is the zero of a cubic fitted to the resolved points nearest the root, each
-    # weighted by its noise, which is uneven (a diverging mode's record is far noisier, and
-    # one cut short tells none: a thousandth of lambda stands for it).
-    window = 4.0 * max(abs(lo - line), abs(hi - line))  # the ends and one point beyond each
-    near = sorted((p for p in lam.history if counts(*p) and abs(p[0] - line) <= window),
-                  key=lambda p: abs(p[0] - line))[:POINTS]
-    r_star, uncertainty = _fitted_root(np.array(near), lo, hi, line)
+    # r* is the zero of the cubic through two resolved points on each side of the root.
+    r_star, uncertainty = _interpolated_root([p for p in lam.history if counts(*p)], lo, hi,
+                                             line)
     if not uncertainty <= max_uncertainty:
         raise RecordTooShort(f"r* = {r_star:.10g} mm is uncertain by {uncertainty:.2g} mm, more "
                              f"than max_uncertainty = {max_uncertainty:g} mm")
@@ -378,50 +375,50 @@ def _refine(lam, low, high, resolution, max_evaluations, max_uncertainty,
                               time.perf_counter() - lam.start, lam.history)
 
 
-#: Points of lambda(r) nearest the root that the final cubic is fitted to.
-POINTS = 6
 #: The noise of a point whose record was cut short (it reports none), relative to lambda.
 NOISE_FLOOR = 1e-3
 
 
-def _fitted_root(points, lo, hi, line) -> tuple[float, float]:
-    """r* from ``(r, lambda, noise)`` points about the root, and its uncertainty.
+def _interpolated_root(points, lo, hi, line) -> tuple[float, float]:
+    """r* from resolved ``(r, lambda, noise)`` points about the root, and its uncertainty.
 
-    Weighted least squares (weights one over the noise; ``NOISE_FLOOR`` of lambda for a
-    record cut short, which reports none): the zero in (lo, hi) nearest ``line`` of the
-    cubic (of the parabola, the line where there are fewer points), uncertain by the
-    larger of what the noise moves it (through the fit's covariance, scaled up by the
-    misfit where the points scatter more than their noise) and the distance to the next
-    lower degree's zero.
+    The cubic through the two nearest points on each side of ``line`` (the nearest others
+    where a side has fewer; the parabola, the line with fewer points): its zero in
+    (lo, hi) nearest ``line``, uncertain by the larger of what the points' noise moves
+    it (``NOISE_FLOOR`` of lambda for a record cut short, which reports none) and the
+    distance to the zero of the parabola through the three nearest of them. Not a fit
+    weighted by the noise: the halves' spread misjudges a point's error by a factor of
+    up to 20 either way, and the weights then pull the zero towards one side.
     """
-    x, f = points[:, 0] - line, points[:, 1]
-    sigma = np.where(points[:, 2] > 0, points[:, 2], NOISE_FLOOR * np.abs(f))
-    sigma = np.maximum(sigma, 1e-12 * np.abs(f).max())
-    roots = []
-    for degree in range(min(3, len(x) - 1), 0, -1):
-        A = np.vander(x, degree + 1) / sigma[:, None]
-        coefficients, *_ = np.linalg.lstsq(A, f / sigma, rcond=None)
+    points = sorted(points, key=lambda p: abs(p[0] - line))
+    below = [p for p in points if p[0] < line][:2]
+    above = [p for p in points if p[0] >= line][:2]
+    pick = below + above
+    pick += [p for p in points if p not in pick][:4 - len(pick)]
+    pick = np.array(sorted(pick, key=lambda p: abs(p[0] - line)))
+    x, f = pick[:, 0] - line, pick[:, 1]
+    sigma = np.where(pick[:, 2] > 0, pick[:, 2], NOISE_FLOOR * np.abs(f))
+
+    def zero(k):
+        coefficients = np.polyfit(x[:k], f[:k], k - 1)
         zeros = np.roots(coefficients)
         zeros = zeros[np.isreal(zeros)].real
         inside = zeros[(zeros > lo - line) & (zeros < hi - line)]
-        if inside.size == 0:
-            continue
-        zero = float(inside[np.argmin(np.abs(inside))])
-        if not roots:
-            misfit = float(np.sum((A @ coefficients - f / sigma) ** 2))
-            dof = len(x) - degree - 1
-            covariance = np.linalg.pinv(A.T @ A) * (max(1.0, misfit / dof) if dof else 1.0)
-            powers = zero ** np.arange(degree, -1, -1)
-            derivative = np.polyval(np.polyder(coefficients), zero)
-            spread = math.sqrt(max(float(powers @ covariance @ powers), 0.0))
-            noise = spread / abs(derivative) if derivative else math.inf
-        roots.append(zero)
-        if len(roots) == 2:
-            break
-    if not roots:
+        return (float(inside[np.argmin(np.abs(inside))]), coefficients) if inside.size else (
+            None, coefficients)
+
+    root, coefficients = zero(len(x))
+    if root is None:
         return line, abs(hi - lo)
-    uncertainty = max(noise, abs(roots[0] - roots[1]) if len(roots) > 1 else abs(roots[0]))
-    return line + roots[0], uncertainty
+    # Each point's weight in the polynomial's value at the zero (its Lagrange basis).
+    basis = [np.prod([(root - x[j]) / (x[i] - x[j]) for j in range(len(x)) if j != i])
+             for i in range(len(x))]
+    derivative = abs(np.polyval(np.polyder(coefficients), root))
+    noise = math.sqrt(sum((b * e) ** 2 for b, e in zip(basis, sigma, strict=True)))
+    noise = noise / derivative if derivative else math.inf
+    lower = zero(len(x) - 1)[0] if len(x) > 2 else None
+    shift = abs(root - lower) if lower is not None else abs(root)
+    return line + root, max(noise, shift)
 
 
 class SeveralThresholds(SimulationError, NoAnswer):

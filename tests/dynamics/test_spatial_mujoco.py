@@ -224,7 +224,7 @@ def test_the_families_have_unequal_springs_off_the_axes():
 ])
 def test_threshold_does_not_depend_on_masses_or_step(changes):
     """The threshold is static: the masses, centre of mass and step must not move it."""
-    name = "turned (20, 15, 12), seed 21, unequal springs"
+    name = "turned (40, 30, 20), seed 0, unequal springs"
     _, found = _simulated(name, dataclasses.replace(FAMILIES[name].settings, **changes))
     assert abs(found.error) < 1e-5 * found.model
 
