@@ -207,8 +207,8 @@ def resolved_threshold(make_model: Callable[[float], Model], bracket, resolution
     poles and may report the next mode instead (a silent error). So each new point is
     placed beside the secant's root, where the predicted :math:`|\lambda|` is twice
     ``resolution``, on the side that shrinks the bracket most; once the bracket's
-    ends are that close, one more point beyond each (twice as far from the root) and r*
-    is the zero of the cubic through two resolved points on each side of the root. An
+    ends are that close, r* is the zero of the cubic through two points on each side of the
+    root known to ``QUALITY`` of their eigenvalue (sought farther out if need be). An
     eigenvalue well outside the range of the bracket's ends (:math:`\lambda(r)` is
     monotonic there, or flat where another mode is the slowest) is a misidentified mode
     and is refused. Without a bracket, see :func:`scanned_threshold`.
@@ -229,8 +229,9 @@ def resolved_threshold(make_model: Callable[[float], Model], bracket, resolution
     Returns
     -------
     SimulatedThreshold
-        ``r_star``: the zero of the cubic through the two resolved points nearest the
-        root on each side. ``uncertainty`` [mm]: the larger of what their noise moves it
+        ``r_star``: the zero of the cubic through the two points nearest the root on each
+        side whose noise is at most ``QUALITY`` of their lambda (sought beyond the ends
+        where there are not). ``uncertainty`` [mm]: the larger of what their noise moves it
         and the distance to the zero of the parabola through the three nearest.
 
     Raises
@@ -345,28 +346,35 @@ def _refine(lam, low, high, resolution, max_evaluations, max_uncertainty,
             hi, f_hi = r, f
     line = lo - f_lo * (hi - lo) / (f_hi - f_lo)
 
-    def counts(r, f, noise):
-        return math.isfinite(f) and abs(f) > max(resolution, 3.0 * noise)
+    def sharp(r, f, noise):  # resolved, and known to QUALITY of itself
+        return (math.isfinite(f) and abs(f) > max(resolution, 3.0 * noise)
+                and noise <= QUALITY * abs(f))
 
-    # The cubic needs a resolved point beyond each end, about as near: twice its distance
-    # from the root (where |lambda| is about twice as resolved), or three times.
+    # The cubic needs two sharp points on each side of the root: beyond an end, at twice,
+    # four, eight times its distance from the root until there are (near the root a
+    # diverging mode's record is the noisier, its decaying pole fading).
     for end, f_end in ((lo, f_lo), (hi, f_hi)):
-        if any(counts(*p) and p[0] not in (lo, hi) and 1.2 <= (p[0] - line) / (end - line)
-               <= 3.5 for p in lam.history):
-            continue
-        for times in (2.0, 3.0):
+        def side(p, end=end):
+            return (p[0] - line) / (end - line) > 0
+
+        have = sum(1 for p in lam.history if sharp(*p) and side(p)
+                   and (p[0] - line) / (end - line) <= 20.0)
+        times = 2.0
+        while have < 2 and times <= 16.0:
             far = line + times * (end - line)
+            times *= 2.0
             f, resolved = evaluate(far)
-            if resolved:
-                break
-        if resolved and np.sign(f) != np.sign(f_end):
-            raise RecordTooShort(
-                f"at r = {far:.8g} mm, beyond the bracket's end {end:.8g} mm, the eigenvalue "
-                f"{f:.4g} 1/ms^2 has not the end's sign ({f_end:.4g}): the fit took another "
-                "mode for the slow one; use longer records")
-    # lambda(r) is curved across the last bracket (its ends stand 2 x resolution off zero):
-    # r* is the zero of the cubic through two resolved points on each side of the root.
-    r_star, uncertainty = _interpolated_root([p for p in lam.history if counts(*p)], lo, hi,
+            if not resolved:
+                continue
+            if np.sign(f) != np.sign(f_end):
+                raise RecordTooShort(
+                    f"at r = {far:.8g} mm, beyond the bracket's end {end:.8g} mm, the "
+                    f"eigenvalue {f:.4g} 1/ms^2 has not the end's sign ({f_end:.4g}): the fit "
+                    "took another mode for the slow one; use longer records")
+            have += sharp(*lam.history[-1])
+    # lambda(r) is curved across the last bracket (its ends stand 4 x resolution off zero):
+    # r* is the zero of the cubic through two sharp points on each side of the root.
+    r_star, uncertainty = _interpolated_root([p for p in lam.history if sharp(*p)], lo, hi,
                                              line)
     if not uncertainty <= max_uncertainty:
         raise RecordTooShort(f"r* = {r_star:.10g} mm is uncertain by {uncertainty:.2g} mm, more "
@@ -377,6 +385,8 @@ def _refine(lam, low, high, resolution, max_evaluations, max_uncertainty,
 
 #: The noise of a point whose record was cut short (it reports none), relative to lambda.
 NOISE_FLOOR = 1e-3
+#: A point r* is interpolated from has a noise at most this share of its lambda.
+QUALITY = 1e-3
 
 
 def _interpolated_root(points, lo, hi, line) -> tuple[float, float]:
