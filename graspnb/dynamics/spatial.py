@@ -881,8 +881,14 @@ class SpatialModel:
         """A record cut short by a growing mode: lambda from its strongest growing pole.
 
         The shared fit takes the growing pole nearest 1, which a fitting artefact just
-        above 1 can be (it reported -2e-5 for -1.55e-3 1/ms^2, measured); the mode that
-        grew past ``growth_limit`` is the one that dominates the record.
+        above 1 can be (it reported -2e-5 for -1.55e-3 1/ms^2, measured), or, with none,
+        a paired mode; the mode that grew past ``growth_limit`` is the one that dominates
+        the record.
+
+        Raises
+        ------
+        RecordTooShort
+            If the record grew but shows no growing pole.
         """
         fitted = self._poles(response, order) if self.settings.decimation > 1 else None
         if fitted is None:
@@ -891,30 +897,33 @@ class SpatialModel:
         growing = np.flatnonzero((np.abs(poles.imag) <= 1e-9 * np.abs(poles))
                                  & (poles.real > 1.0))
         if growing.size == 0:
-            return found
+            raise RecordTooShort("the motion grew past growth_limit, but the fit shows no "
+                                 "growing mode: the record is not understood")
         strongest = poles[growing[np.argmax(amplitude[growing])]]
         return SlowMode(self._diverging(strongest), 0.0, found.steps, True)
 
     def _slowest(self, response, found: SlowMode, order: int) -> SlowMode:
         r"""The slow mode found, checked against the record, and a diverging one refined.
 
+        A diverging slow mode. Its poles are real, :math:`z` and :math:`1/z` exactly (the
+        scene is conservative and the step symplectic), but the decaying one fades from
+        the record, and the pair the fit finds is often not reciprocal enough to be
+        paired: so wherever the record holds a growing real pole (carrying at least
+        ``SLOWER_SHARE`` of the paired mode's amplitude), :math:`\lambda = (1 - z)(1 -
+        1/z)/\Delta t^2` from the strongest alone, in the record and in each half (its
+        noise), is ten times steadier than from the pair.
+
         A slower motion left unpaired. The fit pairs only reciprocal poles
         (:func:`~graspnb.dynamics.identification.slow_mode_poles`): a motion that nothing
         resists, a drift, gives two real poles about 1 that are not, and the fit would
-        report the next mode instead. So the poles at most half as far from 1 as the pair
-        found (a quarter of its :math:`\lambda`) are weighed by their amplitudes in the
+        report the next mode instead. So the poles at most 0.7 times as far from 1 as the
+        pair found (half its :math:`\lambda`) are weighed by their amplitudes in the
         record (least squares on the decimated response): carrying at least
         ``SLOWER_SHARE`` of the pair's, they are a slower motion. Inside the resolution
         circle, :math:`|1 - z| < \sqrt{\text{resolution}}\,\Delta t` per sample, it
         turns by less than a resolved mode: its eigenvalue (from the two nearest poles,
         with itself as the noise) stands for the slow mode. Outside it, the record is not
         understood (RecordTooShort).
-
-        A diverging slow mode. Its poles are real, :math:`z` and :math:`1/z` exactly (the
-        scene is conservative and the step symplectic), but the decaying one fades from
-        the record: :math:`\lambda = (1 - z)(1 - 1/z)/\Delta t^2` from the growing one
-        alone, in the record and in each half (its noise), is ten times steadier than
-        from the pair.
         """
         s = self.settings
         every, dt = s.decimation, s.time_step
@@ -922,13 +931,23 @@ class SpatialModel:
         w1, w2 = slow_mode_poles(poles, reciprocal=True)
         own = [int(np.argmin(np.abs(poles - w))) for w in (w1, w2)]
         pair = float(np.max(amplitude[own]))
-        # Slower by at least a factor 4 in lambda: a mode about as slow is a neighbour.
-        slower = np.flatnonzero((np.abs(1.0 - poles) < 0.5 * abs(1.0 - w1))
+        real = np.abs(poles.imag) <= 1e-9 * np.abs(poles)
+        circle = math.sqrt(self.resolution) * dt * every
+        # Growing, and not a drift's pole (which lies inside the resolution circle).
+        growing = np.flatnonzero(real & (poles.real > 1.0) & (amplitude >= SLOWER_SHARE * pair)
+                                 & (np.abs(1.0 - poles) >= circle))
+        if growing.size:
+            grow = poles[growing[np.argmax(amplitude[growing])]]
+            value = self._diverging(grow)
+            noise = max(abs(value - self._diverging(h[np.argmin(np.abs(h - grow))]))
+                        for h in halves)
+            return SlowMode(value, noise, found.steps, False)
+        # Slower by at least a factor 2 in lambda: a mode about as slow is a neighbour.
+        slower = np.flatnonzero((np.abs(1.0 - poles) < 0.7 * abs(1.0 - w1))
                                 & (amplitude >= SLOWER_SHARE * pair))
         slower = slower[~np.isin(slower, own)]
         if slower.size:
             nearest = slower[np.argsort(np.abs(1.0 - poles[slower]))]
-            circle = math.sqrt(self.resolution) * dt * every
             z = poles[nearest]
             if nearest.size < 2 or not np.all(np.abs(1.0 - z[:2]) < circle):
                 raise RecordTooShort(

@@ -205,13 +205,14 @@ def resolved_threshold(make_model: Callable[[float], Model], bracket, resolution
     A record of fixed length T resolves a slow mode only if it turns by about a radian
     in T: near r*, :math:`|\lambda| \lesssim (1/T)^2`, the fit cannot pair the slow
     poles and may report the next mode instead (a silent error). So each new point is
-    placed beside the secant's root, where the predicted :math:`|\lambda|` is twice
+    placed beside the secant's root, where the predicted :math:`|\lambda|` is four times
     ``resolution``, on the side that shrinks the bracket most; once the bracket's
     ends are that close, r* is the zero of the cubic through two points on each side of the
-    root known to ``QUALITY`` of their eigenvalue (sought farther out if need be). An
-    eigenvalue well outside the range of the bracket's ends (:math:`\lambda(r)` is
-    monotonic there, or flat where another mode is the slowest) is a misidentified mode
-    and is refused. Without a bracket, see :func:`scanned_threshold`.
+    root known to ``QUALITY`` of their eigenvalue (sought farther out if need be). A point
+    the records do not resolve, or whose eigenvalue is well outside the range of the
+    bracket's ends (:math:`\lambda(r)` is monotonic there, or flat where another mode is
+    the slowest: a misidentified mode), counts for nothing, and the next one goes farther
+    from the root. Without a bracket, see :func:`scanned_threshold`.
 
     Parameters
     ----------
@@ -316,6 +317,7 @@ def _refine(lam, low, high, resolution, max_evaluations, max_uncertainty,
     # error grows fast (the slow mode turns too little in the record): at 2 resolutions it
     # was up to 1e-2 of lambda, at 8 3e-5 (measured).
     reach = 4.0
+    rejected = set()
     while True:
         slope = (f_hi - f_lo) / (hi - lo)
         root = lo - f_lo / slope
@@ -329,17 +331,16 @@ def _refine(lam, low, high, resolution, max_evaluations, max_uncertainty,
         r = root - offset if root - lo > hi - root else root + offset
         r = min(max(r, lo + 0.25 * offset), hi - 0.25 * offset)
         f, resolved = evaluate(r)
+        # The smallest eigenvalue may stay flat beyond an end (another mode is the slowest
+        # there): only a value well outside the ends' range is another mode taken for it,
+        # which counts for nothing, as a point not resolved (and the next goes farther out).
+        slack = 1e-2 * abs(f_hi - f_lo)
+        if resolved and not min(f_lo, f_hi) - slack < f < max(f_lo, f_hi) + slack:
+            rejected.add(r)
+            resolved = False
         if not resolved:
             reach *= 1.5
             continue
-        # The smallest eigenvalue may stay flat beyond an end (another mode is the slowest
-        # there): only a value well outside the ends' range is another mode taken for it.
-        slack = 1e-2 * abs(f_hi - f_lo)
-        if not min(f_lo, f_hi) - slack < f < max(f_lo, f_hi) + slack:
-            raise RecordTooShort(
-                f"at r = {r:.8g} mm the eigenvalue {f:.4g} 1/ms^2 is outside the range of the "
-                f"bracket's ends ({f_lo:.4g}, {f_hi:.4g}): the fit took another mode for the "
-                "slow one; use longer records (a larger resolution)")
         if np.sign(f) == np.sign(f_lo):
             lo, f_lo = r, f
         else:
@@ -348,7 +349,7 @@ def _refine(lam, low, high, resolution, max_evaluations, max_uncertainty,
 
     def sharp(r, f, noise):  # resolved, and known to QUALITY of itself
         return (math.isfinite(f) and abs(f) > max(resolution, 3.0 * noise)
-                and noise <= QUALITY * abs(f))
+                and noise <= QUALITY * abs(f) and r not in rejected)
 
     # The cubic needs two sharp points on each side of the root: beyond an end, at twice,
     # four, eight times its distance from the root until there are (near the root a
