@@ -936,6 +936,14 @@ class SpatialModel:
         # Growing, and not a drift's pole (which lies inside the resolution circle).
         growing = np.flatnonzero(real & (poles.real > 1.0) & (amplitude >= SLOWER_SHARE * pair)
                                  & (np.abs(1.0 - poles) >= circle))
+        # A drift (a neutral motion given a speed: a double pole at 1) is fitted as two real
+        # poles either side of 1, about as far, that are no reciprocal pair; a diverging
+        # mode of this conservative scene has its partner at 1/z, or none it excites.
+        below = poles[real & (poles.real < 1.0) & (amplitude >= SLOWER_SHARE * pair)].real
+        growing = np.array([g for g in growing if not np.any(
+            (np.abs(1.0 - below) >= 0.5 * abs(1.0 - poles[g]))
+            & (np.abs(1.0 - below) <= 2.0 * abs(1.0 - poles[g]))
+            & (np.abs(poles[g].real * below - 1.0) > 0.01 * abs(1.0 - poles[g])))], dtype=int)
         if growing.size:
             grow = poles[growing[np.argmax(amplitude[growing])]]
             value = self._diverging(grow)
