@@ -1,0 +1,222 @@
+r"""The cases first order leaves open: decided beyond it, and shown in motion.
+
+Each :class:`Case` is a grasp whose stiffness matrix has a zero direction or an unloaded
+contact, the verdict on it (:func:`graspnb.assess_stability`, which decides beyond second
+order), and a simulation along that motion that never sees a stiffness
+(:mod:`graspnb.dynamics.zero_motion`: pymunk's own contacts in the plane, MuJoCo's in
+space). The verdict names the motion the simulation should show:
+
+============================  ====================================================
+verdict                       motion after a kick along the zero direction
+============================  ====================================================
+stable at fourth order        returns, faster the larger the kick (half period
+                              :math:`\propto 1/\sqrt{\text{kick}}`)
+stable (unloaded contacts)    returns, at one period whatever the kick
+neutral (symmetry)            drifts at the speed it was given
+unstable                      leaves, faster than it was kicked
+============================  ====================================================
+
+For a fourth-order minimum the model also gives the size: with :math:`E = c_4 s^4` and
+:math:`m` the inertia along the motion, a kick of rate :math:`v` swings to
+:math:`A = (m v^2 / 2c_4)^{1/4}` and first returns after :math:`T/2 = 2 \sqrt{m/2c_4}\,
+\kappa / A`, :math:`\kappa = \int_0^1 (1 - u^4)^{-1/2} du`
+(:func:`quartic_return`). The simulation measures both from its path alone.
+
+Units: mm, ms, g (the scenes' masses), N.
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass
+
+import numpy as np
+
+from .. import _validate
+from ..dynamics.base import SimulationSettings
+from ..dynamics.collision import CollisionModel
+from ..dynamics.spatial import Ellipsoid, SpatialSettings
+from ..dynamics.zero_motion import ZeroMotion, planar_zero_motion, spatial_zero_motion
+from ..model.grasp import Contact, Grasp
+from ..model.stability import assess_stability
+from . import ellipsoids, paper, spatial_check
+
+#: :math:`\int_0^1 (1 - u^4)^{-1/2} du = \Gamma(1/4)^2 / (4\sqrt{2\pi})`.
+KAPPA = math.gamma(0.25) ** 2 / (4.0 * math.sqrt(2.0 * math.pi))
+
+#: The motion each verdict predicts after a kick along the zero direction.
+PREDICTED_MOTION = {"stable at fourth order": "returns", "stable": "returns",
+                    "neutral (symmetry)": "drifts", "unstable": "leaves"}
+
+
+def quartic_return(quartic: float, mass: float, speed: float) -> tuple[float, float]:
+    """Amplitude [mm] and half period [ms] of a kick in the well :math:`E = c_4 s^4`.
+
+    Parameters
+    ----------
+    quartic : float  [N/mm^3]
+        :math:`c_4 > 0`.
+    mass : float  [g]
+        Inertia along the motion (per mm of s, squared).
+    speed : float  [mm/ms]
+        The kick's rate of s.
+    """
+    c = _validate.real(quartic, "quartic", minimum=0.0, strict=True)
+    m = _validate.real(mass, "mass", minimum=0.0, strict=True)
+    v = abs(_validate.real(speed, "speed"))
+    if v == 0.0:
+        raise ValueError("speed must be nonzero (the kick)")
+    amplitude = (m * v * v / (2.0 * c)) ** 0.25
+    return amplitude, 2.0 * math.sqrt(m / (2.0 * c)) * KAPPA / amplitude
+
+
+def planar_mass_matrix(grasp: Grasp, settings: SimulationSettings) -> np.ndarray:
+    """The inertia [g, g mm, g mm²] that the pose about O sees in a collision model.
+
+    The object (mass, moment about its centre of mass, the centre's offset), plus each
+    sprung finger's slider, which follows its contact's compression.
+    """
+    cx, cy = settings.centre_of_mass
+    m, i = settings.object_mass, settings.object_moment
+    M = np.array([[m, 0.0, -m * cy], [0.0, m, m * cx],
+                  [-m * cy, m * cx, i + m * (cx * cx + cy * cy)]])
+    array = grasp.as_array()
+    for row, rigid in zip(array.normal_rows()[0], array.rigid[0], strict=True):
+        if not rigid:
+            M += settings.slider_mass * np.outer(row, row)
+    return M
+
+
+@dataclass(frozen=True)
+class Case:
+    """One grasp that first order leaves open, with what to simulate.
+
+    Attributes
+    ----------
+    name : str
+    grasp : Grasp or SpatialGraspArray
+    shape : Ellipsoid or None
+        The MuJoCo object (space only).
+    status : str
+        The verdict beyond second order.
+    reason : str
+    motion : numpy.ndarray  [mm, rad per mm of s]
+        The direction kicked: the decisive zero direction, or the symmetry.
+    quartic : float  [N/mm^3]
+        The reduced quartic coefficient (nan if fourth order does not decide).
+    mass : float  [g]
+        Inertia along ``motion`` in the scene.
+    speeds : tuple of float  [mm/ms]
+        The kicks, smallest first.
+    duration : float  [ms]
+    bound : float  [mm]
+        Of s: beyond it the motion has left.
+    """
+
+    name: str
+    grasp: object
+    shape: object
+    status: str
+    reason: str
+    motion: np.ndarray
+    quartic: float
+    mass: float
+    speeds: tuple
+    duration: float
+    bound: float
+
+    @property
+    def dimension(self) -> int:
+        return 2 if isinstance(self.grasp, Grasp) else 3
+
+    @property
+    def predicted(self) -> str:
+        """The motion the verdict predicts (:data:`PREDICTED_MOTION`)."""
+        return PREDICTED_MOTION.get(self.status, "undecided")
+
+    def simulate(self, speed: float) -> ZeroMotion:
+        """The motion after a kick of ``speed`` [mm/ms] along :attr:`motion`."""
+        if self.dimension == 2:
+            return planar_zero_motion(CollisionModel(self.grasp), self.motion, speed,
+                                      self.duration, self.bound)
+        return spatial_zero_motion(self.grasp, self.shape, self.motion, speed, self.duration,
+                                   self.bound, SpatialSettings())
+
+
+def _case(name, grasp, shape, speeds, duration, bound, motion=None):
+    verdict = assess_stability(grasp)
+    h = verdict.higher_order
+    if motion is None:
+        if h is not None and h.direction is not None:
+            motion = h.direction
+        elif h is not None and h.symmetric.size:
+            motion = h.symmetric[:, 0]
+        else:
+            raise ValueError(f"{name}: the verdict names no motion; give one")
+    motion = np.asarray(motion, dtype=float)
+    if isinstance(grasp, Grasp):
+        M = planar_mass_matrix(grasp, SimulationSettings())
+    else:
+        M = spatial_check.mass_matrix(grasp, SpatialSettings())
+    quartic = h.quartic if h is not None and h.order == 4 else math.nan
+    return Case(name, grasp, shape, verdict.status, verdict.reason, motion, float(quartic),
+                float(motion @ M @ motion), tuple(speeds), duration, bound)
+
+
+def _fig1_at_threshold(shapes):
+    values = {paper.k1: 30, paper.k2: 30, paper.k3: 30, paper.F_n0: 3}
+    r_star = float(paper.fig1_threshold_symbolic(shapes)[1].subs(values))
+    return paper.fig1_grasp(shapes, (30.0,) * 3, 3.0, r_star)
+
+
+def _unloaded_pinch():
+    """The pointed pinch with two unloaded pointed fingers on its faces above and below."""
+    extra = [Contact((0.0, -10.0), (0.0, 1.0), math.inf, 0.0, 30.0, 0.0),
+             Contact((0.0, 10.0), (0.0, -1.0), math.inf, 0.0, 30.0, 0.0)]
+    return Grasp(list(paper.fig6_grasp("p").contacts) + extra)
+
+
+def sphere_grasp(radius: float = 25.0, tip: float = 5.0, k: float = 30.0, preload: float = 3.0):
+    """Six round tips of radius ``tip`` at the axis ends of a sphere [mm]: ``(grasp, shape)``."""
+    R = np.full(3, float(radius))
+    points, _ = ellipsoids.axis_grasp(R)
+    grasp = ellipsoids.ellipsoid_grasp(R[None], np.eye(3)[None], np.zeros((1, 3)), points[None],
+                                       np.full((1, 6), tip), np.full((1, 6), k),
+                                       np.full((1, 6), preload))
+    return grasp, Ellipsoid(tuple(R))
+
+
+def _spatial_at_threshold(name):
+    family = spatial_check.families()[name]
+    found = spatial_check.model_threshold(lambda r: family.make(r)[0], family.model_bracket)
+    return family.make(found.value)
+
+
+def planar_cases() -> dict:
+    """The plane's cases, by name: the pinch, Fig. 1 at two thresholds, an unloaded pinch."""
+    return {
+        "Fig. 6 pointed pinch": _case("Fig. 6 pointed pinch", paper.fig6_grasp("p"), None,
+                                      (0.01, 0.02), 200.0, 5.0),
+        "ffp at its threshold": _case("ffp at its threshold", _fig1_at_threshold("ffp"), None,
+                                      (0.005, 0.01, 0.02), 400.0, 5.0),
+        "ppf at its threshold": _case("ppf at its threshold", _fig1_at_threshold("ppf"), None,
+                                      (0.005, 0.02), 400.0, 5.0),
+        # Zero preload: K has no zero direction; kicked along the slide the pinch leaves free.
+        "pinch with two unloaded fingers": _case(
+            "pinch with two unloaded fingers", _unloaded_pinch(), None, (0.01, 0.02), 20.0, 5.0,
+            motion=(0.0, 1.0, 0.0)),
+    }
+
+
+def spatial_cases() -> dict:
+    """The space's cases, by name: a sphere's turn, two ellipsoid grasps at thresholds."""
+    long_pair, turned = "long pair of (20, 15, 12)", "turned (20, 15, 12), seed 21, unequal springs"
+    return {
+        "sphere": _case("sphere", *sphere_grasp(), (0.002, 0.004), 200.0, 5.0),
+        "long pair at its threshold": _case("long pair at its threshold",
+                                            *_spatial_at_threshold(long_pair),
+                                            (0.002, 0.004, 0.008), 400.0, 1.0),
+        "turned pair at its threshold": _case("turned pair at its threshold",
+                                              *_spatial_at_threshold(turned), (0.002, 0.008),
+                                              400.0, 1.0),
+    }

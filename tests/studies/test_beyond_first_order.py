@@ -1,0 +1,92 @@
+"""Higher-order verdicts shown in motion: pymunk's contacts in the plane, MuJoCo's in space.
+
+The simulations never see K; each case's motion along its zero direction is sorted from
+its path alone and compared with what the verdict predicts. Measured (this machine): the
+fourth-order amplitudes and half periods within 1.1 % of the model's c_4 in the plane and
+0.3 % in space; drifts at the kick's speed to 1e-4.
+"""
+
+import math
+
+import numpy as np
+import pytest
+
+from graspnb.studies import beyond_first_order as b
+
+PLANAR = b.planar_cases()
+SPATIAL = b.spatial_cases()
+CASES = {**PLANAR, **SPATIAL}
+
+
+@pytest.fixture(scope="module")
+def motions():
+    return {name: [case.simulate(v) for v in case.speeds] for name, case in CASES.items()}
+
+
+def test_each_dimension_has_three_higher_order_cases_of_each_kind():
+    for cases in (PLANAR, SPATIAL):
+        found = {c.status for c in cases.values()}
+        assert {"stable at fourth order", "neutral (symmetry)", "unstable"} <= found
+    assert PLANAR["pinch with two unloaded fingers"].status == "stable"
+
+
+@pytest.mark.parametrize("name", sorted(CASES))
+def test_the_motion_is_the_verdicts(name, motions):
+    case = CASES[name]
+    assert case.predicted != "undecided"
+    assert [z.kind for z in motions[name]] == [case.predicted] * len(case.speeds)
+
+
+@pytest.mark.parametrize("name", [n for n, c in CASES.items() if c.status ==
+                                  "stable at fourth order"])
+def test_a_fourth_order_return_is_the_models_quartic_well(name, motions):
+    """Amplitude and half period as E = c_4 s^4 predicts: faster the larger the kick."""
+    case = CASES[name]
+    tolerance = 0.012 if case.dimension == 2 else 0.004
+    for v, z in zip(case.speeds, motions[name], strict=True):
+        amplitude, half_period = b.quartic_return(case.quartic, case.mass, v)
+        assert abs(z.amplitude / amplitude - 1.0) < tolerance
+        assert abs(z.half_period / half_period - 1.0) < tolerance
+    halves = [z.half_period for z in motions[name]]
+    assert all(np.diff(halves) < 0)  # a stiffer well at larger kicks
+
+
+def test_an_unloaded_pair_returns_at_one_period_whatever_the_kick(motions):
+    """Piecewise quadratic: the period does not depend on the kick, the amplitude is linear."""
+    low, high = motions["pinch with two unloaded fingers"]
+    speeds = PLANAR["pinch with two unloaded fingers"].speeds
+    assert abs(high.half_period / low.half_period - 1.0) < 1e-3
+    assert abs((high.amplitude / low.amplitude) / (speeds[1] / speeds[0]) - 1.0) < 1e-3
+
+
+@pytest.mark.parametrize("name", [n for n, c in CASES.items() if c.status == "neutral (symmetry)"])
+def test_a_symmetry_drifts_at_the_speed_it_was_given(name, motions):
+    for v, z in zip(CASES[name].speeds, motions[name], strict=True):
+        assert abs(z.drift_speed / v - 1.0) < 1e-4
+
+
+@pytest.mark.parametrize("name", [n for n, c in CASES.items() if c.status == "unstable"])
+def test_an_unstable_motion_leaves_faster_than_it_was_kicked(name, motions):
+    for v, z in zip(CASES[name].speeds, motions[name], strict=True):
+        assert abs(z.exit_speed) > 5 * abs(v)
+
+
+@pytest.mark.parametrize("args, match", [
+    ((0.0, 1.0, 0.01), "quartic must be > 0"),
+    ((-1.0, 1.0, 0.01), "quartic must be > 0"),
+    ((1.0, 0.0, 0.01), "mass must be > 0"),
+    ((1.0, 1.0, 0.0), "speed must be nonzero"),
+    ((math.inf, 1.0, 0.01), "quartic"),
+])
+def test_quartic_return_refuses_bad_input(args, match):
+    with pytest.raises(ValueError, match=match):
+        b.quartic_return(*args)
+
+
+def test_quartic_return_is_the_integral():
+    """kappa against a quadrature, and the half period against energy conservation."""
+    u = np.linspace(0.0, 1.0, 2_000_001)[:-1]
+    quad = np.trapezoid(1.0 / np.sqrt(1.0 - u**4), u) + 2.0 * math.sqrt(1e-6) / 2.0
+    assert abs(quad / b.KAPPA - 1.0) < 1e-3
+    A, _ = b.quartic_return(2.0, 3.0, 0.5)
+    assert abs(2.0 * A**4 - 0.5 * 3.0 * 0.25) < 1e-12
