@@ -2,8 +2,8 @@
 
 The simulations never see K; each case's motion along its zero direction is sorted from
 its path alone and compared with what the verdict predicts. Measured (this machine): the
-fourth-order amplitudes and half periods within 1.1 % of the model's c_4 in the plane and
-0.3 % in space; drifts at the kick's speed to 1e-4.
+fourth-order amplitudes and half periods within 1.0 % of the model's c_4 in the plane and
+0.2 % in space; drifts at the kick's speed to 1e-12.
 """
 
 import math
@@ -62,7 +62,7 @@ def test_an_unloaded_pair_returns_at_one_period_whatever_the_kick(motions):
 @pytest.mark.parametrize("name", [n for n, c in CASES.items() if c.status == "neutral (symmetry)"])
 def test_a_symmetry_drifts_at_the_speed_it_was_given(name, motions):
     for v, z in zip(CASES[name].speeds, motions[name], strict=True):
-        assert abs(z.drift_speed / v - 1.0) < 1e-4
+        assert abs(z.drift_speed / v - 1.0) < 1e-9
 
 
 @pytest.mark.parametrize("name", [n for n, c in CASES.items() if c.status == "unstable"])
