@@ -12,6 +12,7 @@ verdict                       motion after a kick along the zero direction
 stable at fourth order        returns, faster the larger the kick (half period
                               :math:`\propto 1/\sqrt{\text{kick}}`)
 stable (unloaded contacts)    returns, at one period whatever the kick
+immobilised at second order   returns (rigid contacts held by their curvature)
 neutral (symmetry)            drifts at the speed it was given
 unstable                      leaves, faster than it was kicked
 ============================  ====================================================
@@ -46,6 +47,7 @@ KAPPA = math.gamma(0.25) ** 2 / (4.0 * math.sqrt(2.0 * math.pi))
 
 #: The motion each verdict predicts after a kick along the zero direction.
 PREDICTED_MOTION = {"stable at fourth order": "returns", "stable": "returns",
+                    "immobilised at second order": "returns",
                     "neutral (symmetry)": "drifts", "unstable": "leaves"}
 
 
@@ -151,6 +153,8 @@ def _case(name, grasp, shape, speeds, duration, bound, motion=None):
             motion = h.direction
         elif h is not None and h.symmetric.size:
             motion = h.symmetric[:, 0]
+        elif verdict.modes is not None and verdict.modes.size:
+            motion = verdict.modes[:, 0]  # the first motion free at first order
         else:
             raise ValueError(f"{name}: the verdict names no motion; give one")
     motion = np.asarray(motion, dtype=float)
@@ -186,6 +190,19 @@ def sphere_grasp(radius: float = 25.0, tip: float = 5.0, k: float = 30.0, preloa
     return grasp, Ellipsoid(tuple(R))
 
 
+def rigid_ellipsoid(semi_axes=(30.0, 20.0, 12.0)):
+    """Six rigid pointed fingers at an ellipsoid's axis ends, no preload: ``(grasp, shape)``.
+
+    K is zero; first order leaves the three turns free, and the ellipsoid's curvature holds
+    them (Rimon and Burdick's second-order test).
+    """
+    axes = np.asarray(semi_axes, dtype=float)
+    points, _ = ellipsoids.axis_grasp(axes[None])
+    grasp = ellipsoids.ellipsoid_grasp(axes[None], np.eye(3)[None], np.zeros((1, 3)), points,
+                                       0.0, math.inf, 0.0)
+    return grasp, Ellipsoid(tuple(axes))
+
+
 def _spatial_at_threshold(name):
     family = spatial_check.families()[name]
     found = spatial_check.model_threshold(lambda r: family.make(r)[0], family.model_bracket)
@@ -209,7 +226,8 @@ def planar_cases() -> dict:
 
 
 def spatial_cases() -> dict:
-    """The space's cases, by name: a sphere's turn, two ellipsoid grasps at thresholds."""
+    """The space's cases, by name: a sphere's turn, two ellipsoid grasps at thresholds, and a
+    rigid ellipsoid grasp held by curvature."""
     long_pair, turned = "long pair of (20, 15, 12)", "turned (20, 15, 12), seed 21, unequal springs"
     return {
         "sphere": _case("sphere", *sphere_grasp(), (0.002, 0.004), 200.0, 5.0),
@@ -219,4 +237,9 @@ def spatial_cases() -> dict:
         "turned pair at its threshold": _case("turned pair at its threshold",
                                               *_spatial_at_threshold(turned), (0.002, 0.008),
                                               400.0, 1.0),
+        # MuJoCo's contacts are soft: the curvature's hold is a finite barrier there (a kick
+        # of 0.004 mm/ms about the long axis passes it), so the kicks are small.
+        "rigid, unloaded, held by curvature": _case("rigid, unloaded, held by curvature",
+                                                    *rigid_ellipsoid(), (0.001, 0.002), 200.0,
+                                                    1.0),
     }

@@ -28,6 +28,7 @@ def test_each_dimension_has_three_higher_order_cases_of_each_kind():
         found = {c.status for c in cases.values()}
         assert {"stable at fourth order", "neutral (symmetry)", "unstable"} <= found
     assert PLANAR["pinch with two unloaded fingers"].status == "stable"
+    assert SPATIAL["rigid, unloaded, held by curvature"].status == "immobilised at second order"
 
 
 @pytest.mark.parametrize("name", sorted(CASES))
