@@ -27,6 +27,7 @@ from ._charts import (
     plot_survey,
     plot_threshold_shift,
     plot_time_response,
+    plot_zero_motions,
     stability_map_handles,
 )
 from ._figures import (
@@ -79,7 +80,8 @@ __all__ = [
     "plot_limit_cases", "plot_margin", "plot_paired_curvature", "plot_sampled_grasp",
     "plot_slip_roll", "plot_spatial_grasp",
     "plot_spring_placement", "plot_stability_map", "plot_stability_regions", "plot_survey",
-    "plot_threshold_shift", "plot_time_response", "png", "png_text", "refined_grid",
+    "plot_threshold_shift", "plot_time_response", "plot_zero_motions", "png", "png_text",
+    "refined_grid",
     "series_style",
     "smallest_font_size", "stability_explorer", "stability_map_handles", "style",
 ]

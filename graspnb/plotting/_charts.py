@@ -95,6 +95,36 @@ def plot_time_response(time_ms, rotation, ax=None, label=None, **line_kw):
     return ax
 
 
+def plot_zero_motions(motions, ax=None, title=None, bound: float | None = None):
+    """Paths s(t) [mm] kicked along a zero direction, one line per kick.
+
+    Parameters
+    ----------
+    motions : sequence of graspnb.dynamics.zero_motion.ZeroMotion
+    title : str, optional
+        The panel's title (the case, say).
+    bound : float, optional  [mm]
+        Drawn as dotted lines at ±bound, and the y axis clipped a little beyond it.
+    """
+    ax = _axes(ax)
+    for i, z in enumerate(motions):
+        style = series_style(i)
+        ax.plot(z.time, z.s, color=style["color"], ls=style["ls"],
+                label=f"kick {z.speed:g} mm/ms: {z.kind}")
+    if bound is not None:
+        for sign in (1.0, -1.0):
+            ax.axhline(sign * bound, color="black", lw=0.8, ls=":")
+        top = max(float(np.abs(z.s).max()) for z in motions) if motions else bound
+        limit = 1.15 * min(top, bound)
+        ax.set_ylim(-limit, limit)
+    ax.set_xlabel("$t$ [ms]")
+    ax.set_ylabel("$s$ [mm]")
+    if title:
+        ax.set_title(title)
+    ax.legend(loc="best")
+    return ax
+
+
 def plot_stability_map(x, y, stable, valid=None, ax=None, legend: bool = True):
     """A stability map: stable cells solid blue, unstable hatched vermillion, invalid grey.
 

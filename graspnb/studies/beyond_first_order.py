@@ -113,6 +113,8 @@ class Case:
     duration : float  [ms]
     bound : float  [mm]
         Of s: beyond it the motion has left.
+    decided_by : (str, float, str)
+        What decides the verdict: the quantity (Markdown), its value, its unit.
     """
 
     name: str
@@ -126,6 +128,7 @@ class Case:
     speeds: tuple
     duration: float
     bound: float
+    decided_by: tuple = ("", math.nan, "")
 
     @property
     def dimension(self) -> int:
@@ -164,7 +167,55 @@ def _case(name, grasp, shape, speeds, duration, bound, motion=None):
         M = spatial_check.mass_matrix(grasp, SpatialSettings())
     quartic = h.quartic if h is not None and h.order == 4 else math.nan
     return Case(name, grasp, shape, verdict.status, verdict.reason, motion, float(quartic),
-                float(motion @ M @ motion), tuple(speeds), duration, bound)
+                float(motion @ M @ motion), tuple(speeds), duration, bound,
+                _decided_by(verdict))
+
+
+def _decided_by(verdict):
+    h = verdict.higher_order
+    if h is not None and h.order == 4:
+        return "$c_4$", float(h.quartic), "N/mm³"
+    if h is not None and h.order == 3:
+        return "$\\lvert c_3 \\rvert$", abs(float(h.cubic)), "N/mm²"
+    if verdict.status == "neutral (symmetry)":
+        return "energy change along it", float(h.symmetry_residual), "N mm"
+    if verdict.status == "immobilised at second order":
+        return "curvature term", float(verdict.curvature), "N/mm"
+    return "least stiffness, every piece", float(verdict.margin), "N/mm"
+
+
+def agreement(case: Case, motions) -> float:
+    """How closely the simulated motions bear out the verdict, one number per kind.
+
+    Returns
+    -------
+    float
+        A return at fourth order: the largest relative error of the amplitude and half
+        period against :func:`quartic_return`. A return held by unloaded springs: the half
+        periods' spread over the kicks, relative (0 for one period whatever the kick). One
+        held by curvature: the largest amplitude over ``bound``. A drift: the largest
+        relative error of its speed against the kick's. Leaving: the least exit speed over
+        the kick's (above :data:`~graspnb.dynamics.zero_motion.LEAVING_FACTOR`).
+    """
+    motions = list(motions)
+    if len(motions) != len(case.speeds) or not all(isinstance(z, ZeroMotion) for z in motions):
+        raise ValueError("motions must be the ZeroMotion of each of the case's speeds")
+    kind = case.predicted
+    if kind == "returns" and case.quartic > 0:
+        errors = []
+        for v, z in zip(case.speeds, motions, strict=True):
+            amplitude, half = quartic_return(case.quartic, case.mass, v)
+            errors += [abs(z.amplitude / amplitude - 1.0), abs(z.half_period / half - 1.0)]
+        return max(errors)
+    if case.status == "immobilised at second order":
+        return max(z.amplitude for z in motions) / case.bound
+    if kind == "returns":
+        halves = np.array([z.half_period for z in motions])
+        return float(np.ptp(halves) / halves.mean())
+    if kind == "drifts":
+        return max(abs(z.drift_speed / v - 1.0) for v, z in zip(case.speeds, motions,
+                                                                  strict=True))
+    return min(abs(z.exit_speed / v) for v, z in zip(case.speeds, motions, strict=True))
 
 
 def _fig1_at_threshold(shapes):

@@ -90,6 +90,17 @@ def test_time_axes_have_units():
     assert ax.get_xlabel() == "$t$ [ms]" and ax.get_ylabel() == "$\\theta$ [rad]"
 
 
+def test_zero_motions_draw_each_kick_within_the_bound():
+    from graspnb.dynamics.zero_motion import classify
+
+    t = np.linspace(0.0, 10.0, 101)
+    motions = [classify(t, a * np.sin(t), a, 3.0) for a in (0.5, 1.0)]
+    ax = plotting.plot_zero_motions(motions, title="two kicks", bound=3.0)
+    labels = [line.get_label() for line in ax.get_lines()][:2]
+    assert labels == ["kick 0.5 mm/ms: returns", "kick 1 mm/ms: returns"]
+    assert ax.get_ylim() == pytest.approx((-1.15, 1.15), rel=1e-3) and ax.get_title() == "two kicks"
+
+
 def test_colours_are_the_okabe_ito_palette():
     assert plotting.STABLE_COLOUR == "#0072b2" and plotting.UNSTABLE_COLOUR == "#d55e00"
     styles = {tuple(plotting.series_style(i).values()) for i in range(8)}

@@ -91,3 +91,26 @@ def test_quartic_return_is_the_integral():
     assert abs(quad / b.KAPPA - 1.0) < 1e-3
     A, _ = b.quartic_return(2.0, 3.0, 0.5)
     assert abs(2.0 * A**4 - 0.5 * 3.0 * 0.25) < 1e-12
+
+
+def test_agreement_is_what_each_chapter_prints(motions):
+    """One number per case, from the same motions as the tests above."""
+    for name, case in CASES.items():
+        value = b.agreement(case, motions[name])
+        if case.predicted == "leaves":
+            assert value > 5
+        elif case.status == "immobilised at second order":
+            assert value < 0.05  # within 1/20 of the bound
+        else:
+            assert 0 <= value < 0.012
+    with pytest.raises(ValueError, match="motions must be the ZeroMotion of each"):
+        b.agreement(CASES["sphere"], motions["sphere"][:1])
+
+
+def test_each_case_says_what_decides_it():
+    words = {name: case.decided_by for name, case in CASES.items()}
+    assert words["ffp at its threshold"][0] == "$c_4$" and words["ffp at its threshold"][1] > 0
+    assert words["ppf at its threshold"][1] < 0
+    assert words["sphere"][0] == "energy change along it" and abs(words["sphere"][1]) < 1e-20
+    assert words["rigid, unloaded, held by curvature"][1] > 0
+    assert words["pinch with two unloaded fingers"][1] > 0
