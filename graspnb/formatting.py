@@ -221,3 +221,43 @@ def threshold_in_table1_form(relation: str, value, preload, stiffnesses) -> str:
     shift = latex(-linear if negative else linear, order="lex")
     sign = "-" if negative else "+"
     return f"${text} {sign} \\dfrac{{F_{{n0}}}}{{3}}\\,\\dfrac{{{shift}}}{{\\Sigma_k}}$"
+
+
+def beyond_first_order_rows(cases: dict, motions: dict) -> list:
+    """The rows of a chapter's table of higher-order cases shown in motion.
+
+    Parameters
+    ----------
+    cases : dict of str to graspnb.studies.beyond_first_order.Case
+    motions : dict of str to sequence of ZeroMotion
+        Each case's simulated motions, one per kick.
+
+    Returns
+    -------
+    list of [str, str, str, str]
+        Case (with its kicks), verdict, what decides it, what the simulation measured (a
+        motion other than the verdict's is named, with the verdict's, and nothing more).
+    """
+    from .studies.beyond_first_order import agreement
+
+    rows = []
+    for name, case in cases.items():
+        kinds = sorted({z.kind for z in motions[name]})
+        quantity, value, unit = case.decided_by
+        fit = agreement(case, motions[name]) if kinds == [case.predicted] else math.nan
+        if kinds != [case.predicted]:
+            measured = f"{', '.join(kinds)}, where the verdict predicts {case.predicted}"
+        elif case.predicted == "leaves":
+            measured = f"leaves, at {number(fit, 2)}× the kick's speed or more"
+        elif case.predicted == "drifts":
+            measured = f"drifts at the kick's speed, to {fit:.0e}"
+        elif case.quartic > 0:
+            measured = f"returns; $A$ and $T/2$ within {100 * fit:.1f} % of $c_4$'s"
+        elif case.status == "immobilised at second order":
+            measured = f"returns, swinging {number(fit * case.bound, 2)} mm at most"
+        else:
+            measured = f"returns, at one $T/2$ whatever the kick (to {fit:.0e})"
+        kicks = ", ".join(f"{v:g}" for v in case.speeds)
+        rows.append([f"{name} (kicks {kicks} mm/ms)", case.status,
+                     f"{quantity} = {number(value, 4)} {unit}", measured])
+    return rows

@@ -63,3 +63,19 @@ def test_table_caption_may_hold_roles_and_code():
     text = formatting.table(["a"], [[1]], "Verdicts of `assess_many`, Eq. {eq}`paper-eq-8`.")
     first = text.splitlines()[0]
     assert first.startswith("::::{table} ") and "`assess_many`" in first
+
+
+def test_beyond_first_order_rows_name_a_motion_the_verdict_did_not_predict():
+    import dataclasses
+
+    from graspnb.formatting import beyond_first_order_rows
+    from graspnb.studies.beyond_first_order import planar_cases
+
+    case = planar_cases()["Fig. 6 pointed pinch"]
+    motions = [case.simulate(v) for v in case.speeds]
+    (row,) = beyond_first_order_rows({"pinch": case}, {"pinch": motions})
+    assert row[0] == "pinch (kicks 0.01, 0.02 mm/ms)"
+    assert row[1] == "neutral (symmetry)" and row[3].startswith("drifts at the kick's speed")
+    wrong = [dataclasses.replace(z, kind="leaves") for z in motions]
+    (row,) = beyond_first_order_rows({"pinch": case}, {"pinch": wrong})
+    assert row[3] == "leaves, where the verdict predicts drifts"

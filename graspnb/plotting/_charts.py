@@ -104,24 +104,31 @@ def plot_zero_motions(motions, ax=None, title=None, bound: float | None = None):
     title : str, optional
         The panel's title (the case, say).
     bound : float, optional  [mm]
-        Drawn as dotted lines at ±bound, and the y axis clipped a little beyond it.
+        Drawn as dotted lines at ±bound; each path is drawn up to where it first passes it,
+        and the y axis ends a little beyond it. The legend sits below the axes, clear of
+        the paths.
     """
     ax = _axes(ax)
+    top = 0.0
     for i, z in enumerate(motions):
         style = series_style(i)
-        ax.plot(z.time, z.s, color=style["color"], ls=style["ls"],
+        end = len(z.s)
+        if bound is not None:
+            past = np.flatnonzero(np.abs(z.s) > bound)
+            end = int(past[0]) + 1 if past.size else end
+        top = max(top, float(np.abs(z.s[:end]).max()))
+        ax.plot(z.time[:end], z.s[:end], color=style["color"], ls=style["ls"],
                 label=f"kick {z.speed:g} mm/ms: {z.kind}")
     if bound is not None:
         for sign in (1.0, -1.0):
             ax.axhline(sign * bound, color="black", lw=0.8, ls=":")
-        top = max(float(np.abs(z.s).max()) for z in motions) if motions else bound
-        limit = 1.15 * min(top, bound)
+        limit = 1.15 * min(top, bound) if top > 0 else bound
         ax.set_ylim(-limit, limit)
     ax.set_xlabel("$t$ [ms]")
     ax.set_ylabel("$s$ [mm]")
     if title:
         ax.set_title(title)
-    ax.legend(loc="best")
+    ax.legend(loc="upper left", bbox_to_anchor=(0.0, -0.2), frameon=False)
     return ax
 
 
