@@ -20,7 +20,7 @@ unstable                      leaves, faster than it was kicked
 For a fourth-order minimum the model also gives the size: with :math:`E = c_4 s^4` and
 :math:`m` the inertia along the motion, a kick of rate :math:`v` swings to
 :math:`A = (m v^2 / 2c_4)^{1/4}` and first returns after :math:`T/2 = 2 \sqrt{m/2c_4}\,
-\kappa / A`, :math:`\kappa = \int_0^1 (1 - u^4)^{-1/2} du`
+\beta / A`, :math:`\beta = \int_0^1 (1 - u^4)^{-1/2} du`
 (:func:`quartic_return`). The simulation measures both from its path alone.
 
 Units: mm, ms, g (the scenes' masses), N.
@@ -43,7 +43,7 @@ from ..model.stability import assess_stability
 from . import ellipsoids, paper, spatial_check
 
 #: :math:`\int_0^1 (1 - u^4)^{-1/2} du = \Gamma(1/4)^2 / (4\sqrt{2\pi})`.
-KAPPA = math.gamma(0.25) ** 2 / (4.0 * math.sqrt(2.0 * math.pi))
+BETA = math.gamma(0.25) ** 2 / (4.0 * math.sqrt(2.0 * math.pi))
 
 #: The motion each verdict predicts after a kick along the zero direction.
 PREDICTED_MOTION = {"stable at fourth order": "returns", "stable": "returns",
@@ -69,7 +69,7 @@ def quartic_return(quartic: float, mass: float, speed: float) -> tuple[float, fl
     if v == 0.0:
         raise ValueError("speed must be nonzero (the kick)")
     amplitude = (m * v * v / (2.0 * c)) ** 0.25
-    return amplitude, 2.0 * math.sqrt(m / (2.0 * c)) * KAPPA / amplitude
+    return amplitude, 2.0 * math.sqrt(m / (2.0 * c)) * BETA / amplitude
 
 
 def planar_mass_matrix(grasp: Grasp, settings: SimulationSettings) -> np.ndarray:

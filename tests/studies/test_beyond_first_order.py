@@ -88,7 +88,7 @@ def test_quartic_return_is_the_integral():
     """kappa against a quadrature, and the half period against energy conservation."""
     u = np.linspace(0.0, 1.0, 2_000_001)[:-1]
     quad = np.trapezoid(1.0 / np.sqrt(1.0 - u**4), u) + 2.0 * math.sqrt(1e-6) / 2.0
-    assert abs(quad / b.KAPPA - 1.0) < 1e-3
+    assert abs(quad / b.BETA - 1.0) < 1e-3
     A, _ = b.quartic_return(2.0, 3.0, 0.5)
     assert abs(2.0 * A**4 - 0.5 * 3.0 * 0.25) < 1e-12
 
