@@ -261,3 +261,63 @@ def beyond_first_order_rows(cases: dict, motions: dict) -> list:
         rows.append([f"{name} (kicks {kicks} mm/ms)", case.status,
                      f"{quantity} = {number(value, 4)} {unit}", measured])
     return rows
+
+
+#: The largest CSV a page may carry [bytes] (it is part of the page's weight).
+MAX_CSV_BYTES = 2_000_000
+
+
+def csv_download(header, rows, filename: str, text: str) -> str:
+    """An HTML link that downloads ``rows`` as a CSV file carried in the page itself.
+
+    The file is a ``data:`` URI, so the link works offline and from a static copy of the
+    book, with no server and no file written anywhere.
+
+    Parameters
+    ----------
+    header : sequence of str
+        Column names.
+    rows : sequence of sequences
+        Cells (numbers or strings), each row as long as ``header``.
+    filename : str
+        The name the browser saves it under: ends in ``.csv``, no folders.
+    text : str
+        The link's text (plain text).
+
+    Returns
+    -------
+    str
+        HTML for ``IPython.display.HTML``.
+
+    Raises
+    ------
+    ValueError
+        For a bad argument, or a file larger than :data:`MAX_CSV_BYTES`.
+    """
+    import base64
+    import csv
+    import html
+    import io
+
+    header = [str(h) for h in header]
+    if not header:
+        raise ValueError("header must name at least one column")
+    if not (isinstance(filename, str) and re.fullmatch(r"[\w.-]+\.csv", filename)):
+        raise ValueError(f"filename must be a plain name ending in .csv, got {filename!r}")
+    if not (isinstance(text, str) and text.strip()):
+        raise ValueError("text must be a non-empty string")
+    out = io.StringIO()
+    writer = csv.writer(out, lineterminator="\n")
+    writer.writerow(header)
+    for i, row in enumerate(rows):
+        row = list(row)
+        if len(row) != len(header):
+            raise ValueError(f"row {i} has {len(row)} cells, the header {len(header)}")
+        writer.writerow(row)
+    data = out.getvalue().encode("utf-8")
+    if len(data) > MAX_CSV_BYTES:
+        raise ValueError(f"the CSV is {len(data):,} bytes, more than the {MAX_CSV_BYTES:,} a "
+                         "page may carry")
+    uri = "data:text/csv;base64," + base64.b64encode(data).decode("ascii")
+    return (f'<p><a download="{filename}" href="{uri}">{html.escape(text)}</a> '
+            f"({len(data) / 1000:.0f} kB, CSV)</p>")

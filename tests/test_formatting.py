@@ -79,3 +79,25 @@ def test_beyond_first_order_rows_name_a_motion_the_verdict_did_not_predict():
     wrong = [dataclasses.replace(z, kind="leaves") for z in motions]
     (row,) = beyond_first_order_rows({"pinch": case}, {"pinch": wrong})
     assert row[3] == "leaves, where the verdict predicts drifts"
+
+
+def test_csv_download_carries_the_rows_and_refuses_bad_input():
+    import base64
+    import re
+
+    from graspnb.formatting import MAX_CSV_BYTES, csv_download
+
+    link = csv_download(["tip", "stable"], [("flat", 1), ("pointed", 0)], "survey.csv",
+                        "the survey <data>")
+    uri = re.search(r'href="data:text/csv;base64,([^"]+)"', link).group(1)
+    assert base64.b64decode(uri).decode() == "tip,stable\nflat,1\npointed,0\n"
+    assert 'download="survey.csv"' in link and "the survey &lt;data&gt;" in link
+    for args, match in [((["a"], [(1, 2)], "x.csv", "t"), "row 0 has 2 cells"),
+                        (([], [], "x.csv", "t"), "header"),
+                        ((["a"], [], "../x.csv", "t"), "filename"),
+                        ((["a"], [], "x.txt", "t"), "filename"),
+                        ((["a"], [], "x.csv", " "), "text"),
+                        ((["a"], [("x" * 1000,)] * (MAX_CSV_BYTES // 1000), "x.csv", "t"),
+                         "more than")]:
+        with pytest.raises(ValueError, match=match):
+            csv_download(*args)
