@@ -288,6 +288,19 @@ def _analyze_parser(sub):
     analyze.add_argument("--equilibrium-tolerance", type=_tolerance, metavar="TOL",
                          help="relative tolerance on the net preload wrench (default: the "
                               "file's, else 1e-6)")
+    analyze.add_argument("--tolerance", nargs="+", metavar="FIELD=VALUE",
+                         help="how much error the grasp tolerates: any of position=0.2 "
+                              "(mm, each coordinate), normal=1deg (or rad, each tilt), "
+                              "radius=5%% (or mm), stiffness=20%% (or N/mm), preload=10%% "
+                              "(or N); prints the nearest change of verdict (the smallest "
+                              "perturbation in the max-norm with each tolerance 1) and the "
+                              "fraction of random perturbations within them that keep the "
+                              "verdict; preloads are balanced again")
+    analyze.add_argument("--samples", type=_positive_int("samples", 1), metavar="N",
+                         help="with --tolerance: random perturbations (default 10000)")
+    analyze.add_argument("--seed", type=_positive_int("seed", 0), metavar="S",
+                         help="with --tolerance: seed of the random perturbations "
+                              "(default 0)")
 
 
 def _balance_parser(sub):
@@ -624,7 +637,11 @@ def _analyze(args) -> int:
 
     if args.bracket is not None and args.critical is None:
         raise ValueError("--bracket needs --critical contact.N.FIELD")
+    if args.tolerance is None and (args.samples is not None or args.seed is not None):
+        raise ValueError("--samples and --seed need --tolerance FIELD=VALUE ...")
     loaded = grasp_file.read_grasp_file(args.file, args.equilibrium_tolerance)
+    if args.tolerance is not None:  # bad tolerances refused before any work
+        grasp_file.parse_tolerances(args.tolerance, args.file)
     if args.simulate:  # a run too long, or a spatial file without its object: refused now
         from .grasp_file._outputs import simulate_refusal
 
@@ -658,12 +675,19 @@ def _analyze(args) -> int:
     if args.simulate:
         report["simulation"] = grasp_file.simulate(loaded, report["stable"], report["status"])
         status = 1 if report["simulation"]["eigenvalue"] is None else 0
+    if args.tolerance is not None:
+        report["tolerance"] = grasp_file.tolerance(
+            loaded, args.tolerance, grasp_file.DEFAULT_SAMPLES if args.samples is None
+            else args.samples, 0 if args.seed is None else args.seed)
     if args.plot is not None:
         report["plot"] = grasp_file.plot(loaded, args.plot)
         print(f"python -m graspnb analyze: plot written to {report['plot']}"
               + ("" if loaded.outline or loaded.ellipsoid else " (no [outline] in the file: "
                  "the object is drawn at the contacts only)"), file=sys.stderr)
-    print(_dumps(report) if args.json else grasp_file.format_report(report, loaded))
+    text = None if args.json else grasp_file.format_report(report, loaded)
+    if text is not None and "tolerance" in report:
+        text += "\n" + report["tolerance"]["text"]
+    print(_dumps(report) if args.json else text)
     return status
 
 

@@ -110,14 +110,17 @@ from ._read import (
     read_grasp_file,
 )
 from ._report import analyze, format_critical, format_report
+from ._tolerance import DEFAULT_SAMPLES, TOLERANCE_FIELDS, parse_tolerances, tolerance
 
 __all__ = [
-    "CRITICAL_FIELDS", "DEFAULT_EQUILIBRIUM_TOLERANCE", "FIELDS", "FRICTION_FIELDS",
+    "CRITICAL_FIELDS", "DEFAULT_EQUILIBRIUM_TOLERANCE", "DEFAULT_SAMPLES", "FIELDS", "FRICTION_FIELDS",
     "GEOMETRY_TOLERANCE", "MAX_CONTACTS", "OUTLINE_FIELDS", "PLACEMENT_FIELDS",
-    "PLOT_SUFFIXES", "SPATIAL_CRITICAL_FIELDS", "SPATIAL_FIELDS", "TOP_LEVEL", "UNITS",
+    "PLOT_SUFFIXES", "SPATIAL_CRITICAL_FIELDS", "SPATIAL_FIELDS", "TOLERANCE_FIELDS",
+    "TOP_LEVEL", "UNITS",
     "CriticalNotFound", "GraspFile", "GraspFileError",
     "analyze", "balance", "corrected_text", "critical", "default_bracket", "estimate_seconds",
-    "format_critical", "format_report", "parse_grasp", "plot", "read_grasp_file", "simulate",
+    "format_critical", "format_report", "parse_grasp", "parse_tolerances", "plot",
+    "read_grasp_file", "simulate", "tolerance",
 ]
 
 # Each object is documented, and referred to, where users import it from: here.
