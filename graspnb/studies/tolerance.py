@@ -328,9 +328,9 @@ class ToleranceModel:
                                | (base[None] == 0), axis=(1, 2))
         values["preload"] = np.where(fine[:, None], values["preload"], 1.0)
         values["stiffness"] = np.where(fine[:, None], values["stiffness"], 1.0)
-        xg, F, ok, residual = restore_balance(self._geometry, self._derivative, x[:, self.geometric],
-                                       values["preload"],
-                                       self.preload_unit)
+        xg, F, ok, residual = restore_balance(self._geometry, self._derivative,
+                                              x[:, self.geometric], values["preload"],
+                                              self.preload_unit)
         ok &= fine
         # How firmly the balance holds: the least preload per mean, FLOOR at the limit.
         held = np.where(fine & (residual <= 1e-9), F.min(axis=1) / F.mean(axis=1), -1.0)
@@ -527,7 +527,7 @@ def nearest_change(model: ToleranceModel, samples: Sampled | None = None, starts
                    reach: float = 100.0, explore: int = 1000, seed: int = 0) -> NearestChange:
     """The nearest change of verdict within the tolerances' max-norm, confirmed by a search.
 
-    The search stays in the box :math:`\|x\|_\infty \le S`, S the smaller of ``reach``
+    The search stays in the box :math:`\\|x\\|_\\infty \\le S`, S the smaller of ``reach``
     and the distance at which the first field leaves its range (a relative tolerance of
     20 % drives a stiffness to 0 at 5 tolerances): beyond it a "change" would be the end
     of a field, not of the verdict.
@@ -541,8 +541,8 @@ def nearest_change(model: ToleranceModel, samples: Sampled | None = None, starts
         that change the verdict is searched along as well.
     starts : int
         SLSQP runs (at least 1): from the first-order most dangerous corner
-        (:math:`-\mathrm{sign}\,\nabla h`, at the linear estimate
-        :math:`h_0 / \|\nabla h\|_1`), then from the samples.
+        (:math:`-\\mathrm{sign}\\,\nabla h`, at the linear estimate
+        :math:`h_0 / \\|\nabla h\\|_1`), then from the samples.
     reach : float
         The largest distance searched [tolerances].
     explore : int
@@ -665,11 +665,11 @@ def _explore(model, box, base, count, seed):
 
 
 def _descend(objective, X, box, branch, iterations: int = 12):
-    """Batched steps towards the nearest point of h(x) = 0 in the max-norm, from each row of X.
+    r"""Batched steps towards the nearest point of h(x) = 0 in the max-norm, from each row of X.
 
     Each step linearises h at x (its gradient from one batch of finite differences for
     every row) and moves to the nearest point of the linearised surface in the max-norm,
-    :math:`y = b\,\mathrm{sign}(g) / \|g\|_1` with :math:`b = g \cdot x - h(x)`, halving
+    :math:`y = b\,\mathrm{sign}(g) / \|g\|_1` with :math:`b = g \cdot x - h(x)`;
     points are kept in the box. Returns the points reached with h <= 0 to 1e-6, and the
     last points of the other rows (at the box's face, or stalled)."""
     X = np.array(X, dtype=float)
