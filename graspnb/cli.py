@@ -232,8 +232,66 @@ def build_parser() -> argparse.ArgumentParser:
     _common(threshold)
     _analyze_parser(sub)
     _balance_parser(sub)
+    _design_parser(sub)
     _survey_parser(sub)
     return parser
+
+
+def _design_parser(sub):
+    design = sub.add_parser(
+        "design", help="where to put the fingers on an object's outline",
+        description="Places the fingers of an outline file ([outline], the fingers' tips and "
+                    "springs, total_preload, optionally fixed fingers with at) on a smooth "
+                    "outline (circle, ellipse, rounded polygon, superellipse, ellipsoid, "
+                    "sphere), balanced, to maximise the margin per mean finger stiffness "
+                    "(scale-free), or with --objective tolerance the nearest-failure distance "
+                    "for --tolerance; prints the grasp file (contacts placed with at) with the "
+                    "optimum, how it was found and the runner-up basins in comments.",
+        epilog="exit status: 0 a design; 2 bad usage, bad input, or no placement holds; 3 an "
+               "internal error (a bug: one line naming it; GRASPNB_DEBUG=1 shows the "
+               "traceback); 130 interrupted")
+    design.add_argument("file", metavar="OUTLINE.toml", help="an outline file (see README)")
+    design.add_argument("--tips", metavar="TIPS",
+                        help="the fingers' tips, comma-separated: pointed, flat, round:R or R "
+                             "[mm] (default: the file's contacts)")
+    design.add_argument("--objective", choices=["margin", "tolerance"], default="margin",
+                        help="margin (default): margin / mean stiffness; tolerance: the "
+                             "nearest-failure distance of --tolerance")
+    design.add_argument("--tolerance", nargs="+", metavar="FIELD=VALUE",
+                        help="with --objective tolerance: as for analyze --tolerance")
+    design.add_argument("--seed", type=_positive_int("seed", 0), default=0, metavar="S")
+    design.add_argument("--output", metavar="GRASP.toml",
+                        help="write the grasp file here (never over the input) instead of "
+                             "printing it")
+    design.add_argument("--json", action="store_true", help="print JSON")
+
+
+def _design(args) -> int:
+    from . import grasp_file
+    from ._writing import output_path, write_atomic
+
+    target = None
+    if args.output is not None:
+        try:
+            target = output_path(args.output, [args.file], (".toml",), "--output")
+        except ValueError as err:
+            raise grasp_file.GraspFileError(args.file, str(err).removeprefix("--output: "),
+                                            field="--output") from None
+    if args.tolerance is not None and args.objective != "tolerance":
+        raise ValueError("--tolerance needs --objective tolerance")
+    result = grasp_file.design(args.file, args.tips, args.objective, args.tolerance,
+                               args.seed)
+    if target is not None:
+        write_atomic(target, result["text"].encode("utf-8"), "--output", inputs=[args.file])
+        result["output"] = str(target)
+    if args.json:
+        print(_dumps(result))
+    elif target is not None:
+        print(f"{args.file}: {result['objective']} {result['value']:.6g} ({result['status']}); "
+              f"grasp file written to {target}")
+    else:
+        print(result["text"], end="")
+    return 0
 
 
 def _bound(text: str) -> float:
@@ -783,7 +841,7 @@ def main(argv=None) -> int:
     command = args.command
     try:
         return {"table1": _table1, "threshold": _threshold, "analyze": _analyze,
-                "balance": _balance, "survey": _survey}[command](args)
+                "balance": _balance, "design": _design, "survey": _survey}[command](args)
     except NoAnswer as err:  # a well-put question with no answer here
         print(f"python -m graspnb {command}: no answer: {_one_line(err)}", file=sys.stderr)
         return EXIT_NO_ANSWER

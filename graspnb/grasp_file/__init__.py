@@ -93,6 +93,7 @@ from ._critical import (
     default_bracket,
     estimate_seconds,
 )
+from ._design import design, parse_tips, read_outline_file
 from ._errors import GraspFileError
 from ._outline import OUTLINE_FIELDS
 from ._outputs import PLOT_SUFFIXES, plot, simulate
@@ -119,7 +120,8 @@ __all__ = [
     "PLOT_SUFFIXES", "SPATIAL_CRITICAL_FIELDS", "SPATIAL_FIELDS", "TOLERANCE_FIELDS",
     "TOP_LEVEL", "UNITS",
     "CriticalNotFound", "GraspFile", "GraspFileError",
-    "analyze", "balance", "corrected_text", "critical", "default_bracket", "estimate_seconds",
+    "analyze", "balance", "corrected_text", "critical", "default_bracket", "design",
+    "estimate_seconds", "parse_tips", "read_outline_file",
     "format_critical", "format_report", "parse_grasp", "parse_tolerances", "plot",
     "read_grasp_file", "simulate", "tolerance",
 ]
