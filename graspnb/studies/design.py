@@ -240,9 +240,9 @@ class _Problem:
         k = np.repeat(self.k[None], m, 0)
         if self.d == 2:
             ka = np.repeat(curvature_from_radius(self.tip)[None], m, 0)
-            return GraspArray(P, N, ka, obj, k, F, equilibrium_tolerance=1e-9)
+            return GraspArray(P, N, ka, obj, k, F, equilibrium_tolerance=1e-6)
         tip = np.repeat(np.repeat(self.tip[None, :, None], 2, 2), m, 0)
-        return SpatialGraspArray(P, N, tip, obj, k, F, axis, axis, 1e-9)
+        return SpatialGraspArray(P, N, tip, obj, k, F, axis, axis, 1e-6)
 
     def scores(self, x):
         """``(x balanced, preloads, score (m,), margin, status)``: score = margin / mean

@@ -524,7 +524,7 @@ class _Objective:
 
 
 def nearest_change(model: ToleranceModel, samples: Sampled | None = None, starts: int = 3,
-                   reach: float = 100.0, explore: int = 1000, seed: int = 0) -> NearestChange:
+                   reach: float = 100.0, explore: int = 600, seed: int = 0) -> NearestChange:
     """The nearest change of verdict within the tolerances' max-norm, confirmed by a search.
 
     The search stays in the box :math:`\\|x\\|_\\infty \\le S`, S the smaller of ``reach``
@@ -547,7 +547,7 @@ def nearest_change(model: ToleranceModel, samples: Sampled | None = None, starts
         The largest distance searched [tolerances].
     explore : int
         Random directions (half of them corners of the box) evaluated at the distances
-        ``RADII`` times S in one batch: the nearest changes among them are starts and
+        ``RADII`` up to S in one batch: the nearest changes among them are starts and
         searched along too (the most dangerous directions where the margin alone misleads:
         a balance lost, a jump of the verdict).
     seed : int
@@ -571,7 +571,7 @@ def nearest_change(model: ToleranceModel, samples: Sampled | None = None, starts
     box = float(min(reach, np.min(model.reach)))
     directions, optimised, objective = [], None, None
     explored, bound = _explore(model, box, base, explore, seed)
-    evaluations_explore = explored.shape[0] * len(RADII)
+    evaluations_explore = explored.shape[0] * (1 + sum(r < box for r in RADII))
     if math.isfinite(h0) and h0 > 0:
         objective = _Objective(model, sign, h0, float(held0[0]))
         _, g = objective.both(np.zeros(p))
@@ -638,14 +638,14 @@ def nearest_change(model: ToleranceModel, samples: Sampled | None = None, starts
                          evaluations)
 
 
-#: Distances of the exploration, as fractions of the box searched.
-RADII = (1 / 16, 1 / 8, 1 / 4, 1 / 2, 1.0)
+#: Distances of the exploration [tolerances]: doubling from 1/2 up to the box searched.
+RADII = tuple(0.5 * 2.0**k for k in range(8))
 
 
 def _explore(model, box, base, count, seed):
     """``(directions (count, size), bound (count,))``: unit directions in the max-norm,
     half corners of the box and half uniform on its surface, and for each the smallest
-    distance among ``RADII`` times ``box`` where the verdict is not the grasp's (inf where
+    distance among ``RADII`` (and ``box``) where the verdict is not the grasp's (inf where
     none)."""
     p = model.size
     if count < 1:
@@ -657,9 +657,9 @@ def _explore(model, box, base, count, seed):
     face = rng.integers(0, p, count - corners)
     U[corners + np.arange(count - corners), face] = np.sign(
         U[corners + np.arange(count - corners), face])
-    radii = box * np.array(RADII)
+    radii = np.array([r for r in RADII if r < box] + [box])
     code, _, _ = model.verdicts((U[:, None, :] * radii[None, :, None]).reshape(-1, p))
-    changed = code.reshape(count, len(RADII)) != base
+    changed = code.reshape(count, radii.size) != base
     bound = np.where(changed.any(axis=1), radii[np.argmax(changed, axis=1)], np.inf)
     return U, bound
 
