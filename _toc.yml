@@ -19,6 +19,7 @@ parts:
       - file: book/08_contacts_that_stick
       - file: book/09_collision_check
       - file: book/10_beyond_the_plane
+      - file: book/11_designing_a_grasp
       - file: book/conclusions
   - caption: Appendix
     numbered: true

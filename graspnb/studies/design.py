@@ -249,6 +249,12 @@ class _Problem:
         stiffness (-inf where no balance holds every finger pressing)."""
         x = np.atleast_2d(np.asarray(x, dtype=float))
         xb, F, ok = self.balance(x)
+        if self.d == 2:  # a flat finger on a straight side is outside the model
+            from ..model.curvature import inside_model
+
+            kb = self.places(self.at(xb))[2]
+            ka = np.broadcast_to(curvature_from_radius(self.tip), kb.shape)
+            ok &= np.all(inside_model(ka, kb), axis=1)
         score = np.full(x.shape[0], -np.inf)
         status = np.full(x.shape[0], "not held", dtype=object)
         margin = np.full(x.shape[0], np.nan)
