@@ -732,7 +732,10 @@ def _analyze(args) -> int:
             return 1
     if args.simulate:
         report["simulation"] = grasp_file.simulate(loaded, report["stable"], report["status"])
-        status = 1 if report["simulation"]["eigenvalue"] is None else 0
+        simulated = report["simulation"]
+        # Not run, or run without deciding: no confirmation either way.
+        status = 1 if simulated["eigenvalue"] is None or simulated.get(
+            "status") == "undecided" else 0
     if args.tolerance is not None:
         report["tolerance"] = grasp_file.tolerance(
             loaded, args.tolerance, grasp_file.DEFAULT_SAMPLES if args.samples is None

@@ -93,7 +93,7 @@ WRENCH = {2: ("(F_x, F_y, M)", "N, N, N mm"),
 
 @dataclass(frozen=True, eq=False)
 class GraspFile:
-    """A checked grasp file, planar or spatial (:attr:`dimension`).
+    """A checked grasp file, planar or spatial (``dimension``).
 
     Attributes
     ----------
@@ -169,7 +169,7 @@ class GraspFile:
     @cached_property
     def grasp(self) -> Grasp:
         """The planar grasp as a :class:`graspnb.Grasp` (a spatial file has none: use
-        :attr:`grasps`)."""
+        ``grasps``)."""
         if self.spatial:
             raise ValueError(f"{self.path} is spatial: its grasp is .grasps, a "
                              "SpatialGraspArray of one (graspnb.Grasp is planar)")
@@ -201,11 +201,12 @@ class GraspFile:
 
     def verdict(self):
         """:func:`graspnb.assess_stability` of the file's grasp (the sticking form if a
-        contact sticks), planar or spatial."""
+        contact sticks), planar or spatial; a marginal verdict is decided beyond second
+        order on the ``[outline]`` where the file gives one."""
         from ..model.stability import assess_stability
 
         if not self.sticks:
-            return assess_stability(self.grasps)
+            return assess_stability(self.grasps, outline=self.outline)
         from ..model.friction import assess_sticking_grasp
 
         return assess_sticking_grasp(self.grasp, self.tangential_stiffness,

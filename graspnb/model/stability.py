@@ -15,6 +15,7 @@ the critical distance) are :mod:`graspnb.model.families`.
 
 from __future__ import annotations
 
+import dataclasses
 import math
 from dataclasses import dataclass
 
@@ -66,9 +67,9 @@ class StabilityArray:
     Attributes
     ----------
     status : numpy.ndarray of str, shape (m,)
-        One of :data:`STATUSES`.
+        One of :data:`graspnb.model.words.STATUSES`.
     stable : numpy.ndarray of bool, shape (m,)
-        ``status`` is one of :data:`STABLE_STATUSES`.
+        ``status`` is one of :data:`graspnb.model.words.STABLE_STATUSES`.
     dof : numpy.ndarray of int, shape (m,)
         First-order degrees of freedom left by the rigid contacts (the loaded ones; those
         at zero preload are one-sided, see :func:`assess_many`; at second order, the
@@ -111,6 +112,9 @@ class StabilityArray:
         Second order: free motions that no balance of contact forces holds.
     note : numpy.ndarray of str, shape (m,)
         Why an ``undetermined`` verdict is one (empty otherwise).
+    higher_order : numpy.ndarray of object, shape (m,), or None
+        Where the linear verdict was marginal, what the step beyond second order found
+        (:class:`graspnb.model.higher_order.HigherOrder`), else None.
     """
 
     status: np.ndarray
@@ -127,12 +131,14 @@ class StabilityArray:
     curvature: np.ndarray
     free_left: np.ndarray
     note: np.ndarray
+    higher_order: np.ndarray | None = None
 
     def __len__(self):
         return self.status.shape[0]
 
 
-def assess_many(grasps: Grasps, spectrum: bool = True) -> StabilityArray:
+def assess_many(grasps: Grasps, spectrum: bool = True, higher_order: bool = True,
+                outline=None) -> StabilityArray:
     r"""Verdicts on many grasps at once, planar or spatial: positive definiteness of K_tot.
 
     The grasp is stable when the tangent stiffness is positive definite on the
@@ -190,6 +196,11 @@ def assess_many(grasps: Grasps, spectrum: bool = True) -> StabilityArray:
     spectrum : bool
         Compute the eigenvalues, ``margin`` and modes (False: the verdict alone, faster;
         those fields are ``nan``).
+    higher_order : bool
+        Step 5 (False: marginal verdicts stay marginal, as a search of the threshold wants).
+    outline : graspnb.model.outlines.Outline, optional
+        The object's exact shape, for step 5 (every grasp's object); without it the
+        surfaces that the radii describe are taken as exact.
 
     Returns
     -------
@@ -200,10 +211,38 @@ def assess_many(grasps: Grasps, spectrum: bool = True) -> StabilityArray:
     if not isinstance(grasps, Grasps):
         raise ValueError("grasps must be a graspnb.GraspArray or a "
                          f"graspnb.model.spatial.SpatialGraspArray, got {type(grasps).__name__}")
-    return _assess(grasps, spectrum, None)
+    verdicts = _assess(grasps, spectrum, None)
+    return _beyond_second_order(grasps, verdicts, outline) if higher_order else verdicts
 
 
-def assess_variants(variants, spectrum: bool = True) -> list:
+def _beyond_second_order(grasps: Grasps, verdicts: StabilityArray, outline) -> StabilityArray:
+    """Step 5 of :func:`assess_many`: the marginal verdicts decided at higher order.
+
+    Only ``'marginal'`` changes (to a status of :data:`graspnb.model.words.STATUSES` with
+    its reason in ``higher_order``); grasps with contacts that stick are left as they are.
+    """
+    marginal = np.flatnonzero(verdicts.status == "marginal")
+    from .spatial import SpatialGraspArray
+
+    if marginal.size == 0 or type(grasps) not in (GraspArray, SpatialGraspArray):
+        return verdicts
+    from .higher_order import decide
+
+    if np.isnan(verdicts.modes[marginal[0]][0, 0]):  # the verdict alone: the spectrum first
+        sub = take(grasps, marginal)
+        found = decide(sub, _assess(sub, True, None), np.arange(marginal.size), outline)
+    else:
+        found = decide(grasps, verdicts, marginal, outline)
+    status = verdicts.status.astype(object)
+    higher = np.full(len(verdicts), None, dtype=object)
+    for i, result in zip(marginal, found, strict=True):
+        status[i], higher[i] = result.status, result
+    status = status.astype(str)
+    return dataclasses.replace(verdicts, status=status,
+                               stable=np.isin(status, STABLE_STATUSES), higher_order=higher)
+
+
+def assess_variants(variants, spectrum: bool = True, higher_order: bool = True) -> list:
     """:func:`assess_many` on versions of the same grasps that differ only in curvatures.
 
     The tip shapes of a paired survey, say: the same points, directions, springs and
@@ -219,6 +258,8 @@ def assess_variants(variants, spectrum: bool = True) -> list:
     spectrum : bool
         Compute the eigenvalues, ``margin`` and modes (False: the verdict alone, faster;
         those fields are ``nan``).
+    higher_order : bool
+        Decide the marginal verdicts beyond second order, as :func:`assess_many` does.
 
     Returns
     -------
@@ -238,7 +279,11 @@ def assess_variants(variants, spectrum: bool = True) -> list:
             raise ValueError("variants must share their points, directions, springs and "
                              "preloads, and differ only in curvatures")
     shared = {}
-    return [_assess(v, spectrum, shared) for v in variants]
+    verdicts = [_assess(v, spectrum, shared) for v in variants]
+    if higher_order:
+        verdicts = [_beyond_second_order(g, v, None) for g, v in zip(variants, verdicts,
+                                                                     strict=True)]
+    return verdicts
 
 
 def _assess(grasps: Grasps, spectrum: bool, shared) -> StabilityArray:
@@ -294,13 +339,16 @@ class Stability:
     Attributes
     ----------
     stable : bool
-        True when ``status`` is one of :data:`STABLE_STATUSES`.
+        True when ``status`` is one of :data:`graspnb.model.words.STABLE_STATUSES`.
     status : str
-        One of :data:`STATUSES`: ``'immobilised'`` is first-order form closure
+        One of :data:`graspnb.model.words.STATUSES`: ``'immobilised'`` is first-order form closure
         (the rigid contacts leave no motion); ``'immobilised at second order'`` is
         Rimon and Burdick's (the contacts' curvature holds the motions the rigid
-        contacts leave free); ``'marginal'`` is zero to rounding; ``'undetermined'``
-        comes with its reason.
+        contacts leave free); ``'marginal'`` is zero to rounding and undecided beyond;
+        ``'stable at fourth order'`` is singular, with an energy that grows as the
+        fourth power along the zero directions; ``'neutral (symmetry)'`` is free along
+        an exact symmetry of the surfaces (not stable: nothing brings it back);
+        ``'undetermined'`` comes with its reason.
     reason : str
         Why, in words.
     eigenvalues : numpy.ndarray, shape (dof,)  [N/mm]
@@ -320,6 +368,8 @@ class Stability:
     tolerance : float
     unloaded : tuple of int
         Indices (from 0) of the contacts with zero preload; ``reason`` counts them from 1.
+    higher_order : graspnb.model.higher_order.HigherOrder or None
+        What the step beyond second order found, where the linear verdict was marginal.
     """
 
     stable: bool
@@ -341,6 +391,7 @@ class Stability:
     order: int = 1
     curvature: float = math.nan
     free_left: int = 0
+    higher_order: object = None
 
     def __post_init__(self):
         if math.isnan(self.margin):
@@ -363,11 +414,17 @@ class Stability:
         margin = float(v.margin[i])
         extra = {"pressed": pressed, "order": int(v.order[i]),
                  "curvature": float(v.curvature[i]), "free_left": int(v.free_left[i])}
-        reason = reason_text(status, dof, margin, modes[:, 0] if dof else None, unloaded,
-                             rigid, motion, note=str(v.note[i]), **extra)
+        higher = v.higher_order[i] if v.higher_order is not None else None
+        reason = reason_text("marginal" if higher is not None else status, dof, margin,
+                             modes[:, 0] if dof else None, unloaded, rigid, motion,
+                             note=str(v.note[i]), **extra)
+        if higher is not None:  # the linear reason, then what lies beyond it
+            reason = (higher.reason if higher.status != "marginal" else
+                      f"{reason}; {higher.reason}")
         return cls(bool(v.stable[i]), status, reason, eigenvalues, modes, dof,
                    float(v.relative_margin[i]), float(v.tolerance[i]), unloaded,
-                   margin if not math.isnan(margin) else math.inf, **extra)
+                   margin if not math.isnan(margin) else math.inf, **extra,
+                   higher_order=higher)
 
 
 def _numbers(indices) -> str:
@@ -429,7 +486,7 @@ def reason_text(status, dof, margin, mode, unloaded, n_rigid,
             f"N/mm, within what rounding can decide) along the motion {mode}")
 
 
-def assess_stability(grasp) -> Stability:
+def assess_stability(grasp, higher_order: bool = True, outline=None) -> Stability:
     """Whether the grasp is stable, and why (positive definiteness of K_tot, Eq. 6).
 
     The same computation as :func:`assess_many`, for one grasp.
@@ -438,6 +495,10 @@ def assess_stability(grasp) -> Stability:
     ----------
     grasp : Grasp, or a GraspArray or SpatialGraspArray of one grasp
         In equilibrium; otherwise ``ValueError``.
+    higher_order : bool
+        Decide a marginal verdict beyond second order (step 5 of :func:`assess_many`).
+    outline : graspnb.model.outlines.Outline, optional
+        The object's exact shape, for that step.
     """
     if isinstance(grasp, Grasp):
         grasp = grasp.as_array()
@@ -445,7 +506,8 @@ def assess_stability(grasp) -> Stability:
         raise ValueError("grasp must be a graspnb.Grasp, or a GraspArray or SpatialGraspArray "
                          f"of one grasp, got {_describe(grasp)}")
     rigid = int(np.sum(grasp.rigid))
-    return Stability.from_verdicts(assess_many(grasp), 0, rigid, grasp.motion_text)
+    return Stability.from_verdicts(assess_many(grasp, higher_order=higher_order,
+                                               outline=outline), 0, rigid, grasp.motion_text)
 
 
 def _describe(value) -> str:
