@@ -117,6 +117,29 @@ class Design:
     evaluations: int
     method: str
     fingers: tuple = field(default=(), repr=False)
+    outline: object = field(default=None, repr=False)
+    total_preload: float = field(default=math.nan, repr=False)
+    least_share: float = field(default=LEAST_SHARE, repr=False)
+
+    def _problem(self):
+        return _Problem(self.outline, self.fingers, self.total_preload, self.least_share)
+
+    def grasp(self, placement: Placement | None = None):
+        """The grasp of a placement (default :attr:`best`) at the outline's exact places.
+
+        Returns
+        -------
+        GraspArray or SpatialGraspArray
+            An array of one grasp, with the placement's preloads.
+        """
+        return _exact_grasp(self._problem(), self.best if placement is None else placement)
+
+    def object_radii(self, placement: Placement | None = None) -> list:
+        """The outline's radius of curvature [mm] at each place (planar outlines)."""
+        if self.outline.dimension != 2:
+            raise ValueError("object_radii is for planar outlines; a spatial grasp carries "
+                             "its object's principal radii")
+        return _object_radii(self._problem(), self.best if placement is None else placement)
 
 
 class _Places:
@@ -444,7 +467,7 @@ def design(outline, fingers, total_preload: float, objective: str = "margin",
               f"{len(placements)} distinct local optima"
               + ("; ranked by the nearest-failure distance" if objective == "tolerance" else ""))
     return Design(placements[0], tuple(placements), objective, count, int(good.size),
-                  evaluations, method, fingers)
+                  evaluations, method, fingers, outline, float(total_preload), least_share)
 
 
 def _basins(problem, X, s):

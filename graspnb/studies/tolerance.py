@@ -558,8 +558,6 @@ def nearest_change(model: ToleranceModel, samples: Sampled | None = None, starts
     NearestChange
         ``distance`` None when no change lies within S (``searched``).
     """
-    from scipy.optimize import minimize
-
     zero = np.zeros((1, model.size))
     code0, margin0, held0 = model.verdicts(zero)
     base = int(code0[0])
@@ -602,6 +600,8 @@ def nearest_change(model: ToleranceModel, samples: Sampled | None = None, starts
             if size < 0.999 * box and (best is None or size < best[0]):
                 best = (size, x)
         if best is not None:  # polish the best with SLSQP on (x, t)
+            from scipy.optimize import minimize  # imported only when there is one to polish
+
             x = _polish(objective, best[1], box, minimize)
             size = float(np.max(np.abs(x)))
             if objective.both(x)[0] <= 1e-6 and size < best[0]:
