@@ -232,8 +232,66 @@ def build_parser() -> argparse.ArgumentParser:
     _common(threshold)
     _analyze_parser(sub)
     _balance_parser(sub)
+    _design_parser(sub)
     _survey_parser(sub)
     return parser
+
+
+def _design_parser(sub):
+    design = sub.add_parser(
+        "design", help="where to put the fingers on an object's outline",
+        description="Places the fingers of an outline file ([outline], the fingers' tips and "
+                    "springs, total_preload, optionally fixed fingers with at) on a smooth "
+                    "outline (circle, ellipse, rounded polygon, superellipse, ellipsoid, "
+                    "sphere), balanced, to maximise the margin per mean finger stiffness "
+                    "(scale-free), or with --objective tolerance the nearest-failure distance "
+                    "for --tolerance; prints the grasp file (contacts placed with at) with the "
+                    "optimum, how it was found and the runner-up basins in comments.",
+        epilog="exit status: 0 a design; 2 bad usage, bad input, or no placement holds; 3 an "
+               "internal error (a bug: one line naming it; GRASPNB_DEBUG=1 shows the "
+               "traceback); 130 interrupted")
+    design.add_argument("file", metavar="OUTLINE.toml", help="an outline file (see README)")
+    design.add_argument("--tips", metavar="TIPS",
+                        help="the fingers' tips, comma-separated: pointed, flat, round:R or R "
+                             "[mm] (default: the file's contacts)")
+    design.add_argument("--objective", choices=["margin", "tolerance"], default="margin",
+                        help="margin (default): margin / mean stiffness; tolerance: the "
+                             "nearest-failure distance of --tolerance")
+    design.add_argument("--tolerance", nargs="+", metavar="FIELD=VALUE",
+                        help="with --objective tolerance: as for analyze --tolerance")
+    design.add_argument("--seed", type=_positive_int("seed", 0), default=0, metavar="S")
+    design.add_argument("--output", metavar="GRASP.toml",
+                        help="write the grasp file here (never over the input) instead of "
+                             "printing it")
+    design.add_argument("--json", action="store_true", help="print JSON")
+
+
+def _design(args) -> int:
+    from . import grasp_file
+    from ._writing import output_path, write_atomic
+
+    target = None
+    if args.output is not None:
+        try:
+            target = output_path(args.output, [args.file], (".toml",), "--output")
+        except ValueError as err:
+            raise grasp_file.GraspFileError(args.file, str(err).removeprefix("--output: "),
+                                            field="--output") from None
+    if args.tolerance is not None and args.objective != "tolerance":
+        raise ValueError("--tolerance needs --objective tolerance")
+    result = grasp_file.design(args.file, args.tips, args.objective, args.tolerance,
+                               args.seed)
+    if target is not None:
+        write_atomic(target, result["text"].encode("utf-8"), "--output", inputs=[args.file])
+        result["output"] = str(target)
+    if args.json:
+        print(_dumps(result))
+    elif target is not None:
+        print(f"{args.file}: {result['objective']} {result['value']:.6g} ({result['status']}); "
+              f"grasp file written to {target}")
+    else:
+        print(result["text"], end="")
+    return 0
 
 
 def _bound(text: str) -> float:
@@ -288,6 +346,19 @@ def _analyze_parser(sub):
     analyze.add_argument("--equilibrium-tolerance", type=_tolerance, metavar="TOL",
                          help="relative tolerance on the net preload wrench (default: the "
                               "file's, else 1e-6)")
+    analyze.add_argument("--tolerance", nargs="+", metavar="FIELD=VALUE",
+                         help="how much error the grasp tolerates: any of position=0.2 "
+                              "(mm, each coordinate), normal=1deg (or rad, each tilt), "
+                              "radius=5%% (or mm), stiffness=20%% (or N/mm), preload=10%% "
+                              "(or N); prints the nearest change of verdict (the smallest "
+                              "perturbation in the max-norm with each tolerance 1) and the "
+                              "fraction of random perturbations within them that keep the "
+                              "verdict; preloads are balanced again")
+    analyze.add_argument("--samples", type=_positive_int("samples", 1), metavar="N",
+                         help="with --tolerance: random perturbations (default 10000)")
+    analyze.add_argument("--seed", type=_positive_int("seed", 0), metavar="S",
+                         help="with --tolerance: seed of the random perturbations "
+                              "(default 0)")
 
 
 def _balance_parser(sub):
@@ -624,7 +695,11 @@ def _analyze(args) -> int:
 
     if args.bracket is not None and args.critical is None:
         raise ValueError("--bracket needs --critical contact.N.FIELD")
+    if args.tolerance is None and (args.samples is not None or args.seed is not None):
+        raise ValueError("--samples and --seed need --tolerance FIELD=VALUE ...")
     loaded = grasp_file.read_grasp_file(args.file, args.equilibrium_tolerance)
+    if args.tolerance is not None:  # bad tolerances refused before any work
+        grasp_file.parse_tolerances(args.tolerance, args.file)
     if args.simulate:  # a run too long, or a spatial file without its object: refused now
         from .grasp_file._outputs import simulate_refusal
 
@@ -661,12 +736,19 @@ def _analyze(args) -> int:
         # Not run, or run without deciding: no confirmation either way.
         status = 1 if simulated["eigenvalue"] is None or simulated.get(
             "status") == "undecided" else 0
+    if args.tolerance is not None:
+        report["tolerance"] = grasp_file.tolerance(
+            loaded, args.tolerance, grasp_file.DEFAULT_SAMPLES if args.samples is None
+            else args.samples, 0 if args.seed is None else args.seed)
     if args.plot is not None:
         report["plot"] = grasp_file.plot(loaded, args.plot)
         print(f"python -m graspnb analyze: plot written to {report['plot']}"
               + ("" if loaded.outline or loaded.ellipsoid else " (no [outline] in the file: "
                  "the object is drawn at the contacts only)"), file=sys.stderr)
-    print(_dumps(report) if args.json else grasp_file.format_report(report, loaded))
+    text = None if args.json else grasp_file.format_report(report, loaded)
+    if text is not None and "tolerance" in report:
+        text += "\n" + report["tolerance"]["text"]
+    print(_dumps(report) if args.json else text)
     return status
 
 
@@ -762,7 +844,7 @@ def main(argv=None) -> int:
     command = args.command
     try:
         return {"table1": _table1, "threshold": _threshold, "analyze": _analyze,
-                "balance": _balance, "survey": _survey}[command](args)
+                "balance": _balance, "design": _design, "survey": _survey}[command](args)
     except NoAnswer as err:  # a well-put question with no answer here
         print(f"python -m graspnb {command}: no answer: {_one_line(err)}", file=sys.stderr)
         return EXIT_NO_ANSWER
