@@ -26,6 +26,7 @@ parts:
       - file: book/appendix_numerics
   - caption: Reference
     chapters:
+      - file: book/manual
       - file: book/notation
       - file: book/api
       - file: book/bibliography

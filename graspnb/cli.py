@@ -1,6 +1,6 @@
 """Command line: ``python -m graspnb table1 | threshold | analyze | balance | survey``.
 
-Exit status (``EXIT_*`` below; the README and every ``--help`` say the same):
+Exit status (``EXIT_*`` below; the book's manual and every ``--help`` say the same):
 
 * 0 an answer;
 * 1 no answer (the paper's N/A, no change of verdict in the range searched, a
@@ -14,7 +14,7 @@ Exit status (``EXIT_*`` below; the README and every ``--help`` say the same):
 
 No command prints a traceback. JSON has no NaN or infinity: a number that is not
 finite is written as ``null`` (:func:`_json_safe`; what null means for each key is in
-the README).
+the book's manual, ``book/manual.ipynb``).
 """
 
 from __future__ import annotations
@@ -184,7 +184,7 @@ EPILOG = ("exit status: 0 an answer; 1 no answer (N/A, no change of verdict in t
           "not converged); 2 bad usage or bad input, or work refused up front as too long "
           "(one line on stderr); 3 an internal error (a bug: one line naming it; "
           "GRASPNB_DEBUG=1 shows the traceback); 130 interrupted. JSON: numbers or null "
-          "(null for a number that is not finite: see README)")
+          "(null for a number that is not finite: see the book's manual)")
 
 
 def build_parser() -> argparse.ArgumentParser:
@@ -256,14 +256,15 @@ def _analyze_parser(sub):
         epilog="verdicts: stable, immobilised, immobilised at second order, stable at fourth "
                "order (these four are stable); unstable; marginal; neutral (symmetry); "
                "undetermined (with its reason); with --critical, the values whose verdict "
-               "is neither stable nor unstable are called undecided (see README). " + EPILOG,
+               "is neither stable nor unstable are called undecided (see the book's "
+               "manual). " + EPILOG,
         description="The verdict of a grasp written in a TOML file, planar or spatial (points "
                     "of 3 components), any number of contacts: its margin, its least stable "
                     "motion, its stiffness matrix (3 x 3, or 6 x 6 in space) and, in the "
                     "plane, each contact's share; optionally where the verdict changes as one "
                     "field varies, and in the plane a drawing and a check by simulation.")
     analyze.add_argument("file", metavar="GRASP.toml",
-                         help="one [[contact]] table per contact (see README)")
+                         help="one [[contact]] table per contact (see the book's manual)")
     analyze.add_argument("--json", action="store_true", help="print JSON")
     analyze.add_argument("--critical", metavar="contact.N.FIELD",
                          help="find where the verdict changes as one field of contact N varies: "
@@ -305,7 +306,8 @@ def _balance_parser(sub):
                "preloads balance (one line on stderr that says why); 3 an internal error (a "
                "bug: one line naming it; GRASPNB_DEBUG=1 shows the traceback); 130 "
                "interrupted")
-    balance.add_argument("file", metavar="GRASP.toml", help="a grasp file (see README)")
+    balance.add_argument("file", metavar="GRASP.toml",
+                         help="a grasp file (see the book's manual)")
     balance.add_argument("--contact", type=_positive_int("contact", 1), metavar="N",
                          help="with --preload: contact N (from 1) keeps this preload")
     balance.add_argument("--preload", type=_preload, metavar="F",

@@ -2,7 +2,8 @@
 
 One list, here, so that the verdict (:mod:`graspnb.model.stability`), the search's codes
 (:func:`graspnb.model.search.verdict_codes`, which may not import the verdict) and the
-documentation (a test holds the README and ``analyze --help`` to it) cannot drift apart.
+documentation (the book's manual lists them from here; a test holds the README and
+``analyze --help`` to them) cannot drift apart.
 """
 
 from __future__ import annotations

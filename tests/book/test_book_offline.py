@@ -283,7 +283,7 @@ CHAPTER_NUMBERS = _chapter_numbers()
 
 def test_figures_and_tables_are_numbered_by_chapter_and_referenced(html_dir):
     pages = _all_pages(html_dir)
-    for name in CHAPTERS:
+    for name in [c for c in CHAPTERS if c in CHAPTER_NUMBERS]:  # the manual is not numbered
         chapter = CHAPTER_NUMBERS[name]
         numbers = re.findall(r'<span class="caption-number">(Figure|Table) ([\d.]+)', pages[name])
         assert numbers, name
