@@ -1,4 +1,4 @@
-"""Benchmark of the collision check (issue targets in README.md, "Collision check").
+"""Benchmark of the collision check (results in benchmarks/RESULTS.md, *Collision check*).
 
     .venv/bin/python benchmarks/collision.py [--repeat 3] [--settings] [--chapter]
 

@@ -1,4 +1,4 @@
-"""Benchmark of the dynamic check (issue targets in README.md).
+"""Benchmark of the dynamic check (targets and results in benchmarks/RESULTS.md).
 
     .venv/bin/python benchmarks/dynamic_check.py [--repeat 3] [--chapter] [--tests]
                                                  [--sweep] [--baseline DIR] [--single-thread]

@@ -1,4 +1,4 @@
-"""Wall-clock benchmark of the static analysis and the commands (issue targets in README.md).
+"""Wall-clock benchmark of the static analysis and the commands (benchmarks/RESULTS.md).
 
 Run from the repository root with the project's venv:
 

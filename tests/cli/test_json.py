@@ -78,7 +78,7 @@ def test_spatial_rigid_contacts_pad_eigenvalues_with_null_not_nan(tmp_path):
 
 
 def test_an_infinity_says_its_sign_beside_it():
-    """The rule of every --json (README, "JSON"): null for a number that is not finite,
+    """The rule of every --json (the book's manual, *JSON*): null for a number that is not finite,
     and KEY_infinite with +1 / -1 where it was infinite."""
     data = _json_safe({"bracket": [-math.inf, math.inf], "margin": math.inf, "x": math.nan,
                        "set": [[1.0, math.inf], [2.0, 3.0]], "rows": [{"r": -math.inf}]})

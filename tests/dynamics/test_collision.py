@@ -2,7 +2,7 @@
 
 A few representative thresholds run here with ``FAST_SETTINGS``; the full set
 (8 Table 1 cases, Table 2 rows b-e, three tip-radius curves) is in
-benchmarks/collision.py, whose table is in the README.
+benchmarks/collision.py, whose table is in benchmarks/RESULTS.md.
 """
 
 import dataclasses

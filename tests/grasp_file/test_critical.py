@@ -52,7 +52,7 @@ def test_issue_example_critical_tip_radius():
     assert found["stable_when"] == ">" and found["unit"] == "mm"
     # Every radius searched, flat included: negative radii on a flat face cannot roll,
     # and a flat finger (inf) on the flat face is outside the model too.
-    # JSON has null for an infinity, and beside it where and of which sign (README).
+    # JSON has null for an infinity, and beside it where and of which sign (the manual, *JSON*).
     assert found["bracket"] == [None, None] and found["bracket_infinite"] == [-1, 1]
     assert found["excluded"][-1] == [None, None] and found["excluded_infinite"][-1] == [1, 1]
     text = run_cli("analyze", FIG1_R50, "--critical", "contact.3.finger_radius").stdout
