@@ -55,6 +55,7 @@ sphinx:
     paper_equations: _ext
     api_aliases: _ext
     figure_alt: _ext
+    quiet_console: _ext
   config:
     nb_execution_raise_on_error: true
     nb_execution_show_tb: true

@@ -28,4 +28,11 @@ parts:
     chapters:
       - file: book/notation
       - file: book/api
+        sections:
+          - file: book/api_model
+          - file: book/api_model_objects
+          - file: book/api_dynamics
+          - file: book/api_studies
+          - file: book/api_grasp_file
+          - file: book/api_plotting
       - file: book/bibliography

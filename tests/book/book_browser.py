@@ -156,14 +156,28 @@ def evaluate(browser, session, expression, timeout=60.0):
     return result["result"]["value"]
 
 
+def _console_error(event):
+    """What a DevTools event reports as an error in the page's console, or None."""
+    method, params = event.get("method"), event.get("params", {})
+    if method == "Runtime.exceptionThrown":
+        details = params["exceptionDetails"]
+        return details.get("exception", {}).get("description") or details.get("text")
+    if method == "Runtime.consoleAPICalled" and params.get("type") in ("error", "assert"):
+        return " ".join(str(a.get("value", a.get("description", ""))) for a in params["args"])
+    if method == "Log.entryAdded" and params["entry"].get("level") == "error":
+        return f"{params['entry'].get('text')} ({params['entry'].get('url', '')})"
+    return None
+
+
 def visit(browser, context, url, width, steps, *, ready_for, after=None):
     """Open ``url`` at ``width`` in a fresh tab of ``context`` and run ``steps`` on that load.
 
     ``steps`` maps a step's name to its script, in the order to run them; ``ready_for`` names
     the steps that need the page at rest (``READY`` runs once, before the first of them).
     ``after(step, session)`` runs after each step (a screenshot, say). Returns the parsed
-    result (or the exception) of each step, ``"ready"`` (``READY``'s result, or None) and
-    ``"requested"``: every URL the page asked for.
+    result (or the exception) of each step, ``"ready"`` (``READY``'s result, or None),
+    ``"requested"``: every URL the page asked for, and ``"console"``: every error the page
+    logged or threw.
     """
     target = browser.send("Target.createTarget", {"url": "about:blank",
                                                   "browserContextId": context})["targetId"]
@@ -172,6 +186,9 @@ def visit(browser, context, url, width, steps, *, ready_for, after=None):
             "sessionId"]
         browser.send("Page.enable", session=session)
         browser.send("Network.enable", session=session)
+        # Console messages and uncaught exceptions, from the first script on.
+        browser.send("Runtime.enable", session=session)
+        browser.send("Log.enable", session=session)
         # As in a fresh profile: nothing comes from another page's cache.
         browser.send("Network.setCacheDisabled", {"cacheDisabled": True}, session=session)
         browser.send("Emulation.setDeviceMetricsOverride",
@@ -196,8 +213,10 @@ def visit(browser, context, url, width, steps, *, ready_for, after=None):
                 results[name] = error
             if after is not None:
                 after(name, session)
-        results["requested"] = [e["params"]["request"]["url"] for e in browser.events(session)
+        events = browser.events(session)
+        results["requested"] = [e["params"]["request"]["url"] for e in events
                                 if e.get("method") == "Network.requestWillBeSent"]
+        results["console"] = [_console_error(e) for e in events if _console_error(e)]
         return results
     finally:
         try:

@@ -178,7 +178,9 @@ def test_figures_have_their_caption_as_alt_text(html_dir, notebook):
 # --- Freshness, numbering, references -------------------------------------------------
 
 CHAPTERS = [p.stem for p in NOTEBOOKS]
-PAGES = ["index", *CHAPTERS, "conclusions", "notation", "api", "bibliography"]
+API_PAGES = ["api", "api_model", "api_model_objects", "api_dynamics", "api_studies",
+             "api_grasp_file", "api_plotting"]
+PAGES = ["index", *CHAPTERS, "conclusions", "notation", *API_PAGES, "bibliography"]
 # Pages Sphinx writes itself, at the root of the build: the same layout rules hold there.
 GENERATED = ["genindex", "search", "py-modindex"]
 
@@ -310,9 +312,13 @@ def test_bibliography_and_citations(html_dir):
         assert 'href="bibliography.html#' in pages[name], f"{name} cites nothing"
 
 
-def test_api_page_documents_the_package_and_chapters_link_to_it(html_dir):
+def _api_pages(pages):
+    return {name: page for name, page in pages.items() if name in API_PAGES}
+
+
+def test_api_pages_document_the_package_and_chapters_link_to_them(html_dir):
     pages = _all_pages(html_dir)
-    api = pages["api"]
+    api = "".join(_api_pages(pages).values())
     for obj in ("graspnb.model.grasp.Contact", "graspnb.model.grasp.Grasp",
                 "graspnb.model.stability.assess_stability", "graspnb.model.contact.local_stiffness",
                 "graspnb.plotting.stability_explorer", "graspnb.plotting.grasp_animation",
@@ -322,7 +328,28 @@ def test_api_page_documents_the_package_and_chapters_link_to_it(html_dir):
         assert f'id="{obj}"' in api, obj
     for name in ("01_introduction", "02_contact_model", "03_grasp_stiffness", "04_stability",
                  "05_dynamic_check", "09_collision_check"):
-        assert 'href="api.html#graspnb.' in pages[name], f"{name} links nowhere into the API"
+        assert re.search(r'href="api\w*\.html#graspnb\.', pages[name]), \
+            f"{name} links nowhere into the API"
+
+
+def test_every_public_module_and_object_is_documented_once(html_dir):
+    """One page per subpackage: each public module of graspnb has its section on one API
+    page, and no object is described on two."""
+    import pkgutil
+
+    import graspnb
+
+    modules = {"graspnb"} | {m.name for m in pkgutil.walk_packages(graspnb.__path__, "graspnb.")
+                             if not any(part.startswith("_") for part in m.name.split("."))}
+    modules -= {"graspnb.cli"}  # the command line, documented by its --help and the README
+    homes = {}
+    for name, page in _api_pages(_all_pages(html_dir)).items():
+        for anchor in re.findall(r'id="((?:module-)?graspnb[\w.]*)"', page):
+            homes.setdefault(anchor, []).append(name)
+    twice = {anchor: names for anchor, names in homes.items() if len(names) > 1}
+    assert twice == {}
+    missing = sorted(m for m in modules if f"module-{m}" not in homes)
+    assert missing == []
 
 
 def test_no_page_points_outside_the_book(html_dir):
@@ -356,6 +383,7 @@ LAYOUT_PROBE = """
     tables: tables.length,
     wideTables: tables.filter((t, k) => wide(t) || wide(tableBoxes[k])).map(describe),
     pageWidth: document.scrollingElement.scrollWidth, viewport: window.innerWidth,
+    pageHeight: document.scrollingElement.scrollHeight,
     images: images.filter(i => i.offsetParent !== null).map(i => ({
       src: i.currentSrc, natural: i.naturalWidth, shown: i.getBoundingClientRect().width})),
     mathErrors: document.querySelectorAll('mjx-merror, [data-mjx-error]').length,
@@ -426,11 +454,11 @@ def _steps():
     probes that read it unchanged first, the hidden-code check (which opens every toggle)
     last. All but that one need the page at rest: its math typeset, its images loaded (the
     slider and animation checks too, so that no typesetting moves or delays them)."""
-    return {"layout": LAYOUT_PROBE, "offline": PROBE, "slide": SLIDE, "play": PLAY,
-            "hidden": HIDDEN}
+    return {"layout": LAYOUT_PROBE, "offline": PROBE, "output": OUTPUT_PROBE, "slide": SLIDE,
+            "play": PLAY, "hidden": HIDDEN}
 
 
-AT_REST = {"layout", "offline", "slide", "play"}
+AT_REST = {"layout", "offline", "output", "slide", "play"}
 
 
 def _load_pages(html_dir, browser, plan):
@@ -524,6 +552,73 @@ def test_layout_fits_the_column(html_dir, rendered, name, width):
     assert page["pageWidth"] <= width, f"the page is {page['pageWidth']} px wide: it scrolls"
     assert page["wideEquations"] == [], page["wideEquations"]
     assert page["wideTables"] == [], page["wideTables"]
+
+
+@pytest.mark.parametrize("width", WIDTHS)
+@pytest.mark.parametrize("name", PAGES + GENERATED)
+@_in_browser("layout")
+def test_no_console_errors(html_dir, rendered, name, width):
+    """No page throws or logs an error while it loads, typesets and is probed (the theme's
+    scripts, MathJax, the players): a reader's console stays clean (_ext/quiet_console)."""
+    _, load = rendered(name, width, "layout")
+    assert load["console"] == [], load["console"]
+
+
+# Every printed output block shown: its lines as rendered (line boxes of its text, counted by
+# their tops) against its lines of text, and whether it scrolls on its own.
+OUTPUT_PROBE = """
+(() => {
+  const blocks = [...document.querySelectorAll(
+    'main div.cell_output div.output.stream pre, main div.cell_output div.output.text_plain pre')]
+    .filter(p => p.getBoundingClientRect().height > 0);
+  const rendered = (pre) => {
+    const range = document.createRange();
+    range.selectNodeContents(pre);
+    const tops = new Set([...range.getClientRects()].filter(r => r.width > 0)
+                         .map(r => Math.round(r.top)));
+    return tops.size;
+  };
+  return JSON.stringify(blocks.map(pre => ({
+    text: pre.textContent.slice(0, 60),
+    lines: pre.textContent.replace(/\\n$/, '').split('\\n').filter(l => l.length).length,
+    rendered: rendered(pre),
+    whiteSpace: getComputedStyle(pre).whiteSpace,
+    overflowX: getComputedStyle(pre).overflowX,
+    scrolls: pre.scrollWidth > pre.clientWidth + 1,
+    right: pre.getBoundingClientRect().right,
+    column: (document.querySelector('main article') || document.querySelector('main'))
+      .getBoundingClientRect().right,
+  })));
+})()
+"""
+
+
+@pytest.mark.parametrize("name", CHAPTERS)
+@_in_browser("output", width=400)
+def test_printed_output_keeps_its_lines_and_scrolls_at_400_px(html_dir, rendered, name):
+    """A printed line is one line on a phone too (chapter 6's `analyze` report keeps its
+    columns): a block wider than the column scrolls inside itself, within the column."""
+    blocks, _ = rendered(name, 400, "output")
+    for block in blocks:
+        assert block["whiteSpace"] == "pre", block
+        assert block["rendered"] == block["lines"], block  # no line wraps
+        assert block["overflowX"] in ("auto", "scroll"), block
+        assert block["right"] <= block["column"] + 1, block
+    if name == "06_tip_radius":  # the report's widest lines are wider than a phone's column
+        report = [b for b in blocks if b["text"].startswith("../examples/")]
+        assert report and all(b["scrolls"] for b in report), report
+
+
+# The one API page of old was 217,000 px long at 1280 px; split by subpackage, none is a
+# quarter of that.
+MAX_API_PAGE_PX = 60_000
+
+
+@pytest.mark.parametrize("name", API_PAGES)
+@_in_browser("layout")
+def test_no_api_page_is_absurdly_long(html_dir, rendered, name):
+    page, _ = rendered(name, 1280, "layout")
+    assert page["pageHeight"] <= MAX_API_PAGE_PX, f"{name} is {page['pageHeight']} px long"
 
 
 MIN_FONT_PX = 11.0
