@@ -56,6 +56,7 @@ sphinx:
     api_aliases: _ext
     figure_alt: _ext
     quiet_console: _ext
+    appendix_letters: _ext
   config:
     nb_execution_raise_on_error: true
     nb_execution_show_tb: true
@@ -69,6 +70,9 @@ sphinx:
     # read like the paper's "Fig. 2"; the paper's equations keep its numbers (1)-(9)
     # through _ext/paper_equations.py.
     numfig: true
+    # The numbered part "Appendix" of _toc.yml, lettered A, B, ... (_ext/appendix_letters.py).
+    appendices:
+      - book/appendix_numerics
     numfig_secnum_depth: 1
     numfig_format:
       figure: "Figure %s"

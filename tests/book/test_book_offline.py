@@ -274,10 +274,13 @@ def test_equation_references_resolve_to_the_paper_numbers(html_dir):
 
 def _chapter_numbers():
     """Each numbered page's chapter number, in the order of _toc.yml (the Reference part,
-    at its end, is not numbered)."""
+    at its end, is not numbered); the Appendix part's pages are lettered A, B, ..."""
     toc = (ROOT / "_toc.yml").read_text().split("caption: Reference")[0]
-    files = re.findall(r"- file: book/(\S+)", toc)  # the root page is not among them
-    return {name: k for k, name in enumerate(files, start=1)}
+    chapters, appendices = toc.split("caption: Appendix")
+    files = re.findall(r"- file: book/(\S+)", chapters)  # the root page is not among them
+    letters = re.findall(r"- file: book/(\S+)", appendices)
+    return ({name: str(k) for k, name in enumerate(files, start=1)}
+            | {name: chr(ord("A") + k) for k, name in enumerate(letters)})
 
 
 CHAPTER_NUMBERS = _chapter_numbers()
@@ -287,7 +290,7 @@ def test_figures_and_tables_are_numbered_by_chapter_and_referenced(html_dir):
     pages = _all_pages(html_dir)
     for name in CHAPTERS:
         chapter = CHAPTER_NUMBERS[name]
-        numbers = re.findall(r'<span class="caption-number">(Figure|Table) ([\d.]+)', pages[name])
+        numbers = re.findall(r'<span class="caption-number">(Figure|Table) ([\w.]+)', pages[name])
         assert numbers, name
         assert all(n.startswith(f"{chapter}.") for _, n in numbers), (name, numbers)
         # Every caption of a redrawn figure names the paper's figure, not a bare "Fig. N".
@@ -296,6 +299,30 @@ def test_figures_and_tables_are_numbered_by_chapter_and_referenced(html_dir):
                        for c in captions), captions
         refs = re.findall(r'class="std std-numref">(Figure|Table) ([\d.]+)', pages[name])
         assert refs, f"{name} references none of its figures"
+
+
+def test_the_appendix_is_lettered(html_dir):
+    """Appendix A, its sections A.1, its tables Table A.1, on its page, in every sidebar and
+    in the references from the chapters: never a 12th chapter."""
+    pages = _all_pages(html_dir)
+    appendix = pages["appendix_numerics"]
+    assert CHAPTER_NUMBERS["appendix_numerics"] == "A"
+    assert re.search(r'<h1><span class="section-number">Appendix A\. </span>Numerical', appendix)
+    sections = re.findall(r'<h2><span class="section-number">([^<]*)</span>', appendix)
+    assert sections and all(re.fullmatch(r"A\.\d+\. ", n) for n in sections), sections
+    captions = re.findall(r'<span class="caption-number">(?:Figure|Table) ([^ <]+)', appendix)
+    assert captions and all(re.fullmatch(r"A\.\d+", n) for n in captions), captions
+    chapters = len([n for n in CHAPTER_NUMBERS.values() if n.isdigit()])
+    for name, page in pages.items():
+        nav = re.search(r'<nav class="[^"]*\bbd-docs-nav\b.*?</nav>', page, flags=re.S).group(0)
+        here = "#" if name == "appendix_numerics" else "appendix_numerics\\.html"
+        assert re.search(rf'href="{here}">A\. Numerical', nav), name
+        assert f">{chapters + 1}. " not in nav, name
+        refs = re.findall(r'href="appendix_numerics\.html#[^"]*"><span class="std std-numref">'
+                          r'(?:Figure|Table) ([^<]+)</span>', page)
+        assert all(re.fullmatch(r"A\.\d+", n) for n in refs), (name, refs)
+    assert re.search(r'href="appendix_numerics\.html#tab-[^"]*"><span class="std std-numref">'
+                     r'Table A\.\d+</span>', pages["05_dynamic_check"])
 
 
 def test_bibliography_and_citations(html_dir):
