@@ -148,6 +148,82 @@ def fig1_grasp(shapes, k=(PAPER_STIFFNESS,) * 3, preload=PAPER_PRELOAD, distance
     return Grasp(contacts)
 
 
+def fig1_contacts_symbolic(distance=r):
+    """Fig. 1's contact points and force directions (inward normals), exact: three pairs of
+    2-vectors, from the frames of :data:`FIG1_FRAMES` (point ``-d_y (sin Phi, cos Phi)``,
+    direction ``(sin Phi, cos Phi)``, as :func:`fig1_grasp`)."""
+    out = []
+    for angle, _, dy in FIG1_FRAMES:
+        n = sp.Matrix([sp.sin(angle), sp.cos(angle)])
+        out.append((-(distance if dy is r else dy) * n, n))
+    return out
+
+
+def convex_touch_margins(position, direction):
+    r"""How far each contact lies inside every other contact's supporting half-plane.
+
+    A convex object touched at points :math:`\mathbf{p}_i` with inward normals
+    :math:`\mathbf{n}_i` (the fingers' force directions, normals of supporting lines there)
+    lies in every half-plane :math:`(\mathbf{x} - \mathbf{p}_i)\cdot\mathbf{n}_i \ge 0`,
+    and contains every :math:`\mathbf{p}_j`. So one exists only if every
+    :math:`(\mathbf{p}_j - \mathbf{p}_i)\cdot\mathbf{n}_i \ge 0`, and then it does: the
+    intersection of the half-planes contains every point on its own supporting line (each
+    contact on a face, as under a pointed tip), and where the points are not collinear,
+    their triangle has each point as a vertex that its line supports (as under a flat finger).
+
+    Parameters
+    ----------
+    position, direction : array_like, shape (..., n, 2)  [mm], [-]
+        Contact points and unit inward normals.
+
+    Returns
+    -------
+    numpy.ndarray, shape (..., n, n)  [mm]
+        Entry (i, j) is :math:`(\mathbf{p}_j - \mathbf{p}_i)\cdot\mathbf{n}_i` (0 on the
+        diagonal). A convex object can touch all the contacts so iff none is negative.
+    """
+    import numpy as np
+
+    p = np.asarray(_validate.real_array(position, "position"), dtype=float)
+    n = np.asarray(_validate.real_array(direction, "direction"), dtype=float)
+    if p.shape != n.shape or p.ndim < 2 or p.shape[-1] != 2:
+        raise ValueError(f"position and direction must be arrays of one shape (..., n, 2), "
+                         f"got {p.shape} and {n.shape}")
+    return np.einsum("...ijk,...ik->...ij", p[..., None, :, :] - p[..., :, None, :], n)
+
+
+def fig1_convex_range_symbolic():
+    r"""Where a convex object can touch all three contacts of Fig. 1: ``('>=', -15)`` [mm].
+
+    Each condition :math:`(\mathbf{p}_j - \mathbf{p}_i)\cdot\mathbf{n}_i \ge 0` of
+    :func:`convex_touch_margins` is linear in r; contact 1 (and 2) against contact 3 gives
+    :math:`(r + 60)/2 \ge 0`, contact 3 against contacts 1 and 2 gives :math:`r + 15 \ge 0`.
+    For r > -15 the triangle of the three points is such an object; at r = -15 the points
+    are collinear and the object is the triangle below them bounded by the three supporting
+    lines (contact 3 on its top face). Below -15, contacts 1 and 2 lie on the outer side of
+    finger 3's supporting line, and no convex object has all three.
+
+    Returns
+    -------
+    (relation, bound) : ('>=', sympy number)
+    """
+    contacts = fig1_contacts_symbolic()
+    conditions = [sp.expand(((pj - pi).T * ni)[0, 0])
+                  for i, (pi, ni) in enumerate(contacts)
+                  for j, (pj, _) in enumerate(contacts) if i != j]
+    bounds = []
+    for c in conditions:
+        slope = sp.diff(c, r)
+        if slope == 0:
+            if c < 0:
+                raise AssertionError(f"a condition without r fails: {c}")
+            continue
+        if slope < 0:
+            raise AssertionError(f"an upper bound on r: {c} >= 0")
+        bounds.append(sp.solve(c, r)[0])
+    return ">=", sp.nsimplify(max(bounds))
+
+
 def fig6_grasp(tip: str, half_width: float = 20.0, k: float = PAPER_STIFFNESS,
                preload: float = PAPER_PRELOAD) -> Grasp:
     """Fig. 6: two fingers squeeze an object along x, both pointed or both flat.

@@ -2,12 +2,15 @@ r"""Intervals for the surveys: one proportion, and the difference of two paired 
 
 * :func:`wilson_interval`: a fraction of stable grasps with its 95% Wilson interval.
 * :func:`clopper_pearson`: the exact (conservative) interval of a binomial proportion.
-* :func:`paired_difference`: two tip types tried at the same grasps. Only the discordant
-  pairs (stable with one tip and not the other) carry information about the difference;
-  conditional on their number d, the count b of "first only" is Binomial(d, pi) and the
-  difference of the two fractions is :math:`(d/n)(2\pi - 1)`. The exact McNemar test is
-  the binomial test of :math:`\pi = 1/2`, and the interval of the difference is the
-  Clopper–Pearson interval of :math:`\pi`, mapped.
+* :func:`paired_difference`: two tip types tried at the same grasps, with the exact
+  McNemar test and :func:`paired_difference_interval`, Tango's score interval of the
+  difference of the two fractions. The interval is unconditional: the number of
+  discordant pairs (stable with one tip and not the other) varies from survey to survey,
+  and an interval given that number (the Clopper–Pearson interval of the discordant
+  split, mapped) leaves that variation out; where one tip is never the less stable it
+  has almost no width, and covered the difference in few replicate surveys
+  (benchmarks/RESULTS.md).
+  :mod:`graspnb.studies.coverage` measures the coverage of these intervals.
 
 numpy and math only: the binomial tails are sums of probabilities in logarithms.
 """
@@ -114,6 +117,69 @@ def mcnemar_p(first_only: int, second_only: int) -> float:
     return min(1.0, 2.0 * _upper_tail(max(b, c), d, 0.5))
 
 
+def _tango_score(first_only: int, second_only: int, pairs: int, delta: float) -> float:
+    """Tango's score statistic of the paired difference ``delta`` (1998, Eq. 3)."""
+    b, c, n = first_only, second_only, pairs
+    # The restricted maximum-likelihood estimate of P(second only) given delta.
+    a2, b2, c2 = 2.0 * n, -b - c + (2.0 * n - b + c) * delta, -c * delta * (1.0 - delta)
+    q = (math.sqrt(max(b2 * b2 - 4.0 * a2 * c2, 0.0)) - b2) / (2.0 * a2)
+    variance = n * (2.0 * q + delta * (1.0 - delta))
+    numerator = b - c - n * delta
+    if variance <= 0.0:
+        return math.copysign(math.inf, numerator) if numerator else 0.0
+    return numerator / math.sqrt(variance)
+
+
+def paired_difference_interval(first_only, second_only, pairs,
+                               z: float = _Z95) -> tuple[float, float]:
+    r"""Score interval of the difference of two paired proportions (Tango 1998).
+
+    With :math:`b` pairs positive for the first only, :math:`c` for the second only, of
+    :math:`n`, the difference :math:`\Delta = p_{10} - p_{01}` is estimated by
+    :math:`(b - c)/n`; the interval is every :math:`\Delta` the score test does not reject,
+
+    .. math::
+        \left| \frac{b - c - n\Delta}{\sqrt{n\,(2\hat q(\Delta) + \Delta(1 - \Delta))}}
+        \right| \le z,
+
+    with :math:`\hat q(\Delta)` the restricted maximum-likelihood estimate of
+    :math:`p_{01}`. Unlike an interval given the discordant count :math:`b + c`, it
+    accounts for how that count varies; it keeps its width where :math:`b` or :math:`c`
+    is 0. Its bounds are found by bisection to 1e-15.
+
+    Parameters
+    ----------
+    first_only, second_only : int
+    pairs : int
+        ``first_only + second_only <= pairs``, ``pairs >= 1``.
+    z : float
+        The normal quantile (95 % two-sided by default).
+
+    Returns
+    -------
+    (low, high) : (float, float)
+        Inside [-1, 1], around ``(first_only - second_only) / pairs``.
+    """
+    n = _validate.count(pairs, "pairs", 1)
+    b = _validate.count(first_only, "first_only", 0)
+    c = _validate.count(second_only, "second_only", 0)
+    if b + c > n:
+        raise ValueError(f"first_only + second_only must be <= pairs, got {b} + {c} > {n}")
+    z = _validate.real(z, "z", minimum=0.0, strict=True)
+    estimate = (b - c) / n
+
+    def solve(lo, hi, target):
+        # The statistic falls as delta rises: keep the bracket around where it is target.
+        for _ in range(60):
+            mid = 0.5 * (lo + hi)
+            lo, hi = (mid, hi) if _tango_score(b, c, n, mid) > target else (lo, mid)
+        return 0.5 * (lo + hi)
+
+    low = -1.0 if estimate <= -1.0 else solve(-1.0, estimate, z)
+    high = 1.0 if estimate >= 1.0 else solve(estimate, 1.0, -z)
+    return min(low, estimate), max(high, estimate)
+
+
 def paired_difference(first, second) -> dict:
     """Stable fractions of two tip types at the same grasps, and their exact difference.
 
@@ -127,8 +193,8 @@ def paired_difference(first, second) -> dict:
     -------
     dict
         ``pairs``, ``both``, ``first_only``, ``second_only``, ``neither`` (counts),
-        ``difference`` (first's fraction minus second's), ``ci95`` (its exact interval,
-        conditional on the discordant count), ``p_value`` (exact McNemar).
+        ``difference`` (first's fraction minus second's), ``ci95`` (its 95 % score
+        interval, :func:`paired_difference_interval`), ``p_value`` (exact McNemar).
     """
     a = np.asarray(first, dtype=bool)
     b = np.asarray(second, dtype=bool)
@@ -138,15 +204,10 @@ def paired_difference(first, second) -> dict:
     n = a.size
     first_only = int(np.sum(a & ~b))
     second_only = int(np.sum(~a & b))
-    d = first_only + second_only
     out = {"pairs": n, "both": int(np.sum(a & b)), "first_only": first_only,
            "second_only": second_only, "neither": int(np.sum(~a & ~b))}
     if n == 0:
         return out | {"difference": None, "ci95": None, "p_value": None}
-    if d == 0:
-        return out | {"difference": 0.0, "ci95": [0.0, 0.0], "p_value": 1.0}
-    low, high = clopper_pearson(first_only, d)
-    scale = d / n
     return out | {"difference": (first_only - second_only) / n,
-                  "ci95": [scale * (2 * low - 1), scale * (2 * high - 1)],
+                  "ci95": list(paired_difference_interval(first_only, second_only, n)),
                   "p_value": mcnemar_p(first_only, second_only)}
