@@ -3,6 +3,7 @@
 Run from the repository root with the project's venv:
 
     PYTHONPATH=$PWD .venv/bin/python benchmarks/coverage.py [--chapter 7 8] [--replicates 100]
+        [--objects ellipse smooth ...] [--extend]
 
 Runs :func:`graspnb.studies.coverage.replicate_coverage` for every setting a chapter prints
 (chapter 7: frictionless, *uniform* springs; chapter 8: *central* springs, frictionless and
@@ -31,15 +32,27 @@ def main():
     parser.add_argument("--chapter", nargs="+", default=["7", "8"], choices=sorted(SETTINGS))
     parser.add_argument("--replicates", type=int, default=100)
     parser.add_argument("--objects", nargs="+", default=list(FAMILIES))
+    parser.add_argument("--extend", action="store_true",
+                        help="keep the stored replicates and run the seeds after them, up to "
+                             "--replicates in all")
     args = parser.parse_args()
     print(f"load average (1 min) at start: {os.getloadavg()[0]:.2f} on {os.cpu_count()} cores")
     stored = json.loads(OUT.read_text()) if OUT.exists() else {}
     for chapter in args.chapter:
         for friction, springs in SETTINGS[chapter]:
             for family in args.objects:
-                counts = coverage.replicate_coverage(family, 3, 10_000, args.replicates, 1,
-                                                     friction=friction, springs=springs)
-                stored[coverage.key(family, friction, springs)] = counts.as_dict()
+                name = coverage.key(family, friction, springs)
+                before = (coverage.ReplicateCounts.from_dict(stored[name])
+                          if args.extend and name in stored else None)
+                if before is not None and before.replicates >= args.replicates:
+                    continue
+                first = 1 if before is None else before.seeds[-1] + 1
+                counts = coverage.replicate_coverage(
+                    family, 3, 10_000, args.replicates - first + 1, first, friction=friction,
+                    springs=springs)
+                if before is not None:
+                    counts = before.extended(counts)
+                stored[name] = counts.as_dict()
                 OUT.write_text(json.dumps(stored, separators=(",", ":")) + "\n")
                 found = counts.coverage()
                 pair = found["pairs"]["pointed vs flat"]

@@ -95,6 +95,40 @@ class ReplicateCounts:
         return {"tips": tips, "pairs": {k: v[0] for k, v in pairs.items()},
                 "conditional": {k: v[1] for k, v in pairs.items()}, "bins": bins}
 
+    def matches(self, result, replicate: int = 0) -> bool:
+        """Whether a :class:`~graspnb.studies.paired.PairedResult` has the counts of one
+        replicate (the first by default: a chapter's own survey, seed 1), in every tip,
+        pair and curvature bin."""
+        i = _validate.count(replicate, "replicate", 0, self.replicates - 1)
+        if (result.object, result.contacts, result.friction, result.springs,
+                result.samples) != (self.object, self.contacts, self.friction, self.springs,
+                                    self.samples) or set(result.tips) != set(self.tips):
+            return False
+        same = all(result.tips[name][k] == int(c[k][i]) for name, c in self.tips.items()
+                   for k in c)
+        same &= all(result.pairs[name][k] == int(c[k][i]) for name, c in self.pairs.items()
+                    for k in c)
+        same &= all(result.curvature[name][k] == c[k][i].tolist()
+                    for name, c in self.bins.items() for k in c)
+        return bool(same)
+
+    def extended(self, more: ReplicateCounts) -> ReplicateCounts:
+        """These replicates followed by ``more`` (the same setting, the seeds after these)."""
+        if (more.object, more.contacts, more.friction, more.springs, more.samples) != (
+                self.object, self.contacts, self.friction, self.springs, self.samples) or \
+                more.seeds[0] != self.seeds[-1] + 1 or set(more.tips) != set(self.tips):
+            raise ValueError("more must continue these replicates: the same setting and "
+                             f"tips, seeds from {self.seeds[-1] + 1}")
+
+        def join(a, b):
+            return {name: {k: np.concatenate([a[name][k], b[name][k]]) for k in a[name]}
+                    for name in a}
+
+        return ReplicateCounts(self.object, self.contacts, self.friction, self.springs,
+                               self.samples, self.seeds + more.seeds, join(self.tips, more.tips),
+                               join(self.pairs, more.pairs), join(self.bins, more.bins),
+                               self.seconds + more.seconds)
+
     def as_dict(self) -> dict:
         """JSON-ready; :meth:`from_dict` reads it back."""
         def lists(group):
@@ -207,6 +241,14 @@ def lowest(records) -> float:
     """The lowest coverage among records (those with replicates), ``math.nan`` if none."""
     values = [x["coverage"] for x in records if x["replicates"]]
     return min(values) if values else math.nan
+
+
+def pooled(records) -> dict:
+    """``covered``, ``replicates`` and ``coverage`` summed over records (intervals x
+    replicates): the share of all the intervals that covered their truth."""
+    k = sum(x["covered"] for x in records)
+    r = sum(x["replicates"] for x in records)
+    return {"covered": k, "replicates": r, "coverage": k / r if r else None}
 
 
 def key(object: str, friction: str = "none", springs: str = "uniform") -> str:
