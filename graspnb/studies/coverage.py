@@ -259,13 +259,95 @@ def key(object: str, friction: str = "none", springs: str = "uniform") -> str:
 def stored(object: str, friction: str = "none", springs: str = "uniform") -> ReplicateCounts:
     """The counts of the book's replicate study of one setting (``benchmarks/coverage.py``
     writes them; a chapter checks that its own survey is the first replicate)."""
-    import json
-    from importlib import resources
-
-    text = resources.files(__package__).joinpath("data", "coverage.json").read_text()
-    data = json.loads(text)
+    data = _stored_data()
     name = key(object, friction, springs)
     if name not in data:
         raise ValueError(f"object: no stored replicate study for {name!r}; stored are "
                          f"{sorted(data)}")
     return ReplicateCounts.from_dict(data[name])
+
+
+def survey_coverage(tips: str, contacts: int, friction: str = "none", samples: int = 3000,
+                    replicates: int = 60, seed: int = 1, stiffness: str = "finite",
+                    distribution: str = "uniform") -> dict:
+    """Coverage of the Wilson interval of :func:`graspnb.studies.survey.survey` (pointed tips
+    on faces, flat fingers on vertices), over ``replicates`` surveys with seeds ``seed``,
+    ``seed + 1``, ... (the book's use 1), each against the others' pooled fraction.
+
+    Returns
+    -------
+    dict
+        ``stable`` (int array, per replicate), ``samples``, and the record of
+        :meth:`ReplicateCounts.coverage` (``covered``, ``replicates``, ``coverage``).
+    """
+    from .survey import survey
+
+    r = _validate.count(replicates, "replicates", minimum=2)
+    first = _validate.count(seed, "seed", 0)
+    runs = [survey(tips, contacts, friction, samples, first + i, stiffness, distribution)
+            for i in range(r)]
+    stable = np.array([run.stable for run in runs], dtype=np.int64)
+    return {"stable": stable, "samples": runs[0].samples,
+            **_proportion(stable, np.full(r, runs[0].samples))}
+
+
+def survey_key(tips: str, contacts: int, friction: str, stiffness: str, distribution: str) -> str:
+    """The name of a survey setting in the stored counts (:func:`stored_survey`)."""
+    return f"survey/{tips}/{contacts}/{friction}/{stiffness}/{distribution}"
+
+
+def _stored_data() -> dict:
+    import json
+    from importlib import resources
+
+    return json.loads(resources.files(__package__).joinpath("data", "coverage.json").read_text())
+
+
+def stored_survey(tips: str, contacts, friction: str = "none", stiffness: str = "finite",
+                  distribution: str = "uniform") -> dict:
+    """The book's replicate study of one survey setting (``benchmarks/coverage.py
+    --surveys``): ``stable`` per replicate (seeds 1, 2, ...), ``samples``, and the coverage
+    record of its Wilson interval. A chapter checks that its own survey is the first."""
+    name = survey_key(tips, int(contacts), friction, stiffness, distribution)
+    data = _stored_data()
+    if name not in data:
+        raise ValueError(f"tips: no stored replicate study for {name!r}")
+    stable = np.asarray(data[name]["stable"], dtype=np.int64)
+    samples = int(data[name]["samples"])
+    return {"stable": stable, "samples": samples,
+            **_proportion(stable, np.full(stable.size, samples))}
+
+
+def surveys_coverage(results: dict) -> dict:
+    """The measured coverage of the Wilson intervals of a chapter's surveys.
+
+    Parameters
+    ----------
+    results : dict
+        ``(friction, stiffness, distribution, contacts, tips)`` ->
+        :class:`~graspnb.studies.survey.SurveyResult`, each run with seed 1 (the first
+        replicate of the stored study, :func:`stored_survey`, which this checks).
+
+    Returns
+    -------
+    dict
+        ``pooled`` (the record over every setting and replicate), ``lowest`` (the lowest
+        setting's coverage), ``replicates`` (the fewest of any setting), ``settings``.
+        Rigid grasps with sticking contacts, or with four or more contacts, are always
+        immobilised (checked): their interval reaches the truth, 1, and they are left out.
+    """
+    studies = []
+    for (friction, stiffness, distribution, n, tips), result in results.items():
+        if stiffness == "rigid" and (friction == "stick" or n > 3):
+            if result.stable != result.samples:
+                raise ValueError(f"results: rigid {tips} with {n} contacts ({friction}) are "
+                                 "not all immobilised")
+            continue
+        study = stored_survey(tips, n, friction, stiffness, distribution)
+        if study["stable"][0] != result.stable or study["samples"] != result.samples:
+            raise ValueError(f"results: the {tips}, {n}-contact survey ({friction}, "
+                             f"{stiffness}, {distribution}) is not the stored study's first "
+                             "replicate (seed 1)")
+        studies.append(study)
+    return {"pooled": pooled(studies), "lowest": lowest(studies),
+            "replicates": min(s["replicates"] for s in studies), "settings": len(studies)}

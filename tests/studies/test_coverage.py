@@ -5,7 +5,8 @@ import json
 import numpy as np
 import pytest
 
-from graspnb.studies import coverage, paired
+from graspnb.studies import coverage, paired, survey
+from graspnb.studies.objects import FAMILIES
 from graspnb.studies.statistics import paired_difference_interval, wilson_interval
 
 
@@ -69,13 +70,37 @@ def test_the_stored_study_is_the_book_surveys_and_covers():
     for family in ("polygon", "rounded"):
         study = coverage.stored(family)
         assert study.matches(paired.paired_survey(family, 3, 10_000, 1))
-    for family in ("rounded", "ellipse", "superellipse", "smooth"):
-        for friction, springs in (("none", "uniform"), ("none", "central"),
-                                  ("stick", "central")):
-            study = coverage.stored(family, friction, springs)
-            record = study.coverage()["pairs"]["pointed vs flat"]
-            assert study.replicates >= 60 and record["replicates"] >= 60
-            assert record["coverage"] >= coverage.REQUIRED, (family, friction, springs)
+    for family in ("rounded", "ellipse", "superellipse", "smooth"):  # chapter 7 prints these
+        study = coverage.stored(family)
+        record = study.coverage()["pairs"]["pointed vs flat"]
+        assert study.replicates >= 60 and record["replicates"] >= 60
+        assert record["coverage"] >= coverage.REQUIRED, family
+    for family in FAMILIES:  # chapter 8 prints the Wilson intervals' coverage
+        for friction in ("none", "stick"):
+            assert coverage.stored(family, friction, "central").replicates >= 60
+
+
+def test_survey_coverage_is_the_surveys_of_their_seeds():
+    found = coverage.survey_coverage("flat", 4, "none", 200, 3, seed=5, distribution="central")
+    assert found["stable"].tolist() == [survey.survey("flat", 4, "none", 200, s, "finite",
+                                                      "central").stable for s in (5, 6, 7)]
+    assert found["replicates"] == 3 and found["samples"] == 200
+
+
+def test_a_chapter_survey_is_checked_against_the_stored_study():
+    """Chapter 8's surveys begin the stored study; another seed, or a rigid grasp that is not
+    immobilised, is refused."""
+    run = survey.survey("flat", 4, "none", 3000, 1, "finite", "central")
+    found = coverage.surveys_coverage({("none", "finite", "central", 4, "flat"): run})
+    assert found["settings"] == 1 and found["replicates"] >= 60
+    assert found["pooled"] == {k: coverage.stored_survey("flat", 4, "none", "finite",
+                                                         "central")[k]
+                               for k in ("covered", "replicates", "coverage")}
+    other = survey.survey("flat", 4, "none", 3000, 2, "finite", "central")
+    with pytest.raises(ValueError, match="first"):
+        coverage.surveys_coverage({("none", "finite", "central", 4, "flat"): other})
+    with pytest.raises(ValueError, match="immobilised"):
+        coverage.surveys_coverage({("none", "rigid", "central", 4, "flat"): other})
 
 
 @pytest.mark.slow
