@@ -439,7 +439,8 @@ def _paired(args) -> int:
         else:
             print(f"{name:<{width}}  {'-':>8}  {0:>8}  {'-':>8}  {'-':<13}  "
                   f"{row['cannot_touch']:>12}")
-    print("paired differences (first minus second, where both touch; exact McNemar):")
+    print("paired differences (first minus second, where both touch; 95% score interval, "
+          "exact McNemar):")
     for pair, row in result.pairs.items():
         if row["difference"] is None:
             print(f"  {pair}: no geometry both can touch")

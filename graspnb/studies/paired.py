@@ -25,7 +25,8 @@ and every tip shape is tried at the same points:
 
 :func:`paired_survey` counts, per tip shape, the stable grasps among those it can
 touch, and per pair of shapes the discordant grasps with the exact McNemar test and the
-exact interval of the difference (:mod:`graspnb.studies.statistics`). Same seed, same
+score interval of the difference (:mod:`graspnb.studies.statistics`; its coverage over
+replicate surveys: :mod:`graspnb.studies.coverage`). Same seed, same
 numbers, for any number of workers (chunks of :data:`CHUNK` geometries, each with its own
 stream).
 """
