@@ -18,7 +18,7 @@ export PYDEVD_DISABLE_FILE_VALIDATION := 1
 # extensions, the lock. A new state of any of it (a file's name or its bytes) is a new, empty
 # cache, shared by `make test` and `make book`, so no page can show an earlier state of the code.
 STATE_FILES := $(sort $(wildcard graspnb/*.py graspnb/*/*.py graspnb/*/*.html \
-	graspnb/*/*.mplstyle examples/*.toml _ext/*.py)) requirements.lock
+	graspnb/*/*.mplstyle graspnb/*/data/*.json examples/*.toml _ext/*.py)) requirements.lock
 STATE := $(shell { echo $(STATE_FILES); cat $(STATE_FILES); } | cksum | cut -d' ' -f1)
 CACHE := _build/.jupyter_cache/$(STATE)
 # nbmake skips anything under a folder named _build, so the executed copies live here.
