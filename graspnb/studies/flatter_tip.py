@@ -77,7 +77,7 @@ def planar_difference_symbolic() -> PlanarDifference:
     """
     import sympy as sp
 
-    from ..model.contact import F_n0, K_B, local_stiffness_symbolic
+    from ..model.contact import K_B, F_n0, local_stiffness_symbolic
 
     rounder, flatter = sp.symbols("K_A K_A'", real=True)
     difference = (local_stiffness_symbolic(flatter, K_B)
@@ -105,7 +105,7 @@ def sticking_difference_symbolic() -> PlanarDifference:
     """
     import sympy as sp
 
-    from ..model.contact import F_n0, K_B
+    from ..model.contact import K_B, F_n0
     from ..model.friction import k_r, sticking_stiffness_symbolic
 
     rounder, flatter = sp.symbols("K_A K_A'", real=True)
@@ -142,7 +142,7 @@ class SpatialDifference:
 
 @cache
 def spatial_difference_symbolic() -> SpatialDifference:
-    r"""The spatial contact stiffness of tip :math:`\mathbf{C}_A'` minus that of :math:`\mathbf{C}_A`.
+    r"""Spatial contact stiffness of a tip C_A' minus that of a tip C_A, on one object surface.
 
     Derived from :func:`graspnb.model.spatial.local_stiffness_symbolic` for two general
     symmetric tips on one object surface :math:`\mathbf{C}_B`; the form

@@ -13,9 +13,9 @@ import pytest
 import sympy as sp
 
 from graspnb import assess_many
-from graspnb.model.contact import F_n0, K_B, local_stiffness_array
-from graspnb.model.friction import assess_sticking, k_r, sticking_stiffness_parts
 from graspnb.model import spatial
+from graspnb.model.contact import K_B, F_n0, local_stiffness_array
+from graspnb.model.friction import assess_sticking, k_r, sticking_stiffness_parts
 from graspnb.model.spatial import local_stiffness_symbolic
 from graspnb.studies import flatter_tip, survey
 
