@@ -144,3 +144,70 @@ def limit_case_stiffness_symbolic(tips: str = "ppp") -> LimitCaseDerivation:
     gradient = sp.Matrix([sp.diff(total, v) for v in c]).subs(preloads).applyfunc(
         lambda e: sp.simplify(sp.expand_trig(e)))
     return LimitCaseDerivation(tips, symmetric, preloads, rotation, gradient)
+
+
+@dataclass(frozen=True, eq=False)
+class MeetingPointTerms:
+    r"""Each contact's share of the stiffness of the turn about P (:func:`meeting_point_terms`).
+
+    Attributes
+    ----------
+    meeting_point : numpy.ndarray, shape (m, 2)  [mm]
+    distance : numpy.ndarray, shape (m, 3)  [mm]
+        d: how far P lies from each contact along its force (negative: behind it).
+    terms : numpy.ndarray, shape (m, 3)  [N mm]
+        :math:`F_{n0}(\rho_A + d)(\rho_B - d)/(\rho_A + \rho_B)`, the contact's
+        rotational stiffness about P (:func:`~graspnb.studies.tips.rotational_stiffness_symbolic`).
+    between : numpy.ndarray of bool, shape (m, 3)
+        P lies strictly between the contact's two centres of curvature, the finger's
+        (:math:`\rho_A` behind the contact) and the object's (:math:`\rho_B` in front):
+        :math:`(\rho_A + d)(\rho_B - d) > 0`, exactly where the term is positive.
+    K_P : numpy.ndarray, shape (m,)  [N mm]
+        The sum: the rotational stiffness about P, which no spring changes.
+    """
+
+    meeting_point: np.ndarray
+    distance: np.ndarray
+    terms: np.ndarray
+    between: np.ndarray
+    K_P: np.ndarray
+
+    @property
+    def rotation(self) -> np.ndarray:
+        """The turn about P as a motion about O, ``(dx, dy, dtheta)`` per radian, shape (m, 3)."""
+        P = self.meeting_point
+        return np.stack([P[:, 1], -P[:, 0], np.ones(len(P))], axis=1)
+
+
+def meeting_point_terms(grasps: GraspArray) -> MeetingPointTerms:
+    r"""The turn about the meeting point P of three-contact grasps, contact by contact.
+
+    For any finger and object curvatures (the paper's limits included) the turn about P
+    compresses no spring, and contact i contributes
+
+    .. math:: k_i = F_{n0,i}\,\frac{(\rho_{A,i} + d_i)(\rho_{B,i} - d_i)}{\rho_{A,i} + \rho_{B,i}}
+              = F_{n0,i}\,\frac{(1 + d_i K_{A,i})(1 - d_i K_{B,i})}{K_{A,i} + K_{B,i}},
+
+    evaluated in the curvature form (exact for a sharp tip, :math:`d(1 - dK_B)`, and for
+    a vertex, :math:`-d(1 + dK_A)`). :math:`K_P = \sum_i k_i` is the turn's entry of
+    :math:`\mathbf{K}_{tot}`: positive for every stable grasp, and, with rigid fingers,
+    the verdict itself (the turn is then the only motion left).
+
+    Parameters
+    ----------
+    grasps : GraspArray
+        Three-contact grasps whose lines of action meet (in equilibrium).
+
+    Returns
+    -------
+    MeetingPointTerms
+    """
+    meet = meeting_points(grasps)
+    d = np.sum((meet[:, None] - grasps.position) * grasps.direction, axis=-1)
+    ka, kb = grasps.finger_curvature, grasps.object_curvature
+    sharp, vertex = np.isinf(ka), np.isinf(kb)
+    with np.errstate(invalid="ignore", divide="ignore", over="ignore"):
+        generic = (1 + d * ka) * (1 - d * kb) / (ka + kb)
+        shape = np.where(sharp, d * (1 - d * kb), np.where(vertex, -d * (1 + d * ka), generic))
+    terms = grasps.preload * shape
+    return MeetingPointTerms(meet, d, terms, shape > 0, terms.sum(axis=1))

@@ -78,6 +78,11 @@ MIN_ACCEPTANCE = 1e-3
 #: the contacts; L the contacts' RMS distance from their centroid).
 CURVATURE_BINS = (0.0, 0.3, 0.6, 1.0, 1.5, 2.5, math.inf)
 
+#: Object radius [mm] beyond which a contact counts as nearly straight: a flat finger there
+#: rolls its contact point rho_B per radian along the object, past a 30 mm object's size
+#: within a turn of 0.1 rad, so the first-order model holds only for tinier turns.
+NEARLY_STRAIGHT = 300.0
+
 
 def tip_names(radii=TIP_RADII) -> tuple:
     """``('pointed', 'round 1 mm', ..., 'flat')`` for the given round-tip radii."""
@@ -399,18 +404,21 @@ class PairedResult:
     curvature: dict
     acceptance: float
     seconds: float
+    below_radius: dict
 
     def as_dict(self) -> dict:
         return {"object": self.object, "contacts": self.contacts, "friction": self.friction,
                 "springs": self.springs, "samples": self.samples,
                 "tip_radii": list(self.tip_radii), "tips": self.tips,
                 "pairs": self.pairs, "curvature": self.curvature,
-                "acceptance": self.acceptance, "seconds": self.seconds}
+                "acceptance": self.acceptance, "seconds": self.seconds,
+                "below_radius": self.below_radius}
 
 
 def _chunk(family, n, friction, springs, size, seed_sequence, radii):
     """Verdicts of every tip shape on one chunk of geometries: stable (+1), not (0),
-    cannot touch (-1) per shape, and each geometry's curvature ratio."""
+    cannot touch (-1) per shape, each geometry's curvature ratio and its largest contact
+    radius [mm]."""
     rng = np.random.default_rng(seed_sequence)
     geometry = sample_geometry(family, n, size, rng, springs)
     codes = np.full((len(radii), size), -1, dtype=np.int8)
@@ -425,7 +433,8 @@ def _chunk(family, n, friction, springs, size, seed_sequence, radii):
         verdicts = assess_variants([built[j][1] for j in members], spectrum=False)
         for j, verdict in zip(members, verdicts, strict=True):
             codes[j, built[j][0]] = verdict.stable
-    return codes, geometry.curvature_ratio(), geometry.acceptance
+    return (codes, geometry.curvature_ratio(), geometry.acceptance,
+            np.max(np.abs(geometry.object_radius), axis=1))
 
 
 def estimate_seconds(contacts: int, samples: int, shapes: int, workers: int = 1) -> float:
@@ -464,7 +473,10 @@ def paired_survey(object: str = "smooth", contacts: int = 3, samples: int = 200_
         :func:`~graspnb.studies.statistics.paired_difference` over the geometries both
         touch; ``curvature``: ``bins`` (of :data:`CURVATURE_BINS`, the median over the
         contacts of L / rho_B), ``count`` (geometries per bin) and per shape its
-        ``stable``, ``touching`` and ``fraction`` in each bin.
+        ``stable``, ``touching`` and ``fraction`` in each bin; ``below_radius``: the
+        ``radius`` :data:`NEARLY_STRAIGHT`, the ``count`` of geometries whose every contact
+        has an object radius below it, and per shape ``stable``, ``touching``, ``fraction``
+        and ``ci95`` among them.
     """
     _validate.choice(object, "object", FAMILIES)
     n = _validate.count(contacts, "contacts", minimum=3, maximum=10)
@@ -491,6 +503,7 @@ def paired_survey(object: str = "smooth", contacts: int = 3, samples: int = 200_
     codes = np.concatenate([r[0] for r in results], axis=1)
     ratio = np.concatenate([r[1] for r in results])
     acceptance = float(np.average([r[2] for r in results], weights=sizes))
+    curved = np.concatenate([r[3] for r in results]) < NEARLY_STRAIGHT
     tips = {}
     for name, row in zip(names, codes, strict=True):
         touching = int(np.sum(row >= 0))
@@ -515,5 +528,11 @@ def paired_survey(object: str = "smooth", contacts: int = 3, samples: int = 200_
         curvature[name] = {"stable": stable, "touching": touching,
                            "fraction": [k / t if t else None for k, t in zip(
                                stable, touching, strict=True)]}
+    below = {"radius": NEARLY_STRAIGHT, "count": int(curved.sum())}
+    for name, row in zip(names, codes, strict=True):
+        stable, touching = int(np.sum(curved & (row == 1))), int(np.sum(curved & (row >= 0)))
+        below[name] = {"stable": stable, "touching": touching,
+                       "fraction": stable / touching if touching else None,
+                       "ci95": list(wilson_interval(stable, touching)) if touching else None}
     return PairedResult(object, n, friction, springs, m, tuple(map(float, radii_in)), tips, pairs,
-                        curvature, acceptance, time.perf_counter() - start)
+                        curvature, acceptance, time.perf_counter() - start, below)

@@ -1,11 +1,13 @@
 """The limit-case theorem: three contacts whose lines meet, derived and then checked."""
 
+import math
+
 import numpy as np
 import pytest
 import sympy as sp
 
 from graspnb import assess_many
-from graspnb.studies import concurrent, survey
+from graspnb.studies import concurrent, paired, survey
 
 
 @pytest.fixture(scope="module")
@@ -54,3 +56,33 @@ def test_meeting_points_refuses_other_grasps():
     s = survey.sample_grasps("pointed", 4, 5, seed=0)
     with pytest.raises(ValueError, match="three-contact"):
         concurrent.meeting_points(s.grasps)
+
+
+@pytest.mark.parametrize("family, tip", [("smooth", 0.0), ("ellipse", 5.0), ("superellipse",
+                                                                            math.inf)])
+def test_meeting_point_terms_are_the_turn_entry_and_the_rigid_verdict(family, tip):
+    """K_P is the turn-about-P entry of K_tot (no spring in it), and with rigid fingers the
+    verdict; for finite springs a stable grasp has K_P > 0."""
+    _, grasps = paired.sample_geometry(family, 3, 300, seed=2).grasps(tip)
+    found = concurrent.meeting_point_terms(grasps)
+    K = grasps.stiffness_matrices()
+    entry = np.einsum("mi,mij,mj->m", found.rotation, 0.5 * (K + np.swapaxes(K, 1, 2)),
+                      found.rotation)
+    np.testing.assert_allclose(entry, found.K_P, rtol=1e-8, atol=1e-8)
+    stiffer = grasps.replace(stiffness=grasps.stiffness * 1e3)
+    np.testing.assert_allclose(concurrent.meeting_point_terms(stiffer).K_P, found.K_P)
+    rigid = assess_many(grasps.replace(stiffness=np.full(grasps.stiffness.shape, np.inf)))
+    np.testing.assert_array_equal(rigid.stable, found.K_P > 0)
+    assert not np.any(assess_many(grasps).stable & (found.K_P <= 0))
+    np.testing.assert_array_equal(found.between, found.terms > 0)
+
+
+def test_meeting_point_terms_in_the_limits():
+    """A sharp tip's term is F d (1 - d K_B), a flat finger on a vertex's -F d."""
+    s = survey.sample_grasps("mixed", 3, 200, seed=4, stiffness="rigid")
+    found = concurrent.meeting_point_terms(s.grasps)
+    sigma = np.where(s.pointed, 1.0, -1.0)
+    np.testing.assert_allclose(found.terms, sigma * s.grasps.preload * found.distance,
+                               rtol=1e-12, atol=1e-9)
+    np.testing.assert_allclose(found.K_P, concurrent.preload_rotational_stiffness(
+        s.grasps, s.pointed), rtol=1e-12, atol=1e-9)

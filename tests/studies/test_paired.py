@@ -156,6 +156,22 @@ def test_counts_match_a_direct_count(monkeypatch, family, friction):
     assert sum(result.curvature["count"]) == 600
 
 
+def test_below_radius_counts_the_geometries_without_nearly_straight_contacts(monkeypatch):
+    monkeypatch.setattr(paired, "CHUNK", 250)
+    result = paired.paired_survey("superellipse", 3, 600, seed=3, tip_radii=(4.0,))
+    codes = direct_codes("superellipse", 600, 3, (0.0, 4.0, math.inf))
+    largest = np.concatenate([np.max(np.abs(paired.sample_geometry(
+        "superellipse", 3, size, np.random.default_rng(np.random.SeedSequence(3, spawn_key=(i,))),
+        "uniform").object_radius), axis=1) for i, size in enumerate((250, 250, 100))])
+    curved = largest < paired.NEARLY_STRAIGHT
+    below = result.below_radius
+    assert below["radius"] == paired.NEARLY_STRAIGHT and below["count"] == int(curved.sum())
+    assert 0 < below["count"] < 600  # superellipses have nearly straight parts, and curved ones
+    for name, row in zip(paired.tip_names((4.0,)), codes, strict=True):
+        assert below[name]["stable"] == int(np.sum(curved & (row == 1)))
+        assert below[name]["touching"] == int(np.sum(curved & (row >= 0)))
+
+
 @pytest.mark.slow
 def test_same_seed_same_numbers_for_any_number_of_workers(monkeypatch):
     monkeypatch.setattr(paired, "CHUNK", 200)
