@@ -439,7 +439,7 @@ def _paired(args) -> int:
         else:
             print(f"{name:<{width}}  {'-':>8}  {0:>8}  {'-':>8}  {'-':<13}  "
                   f"{row['cannot_touch']:>12}")
-    print("paired differences (first minus second, where both touch; exact McNemar):")
+    print("paired differences (first minus second, where both touch):")
     for pair, row in result.pairs.items():
         if row["difference"] is None:
             print(f"  {pair}: no geometry both can touch")
@@ -447,7 +447,7 @@ def _paired(args) -> int:
         low, high = row["ci95"]
         print(f"  {pair}: {row['first_only']} vs {row['second_only']} discordant of "
               f"{row['pairs']}, difference {row['difference']:+.4f} "
-              f"({low:+.4f} to {high:+.4f}), p = {row['p_value']:.2g}")
+              f"({low:+.4f} to {high:+.4f})")
     return 0
 
 

@@ -24,8 +24,9 @@ and every tip shape is tried at the same points:
   counted as such for that shape, never dropped silently.
 
 :func:`paired_survey` counts, per tip shape, the stable grasps among those it can
-touch, and per pair of shapes the discordant grasps with the exact McNemar test and the
-exact interval of the difference (:mod:`graspnb.studies.statistics`). Same seed, same
+touch, and per pair of shapes the discordant grasps and the exact interval of the
+difference (:mod:`graspnb.studies.statistics`; no significance test: chapter 7 proves that
+at the same points a flatter tip is never the less stable one). Same seed, same
 numbers, for any number of workers (chunks of :data:`CHUNK` geometries, each with its own
 stream).
 """

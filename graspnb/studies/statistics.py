@@ -5,9 +5,10 @@ r"""Intervals for the surveys: one proportion, and the difference of two paired 
 * :func:`paired_difference`: two tip types tried at the same grasps. Only the discordant
   pairs (stable with one tip and not the other) carry information about the difference;
   conditional on their number d, the count b of "first only" is Binomial(d, pi) and the
-  difference of the two fractions is :math:`(d/n)(2\pi - 1)`. The exact McNemar test is
-  the binomial test of :math:`\pi = 1/2`, and the interval of the difference is the
-  Clopper–Pearson interval of :math:`\pi`, mapped.
+  difference of the two fractions is :math:`(d/n)(2\pi - 1)`, and its interval is the
+  Clopper–Pearson interval of :math:`\pi`, mapped. No significance test: at the same
+  points a flatter tip is never the less stable one (chapter 7's theorem), so a test of
+  "no difference" between a rounder and a flatter tip could only reject.
 
 numpy and math only: the binomial tails are sums of probabilities in logarithms.
 """
@@ -104,16 +105,6 @@ def clopper_pearson(successes, trials, level: float = 0.95) -> tuple[float, floa
     return low, high
 
 
-def mcnemar_p(first_only: int, second_only: int) -> float:
-    """Two-sided exact McNemar p-value: the binomial test of the discordant pairs at 1/2."""
-    b = _validate.count(first_only, "first_only", 0)
-    c = _validate.count(second_only, "second_only", 0)
-    d = b + c
-    if d == 0:
-        return 1.0
-    return min(1.0, 2.0 * _upper_tail(max(b, c), d, 0.5))
-
-
 def paired_difference(first, second) -> dict:
     """Stable fractions of two tip types at the same grasps, and their exact difference.
 
@@ -128,7 +119,7 @@ def paired_difference(first, second) -> dict:
     dict
         ``pairs``, ``both``, ``first_only``, ``second_only``, ``neither`` (counts),
         ``difference`` (first's fraction minus second's), ``ci95`` (its exact interval,
-        conditional on the discordant count), ``p_value`` (exact McNemar).
+        conditional on the discordant count).
     """
     a = np.asarray(first, dtype=bool)
     b = np.asarray(second, dtype=bool)
@@ -142,11 +133,10 @@ def paired_difference(first, second) -> dict:
     out = {"pairs": n, "both": int(np.sum(a & b)), "first_only": first_only,
            "second_only": second_only, "neither": int(np.sum(~a & ~b))}
     if n == 0:
-        return out | {"difference": None, "ci95": None, "p_value": None}
+        return out | {"difference": None, "ci95": None}
     if d == 0:
-        return out | {"difference": 0.0, "ci95": [0.0, 0.0], "p_value": 1.0}
+        return out | {"difference": 0.0, "ci95": [0.0, 0.0]}
     low, high = clopper_pearson(first_only, d)
     scale = d / n
     return out | {"difference": (first_only - second_only) / n,
-                  "ci95": [scale * (2 * low - 1), scale * (2 * high - 1)],
-                  "p_value": mcnemar_p(first_only, second_only)}
+                  "ci95": [scale * (2 * low - 1), scale * (2 * high - 1)]}

@@ -211,7 +211,7 @@ def test_result_json_has_what_the_command_line_promises():
     for tip in out["tips"].values():
         assert {"stable", "fraction", "ci95", "cannot_touch"} <= set(tip)
     for pair in out["pairs"].values():
-        assert {"first_only", "second_only", "ci95", "p_value"} <= set(pair)
+        assert {"first_only", "second_only", "ci95"} <= set(pair) and "p_value" not in pair
 
 
 # --- the command line ------------------------------------------------------------------
@@ -238,7 +238,8 @@ def test_paired_command_text():
                   "--distribution", "central")
     assert out.returncode == 0, out.stderr
     assert "300 geometries on smooth objects" in out.stdout and "central springs" in out.stdout
-    assert "pointed vs flat:" in out.stdout and "McNemar" in out.stdout
+    assert "pointed vs flat:" in out.stdout and "discordant" in out.stdout
+    assert "McNemar" not in out.stdout and "p =" not in out.stdout
 
 
 @pytest.mark.parametrize("args, word", [

@@ -26,13 +26,6 @@ def test_clopper_pearson_solves_its_defining_equations(k, n):
     assert low <= k / n <= high
 
 
-@pytest.mark.parametrize("b, c", [(0, 0), (0, 1), (3, 9), (10, 10), (25, 4)])
-def test_mcnemar_is_the_two_sided_binomial_test(b, c):
-    d = b + c
-    expected = 1.0 if d == 0 else min(1.0, 2 * tail_at_least(max(b, c), d, 0.5))
-    assert statistics.mcnemar_p(b, c) == pytest.approx(expected, rel=1e-12, abs=1e-15)
-
-
 def test_paired_difference_counts_and_interval():
     rng = np.random.default_rng(0)
     first = rng.random(500) < 0.4
@@ -51,7 +44,7 @@ def test_paired_difference_counts_and_interval():
     assert out["ci95"][0] <= out["difference"] <= out["ci95"][1]
     assert statistics.paired_difference([], [])["difference"] is None
     same = statistics.paired_difference([True, False], [True, False])
-    assert same["ci95"] == [0.0, 0.0] and same["p_value"] == 1.0
+    assert same["ci95"] == [0.0, 0.0] and "p_value" not in same  # no test where a theorem decides
 
 
 @pytest.mark.parametrize("args", [(5, 3), (-1, 3), (1, 0), (1.5, 3)])
