@@ -537,3 +537,71 @@ def paired_survey(object: str = "smooth", contacts: int = 3, samples: int = 200_
                        "ci95": list(wilson_interval(stable, touching)) if touching else None}
     return PairedResult(object, n, friction, springs, m, tuple(map(float, radii_in)), tips, pairs,
                         curvature, acceptance, time.perf_counter() - start, below)
+
+
+@dataclass(frozen=True)
+class Coverage:
+    """How often the 95% intervals of replicate paired surveys hold the value of a large one.
+
+    Attributes
+    ----------
+    object : str
+    replicates, samples, truth_samples : int
+        Replicate surveys, geometries in each, and geometries of the reference survey.
+    truth : dict
+        ``'flat'``: the flat finger's stable fraction, ``'only flat'``: the share of
+        geometries stable with flat fingers but not with sharp tips (the difference of the
+        two fractions, by the flatter-tip theorem), both from the reference survey.
+    covered : dict
+        Same keys: how many replicates' 95% Wilson intervals contain ``truth``.
+    """
+
+    object: str
+    replicates: int
+    samples: int
+    truth_samples: int
+    truth: dict
+    covered: dict
+
+
+def _flat_shares(result: PairedResult) -> dict:
+    """The flat finger's stable fraction and the share stable with it alone, with intervals."""
+    flat = result.tips["flat"]
+    pair = result.pairs["pointed vs flat"]
+    if not flat["touching"] or not pair["pairs"]:
+        raise ValueError(f"object: a flat finger touches no {result.object} geometry")
+    return {"flat": (flat["fraction"], tuple(flat["ci95"])),
+            "only flat": (pair["second_only"] / pair["pairs"],
+                          wilson_interval(pair["second_only"], pair["pairs"]))}
+
+
+def interval_coverage(object: str = "ellipse", replicates: int = 100, samples: int = 1000,
+                      truth_samples: int = 100_000, seed: int = 0) -> Coverage:
+    """Measure the coverage of the paired survey's 95% intervals by replicate surveys.
+
+    ``replicates`` surveys of ``samples`` geometries (seeds ``seed + 1`` on), sharp tips
+    and flat fingers only, against one survey of ``truth_samples`` geometries (seed
+    ``seed``), whose values stand for the true ones (its own error is about
+    ``sqrt(samples / truth_samples)`` of a replicate's).
+
+    Parameters
+    ----------
+    object : {'rounded', 'ellipse', 'superellipse', 'smooth'}
+        A family that flat fingers can touch.
+    replicates, samples, truth_samples, seed : int
+
+    Returns
+    -------
+    Coverage
+    """
+    r = _validate.count(replicates, "replicates", minimum=1)
+    m = _validate.count(samples, "samples", minimum=1)
+    big = _validate.count(truth_samples, "truth_samples", minimum=1)
+    seed = _validate.count(seed, "seed", 0)
+    truth = {k: v[0] for k, v in _flat_shares(paired_survey(object, 3, big, seed, ())).items()}
+    covered = dict.fromkeys(truth, 0)
+    for i in range(r):
+        for key, (_, (low, high)) in _flat_shares(paired_survey(object, 3, m, seed + 1 + i,
+                                                                ())).items():
+            covered[key] += int(low <= truth[key] <= high)
+    return Coverage(object, r, m, big, truth, covered)
