@@ -24,9 +24,10 @@ and every tip shape is tried at the same points:
   counted as such for that shape, never dropped silently.
 
 :func:`paired_survey` counts, per tip shape, the stable grasps among those it can
-touch, and per pair of shapes the discordant grasps with the exact McNemar test and the
-score interval of the difference (:mod:`graspnb.studies.statistics`; its coverage over
-replicate surveys: :mod:`graspnb.studies.coverage`). Same seed, same
+touch, and per pair of shapes the discordant grasps and the score interval of the
+difference (:mod:`graspnb.studies.statistics`; its coverage over replicate surveys:
+:mod:`graspnb.studies.coverage`). No significance test: chapter 7 proves that at the same
+points a flatter tip is never the less stable one. Same seed, same
 numbers, for any number of workers (chunks of :data:`CHUNK` geometries, each with its own
 stream).
 """
@@ -78,6 +79,11 @@ MIN_ACCEPTANCE = 1e-3
 #: Bins of the contacts' curvature relative to the grasp's size (L / rho_B, median over
 #: the contacts; L the contacts' RMS distance from their centroid).
 CURVATURE_BINS = (0.0, 0.3, 0.6, 1.0, 1.5, 2.5, math.inf)
+
+#: Object radius [mm] beyond which a contact counts as nearly straight: a flat finger there
+#: rolls its contact point rho_B per radian along the object, past a 30 mm object's size
+#: within a turn of 0.1 rad, so the first-order model holds only for tinier turns.
+NEARLY_STRAIGHT = 300.0
 
 
 def tip_names(radii=TIP_RADII) -> tuple:
@@ -400,18 +406,21 @@ class PairedResult:
     curvature: dict
     acceptance: float
     seconds: float
+    below_radius: dict
 
     def as_dict(self) -> dict:
         return {"object": self.object, "contacts": self.contacts, "friction": self.friction,
                 "springs": self.springs, "samples": self.samples,
                 "tip_radii": list(self.tip_radii), "tips": self.tips,
                 "pairs": self.pairs, "curvature": self.curvature,
-                "acceptance": self.acceptance, "seconds": self.seconds}
+                "acceptance": self.acceptance, "seconds": self.seconds,
+                "below_radius": self.below_radius}
 
 
 def _chunk(family, n, friction, springs, size, seed_sequence, radii):
     """Verdicts of every tip shape on one chunk of geometries: stable (+1), not (0),
-    cannot touch (-1) per shape, and each geometry's curvature ratio."""
+    cannot touch (-1) per shape, each geometry's curvature ratio and its largest contact
+    radius [mm]."""
     rng = np.random.default_rng(seed_sequence)
     geometry = sample_geometry(family, n, size, rng, springs)
     codes = np.full((len(radii), size), -1, dtype=np.int8)
@@ -426,7 +435,8 @@ def _chunk(family, n, friction, springs, size, seed_sequence, radii):
         verdicts = assess_variants([built[j][1] for j in members], spectrum=False)
         for j, verdict in zip(members, verdicts, strict=True):
             codes[j, built[j][0]] = verdict.stable
-    return codes, geometry.curvature_ratio(), geometry.acceptance
+    return (codes, geometry.curvature_ratio(), geometry.acceptance,
+            np.max(np.abs(geometry.object_radius), axis=1))
 
 
 def estimate_seconds(contacts: int, samples: int, shapes: int, workers: int = 1) -> float:
@@ -465,7 +475,10 @@ def paired_survey(object: str = "smooth", contacts: int = 3, samples: int = 200_
         :func:`~graspnb.studies.statistics.paired_difference` over the geometries both
         touch; ``curvature``: ``bins`` (of :data:`CURVATURE_BINS`, the median over the
         contacts of L / rho_B), ``count`` (geometries per bin) and per shape its
-        ``stable``, ``touching`` and ``fraction`` in each bin.
+        ``stable``, ``touching`` and ``fraction`` in each bin; ``below_radius``: the
+        ``radius`` :data:`NEARLY_STRAIGHT`, the ``count`` of geometries whose every contact
+        has an object radius below it, and per shape ``stable``, ``touching``, ``fraction``
+        and ``ci95`` among them.
     """
     _validate.choice(object, "object", FAMILIES)
     n = _validate.count(contacts, "contacts", minimum=3, maximum=10)
@@ -492,6 +505,7 @@ def paired_survey(object: str = "smooth", contacts: int = 3, samples: int = 200_
     codes = np.concatenate([r[0] for r in results], axis=1)
     ratio = np.concatenate([r[1] for r in results])
     acceptance = float(np.average([r[2] for r in results], weights=sizes))
+    curved = np.concatenate([r[3] for r in results]) < NEARLY_STRAIGHT
     tips = {}
     for name, row in zip(names, codes, strict=True):
         touching = int(np.sum(row >= 0))
@@ -516,5 +530,79 @@ def paired_survey(object: str = "smooth", contacts: int = 3, samples: int = 200_
         curvature[name] = {"stable": stable, "touching": touching,
                            "fraction": [k / t if t else None for k, t in zip(
                                stable, touching, strict=True)]}
+    below = {"radius": NEARLY_STRAIGHT, "count": int(curved.sum())}
+    for name, row in zip(names, codes, strict=True):
+        stable, touching = int(np.sum(curved & (row == 1))), int(np.sum(curved & (row >= 0)))
+        below[name] = {"stable": stable, "touching": touching,
+                       "fraction": stable / touching if touching else None,
+                       "ci95": list(wilson_interval(stable, touching)) if touching else None}
     return PairedResult(object, n, friction, springs, m, tuple(map(float, radii_in)), tips, pairs,
-                        curvature, acceptance, time.perf_counter() - start)
+                        curvature, acceptance, time.perf_counter() - start, below)
+
+
+@dataclass(frozen=True)
+class Coverage:
+    """How often the 95% intervals of replicate paired surveys hold the value of a large one.
+
+    Attributes
+    ----------
+    object : str
+    replicates, samples, truth_samples : int
+        Replicate surveys, geometries in each, and geometries of the reference survey.
+    truth : dict
+        ``'flat'``: the flat finger's stable fraction, ``'only flat'``: the share of
+        geometries stable with flat fingers but not with sharp tips (the difference of the
+        two fractions, by the flatter-tip theorem), both from the reference survey.
+    covered : dict
+        Same keys: how many replicates' 95% Wilson intervals contain ``truth``.
+    """
+
+    object: str
+    replicates: int
+    samples: int
+    truth_samples: int
+    truth: dict
+    covered: dict
+
+
+def _flat_shares(result: PairedResult) -> dict:
+    """The flat finger's stable fraction and the share stable with it alone, with intervals."""
+    flat = result.tips["flat"]
+    pair = result.pairs["pointed vs flat"]
+    if not flat["touching"] or not pair["pairs"]:
+        raise ValueError(f"object: a flat finger touches no {result.object} geometry")
+    return {"flat": (flat["fraction"], tuple(flat["ci95"])),
+            "only flat": (pair["second_only"] / pair["pairs"],
+                          wilson_interval(pair["second_only"], pair["pairs"]))}
+
+
+def interval_coverage(object: str = "ellipse", replicates: int = 100, samples: int = 1000,
+                      truth_samples: int = 100_000, seed: int = 0) -> Coverage:
+    """Measure the coverage of the paired survey's 95% intervals by replicate surveys.
+
+    ``replicates`` surveys of ``samples`` geometries (seeds ``seed + 1`` on), sharp tips
+    and flat fingers only, against one survey of ``truth_samples`` geometries (seed
+    ``seed``), whose values stand for the true ones (its own error is about
+    ``sqrt(samples / truth_samples)`` of a replicate's).
+
+    Parameters
+    ----------
+    object : {'rounded', 'ellipse', 'superellipse', 'smooth'}
+        A family that flat fingers can touch.
+    replicates, samples, truth_samples, seed : int
+
+    Returns
+    -------
+    Coverage
+    """
+    r = _validate.count(replicates, "replicates", minimum=1)
+    m = _validate.count(samples, "samples", minimum=1)
+    big = _validate.count(truth_samples, "truth_samples", minimum=1)
+    seed = _validate.count(seed, "seed", 0)
+    truth = {k: v[0] for k, v in _flat_shares(paired_survey(object, 3, big, seed, ())).items()}
+    covered = dict.fromkeys(truth, 0)
+    for i in range(r):
+        for key, (_, (low, high)) in _flat_shares(paired_survey(object, 3, m, seed + 1 + i,
+                                                                ())).items():
+            covered[key] += int(low <= truth[key] <= high)
+    return Coverage(object, r, m, big, truth, covered)

@@ -2,9 +2,11 @@ r"""Intervals for the surveys: one proportion, and the difference of two paired 
 
 * :func:`wilson_interval`: a fraction of stable grasps with its 95% Wilson interval.
 * :func:`clopper_pearson`: the exact (conservative) interval of a binomial proportion.
-* :func:`paired_difference`: two tip types tried at the same grasps, with the exact
-  McNemar test and :func:`paired_difference_interval`, Tango's score interval of the
-  difference of the two fractions. The interval is unconditional: the number of
+* :func:`paired_difference`: two tip types tried at the same grasps, with
+  :func:`paired_difference_interval`, Tango's score interval of the difference of the two
+  fractions. No significance test: at the same points a flatter tip is never the less
+  stable one (chapter 7's theorem), so a test of "no difference" between a rounder and a
+  flatter tip could only reject. The interval is unconditional: the number of
   discordant pairs (stable with one tip and not the other) varies from survey to survey,
   and an interval given that number (the Clopper–Pearson interval of the discordant
   split, mapped) leaves that variation out; where one tip is never the less stable it
@@ -107,16 +109,6 @@ def clopper_pearson(successes, trials, level: float = 0.95) -> tuple[float, floa
     return low, high
 
 
-def mcnemar_p(first_only: int, second_only: int) -> float:
-    """Two-sided exact McNemar p-value: the binomial test of the discordant pairs at 1/2."""
-    b = _validate.count(first_only, "first_only", 0)
-    c = _validate.count(second_only, "second_only", 0)
-    d = b + c
-    if d == 0:
-        return 1.0
-    return min(1.0, 2.0 * _upper_tail(max(b, c), d, 0.5))
-
-
 def _tango_score(first_only: int, second_only: int, pairs: int, delta: float) -> float:
     """Tango's score statistic of the paired difference ``delta`` (1998, Eq. 3)."""
     b, c, n = first_only, second_only, pairs
@@ -194,7 +186,7 @@ def paired_difference(first, second) -> dict:
     dict
         ``pairs``, ``both``, ``first_only``, ``second_only``, ``neither`` (counts),
         ``difference`` (first's fraction minus second's), ``ci95`` (its 95 % score
-        interval, :func:`paired_difference_interval`), ``p_value`` (exact McNemar).
+        interval, :func:`paired_difference_interval`).
     """
     a = np.asarray(first, dtype=bool)
     b = np.asarray(second, dtype=bool)
@@ -207,7 +199,6 @@ def paired_difference(first, second) -> dict:
     out = {"pairs": n, "both": int(np.sum(a & b)), "first_only": first_only,
            "second_only": second_only, "neither": int(np.sum(~a & ~b))}
     if n == 0:
-        return out | {"difference": None, "ci95": None, "p_value": None}
+        return out | {"difference": None, "ci95": None}
     return out | {"difference": (first_only - second_only) / n,
-                  "ci95": list(paired_difference_interval(first_only, second_only, n)),
-                  "p_value": mcnemar_p(first_only, second_only)}
+                  "ci95": list(paired_difference_interval(first_only, second_only, n))}

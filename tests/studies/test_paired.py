@@ -156,6 +156,22 @@ def test_counts_match_a_direct_count(monkeypatch, family, friction):
     assert sum(result.curvature["count"]) == 600
 
 
+def test_below_radius_counts_the_geometries_without_nearly_straight_contacts(monkeypatch):
+    monkeypatch.setattr(paired, "CHUNK", 250)
+    result = paired.paired_survey("superellipse", 3, 600, seed=3, tip_radii=(4.0,))
+    codes = direct_codes("superellipse", 600, 3, (0.0, 4.0, math.inf))
+    largest = np.concatenate([np.max(np.abs(paired.sample_geometry(
+        "superellipse", 3, size, np.random.default_rng(np.random.SeedSequence(3, spawn_key=(i,))),
+        "uniform").object_radius), axis=1) for i, size in enumerate((250, 250, 100))])
+    curved = largest < paired.NEARLY_STRAIGHT
+    below = result.below_radius
+    assert below["radius"] == paired.NEARLY_STRAIGHT and below["count"] == int(curved.sum())
+    assert 0 < below["count"] < 600  # superellipses have nearly straight parts, and curved ones
+    for name, row in zip(paired.tip_names((4.0,)), codes, strict=True):
+        assert below[name]["stable"] == int(np.sum(curved & (row == 1)))
+        assert below[name]["touching"] == int(np.sum(curved & (row >= 0)))
+
+
 @pytest.mark.slow
 def test_same_seed_same_numbers_for_any_number_of_workers(monkeypatch):
     monkeypatch.setattr(paired, "CHUNK", 200)
@@ -195,7 +211,7 @@ def test_result_json_has_what_the_command_line_promises():
     for tip in out["tips"].values():
         assert {"stable", "fraction", "ci95", "cannot_touch"} <= set(tip)
     for pair in out["pairs"].values():
-        assert {"first_only", "second_only", "ci95", "p_value"} <= set(pair)
+        assert {"first_only", "second_only", "ci95"} <= set(pair) and "p_value" not in pair
 
 
 # --- the command line ------------------------------------------------------------------
@@ -222,7 +238,8 @@ def test_paired_command_text():
                   "--distribution", "central")
     assert out.returncode == 0, out.stderr
     assert "300 geometries on smooth objects" in out.stdout and "central springs" in out.stdout
-    assert "pointed vs flat:" in out.stdout and "McNemar" in out.stdout
+    assert "pointed vs flat:" in out.stdout and "discordant" in out.stdout
+    assert "McNemar" not in out.stdout and "p =" not in out.stdout
 
 
 @pytest.mark.parametrize("args, word", [
@@ -242,3 +259,24 @@ def test_paired_command_rejects_bad_arguments(args, word):
     out = run_cli("survey", *args)
     assert out.returncode == 2 and word in out.stderr, out.stderr
     assert len(out.stderr.strip().splitlines()) == 1
+
+
+def test_interval_coverage_counts_the_replicates_that_hold_the_reference():
+    found = paired.interval_coverage("smooth", replicates=12, samples=300, truth_samples=3000,
+                                     seed=7)
+    reference = paired.paired_survey("smooth", 3, 3000, 7, ())
+    assert found.truth["flat"] == reference.tips["flat"]["fraction"]
+    pair = reference.pairs["pointed vs flat"]
+    assert pair["first_only"] == 0  # so "only flat" is the difference of the two fractions
+    assert found.truth["only flat"] == pytest.approx(
+        reference.tips["flat"]["fraction"] - reference.tips["pointed"]["fraction"])
+    hits = 0
+    for i in range(12):
+        low, high = paired.paired_survey("smooth", 3, 300, 8 + i, ()).tips["flat"]["ci95"]
+        hits += low <= found.truth["flat"] <= high
+    assert found.covered["flat"] == hits and 0 <= found.covered["only flat"] <= 12
+
+
+def test_interval_coverage_needs_a_family_a_flat_finger_touches():
+    with pytest.raises(ValueError, match="object"):
+        paired.interval_coverage("polygon", replicates=1, samples=50, truth_samples=50)

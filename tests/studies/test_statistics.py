@@ -27,13 +27,6 @@ def test_clopper_pearson_solves_its_defining_equations(k, n):
     assert low <= k / n <= high
 
 
-@pytest.mark.parametrize("b, c", [(0, 0), (0, 1), (3, 9), (10, 10), (25, 4)])
-def test_mcnemar_is_the_two_sided_binomial_test(b, c):
-    d = b + c
-    expected = 1.0 if d == 0 else min(1.0, 2 * tail_at_least(max(b, c), d, 0.5))
-    assert statistics.mcnemar_p(b, c) == pytest.approx(expected, rel=1e-12, abs=1e-15)
-
-
 def test_paired_difference_counts_and_interval():
     rng = np.random.default_rng(0)
     first = rng.random(500) < 0.4
@@ -50,7 +43,8 @@ def test_paired_difference_counts_and_interval():
     assert out["ci95"][0] < out["difference"] < out["ci95"][1]
     assert statistics.paired_difference([], [])["difference"] is None
     same = statistics.paired_difference([True, False], [True, False])
-    assert same["p_value"] == 1.0 and same["ci95"][0] < 0.0 < same["ci95"][1]
+    assert same["ci95"][0] < 0.0 < same["ci95"][1]
+    assert "p_value" not in same  # no significance test where a theorem decides
 
 
 def restricted_score(b, c, n, delta):
