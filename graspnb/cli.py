@@ -250,7 +250,8 @@ def _design_parser(sub):
         epilog="exit status: 0 a design; 2 bad usage, bad input, or no placement holds; 3 an "
                "internal error (a bug: one line naming it; GRASPNB_DEBUG=1 shows the "
                "traceback); 130 interrupted")
-    design.add_argument("file", metavar="OUTLINE.toml", help="an outline file (see README)")
+    design.add_argument("file", metavar="OUTLINE.toml",
+                        help="an outline file (see the book's manual)")
     design.add_argument("--tips", metavar="TIPS",
                         help="the fingers' tips, comma-separated: pointed, flat, round:R or R "
                              "[mm] (default: the file's contacts)")
