@@ -147,7 +147,7 @@ def _rounded(seconds: float) -> str:
 
 def test_the_readmes_times_are_the_measured_ones():
     stated, measured = _readme_times(), _measured()
-    assert {"`make quick`"} <= set(stated)
+    assert {"`make quick`", "`make book`"} <= set(stated)
     for command, figure in stated.items():
         assert command in measured, f"{command}: no measurement in benchmarks/RESULTS.md"
         recorded, seconds = measured[command]
