@@ -140,7 +140,7 @@ class Case:
         return PREDICTED_MOTION.get(self.status, "undecided")
 
     def simulate(self, speed: float) -> ZeroMotion:
-        """The motion after a kick of ``speed`` [mm/ms] along :attr:`motion`."""
+        """The motion after a kick of ``speed`` [mm/ms] along ``motion``."""
         if self.dimension == 2:
             return planar_zero_motion(CollisionModel(self.grasp), self.motion, speed,
                                       self.duration, self.bound)
