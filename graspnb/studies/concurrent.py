@@ -186,7 +186,10 @@ def meeting_point_terms(grasps: GraspArray) -> MeetingPointTerms:
     compresses no spring, and contact i contributes
 
     .. math:: k_i = F_{n0,i}\,\frac{(\rho_{A,i} + d_i)(\rho_{B,i} - d_i)}{\rho_{A,i} + \rho_{B,i}}
-              = F_{n0,i}\,\frac{(1 + d_i K_{A,i})(1 - d_i K_{B,i})}{K_{A,i} + K_{B,i}},
+
+    or, in curvatures,
+
+    .. math:: k_i = F_{n0,i}\,\frac{(1 + d_i K_{A,i})(1 - d_i K_{B,i})}{K_{A,i} + K_{B,i}},
 
     evaluated in the curvature form (exact for a sharp tip, :math:`d(1 - dK_B)`, and for
     a vertex, :math:`-d(1 + dK_A)`). :math:`K_P = \sum_i k_i` is the turn's entry of

@@ -5,10 +5,11 @@ In the plane (Eq. 5) the local stiffness depends on the finger's curvature
 preload stay where they are. The difference between a flatter tip
 (:math:`K_A' < K_A`) and a rounder one at the same contact is therefore
 
-.. math::
-    \mathbf{K}_i(K_A') - \mathbf{K}_i(K_A) = c\,\mathbf{w}\mathbf{w}^T, \quad
-    c = \frac{F_{n0}\,(K_A - K_A')}{(K_A + K_B)(K_A' + K_B)} \ge 0, \quad
-    \mathbf{w} = (K_B, 0, -1)^T,
+.. math:: \mathbf{K}_i(K_A') - \mathbf{K}_i(K_A) = c\,\mathbf{w}\mathbf{w}^T
+
+with :math:`\mathbf{w} = (K_B, 0, -1)^T` and
+
+.. math:: c = \frac{F_{n0}\,(K_A - K_A')}{(K_A + K_B)(K_A' + K_B)} \ge 0,
 
 symmetric, of rank one, positive semi-definite for any signed :math:`K_B` inside the
 model (:func:`planar_difference_symbolic`). A contact that sticks (the finger's
@@ -96,8 +97,10 @@ def sticking_difference_symbolic() -> PlanarDifference:
     From :func:`graspnb.model.friction.sticking_stiffness_symbolic` (tangential spring
     :math:`k_t`, rotational :math:`k_r`): only the rolling entry depends on the tip,
 
-    .. math:: c = \frac{F_{n0}\,k_r^2\,(K_A - K_A')}{(F_{n0} + (K_A + K_B)k_r)
-              (F_{n0} + (K_A' + K_B)k_r)}, \quad \mathbf{w} = (0, 0, 1)^T.
+    .. math:: c = \frac{F_{n0}\,k_r^2\,(K_A - K_A')}{D\,D'}
+
+    with :math:`D = F_{n0} + (K_A + K_B)k_r`, :math:`D' = F_{n0} + (K_A' + K_B)k_r` and
+    :math:`\mathbf{w} = (0, 0, 1)^T`.
 
     Returns
     -------
