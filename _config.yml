@@ -57,6 +57,7 @@ sphinx:
     figure_alt: _ext
     quiet_console: _ext
     appendix_letters: _ext
+    lean_static: _ext
   config:
     nb_execution_raise_on_error: true
     nb_execution_show_tb: true
@@ -65,6 +66,9 @@ sphinx:
     # Markdown outputs (tables with math) are rendered as MyST, not bare CommonMark.
     nb_render_markdown_format: myst
     html_show_sourcelink: false
+    # A figure drawn at twice its shown size (width from its output) stays an image, not a link
+    # to its file.
+    html_scaled_image_link: false
     myst_heading_anchors: 3
     # Book figures and tables are numbered by chapter ("Figure 2.1"), so they never
     # read like the paper's "Fig. 2"; the paper's equations keep its numbers (1)-(9)

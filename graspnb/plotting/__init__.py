@@ -41,6 +41,7 @@ from ._figures import (
     OKABE_ITO,
     OUTSIDE_COLOUR,
     OUTSIDE_HATCH,
+    PIXEL_RATIO,
     SERIES_STYLES,
     SMALLEST_FONT,
     STABLE_COLOUR,
@@ -72,7 +73,7 @@ from ._widgets import FramePlayer, grasp_animation, refined_grid, stability_expl
 
 __all__ = [
     "COLUMN_WIDTH", "DPI", "FINGER_COLOUR", "FONT_KEY", "FORCE_COLOUR", "MODE_COLOUR",
-    "OBJECT_COLOUR", "OKABE_ITO", "OUTSIDE_COLOUR", "OUTSIDE_HATCH", "SERIES_STYLES",
+    "OBJECT_COLOUR", "OKABE_ITO", "OUTSIDE_COLOUR", "OUTSIDE_HATCH", "PIXEL_RATIO", "SERIES_STYLES",
     "SMALLEST_FONT", "STABLE_COLOUR", "UNSTABLE_COLOUR", "UNSTABLE_HATCH", "FigurePNG",
     "FramePlayer", "figure", "figure_size", "grasp_animation", "local_surfaces",
     "mark_points", "object_outline", "plot_box_threshold", "plot_collision_scene",

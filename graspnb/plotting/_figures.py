@@ -54,8 +54,14 @@ OUTSIDE_HATCH = ".."
 COLUMN_WIDTH = 5.0
 
 
-#: Resolution of the book's figures [dots per inch].
+#: Resolution of the book's figures as shown [CSS px per inch of figure].
 DPI = 100
+
+
+#: Image pixels per CSS px of a book figure (``png``): drawn at ``DPI * PIXEL_RATIO`` and
+#: shown at ``DPI``, a figure is as sharp on a high-density screen (2 device px per CSS
+#: px) as its text and lines are on any other.
+PIXEL_RATIO = 2
 
 
 #: Smallest font size any book figure uses [pt].
@@ -144,7 +150,8 @@ def smallest_font_size(fig) -> float:
     return float(min(sizes))
 
 
-def _png_bytes(fig, dpi: int, quantize: bool = False, tight: bool = True) -> bytes:
+def _png_bytes(fig, dpi: int, quantize: bool = False, tight: bool = True,
+               compress: bool = False) -> bytes:
     # tight=False keeps the figure's own pixels, for pictures that others draw over.
     out = io.BytesIO()
     crop = {"bbox_inches": "tight", "pad_inches": 0.05} if tight else {}
@@ -154,22 +161,46 @@ def _png_bytes(fig, dpi: int, quantize: bool = False, tight: bool = True) -> byt
                     metadata={FONT_KEY: f"{smallest:g}", "graspnb:dpi": str(dpi)})
     data = out.getvalue()
     if quantize:
-        data = _quantized(data)
+        data = _quantized(data, 64, dpi)
+    elif compress:
+        data = _quantized(data, 256, dpi, faithful=True)
     return data
 
 
-def _quantized(data: bytes) -> bytes:
-    """A palette PNG (much smaller for line art), keeping the text chunks."""
+#: Mean error [of 255 levels] beyond which a figure keeps its full colours (``compress``).
+_PALETTE_ERROR = 1.0
+
+
+#: More distinct colours than this, and a figure is shaded: it keeps them all.
+_MANY_COLOURS = 8192
+
+
+def _quantized(data: bytes, colours: int, dpi: int, faithful: bool = False) -> bytes:
+    """A palette PNG of ``colours`` colours (much smaller for line art), keeping the text
+    chunks. ``faithful``: where the palette would shift the picture visibly (shading, a
+    smooth colour map: a mean error over ``_PALETTE_ERROR``), full colour, losslessly."""
+    import numpy as np
     from PIL import Image, PngImagePlugin
 
     image = Image.open(io.BytesIO(data))
     info = PngImagePlugin.PngInfo()
     for key, value in image.text.items():
         info.add_text(key, value)
-    # Octree keeps the palette's few exact colours (median cut blends them) and is smaller.
-    small = image.convert("RGB").quantize(colors=64, method=Image.Quantize.FASTOCTREE)
+    rgb = image.convert("RGB")  # the book's figures are opaque
+    if not faithful:
+        # Octree keeps the palette's few exact colours (median cut blends them), smaller.
+        small = rgb.quantize(colors=colours, method=Image.Quantize.FASTOCTREE)
+    elif rgb.getcolors(_MANY_COLOURS) is None:  # shading: no palette would do
+        small = rgb
+    else:
+        # Maximum coverage keeps white and the lines exact (octree shifts them a level).
+        small = rgb.quantize(colors=colours, method=Image.Quantize.MAXCOVERAGE)
+        error = np.abs(np.asarray(small.convert("RGB"), dtype=np.int16)
+                       - np.asarray(rgb, dtype=np.int16)).mean()
+        if error > _PALETTE_ERROR:
+            small = rgb
     out = io.BytesIO()
-    small.save(out, format="PNG", optimize=True, pnginfo=info, dpi=(DPI, DPI))
+    small.save(out, format="PNG", optimize=True, pnginfo=info, dpi=(dpi, dpi))
     return out.getvalue()
 
 
@@ -180,22 +211,37 @@ class FigurePNG:
     Attributes
     ----------
     data : bytes
-        The PNG; its text chunk ``FONT_KEY`` holds the smallest font size.
+        The PNG; its text chunk ``FONT_KEY`` holds the smallest font size, and
+        ``graspnb:dpi`` the density it was drawn at (``dpi * ratio``).
     smallest_font : float  [pt]
     dpi : int
+        The density it is shown at [CSS px per inch].
+    ratio : int
+        Image pixels per CSS px: the notebook and the book show the image at
+        ``size / ratio``.
     """
 
     data: bytes
     smallest_font: float
     dpi: int
+    ratio: int = 1
 
     def _repr_png_(self):
-        return self.data
+        if self.ratio == 1:
+            return self.data
+        width, height = self.shown
+        return self.data, {"width": width, "height": height}
 
     @property
     def size(self) -> tuple[int, int]:
         """``(width, height)`` [px] of the image."""
         return _png_size(self.data)
+
+    @property
+    def shown(self) -> tuple[int, int]:
+        """``(width, height)`` [CSS px] at which it is shown."""
+        width, height = self.size
+        return round(width / self.ratio), round(height / self.ratio)
 
 
 def _png_size(data: bytes) -> tuple[int, int]:
@@ -222,17 +268,20 @@ def png_text(data: bytes) -> dict:
     return chunks
 
 
-def png(fig, dpi: int = DPI) -> FigurePNG:
+def png(fig, dpi: int = DPI, ratio: int = PIXEL_RATIO) -> FigurePNG:
     """Render ``fig`` for the book and close it.
 
     The notebook shows the returned object as its cell's output (a caption in
-    the cell's metadata makes it a numbered figure). The PNG records the
-    figure's smallest font size, so that a test can check how large the text
-    is shown on a page.
+    the cell's metadata makes it a numbered figure), at ``dpi``, drawn with
+    ``ratio`` image pixels per CSS px (sharp on high-density screens). The PNG
+    records the figure's smallest font size and the density it was drawn at, so
+    that a test can check how large the text is shown on a page.
     """
+    if not (isinstance(ratio, int) and ratio >= 1):
+        raise ValueError(f"ratio must be a positive int, got {ratio!r}")
     try:
-        data = _png_bytes(fig, dpi)
-        return FigurePNG(data, float(png_text(data)[FONT_KEY]), dpi)
+        data = _png_bytes(fig, dpi * ratio, compress=ratio > 1)
+        return FigurePNG(data, float(png_text(data)[FONT_KEY]), dpi, ratio)
     finally:
         plt.close(fig)
 

@@ -220,7 +220,7 @@ def test_book_and_phone_widths_keep_the_smallest_font(name):
             axes = plotting.plot_spatial_grasp(grasps, verdict, outline, width=width)
             out = plotting.png(axes[0].figure)
         assert out.smallest_font >= plotting.SMALLEST_FONT
-        w, h = out.size
+        w, h = out.shown
         assert width * plotting.DPI - 20 <= w <= width * plotting.DPI + 10  # tight crop
         assert h <= 3 * plotting.COLUMN_WIDTH * plotting.DPI
 
