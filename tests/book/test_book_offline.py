@@ -402,11 +402,21 @@ LAYOUT_PROBE = """
   // MathJax's display container scrolls on its own, inside div.math.
   const equations = [...document.querySelectorAll(
     'main div.math, main mjx-container[display=true]')];
+  // An inline formula is never broken across lines: wider than its paragraph, it is cut off.
+  const inline = [...document.querySelectorAll('main mjx-container:not([display=true])')];
+  const blockOf = m => m.parentElement.closest('p, li, td, th, dd, dt, figcaption, div');
+  const wideInline = inline.filter(m => {
+    const block = blockOf(m);
+    const box = m.getBoundingClientRect();
+    return box.width > block.getBoundingClientRect().width + 1 || box.right > right + 1;
+  });
   const tables = [...document.querySelectorAll('main table')];
   const tableBoxes = tables.map(t => t.closest('.pst-scrollable-table-container') || t);
   return JSON.stringify({
     equations: equations.length,
     wideEquations: equations.filter(wide).map(describe),
+    inlineMath: inline.length,
+    wideInlineMath: wideInline.map(m => describe(blockOf(m))),
     tables: tables.length,
     wideTables: tables.filter((t, k) => wide(t) || wide(tableBoxes[k])).map(describe),
     pageWidth: document.scrollingElement.scrollWidth, viewport: window.innerWidth,
@@ -578,6 +588,7 @@ def test_layout_fits_the_column(html_dir, rendered, name, width):
     # A mobile viewport widens to the content (innerWidth follows it), so compare with the width.
     assert page["pageWidth"] <= width, f"the page is {page['pageWidth']} px wide: it scrolls"
     assert page["wideEquations"] == [], page["wideEquations"]
+    assert page["wideInlineMath"] == [], page["wideInlineMath"]
     assert page["wideTables"] == [], page["wideTables"]
 
 
