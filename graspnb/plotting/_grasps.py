@@ -249,11 +249,12 @@ def plot_contact_frame(radius_finger: float = 3.0, radius_object: float = 2.0, a
                 ha="center")
     x, y = _arc(ca, radius_finger, math.pi / 2, math.pi / 2 - 0.35)
     ax.plot(x, y, color=OKABE_ITO["vermillion"], ls="-", lw=2.5)
-    ax.annotate("$u_A$", (x[-1], y[-1]), xytext=(2, -14), textcoords="offset points")
+    ax.annotate("$u_A$", (x[-1], y[-1]), xytext=(5, -6), textcoords="offset points")
     x, y = _arc(cb, radius_object, -math.pi / 2, -math.pi / 2 - 0.45)
     ax.plot(x, y, color=OKABE_ITO["blue"], lw=2.5, ls="--")
     ax.annotate("$u_B$", (x[-1], y[-1]), xytext=(-18, 2), textcoords="offset points")
-    ax.annotate("$w$: overlap along $-y_i$", (0, 0), xytext=(0.4, -0.9))
+    # Inside the finger, clear of the arcs and their labels.
+    ax.annotate("$w$: overlap along $-y_i$", (0, 0), xytext=(0.0, -2.1), ha="center")
     ax.set_aspect("equal")
     # Both circles whole (the finger's reaches down to -2 radius_finger).
     ax.set_xlim(-max(radius_finger, radius_object) - 0.3, max(radius_finger, radius_object) + 1.5)

@@ -107,6 +107,27 @@ def test_colours_are_the_okabe_ito_palette():
     assert len(styles) == 8  # eight series, each with its own colour, line and marker
 
 
+def _overlapping_texts(fig):
+    """Pairs of drawn texts whose boxes overlap (overprinted labels)."""
+    fig.canvas.draw()
+    renderer = fig.canvas.get_renderer()
+    texts = [t for t in fig.findobj(matplotlib.text.Text) if t.get_visible() and t.get_text()]
+    boxes = [(t.get_text(), t.get_window_extent(renderer)) for t in texts]
+    return [(a, b) for k, (a, box_a) in enumerate(boxes) for b, box_b in boxes[k + 1:]
+            if box_a.overlaps(box_b)]
+
+
+def test_contact_frame_labels_stand_apart():
+    """Fig. 2.1: no label printed over another (u_A and the overlap w once were)."""
+    with plotting.style():
+        fig, ax = plotting.figure(height=5.0, width=4.2)
+        plotting.plot_contact_frame(ax=ax)
+    try:
+        assert _overlapping_texts(fig) == []
+    finally:
+        plt.close(fig)
+
+
 def test_figure_fits_the_column_and_refuses_more():
     fig, axes = plotting.figure(2, 1)
     assert tuple(fig.get_size_inches()) == (plotting.COLUMN_WIDTH, 6.8) and len(axes) == 2
@@ -126,9 +147,48 @@ def test_png_records_the_smallest_font_it_draws():
     image = plotting.png(fig)
     assert image.smallest_font == 7.25
     assert plotting.png_text(image.data)[plotting.FONT_KEY] == "7.25"
-    width, _ = image.size
+    width, _ = image.shown
     assert width <= plotting.COLUMN_WIDTH * plotting.DPI  # the tight bounding box only crops
     assert not plt.fignum_exists(fig.number)  # closed, so the inline backend shows it once
+
+
+def test_png_is_drawn_at_twice_the_density_it_is_shown_at():
+    """Sharp on a high-density screen: 2 image px per CSS px, shown at the column's size
+    (the notebook's and the book's <img> read the width from the output's metadata)."""
+    def drawn(**kwargs):
+        with plotting.style():
+            fig, ax = plotting.figure()
+            ax.plot([0, 1], [0, 1])
+            ax.set_xlabel("x [mm]")
+        return plotting.png(fig, **kwargs)
+
+    sharp, plain = drawn(), drawn(ratio=1)
+    assert plotting.PIXEL_RATIO == 2 and sharp.ratio == 2
+    assert all(abs(s - 2 * p) <= 2 for s, p in zip(sharp.size, plain.size, strict=True))
+    assert all(abs(s - p) <= 1 for s, p in zip(sharp.shown, plain.shown, strict=True))
+    data, metadata = sharp._repr_png_()
+    assert data == sharp.data and (metadata["width"], metadata["height"]) == sharp.shown
+    assert plain._repr_png_() == plain.data
+    assert plotting.png_text(sharp.data)["graspnb:dpi"] == str(2 * plotting.DPI)
+    with pytest.raises(ValueError, match="ratio"):
+        drawn(ratio=1.5)
+
+
+def test_compressed_figure_keeps_its_colours():
+    """Line art goes to a palette only where the palette keeps it (white stays white)."""
+    import io
+
+    import numpy as np
+    from PIL import Image
+
+    with plotting.style():
+        fig, ax = plotting.figure()
+        ax.plot([0, 1], [0, 1], "o-")
+        ax.set_xlabel("x [mm]")
+    image = Image.open(io.BytesIO(plotting.png(fig).data))
+    assert image.mode == "P"
+    pixels = np.asarray(image.convert("RGB"))
+    assert (pixels[0, 0] == 255).all()  # the corner is the figure's white
 
 
 def test_png_ignores_tick_labels_outside_the_view():
