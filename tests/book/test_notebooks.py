@@ -1,6 +1,7 @@
 """House rules for the chapters: committed clean, thin, importing the installed package."""
 
 import ast
+import base64
 import json
 import os
 import re
@@ -143,6 +144,18 @@ def test_chapter_1_shows_its_explorer_when_run_in_jupyter(tmp_path):
     player = output["data"]["text/html"]
     assert player.count('type="range"') == 2 and "<svg" in player and "<script>" in player
     assert len(output["data"]["text/plain"]) < 200  # a summary, not the frames
+    # The explorer keeps its keys from JupyterLab's notebook shortcuts (arrows move a slider).
+    assert 'root.addEventListener("keydown"' in player
+    # Figures drawn at twice the density they are shown at: Jupyter sizes the image from
+    # the output's metadata, as the book does.
+    images = [output for cell in notebook.cells if cell.cell_type == "code"
+              for output in cell.outputs if "image/png" in output.get("data", {})]
+    assert images
+    for image in images:
+        data = base64.b64decode(image["data"]["image/png"])
+        width, height = int.from_bytes(data[16:20], "big"), int.from_bytes(data[20:24], "big")
+        shown = image["metadata"]["image/png"]
+        assert (shown["width"], shown["height"]) == (round(width / 2), round(height / 2))
 
 
 # --- One notation (book/notation.md) ------------------------------------------------------

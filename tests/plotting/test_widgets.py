@@ -86,6 +86,22 @@ def test_player_shares_images_and_draws_a_layer_per_position():
     assert len(repr(player)) < 200  # not the frames' bytes (the notebook's text/plain)
 
 
+def test_player_keeps_its_keys_from_jupyterlab():
+    """JupyterLab's notebook shortcuts take the arrow keys (ArrowLeft: the heading above) from
+    a focused slider unless the player keeps them: its root stops their propagation, and only
+    theirs (checked by hand in JupyterLab 4.5.11 with jupyterlab-myst 2.7.0)."""
+    import re
+
+    html = _player()._repr_html_()
+    assert re.search(r'<input type="range"', html)  # focusable, moved by the arrow keys
+    script = html[html.index("<script>"):]
+    assert 'root.addEventListener("keydown"' in script and "e.stopPropagation()" in script
+    keys = re.search(r"var KEYS = \[(.*?)\];", script, re.S).group(1)
+    assert set(re.findall(r'"([^"]+)"', keys)) == {
+        "ArrowLeft", "ArrowRight", "ArrowUp", "ArrowDown", "Home", "End", "PageUp", "PageDown",
+        " ", "Enter"}
+
+
 @pytest.mark.parametrize("changes, name", [
     ({"image_of": (0, 0, 0, 1, 1, 2)}, "image_of"), ({"image_of": (0, 0)}, "image_of"),
     ({"image_of": ()}, "frames"), ({"layers": ("",) * 5}, "layers"),
