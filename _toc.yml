@@ -33,6 +33,7 @@ parts:
           - file: book/api_model_objects
           - file: book/api_dynamics
           - file: book/api_studies
+          - file: book/api_studies_space
           - file: book/api_grasp_file
           - file: book/api_plotting
       - file: book/bibliography
