@@ -25,6 +25,7 @@ import tomllib
 
 import numpy as np
 
+from .._writing import write_atomic
 from ..studies import design as study
 from ._errors import GraspFileError, _kind
 from ._outline import parse_outline
@@ -215,7 +216,7 @@ def design(path, tips=None, objective="margin", tolerance_items=None, seed=0) ->
 
     with tempfile.TemporaryDirectory() as folder:  # the reader checks what it writes
         check = Path(folder) / "designed.toml"
-        check.write_text(text, encoding="utf-8")
+        write_atomic(check, text.encode("utf-8"), "design", inputs=(path,))
         loaded = read_grasp_file(check)
     verdict = loaded.verdict()
     best = result.best

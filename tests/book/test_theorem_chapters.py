@@ -33,7 +33,7 @@ def test_chapter_7_shows_the_radii_below_the_polygons_size_and_the_curved_supere
     source = text("07_general_claims.ipynb", "code")
     assert "RADII = (10.0, 20.0, 30.0, 60.0, 200.0)" in source
     assert ".below_radius" in source
-    assert 'f"{row[\'stable\']} of {row[\'touching\']}"' in source  # a denominator, not 0.000
+    assert "of {row['touching']}" in source  # a denominator, not a bare 0.000
     assert '"always", "–", "–", "–", "never"' not in source  # no literal result cells
 
 
