@@ -130,7 +130,7 @@ class ReplicateCounts:
                                self.seconds + more.seconds)
 
     def as_dict(self) -> dict:
-        """JSON-ready; :meth:`from_dict` reads it back."""
+        """JSON-ready; ``from_dict`` reads it back."""
         def lists(group):
             return {name: {k: np.asarray(v).tolist() for k, v in c.items()}
                     for name, c in group.items()}

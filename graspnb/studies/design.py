@@ -7,7 +7,7 @@ push along its inward normal, and their preloads balance at a given total: the l
 change from equal preloads. Three planar fingers balance only where their normals meet,
 six spatial ones where their wrenches are dependent: the places that balance are a
 surface in the space of ``at``, and every candidate is first moved onto it by the least
-change of its ``at`` (:func:`graspnb.studies._equilibrium.restore_balance`, preloads
+change of its ``at`` (``graspnb.studies._equilibrium.restore_balance``, preloads
 first).
 
 The objective (``'margin'``) is the verdict's ``margin`` [N/mm per mm of RMS contact
@@ -23,7 +23,7 @@ tolerances.
 The search: a Latin hypercube of ``at`` values (azimuth and sine of elevation in space),
 every candidate balanced and judged in one batch; then a batched compass search from the
 best distinct candidates (every step one batch of all their neighbours), the best polished
-by :func:`scipy.optimize.minimize` (Nelder-Mead); distinct local optima are the basins
+by ``scipy.optimize.minimize`` (Nelder-Mead); distinct local optima are the basins
 reported. In the plane the outline is tabulated every ``TABLE_STEP`` degrees (points,
 normals, curvatures interpolated linearly) for the search; the optimum is placed exactly
 and its preloads balanced by :func:`graspnb.model.balance.balancing_preloads`. Ellipsoids

@@ -25,7 +25,7 @@ What a perturbed grasp is (:meth:`ToleranceModel.grasps`):
   :func:`graspnb.model.balance.balancing_preloads` takes it, and where the preloads
   alone cannot balance it (three planar contacts whose lines no longer meet, six
   spatial ones), the least change of the perturbed positions and normals as well, in
-  units of their tolerances (:func:`graspnb.studies._equilibrium.restore_balance`).
+  units of their tolerances (``graspnb.studies._equilibrium.restore_balance``).
   A perturbation after which no balance keeps every contact pressing (1 % of the mean
   preload) cannot be held: it does not keep the verdict.
 
@@ -289,7 +289,7 @@ class ToleranceModel:
 
     def grasps(self, x):
         """The perturbed grasps of scaled perturbations x (m, size), balanced again:
-        ``(grasps of the ok rows or None, ok)`` (see :meth:`_perturbed`)."""
+        ``(grasps of the ok rows or None, ok)`` (see ``_perturbed``)."""
         return self._perturbed(x)[:2]
 
     def _perturbed(self, x):
@@ -541,8 +541,8 @@ def nearest_change(model: ToleranceModel, samples: Sampled | None = None, starts
         that change the verdict is searched along as well.
     starts : int
         SLSQP runs (at least 1): from the first-order most dangerous corner
-        (:math:`-\\mathrm{sign}\\,\nabla h`, at the linear estimate
-        :math:`h_0 / \\|\nabla h\\|_1`), then from the samples.
+        (:math:`-\\mathrm{sign}\\,\\nabla h`, at the linear estimate
+        :math:`h_0 / \\|\\nabla h\\|_1`), then from the samples.
     reach : float
         The largest distance searched [tolerances].
     explore : int
