@@ -68,6 +68,7 @@ MAX_SAMPLES = 10_000_000
 #: the balance restored), in the plane; a spatial contact costs :data:`SPATIAL_COST` times
 #: more (benchmarks/RESULTS.md).
 SECONDS_PER_CONTACT = 6e-6
+#: How many times a planar contact's cost a spatial contact costs (measured, as above).
 SPATIAL_COST = 5.0
 #: Grasps the nearest-change search evaluates besides the samples, about, per entry of x.
 SEARCH_GRASPS = 900
