@@ -179,7 +179,7 @@ def test_figures_have_their_caption_as_alt_text(html_dir, notebook):
 
 CHAPTERS = [p.stem for p in NOTEBOOKS]
 API_PAGES = ["api", "api_model", "api_model_objects", "api_dynamics", "api_studies",
-             "api_studies_space", "api_grasp_file", "api_plotting"]
+             "api_studies_space", "api_studies_design", "api_grasp_file", "api_plotting"]
 PAGES = ["index", *CHAPTERS, "conclusions", "notation", *API_PAGES, "bibliography"]
 # Pages Sphinx writes itself, at the root of the build: the same layout rules hold there.
 GENERATED = ["genindex", "search", "py-modindex"]

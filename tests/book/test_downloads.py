@@ -51,5 +51,5 @@ def test_the_spatial_survey_downloads_as_csv():
     assert found
     rows = list(csv.reader(io.StringIO(base64.b64decode(found.group(1)).decode())))
     header, body = rows[0], rows[1:]
-    assert header[0] == "geometry" and "flat, rigid" in header and len(body) == 10_000
+    assert header[0] == "geometry" and "flat, springs rigid" in header and len(body) == 10_000
     assert {cell for row in body for cell in row[1:]} <= {"0", "1"}
