@@ -267,17 +267,25 @@ def _design_parser(sub):
     design.add_argument("--json", action="store_true", help="print JSON")
 
 
+def _toml_output(args):
+    """The checked ``--output`` path of a command that writes a grasp file, or None."""
+    from . import grasp_file
+    from ._writing import output_path
+
+    if args.output is None:
+        return None
+    try:
+        return output_path(args.output, [args.file], (".toml",), "--output")
+    except ValueError as err:
+        raise grasp_file.GraspFileError(args.file, str(err).removeprefix("--output: "),
+                                        field="--output") from None
+
+
 def _design(args) -> int:
     from . import grasp_file
-    from ._writing import output_path, write_atomic
+    from ._writing import write_atomic
 
-    target = None
-    if args.output is not None:
-        try:
-            target = output_path(args.output, [args.file], (".toml",), "--output")
-        except ValueError as err:
-            raise grasp_file.GraspFileError(args.file, str(err).removeprefix("--output: "),
-                                            field="--output") from None
+    target = _toml_output(args)
     if args.tolerance is not None and args.objective != "tolerance":
         raise ValueError("--tolerance needs --objective tolerance")
     result = grasp_file.design(args.file, args.tips, args.objective, args.tolerance,
@@ -757,16 +765,10 @@ def _analyze(args) -> int:
 
 def _balance(args) -> int:
     from . import grasp_file
-    from ._writing import output_path, write_atomic
+    from ._writing import write_atomic
 
     loaded = grasp_file.read_grasp_file(args.file, require_equilibrium=False)
-    target = None
-    if args.output is not None:
-        try:
-            target = output_path(args.output, [args.file], (".toml",), "--output")
-        except ValueError as err:
-            raise grasp_file.GraspFileError(args.file, str(err).removeprefix("--output: "),
-                                            field="--output") from None
+    target = _toml_output(args)
     result = grasp_file.balance(loaded, args.contact, args.preload, args.total)
     if target is not None:
         # The reader drops a byte-order mark; the copy keeps the input's bytes.
