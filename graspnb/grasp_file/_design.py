@@ -128,6 +128,14 @@ def read_outline_file(path, tips=None):
         k = _positive(table.get("stiffness", stiffness), path, i + 1, "stiffness", True)
         at = table.get("at")
         if at is not None:
+            number = (int, float)
+            if d == 2 and (isinstance(at, bool) or not isinstance(at, number)):
+                raise GraspFileError(path, f"must be a polar angle [degrees] for a planar "
+                                     f"outline, got {_kind(at)} {at!r}", i + 1, "at")
+            if d == 3 and not (isinstance(at, list) and len(at) == 2 and all(
+                    isinstance(v, number) and not isinstance(v, bool) for v in at)):
+                raise GraspFileError(path, f"must be [azimuth, elevation] [degrees] for a "
+                                     f"spatial outline, got {_kind(at)} {at!r}", i + 1, "at")
             try:
                 outline.place(at)
             except (ValueError, TypeError) as err:
@@ -170,8 +178,22 @@ def grasp_text(result, outline_data, name) -> str:
                      f"objective {basin.objective:.6g}")
     kind, fields = next(iter(outline_data.items()))
     lines += ["", "[outline]", f"{kind} = {_toml_value(fields)}"]
-    for finger, at, f in zip(result.fingers, best.at, best.preloads, strict=True):
-        lines += ["", "[[contact]]", f"at = {_toml_value(_round(at))}",
+    walk = study.PolygonWalk(result.outline) if result.outline.kind == "polygon" else None
+    where = walk.describe(best.at) if walk is not None else [None] * len(best.at)
+    if walk is not None:
+        lines.insert(3, "# on a polygon design's at is the boundary walk's (PolygonWalk); the "
+                        "contacts give sides by point, vertices by number and normal")
+    for finger, at, f, spot in zip(result.fingers, best.at, best.preloads, where, strict=True):
+        if spot is None:
+            place = [f"at = {_toml_value(_round(at))}"]
+        elif spot[0] == "vertex":
+            place = [f"vertex = {spot[1]}",
+                     f"normal = {_toml_value([float(v) for v in spot[2]])}"]
+        else:
+            place = [f"point = {_toml_value([float(v) for v in spot[2]])}",
+                     f"normal = {_toml_value([float(v) for v in spot[3]])}",
+                     "object_radius = inf"]
+        lines += ["", "[[contact]]", *place,
                   f"finger_radius = {_toml_value(float(finger.radius))}",
                   f"stiffness = {_toml_value(float(finger.stiffness))}",
                   f"preload = {_toml_value(float(np.round(f, 12)))}"]

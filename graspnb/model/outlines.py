@@ -817,6 +817,10 @@ def _given_value(field, normal, radius_or_radii, direction):
 # --- polygons ----------------------------------------------------------------------------
 
 
+#: The most vertices a polygon may have (the simplicity check takes 3 s at this many).
+MAX_VERTICES = 5000
+
+
 def _exact_orientation(a, b, c) -> int:
     value = (b[0] - a[0]) * (c[1] - a[1]) - (b[1] - a[1]) * (c[0] - a[0])
     return (value > 0) - (value < 0)
@@ -831,6 +835,10 @@ class _PolygonChecks:
         n = V.shape[0]
         if n < 3:
             raise ValueError(f"{name} must be {what}, got {n}")
+        if n > MAX_VERTICES:  # every pair of sides is checked: time grows as n^2
+            raise ValueError(f"{name}: at most {MAX_VERTICES} vertices, got {n} (checking "
+                             f"that the sides do not cross would take about "
+                             f"{1.2e-7 * n * n / 60:.0f} min); leave out vertices")
         for k in range(n):
             if np.array_equal(V[k], V[(k + 1) % n]):
                 raise ValueError(f"{name} {k + 1} and {(k + 1) % n + 1} are the same point "

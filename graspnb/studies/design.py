@@ -27,8 +27,13 @@ by ``scipy.optimize.minimize`` (Nelder-Mead); distinct local optima are the basi
 reported. In the plane the outline is tabulated every ``TABLE_STEP`` degrees (points,
 normals, curvatures interpolated linearly) for the search; the optimum is placed exactly
 and its preloads balanced by :func:`graspnb.model.balance.balancing_preloads`. Ellipsoids
-and spheres are exact throughout. Outlines with vertices, edges or corners (polygons,
-boxes, cylinders) are refused: a finger there has no normal to push along.
+and spheres are exact throughout.
+
+A polygon is walked (:class:`PolygonWalk`): ``at`` there is a parameter along its sides
+and round its vertices, so a flat or round finger on a vertex takes any normal of the
+vertex's cone; pointed fingers stay on sides and flat ones on vertices, clear of the ends
+(:data:`END_GAP`). Boxes and cylinders are refused: at their edges and corners the normal
+varies in two directions, which the search does not vary.
 """
 
 from __future__ import annotations
@@ -46,8 +51,14 @@ from ..model.spatial import SpatialGraspArray
 from ..model.stability import assess_many
 from ._equilibrium import restore_balance
 
-#: Outline kinds :func:`design` places on (smooth: a normal everywhere).
+#: Smooth outline kinds (a normal everywhere): ``at`` is the direction from the centre.
 SMOOTH_KINDS = ("circle", "ellipse", "rounded_polygon", "superellipse", "ellipsoid", "sphere")
+#: Every outline kind :func:`design` places on: the smooth ones and polygons (``at`` there
+#: the boundary parameter of :class:`PolygonWalk`).
+KINDS = SMOOTH_KINDS + ("polygon",)
+#: On a polygon a pointed finger keeps this share of its side, and a flat one this share
+#: of its vertex's turn, from the ends (:meth:`PolygonWalk.clear_of_ends`).
+END_GAP = 0.05
 #: Step of the planar table [degrees].
 TABLE_STEP = 0.05
 #: Objectives.
@@ -146,13 +157,15 @@ class _Places:
     """Points, inward normals and object radii of the outline at batches of ``at``."""
 
     def __init__(self, outline):
-        if outline.kind not in SMOOTH_KINDS:
-            raise ValueError(f"design places fingers on smooth outlines ({', '.join(SMOOTH_KINDS)})"
-                             f"; a {outline.kind.replace('_', ' ')} has vertices, edges or "
-                             "corners, where a finger has no normal to push along: give the "
-                             "contacts there by hand")
+        if getattr(outline, "kind", None) not in KINDS:
+            what = getattr(outline, "kind", type(outline).__name__)
+            raise ValueError(f"design places fingers on {', '.join(KINDS)} outlines, not a "
+                             f"{str(what).replace('_', ' ')}: a box's or cylinder's edges "
+                             "and corners give a finger a cone of normals in two directions, "
+                             "which this search does not vary; give those contacts by hand")
         self.outline, self.d = outline, outline.dimension
-        if self.d == 2:
+        self.walk = PolygonWalk(outline) if outline.kind == "polygon" else None
+        if self.walk is None and self.d == 2:
             angles = np.arange(0.0, 360.0, TABLE_STEP)
             places = outline.place(angles)
             self.grid = np.r_[angles, 360.0]
@@ -162,7 +175,7 @@ class _Places:
             phi = np.unwrap(np.arctan2(N[:, 1], N[:, 0]))
             self.P, self.phi = np.r_[P, P[:1]], np.r_[phi, phi[:1] + 2 * math.pi]
             self.k = np.r_[k, k[:1]]
-        else:
+        elif self.d == 3:
             if outline.kind == "sphere":
                 self.semi, self.rot = np.full(3, outline.radius), np.eye(3)
             else:
@@ -173,6 +186,8 @@ class _Places:
         """``(points, normals, object radii or curvatures, object axes or None)`` for ``at``
         of shape (m, n) (plane) or (m, n, 2) (space) [degrees]."""
         at = np.asarray(at, dtype=float)
+        if self.walk is not None:
+            return self.walk(at)
         if self.d == 2:
             a = np.mod(at, 360.0)
             i = np.minimum((a / TABLE_STEP).astype(int), self.grid.size - 2)
@@ -192,6 +207,129 @@ class _Places:
                 radii.reshape(shape + (2,)), direction.reshape(shape + (3,)))
 
 
+    def exact(self, at):
+        """``(points, normals, object radii (n,) or (n, 2), directions or None)`` of one
+        placement's ``at``, from the outline itself (a polygon's walk is exact already)."""
+        at = np.asarray(at, dtype=float)
+        if self.walk is not None:
+            P, N, k, _ = self.walk(at)
+            with np.errstate(divide="ignore"):
+                return P, N, 1.0 / k, None
+        places = self.outline.place(np.mod(at, 360.0) if self.d == 2 else at)
+        P = np.array([p.point for p in places])
+        N = np.array([p.normal for p in places])
+        if self.d == 2:
+            return P, N, np.array([p.object_radius for p in places]), None
+        return (P, N, np.array([p.object_radii for p in places]),
+                np.array([p.object_direction for p in places]))
+
+    def batch_exact(self, at):
+        """:meth:`__call__` from the outline itself (planar; slow where not a polygon)."""
+        at = np.asarray(at, dtype=float)
+        P, N, radius, _ = self.exact(at.ravel())
+        return (P.reshape(at.shape + (2,)), N.reshape(at.shape + (2,)),
+                curvature_from_radius(radius).reshape(at.shape), None)
+
+
+class PolygonWalk:
+    r"""A polygon's boundary as one parameter: where design puts a finger on a polygon.
+
+    The walk goes counter-clockwise from the first vertex (as stored): along each side
+    (the inward normal fixed, object radius ``inf``), then round the convex vertex at the
+    side's end, the normal turning from one side's to the next's (object radius 0: a
+    flat or round finger on the vertex, with that normal). A vertex turning by
+    :math:`\theta` [rad] takes :math:`\theta P / 2\pi` of the walk (P the perimeter), so
+    a convex polygon's sides and vertices share it equally. A reflex vertex (a notch)
+    takes none: no finger touches it inside the model. ``at`` in [0, 360) is the share of
+    the walk done, in degrees. A pointed finger lands only on sides, a flat one only on
+    vertices (the model excludes the rest); a round one anywhere.
+
+    Parameters
+    ----------
+    polygon : graspnb.model.outlines.Polygon
+    """
+
+    def __init__(self, polygon):
+        V = np.array(polygon.vertices, dtype=float)
+        n = V.shape[0]
+        E = np.roll(V, -1, axis=0) - V
+        length = np.hypot(E[:, 0], E[:, 1])
+        phi = np.arctan2(E[:, 0], -E[:, 1])  # the inward normal (-e_y, e_x) / |e|
+        turn = np.mod(np.roll(phi, -1) - phi + math.pi, 2 * math.pi) - math.pi
+        self.radius = float(length.sum() / (2 * math.pi))
+        arc = np.where(turn > 0, turn, 0.0) * self.radius
+        pieces = np.ravel(np.column_stack([length, arc]))  # side 0, vertex 1, side 1, ...
+        self.start = np.r_[0.0, np.cumsum(pieces)[:-1]]
+        self.total = float(pieces.sum())
+        self.V, self.E, self.length, self.phi = V, E, length, phi
+        self.n = n
+        # The vertex numbers as the polygon was given (its own numbering, from 1).
+        given = {tuple(polygon.vertex(k).point): k for k in range(1, n + 1)}
+        self.number = [given[tuple(v)] for v in V]
+
+    def locate(self, at):
+        """``(piece, fraction)``: piece 2i is side i, 2i + 1 the vertex at its end."""
+        w = np.mod(np.asarray(at, dtype=float), 360.0) / 360.0 * self.total
+        piece = np.clip(np.searchsorted(self.start, w, side="right") - 1, 0, 2 * self.n - 1)
+        size = np.diff(np.r_[self.start, self.total])[piece]
+        with np.errstate(invalid="ignore", divide="ignore"):
+            fraction = np.where(size > 0, (w - self.start[piece]) / size, 0.0)
+        return piece, fraction
+
+    def __call__(self, at):
+        """``(points [mm], inward normals, object curvatures [1/mm], None)`` at ``at``."""
+        at = np.asarray(at, dtype=float)
+        piece, t = self.locate(at)
+        side, on_vertex = piece // 2, piece % 2 == 1
+        end = (side + 1) % self.n
+        point = np.where(on_vertex[..., None], self.V[end],
+                         self.V[side] + t[..., None] * self.E[side])
+        size = np.diff(np.r_[self.start, self.total])[piece]
+        phi = self.phi[side] + np.where(on_vertex, t * size / self.radius, 0.0)
+        normal = np.stack([np.cos(phi), np.sin(phi)], -1)
+        # Exactly the side's normal on a side (no rounding through the angle).
+        unit = np.stack([-self.E[:, 1], self.E[:, 0]], -1) / self.length[:, None]
+        normal = np.where(on_vertex[..., None], normal, unit[side])
+        return point, normal, np.where(on_vertex, np.inf, 0.0), None
+
+    def clear_of_ends(self, at, finger_radius) -> np.ndarray:
+        """Where a finger of this tip radius [mm] is clear of its piece's ends: a pointed
+        one on a side, a flat one on a vertex, each at least :data:`END_GAP` of the piece
+        from its ends (at an end a pointed tip falls off the side, a flat one lies along
+        it); a round tip rolls from side to vertex, anywhere."""
+        piece, t = self.locate(at)
+        on_vertex = piece % 2 == 1
+        radius = np.broadcast_to(np.asarray(finger_radius, dtype=float), piece.shape)
+        inside = (t >= END_GAP) & (t <= 1 - END_GAP)
+        return np.where(radius == 0, ~on_vertex & inside,
+                        np.where(np.isinf(radius), on_vertex & inside, True))
+
+    def at_of_point(self, point) -> float:
+        """The walk's ``at`` [degrees] of a point on a side (a fixed finger's place)."""
+        q = np.asarray(point, dtype=float)
+        for i in range(self.n):
+            t = float(np.dot(q - self.V[i], self.E[i]) / self.length[i] ** 2)
+            r = q - self.V[i]
+            off = abs(float(self.E[i, 0] * r[1] - self.E[i, 1] * r[0])) / self.length[i]
+            if 0.0 < t < 1.0 and off <= 1e-9 * self.radius:
+                return float((self.start[2 * i] + t * self.length[i]) / self.total * 360.0)
+        raise ValueError("is not inside a side of the polygon")
+
+    def describe(self, at) -> list:
+        """Where each ``at`` lands: ``('side', i, point, normal)`` (i counter-clockwise
+        from 0) or ``('vertex', number, normal)`` (numbered as the polygon was given)."""
+        P, N, k, _ = self(np.atleast_1d(np.asarray(at, dtype=float)))
+        piece, _ = self.locate(np.atleast_1d(np.asarray(at, dtype=float)))
+        out = []
+        for j, p in enumerate(piece):
+            side = int(p) // 2
+            if p % 2:
+                out.append(("vertex", self.number[(side + 1) % self.n], N[j]))
+            else:
+                out.append(("side", side, P[j], N[j]))
+        return out
+
+
 class _Problem:
     """The fingers on the outline: variables x (the free fingers' ``at``) to grasps."""
 
@@ -205,7 +343,7 @@ class _Problem:
         self.free = [i for i, f in enumerate(self.fingers) if f.at is None]
         per = 1 if self.d == 2 else 2
         self.q = per * len(self.free)
-        fixed = np.array([np.zeros(per) if f.at is None else np.atleast_1d(f.at)
+        fixed = np.array([np.zeros(per) if f.at is None else np.atleast_1d(self._fixed(f.at))
                           for f in self.fingers], dtype=float)
         self.fixed = fixed.reshape(self.n, per)
         k = np.array([f.stiffness for f in self.fingers], dtype=float)
@@ -216,6 +354,16 @@ class _Problem:
         self.groups = {}
         for i in self.free:
             self.groups.setdefault((self.tip[i], k[i]), []).append(self.free.index(i))
+
+    def _fixed(self, at):
+        """A fixed finger's ``at``: on a polygon its polar angle becomes the walk's."""
+        if self.places.walk is None:
+            return at
+        place = self.places.outline.place(at)
+        if place.feature != "side":
+            raise ValueError(f"a fixed finger on a polygon lies inside a side: at = {at!r} "
+                             f"lands on a {place.feature}")
+        return self.places.walk.at_of_point(place.point)
 
     def at(self, x):
         """Every finger's ``at`` [degrees] for x (m, q): (m, n) or (m, n, 2)."""
@@ -278,12 +426,16 @@ class _Problem:
             kb = self.places(self.at(xb))[2]
             ka = np.broadcast_to(curvature_from_radius(self.tip), kb.shape)
             ok &= np.all(inside_model(ka, kb), axis=1)
+            if self.places.walk is not None:
+                ok &= np.all(self.places.walk.clear_of_ends(self.at(xb), self.tip), axis=1)
         score = np.full(x.shape[0], -np.inf)
         status = np.full(x.shape[0], "not held", dtype=object)
         margin = np.full(x.shape[0], np.nan)
         rows = np.flatnonzero(ok)
         if rows.size:
-            v = assess_many(self.grasps(xb[rows], F[rows]))
+            # The score is the margin: higher order decides only the status of a
+            # marginal placement, which the exact placement gets (with the outline).
+            v = assess_many(self.grasps(xb[rows], F[rows]), higher_order=False)
             margin[rows] = v.margin
             score[rows] = np.where(np.isnan(v.margin), -np.inf, v.margin / self.k_mean)
             status[rows] = v.status
@@ -493,26 +645,21 @@ def _x_of(problem, at):
 
 
 def _object_radii(problem, placement):
-    places = problem.places.outline.place(list(placement.at))
-    return [p.object_radius for p in places]
+    return [float(r) for r in problem.places.exact(placement.at)[2]]
 
 
 def _exact_grasp(problem, placement):
     """The grasp of a placement with the outline's exact places (an array of one)."""
-    o = problem.places.outline
-    places = o.place(np.array(placement.at, dtype=float))
-    P = np.array([p.point for p in places])[None]
-    N = np.array([p.normal for p in places])[None]
+    P, N, radii, axis = problem.places.exact(placement.at)
+    P, N = P[None], N[None]
     F = np.array(placement.preloads)[None]
     k = problem.k[None]
     if problem.d == 2:
-        kb = curvature_from_radius(np.array([p.object_radius for p in places]))[None]
+        kb = curvature_from_radius(radii)[None]
         ka = curvature_from_radius(problem.tip)[None]
         return GraspArray(P, N, ka, kb, k, F, equilibrium_tolerance=1e-6)
-    radii = np.array([p.object_radii for p in places])[None]
-    axis = np.array([p.object_direction for p in places])[None]
     tip = np.repeat(problem.tip[None, :, None], 2, 2)
-    return SpatialGraspArray(P, N, tip, radii, k, F, axis, axis, 1e-6)
+    return SpatialGraspArray(P, N, tip, radii[None], k, F, axis[None], axis[None], 1e-6)
 
 
 def _placement(problem, x, exact=False, tolerance=None):
@@ -521,29 +668,27 @@ def _placement(problem, x, exact=False, tolerance=None):
     (least change from equal ones at the total)."""
     at = problem.at(np.asarray(x)[None])[0]
     if not exact:
-        _, F, score, margin, status = problem.scores(np.asarray(x)[None])
+        xb, F, score, margin, status = problem.scores(np.asarray(x)[None])
+        if status[0] == "marginal":  # decided at higher order, on the outline itself
+            status = assess_many(problem.grasps(xb, F), outline=problem.places.outline).status
         return Placement(_at_tuple(problem, at), tuple(float(f) for f in F[0]),
                          float(score[0]), float(score[0]), str(status[0]), tolerance)
-    o = problem.places.outline
-    exact_places = _ExactPlaces(o)
-    if problem.d == 2:
+    if problem.d == 2 and problem.places.walk is None:  # balance on the outline itself
         sub = _Problem.__new__(_Problem)
         sub.__dict__.update(problem.__dict__)
-        sub.places = exact_places
+        sub.places = _ExactPlaces(problem.places)
         xb, F, ok = sub.balance(np.asarray(x)[None])
         at = sub.at(xb)[0]
     else:
         xb, F, ok = problem.balance(np.asarray(x)[None])
         at = problem.at(xb)[0]
-    places = o.place(np.array(at, dtype=float))
-    P = np.array([p.point for p in places])
-    N = np.array([p.normal for p in places])
+    P, N, _, _ = problem.places.exact(at)
     b = balancing_preloads(P, N, F[0], total=problem.total, tolerance=1e-9)
     if b.preloads is None:  # pragma: no cover - the search's own balance is exact to 1e-12
         b = balancing_preloads(P, N, F[0], total=problem.total, tolerance=1e-6)
     preloads = tuple(float(f) for f in (F[0] if b.preloads is None else b.preloads))
     grasp = _exact_grasp(problem, Placement(_at_tuple(problem, at), preloads, 0, 0, ""))
-    v = assess_many(grasp)
+    v = assess_many(grasp, outline=problem.places.outline)
     score = float(v.margin[0]) / problem.k_mean
     return Placement(_at_tuple(problem, at), preloads, score, score, str(v.status[0]),
                      tolerance)
@@ -556,15 +701,10 @@ def _at_tuple(problem, at):
 
 
 class _ExactPlaces:
-    """The planar places of :class:`_Places`, from the outline itself (slow, exact)."""
+    """The planar places of a ``_Places``, from the outline itself (slow, exact)."""
 
-    def __init__(self, outline):
-        self.outline = outline
+    def __init__(self, places):
+        self.places, self.walk = places, None
 
     def __call__(self, at):
-        at = np.asarray(at, dtype=float)
-        places = self.outline.place(np.mod(at.ravel(), 360.0))
-        P = np.array([p.point for p in places]).reshape(at.shape + (2,))
-        N = np.array([p.normal for p in places]).reshape(at.shape + (2,))
-        k = curvature_from_radius(np.array([p.object_radius for p in places])).reshape(at.shape)
-        return P, N, k, None
+        return self.places.batch_exact(at)

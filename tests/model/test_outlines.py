@@ -1176,3 +1176,13 @@ def test_the_studies_import_the_ellipsoid_geometry_from_here():
     np.testing.assert_allclose(radii, [p.object_radii for p in places], rtol=1e-13)
     np.testing.assert_allclose(np.abs(np.sum(direction * [p.object_direction for p in places],
                                              axis=1)), 1.0, atol=1e-13)
+
+
+def test_a_polygon_has_a_bounded_number_of_vertices():
+    """The simplicity check compares every pair of sides: 10^5 vertices took minutes before
+    the bound, and a polygon of MAX_VERTICES is still accepted."""
+    angles = 2 * math.pi * np.arange(ol.MAX_VERTICES + 1) / (ol.MAX_VERTICES + 1)
+    ring = np.column_stack([np.cos(angles), np.sin(angles)])
+    with pytest.raises(ValueError, match=f"at most {ol.MAX_VERTICES} vertices.*about"):
+        ol.Polygon(ring)
+    assert len(ol.Polygon(ring[:-1]).vertices) == ol.MAX_VERTICES

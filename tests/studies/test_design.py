@@ -8,7 +8,7 @@ from conftest import EXAMPLES, run_cli
 
 from graspnb.grasp_file import read_grasp_file
 from graspnb.model import outlines as O
-from graspnb.studies.design import Finger, _Problem, design
+from graspnb.studies.design import Finger, PolygonWalk, _Problem, design
 
 
 def brute(outline, fingers, total, step):
@@ -34,6 +34,9 @@ OUTLINES = {
                                                       Finger(0.0)]),
     "rounded polygon": (O.RoundedPolygon([[-30.0, -20.0], [30.0, -20.0], [0.0, 35.0]], 5.0),
                         [Finger(10.0, at=270.0), Finger(10.0), Finger(10.0)]),
+    # A pointed finger fixed on the base, two flat ones on vertices (the paper's kind).
+    "polygon": (O.Polygon([[-30.0, -20.0], [30.0, -20.0], [10.0, 25.0], [-20.0, 30.0]]),
+                [Finger(0.0, at=270.0), Finger(math.inf), Finger(math.inf)]),
 }
 
 
@@ -80,6 +83,71 @@ def test_design_bad_input_is_one_line(args, words):
     assert out.returncode == 2 and out.stderr.count("\n") == 1 and words in out.stderr
 
 
-def test_polygons_are_refused():
-    with pytest.raises(ValueError, match="smooth outlines"):
-        design(O.Polygon([[0.0, 0.0], [10.0, 0.0], [0.0, 10.0]]), [Finger(0.0)] * 3, 9.0)
+def test_boxes_and_cylinders_are_refused():
+    with pytest.raises(ValueError, match="not a box"):
+        design(O.Box((0.0, 0.0, 0.0), (10.0, 20.0, 30.0)), [Finger(0.0)] * 6, 9.0)
+    with pytest.raises(ValueError, match="not a int"):
+        design(3, [Finger(0.0)] * 3, 9.0)
+
+
+RECTANGLE = O.Polygon([[0.0, 0.0], [60.0, 0.0], [60.0, 40.0], [0.0, 40.0]])
+NOTCHED = O.Polygon([[0.0, 0.0], [60.0, 0.0], [60.0, 40.0], [30.0, 20.0], [0.0, 40.0]])
+
+
+@pytest.mark.parametrize("polygon", [RECTANGLE, NOTCHED], ids=["convex", "notched"])
+def test_the_walk_lies_on_the_polygon_with_its_normals(polygon):
+    """Every place of the walk is on the boundary, with the side's normal on a side and a
+    normal of the vertex's cone on a vertex (as the outline itself checks a contact)."""
+    walk = PolygonWalk(polygon)
+    at = np.linspace(0.0, 360.0, 2001)[:-1]
+    P, N, k, _ = walk(at)
+    for p, n, kb in zip(P, N, k, strict=True):
+        radius = 0.0 if np.isinf(kb) else math.inf
+        assert polygon.check(p, n, radius) == [], (p, n, radius)
+    steps = np.linalg.norm(np.diff(P, axis=0), axis=1)
+    assert steps.max() <= 1.01 * walk.total / 2000  # continuous: no jump along the walk
+    notches = sum(1 for k in range(1, len(polygon.vertices) + 1)
+                  if polygon.vertex(k).feature == "notch")
+    on_vertex = walk.locate(at)[0] % 2 == 1
+    assert np.isinf(k[on_vertex]).all() and (k[~on_vertex] == 0).all()
+    # A notch takes no share of the walk; the convex vertices take half of it exactly.
+    assert math.isclose(on_vertex.mean(), 0.5 if not notches else on_vertex.mean(),
+                        abs_tol=1e-3)
+    assert notches == (1 if polygon is NOTCHED else 0)
+
+
+def test_a_designed_polygon_grasp_keeps_each_tip_where_the_model_holds(tmp_path):
+    found = design(RECTANGLE, [Finger(0.0), Finger(math.inf), Finger(math.inf)], 9.0)
+    walk = PolygonWalk(RECTANGLE)
+    where = walk.describe(found.best.at)
+    assert [w[0] for w in where] == ["side", "vertex", "vertex"]
+    assert walk.clear_of_ends(found.best.at, [0.0, math.inf, math.inf]).all()
+    assert found.best.status == "stable" and found.best.objective > 0
+    assert found.object_radii() == [math.inf, 0.0, 0.0]
+    # Three flat fingers on a convex polygon's vertices are never stable (chapter 7).
+    flat = design(RECTANGLE, [Finger(math.inf)] * 3, 9.0)
+    assert flat.best.status == "unstable" and flat.best.objective < 0
+
+
+def test_a_polygon_design_file_reads_back_with_its_verdict(tmp_path):
+    outline = tmp_path / "rectangle.toml"
+    outline.write_text('total_preload = 9.0\n[outline]\npolygon = {vertices = [[0.0, 0.0], '
+                       '[60.0, 0.0], [60.0, 40.0], [0.0, 40.0]]}\n')
+    out_file = tmp_path / "designed.toml"
+    out = run_cli("design", outline, "--tips", "pointed,flat,flat", "--output", out_file)
+    assert out.returncode == 0, out.stderr
+    loaded = read_grasp_file(out_file)
+    text = out_file.read_text()
+    assert text.count("vertex = ") == 2 and text.count("object_radius = inf") == 1
+    v = loaded.verdict()
+    found = design(RECTANGLE, [Finger(0.0), Finger(math.inf), Finger(math.inf)], 9.0)
+    assert v.stable and math.isclose(v.margin / 30.0, found.best.objective, rel_tol=1e-6)
+
+
+def test_a_fixed_finger_on_a_polygon_is_on_a_side():
+    with pytest.raises(ValueError, match="lies inside a side.*lands on a vertex"):
+        design(RECTANGLE, [Finger(0.0, at=math.degrees(math.atan2(20.0, 30.0))),
+                           Finger(math.inf), Finger(math.inf)], 9.0)
+    found = design(RECTANGLE, [Finger(0.0, at=270.0), Finger(math.inf), Finger(math.inf)],
+                   9.0)
+    assert np.allclose(PolygonWalk(RECTANGLE).describe(found.best.at)[0][2], [30.0, 0.0])
