@@ -57,6 +57,7 @@ sphinx:
     figure_alt: _ext
     quiet_console: _ext
     appendix_letters: _ext
+    source_archive: _ext
     lean_static: _ext
   config:
     nb_execution_raise_on_error: true

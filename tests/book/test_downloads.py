@@ -53,3 +53,24 @@ def test_the_spatial_survey_downloads_as_csv():
     header, body = rows[0], rows[1:]
     assert header[0] == "geometry" and "flat, springs rigid" in header and len(body) == 10_000
     assert {cell for row in body for cell in row[1:]} <= {"0", "1"}
+
+
+def test_the_front_page_ships_the_repository_it_was_built_from():
+    """No public address to link to: the front page links to the repository's own files at
+    the commit the book was built from, every file git tracks there and nothing else."""
+    import subprocess
+    import tarfile
+
+    page = _page("index")
+    found = re.search(r'<a href="(\.\./_downloads/graspnb-source\.tar\.gz)" download>'
+                      r'graspnb-source\.tar\.gz</a>, commit ([0-9a-f]{12})', page)
+    assert found, "the front page names no source archive"
+    link, commit = found.groups()
+    with tarfile.open(HTML / "book" / link, "r:gz") as archive:
+        names = {m.name.removeprefix("graspnb/") for m in archive.getmembers() if m.isfile()}
+    tracked = subprocess.run(["git", "-C", str(ROOT), "ls-tree", "-r", "--name-only", commit],
+                             capture_output=True, text=True)
+    if tracked.returncode != 0:
+        pytest.skip(f"commit {commit} is not in this repository")
+    assert names == set(tracked.stdout.split())
+    assert {"README.md", "Makefile", "graspnb/__init__.py", "_toc.yml"} <= names
