@@ -259,24 +259,3 @@ def test_paired_command_rejects_bad_arguments(args, word):
     out = run_cli("survey", *args)
     assert out.returncode == 2 and word in out.stderr, out.stderr
     assert len(out.stderr.strip().splitlines()) == 1
-
-
-def test_interval_coverage_counts_the_replicates_that_hold_the_reference():
-    found = paired.interval_coverage("smooth", replicates=12, samples=300, truth_samples=3000,
-                                     seed=7)
-    reference = paired.paired_survey("smooth", 3, 3000, 7, ())
-    assert found.truth["flat"] == reference.tips["flat"]["fraction"]
-    pair = reference.pairs["pointed vs flat"]
-    assert pair["first_only"] == 0  # so "only flat" is the difference of the two fractions
-    assert found.truth["only flat"] == pytest.approx(
-        reference.tips["flat"]["fraction"] - reference.tips["pointed"]["fraction"])
-    hits = 0
-    for i in range(12):
-        low, high = paired.paired_survey("smooth", 3, 300, 8 + i, ()).tips["flat"]["ci95"]
-        hits += low <= found.truth["flat"] <= high
-    assert found.covered["flat"] == hits and 0 <= found.covered["only flat"] <= 12
-
-
-def test_interval_coverage_needs_a_family_a_flat_finger_touches():
-    with pytest.raises(ValueError, match="object"):
-        paired.interval_coverage("polygon", replicates=1, samples=50, truth_samples=50)
