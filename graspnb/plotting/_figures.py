@@ -250,6 +250,26 @@ def _png_size(data: bytes) -> tuple[int, int]:
     return int.from_bytes(data[16:20], "big"), int.from_bytes(data[20:24], "big")
 
 
+def overlapping_texts(fig) -> list:
+    """Pairs of drawn texts of ``fig`` whose boxes overlap (overprinted labels): a list of
+    ``(text, text)``, empty when every label stands apart. Draws the figure to measure."""
+    fig.canvas.draw()
+    renderer = fig.canvas.get_renderer()
+    hidden = set()  # tick labels of ticks outside the view, which matplotlib does not draw
+    for ax in fig.axes:
+        for axis in (ax.xaxis, ax.yaxis):
+            low, high = sorted(axis.get_view_interval())
+            slack = 1e-9 * max(abs(low), abs(high), 1.0)
+            for tick in axis.get_major_ticks() + axis.get_minor_ticks():
+                if not low - slack <= tick.get_loc() <= high + slack:
+                    hidden.update(map(id, (tick.label1, tick.label2)))
+    texts = [t for t in fig.findobj(Text)
+             if t.get_visible() and t.get_text().strip() and id(t) not in hidden]
+    boxes = [(t.get_text(), t.get_window_extent(renderer)) for t in texts]
+    return [(a, b) for k, (a, box_a) in enumerate(boxes) for b, box_b in boxes[k + 1:]
+            if box_a.overlaps(box_b)]
+
+
 def png_text(data: bytes) -> dict:
     """The text chunks (``tEXt``) of a PNG, as a dict; for checks of rendered figures."""
     if data[:8] != b"\x89PNG\r\n\x1a\n":

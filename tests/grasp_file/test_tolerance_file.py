@@ -63,3 +63,28 @@ def test_spatial_file():
     data = json.loads(out.stdout)["tolerance"]
     assert out.returncode == 0 and data["nearest"]["distance"] is not None
     assert 4.0 < data["nearest"]["distance"] < 5.5 and data["nearest"]["to"] == "unstable"
+
+
+GRASP_FILES = sorted(EXAMPLES.glob("*.toml"))
+
+
+@pytest.mark.parametrize("path", [pytest.param(p, marks=pytest.mark.slow)
+                                  if "ellipsoid" in p.name or "spatial" in p.name else p
+                                  for p in GRASP_FILES], ids=[p.stem for p in GRASP_FILES])
+def test_every_example_has_its_tolerance(path):
+    """--tolerance on every example grasp file, planar and spatial: a distance where the
+    verdict has a margin to lose (0 where it has none), and a sampled share with its
+    interval around it."""
+    from graspnb.grasp_file import read_grasp_file, tolerance
+
+    loaded = read_grasp_file(path)
+    found = tolerance(loaded, ["position=0.2", "normal=1deg", "radius=5%", "preload=10%",
+                               "stiffness=20%"], 300)
+    near, drawn = found["nearest"], found["sampled"]
+    status = loaded.verdict().status
+    if status in ("stable", "unstable"):
+        assert near["distance"] is None or near["distance"] > 0
+    else:
+        assert near["distance"] == 0
+    low, high = drawn["interval"]
+    assert 0 <= low <= drawn["fraction"] <= high <= 1 and drawn["samples"] == 300

@@ -107,14 +107,15 @@ def test_colours_are_the_okabe_ito_palette():
     assert len(styles) == 8  # eight series, each with its own colour, line and marker
 
 
-def _overlapping_texts(fig):
-    """Pairs of drawn texts whose boxes overlap (overprinted labels)."""
-    fig.canvas.draw()
-    renderer = fig.canvas.get_renderer()
-    texts = [t for t in fig.findobj(matplotlib.text.Text) if t.get_visible() and t.get_text()]
-    boxes = [(t.get_text(), t.get_window_extent(renderer)) for t in texts]
-    return [(a, b) for k, (a, box_a) in enumerate(boxes) for b, box_b in boxes[k + 1:]
-            if box_a.overlaps(box_b)]
+def test_overlapping_texts_finds_an_overprinted_label():
+    fig, ax = plt.subplots()
+    ax.text(0.5, 0.5, "first")
+    ax.text(0.5, 0.5, "second")
+    ax.text(0.1, 0.9, "apart")
+    try:
+        assert plotting.overlapping_texts(fig) == [("first", "second")]
+    finally:
+        plt.close(fig)
 
 
 def test_contact_frame_labels_stand_apart():
@@ -123,7 +124,7 @@ def test_contact_frame_labels_stand_apart():
         fig, ax = plotting.figure(height=5.0, width=4.2)
         plotting.plot_contact_frame(ax=ax)
     try:
-        assert _overlapping_texts(fig) == []
+        assert plotting.overlapping_texts(fig) == []
     finally:
         plt.close(fig)
 
