@@ -598,21 +598,26 @@ def design(outline, fingers, total_preload: float, objective: str = "margin",
     if objective == "tolerance":
         from .tolerance import ToleranceModel, nearest_change
 
+        def tolerance_of(p):
+            """The nearest-failure distance of a placement (0 where it is not stable)."""
+            model = ToleranceModel(_exact_grasp(problem, p), tolerances, problem.tip,
+                                   None if problem.d == 3 else _object_radii(problem, p))
+            near = nearest_change(model, explore=200)
+            value = near.searched if near.distance is None else near.distance
+            return (0.0 if near.base_code != 1 else value), near.evaluations
+
         ranked = []
         for p in placements:
-            model = ToleranceModel(_exact_grasp(problem, p), tolerances,
-                                   problem.tip, None if problem.d == 3 else
-                                   _object_radii(problem, p))
-            near = nearest_change(model, explore=200)
-            evaluations += near.evaluations
-            value = (near.searched if near.distance is None else near.distance)
-            if near.base_code != 1:
-                value = 0.0
+            value, spent = tolerance_of(p)
+            evaluations += spent
             ranked.append(Placement(p.at, p.preloads, value, p.margin, p.status, value))
         placements = sorted(ranked, key=lambda p: -p.objective)
-        if placements[0] is not ranked[0]:
-            placements[0] = _placement(problem, _x_of(problem, placements[0].at), exact=True,
-                                       tolerance=placements[0].tolerance)
+        if placements[0] is not ranked[0]:  # placed exactly, and its tolerance there
+            exact = _placement(problem, _x_of(problem, placements[0].at), exact=True)
+            value, spent = tolerance_of(exact)
+            evaluations += spent
+            placements[0] = Placement(exact.at, exact.preloads, value, exact.margin,
+                                      exact.status, value)
     method = (f"Latin hypercube of {count} placements balanced and judged in one batch "
               f"({good.size} held); batched compass search from the best {len(chosen)} "
               f"distinct ones; Nelder-Mead (scipy) polish of the best; "

@@ -101,3 +101,23 @@ def test_the_outline_examples_cover_every_kind_design_takes():
 
     kinds = {read_outline_file(p)[0].kind for p in OUTLINE_FILES}
     assert kinds == set(KINDS)
+
+
+@pytest.mark.parametrize("name", ["ellipse_three", "quadrilateral_three"])
+def test_the_tolerance_objective_reports_the_files_own_tolerance(tmp_path, name):
+    """Found: when the most tolerant basin was not the first, the report gave its margin as
+    its tolerance (0.0076 for a file whose nearest failure is at 1.42 tolerances)."""
+    items = ("--tolerance", "position=0.2", "normal=1deg")
+    path, out_file = EXAMPLES / "outlines" / f"{name}.toml", tmp_path / "designed.toml"
+    out = run_cli("design", path, "--objective", "tolerance", *items, "--output", out_file,
+                  "--json")
+    assert out.returncode == 0, out.stderr
+    report = json.loads(out.stdout)
+    checked = json.loads(run_cli("analyze", out_file, *items, "--json").stdout)["tolerance"]
+    assert math.isclose(report["value"], checked["nearest"]["distance"], rel_tol=1e-3)
+    assert report["value"] == report["tolerance"]
+    by_margin = run_cli("design", path, "--output", tmp_path / "margin.toml")
+    assert by_margin.returncode == 0
+    margin_best = json.loads(run_cli("analyze", tmp_path / "margin.toml", *items,
+                                     "--json").stdout)["tolerance"]["nearest"]["distance"]
+    assert report["value"] >= margin_best * (1 - 1e-3)
