@@ -547,6 +547,12 @@ def design(outline, fingers, total_preload: float, objective: str = "margin",
     if not (isinstance(total_preload, (int, float)) and math.isfinite(total_preload)
             and total_preload > 0):
         raise ValueError(f"total_preload must be a finite number > 0 [N], got {total_preload!r}")
+    from ..model.grasp import MAX_PRELOAD, SMALLEST_PRELOAD
+
+    if not SMALLEST_PRELOAD <= total_preload <= MAX_PRELOAD:
+        raise ValueError(f"total_preload must be between {SMALLEST_PRELOAD:g} and {MAX_PRELOAD:g} N "
+                         f"(the verdict's products overflow or underflow beyond), got "
+                         f"{total_preload!r}: give forces in another unit")
     fingers = tuple(fingers)
     if not 1 <= len(fingers) <= 12:
         raise ValueError(f"give 1 to 12 fingers, got {len(fingers)}")

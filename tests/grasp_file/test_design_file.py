@@ -36,6 +36,8 @@ def one_line(out) -> bool:
     (ELLIPSE, ("--tips", ",".join(["0"] * 13)), "give 1 to 12 tips"),
     (ELLIPSE, ("--tips", "round:-2,0,0"), "a tip radius must be > 0"),
     ("colour = 1\n" + ELLIPSE, ("--tips", "0,0,0"), "unknown key at the top level"),
+    (SPHERE.replace("18.0", "1e300"), SIX, "total_preload must be between"),
+    (SPHERE.replace("18.0", "1e-300"), SIX, "total_preload must be between"),
     ("[outline]\nbox = {sides = [10.0, 20.0, 30.0]}\n", SIX, "not a box"),
     ("[outline]\ncylinder = {radius = 10.0, length = 30.0, axis = [0.0, 0.0, 1.0]}\n", SIX,
      "not a cylinder"),
