@@ -22,10 +22,11 @@ def test_units_and_relative_tolerances():
     ("radius=-1", ">= 0"), ("radius=nan", ">= 0"), ("preload=inf", ">= 0"),
     ("stiffness=100%", "below 100"), ("position=5%", "percentage"),
     ("normal=95deg", "90 degrees"), ("radius=3kg", "the unit is mm"), ("position", "FIELD=VALUE")])
-def test_bad_tolerances_are_one_line(item, words):
+@pytest.mark.parametrize("name", ["fig1_ffp_r50", "ellipsoid_six_flat"])
+def test_bad_tolerances_are_one_line(item, words, name):
     with pytest.raises(GraspFileError, match=words):
         parse_tolerances([item])
-    out = run_cli("analyze", EXAMPLES / "fig1_ffp_r50.toml", "--tolerance", item)
+    out = run_cli("analyze", EXAMPLES / f"{name}.toml", "--tolerance", item)
     assert out.returncode == 2 and out.stderr.count("\n") == 1 and words in out.stderr
 
 
