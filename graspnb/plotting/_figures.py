@@ -250,14 +250,32 @@ def _png_size(data: bytes) -> tuple[int, int]:
     return int.from_bytes(data[16:20], "big"), int.from_bytes(data[20:24], "big")
 
 
-def overlapping_texts(fig) -> list:
+def overlapping_texts(fig, dpi: int = DPI * PIXEL_RATIO) -> list:
     """Pairs of drawn texts of ``fig`` whose boxes overlap (overprinted labels): a list of
-    ``(text, text)``, empty when every label stands apart. Draws the figure to measure."""
-    fig.canvas.draw()
-    renderer = fig.canvas.get_renderer()
-    hidden = set()  # tick labels of ticks outside the view, which matplotlib does not draw
+    ``(text, text)``, empty when every label stands apart.
+
+    The figure is drawn to measure as :func:`png` draws it (the book's style, ``dpi`` image
+    pixels per inch): text widths do not scale exactly with the resolution, and labels a
+    few pixels apart on screen can touch in the image."""
+    shown = fig.dpi
+    try:
+        fig.set_dpi(dpi)
+        with style():
+            fig.canvas.draw()
+            return _overlaps(fig, fig.canvas.get_renderer())
+    finally:
+        fig.set_dpi(shown)
+
+
+def _overlaps(fig, renderer) -> list:
+    hidden = set()  # what matplotlib does not draw: ticks outside the view, axes turned off
     for ax in fig.axes:
         for axis in (ax.xaxis, ax.yaxis):
+            if not ax.axison:
+                ticks = axis.get_major_ticks() + axis.get_minor_ticks()
+                hidden.update(id(t) for tick in ticks for t in (tick.label1, tick.label2))
+                hidden.add(id(axis.label))
+                continue
             low, high = sorted(axis.get_view_interval())
             slack = 1e-9 * max(abs(low), abs(high), 1.0)
             for tick in axis.get_major_ticks() + axis.get_minor_ticks():

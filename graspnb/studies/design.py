@@ -550,8 +550,9 @@ def design(outline, fingers, total_preload: float, objective: str = "margin",
     from ..model.grasp import MAX_PRELOAD, SMALLEST_PRELOAD
 
     if not SMALLEST_PRELOAD <= total_preload <= MAX_PRELOAD:
-        raise ValueError(f"total_preload must be between {SMALLEST_PRELOAD:g} and {MAX_PRELOAD:g} N "
-                         f"(the verdict's products overflow or underflow beyond), got "
+        raise ValueError(f"total_preload must be between {SMALLEST_PRELOAD:g} and "
+                         f"{MAX_PRELOAD:g} N (the verdict's products overflow or underflow "
+                         f"beyond), got "
                          f"{total_preload!r}: give forces in another unit")
     fingers = tuple(fingers)
     if not 1 <= len(fingers) <= 12:
