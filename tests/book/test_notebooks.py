@@ -67,6 +67,14 @@ def test_chapter_is_in_the_toc(path):
 
 
 @pytest.mark.parametrize("path", NOTEBOOKS, ids=lambda p: p.name)
+def test_every_cell_has_a_unique_id(path):
+    """nbformat warns of a cell without an id, and the chapters run with warnings as errors
+    (a cell added by a script without one failed every run of its chapter)."""
+    ids = [c.get("id") for c in cells(path)]
+    assert all(isinstance(i, str) and i for i in ids) and len(set(ids)) == len(ids)
+
+
+@pytest.mark.parametrize("path", NOTEBOOKS, ids=lambda p: p.name)
 def test_figures_come_from_the_plotting_module(path):
     """Sizes come from plotting.figure (column width), images from plotting.png."""
     code = "\n".join(source(c) for c in cells(path, "code"))
