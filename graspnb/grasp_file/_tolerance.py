@@ -184,9 +184,14 @@ def _result(grasp_file, model, tolerances, drawn, near) -> dict:
                "within_tolerances": None if near.distance is None else near.distance <= 1.0,
                "optimised": near.optimised, "searched": near.searched,
                "evaluations": near.evaluations, "fields": fields}
+    # What the perturbations that change the verdict become, by verdict.
+    changed = drawn.code[drawn.code != near.base_code]
+    became = {key: int(np.sum(changed == code)) for code, key in
+              ((STABLE, "stable"), (UNSTABLE, "unstable"), (0, "neither"),
+               (EXCLUDED, "not_held")) if code != near.base_code}
     sampled = {"samples": drawn.samples, "kept": drawn.kept, "fraction": drawn.fraction,
                "interval": list(drawn.interval), "not_held": drawn.unbalanced,
-               "seed": drawn.seed}
+               "seed": drawn.seed, "became": became}
     notes = ("norm: the max-norm of the perturbation with each tolerance 1 (the box of the "
              "tolerances is distance <= 1); geometry perturbed as given (the outline is not "
              "re-checked); 0 and inf radii and rigid springs kept; preloads balanced again by "
@@ -216,5 +221,10 @@ def _result(grasp_file, model, tolerances, drawn, near) -> dict:
                  f"{drawn.samples:,} keep the verdict ({100 * drawn.fraction:.4g} %, 95 % "
                  f"Wilson interval {100 * lo:.4g} to {100 * hi:.4g} %; {drawn.unbalanced:,} "
                  f"not held; seed {drawn.seed})")
+    if drawn.kept < drawn.samples:
+        words = {"stable": "stable", "unstable": "unstable", "neither": "neither stable nor "
+                 "unstable", "not_held": "not held"}
+        lines.append("  the others became: " + ", ".join(
+            f"{n:,} {words[k]}" for k, n in became.items() if n))
     return {"tolerances": given, "norm": "max", "nearest": nearest, "sampled": sampled,
             "model": notes, "text": "\n".join(lines)}

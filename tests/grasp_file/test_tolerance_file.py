@@ -89,3 +89,19 @@ def test_every_example_has_its_tolerance(path):
         assert near["distance"] == 0
     low, high = drawn["interval"]
     assert 0 <= low <= drawn["fraction"] <= high <= 1 and drawn["samples"] == 300
+
+
+def test_the_perturbations_that_change_the_verdict_say_what_they_become():
+    """A neutral grasp keeps its verdict under almost no perturbation: the report says how
+    many became stable, unstable or not held (it said only "0 of 500 keep the verdict")."""
+    args = ("analyze", EXAMPLES / "sphere_six_fingers.toml", "--tolerance", "position=0.2",
+            "--samples", "500")
+    data = json.loads(run_cli(*args, "--json").stdout)["tolerance"]["sampled"]
+    assert set(data["became"]) == {"stable", "unstable", "not_held"}  # not its own verdict
+    assert sum(data["became"].values()) == data["samples"] - data["kept"] > 0
+    text = run_cli(*args).stdout
+    shown = [line for line in text.splitlines() if "the others became" in line]
+    assert len(shown) == 1 and f"{data['became']['unstable']:,} unstable" in shown[0]
+    kept_all = run_cli("analyze", EXAMPLES / "fig1_ffp_r50.toml", "--tolerance",
+                       "position=0.2", "--samples", "200")
+    assert "the others became" not in kept_all.stdout
