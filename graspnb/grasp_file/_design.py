@@ -21,7 +21,6 @@ from __future__ import annotations
 
 import difflib
 import math
-import tomllib
 
 import numpy as np
 
@@ -29,7 +28,7 @@ from .._writing import write_atomic
 from ..studies import design as study
 from ._errors import GraspFileError, _kind
 from ._outline import parse_outline
-from ._read import read_grasp_file
+from ._read import file_text, read_grasp_file, toml_data
 
 #: Keys of an outline file's top level.
 DESIGN_TOP_LEVEL = ("name", "total_preload", "stiffness", "outline", "contact")
@@ -72,14 +71,7 @@ def read_outline_file(path, tips=None):
     ------
     GraspFileError
     """
-    try:
-        with open(path, "rb") as handle:
-            data = tomllib.loads(handle.read().decode("utf-8").removeprefix("\ufeff"))
-    except (OSError, UnicodeDecodeError) as err:
-        raise GraspFileError(path, f"cannot read the file: {getattr(err, 'strerror', err)}"
-                             ) from None
-    except tomllib.TOMLDecodeError as err:
-        raise GraspFileError(path, f"TOML syntax error: {err}") from None
+    data = toml_data(file_text(path, "an outline file"), path)
     for key in data:
         if key not in DESIGN_TOP_LEVEL:
             close = difflib.get_close_matches(key, DESIGN_TOP_LEVEL, n=1)

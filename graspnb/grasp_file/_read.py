@@ -662,16 +662,7 @@ def parse_grasp(text: str, path="<string>", equilibrium_tolerance=None,
     GraspFileError
     """
     text = text.removeprefix("\ufeff")  # editors on Windows write one
-    try:
-        data = tomllib.loads(text)
-    except tomllib.TOMLDecodeError as err:
-        raise _syntax_error(path, err, text) from None
-    except RecursionError:
-        raise GraspFileError(path, "its TOML is nested too deeply to read (arrays or tables "
-                             "within each other); a grasp file nests at most three levels"
-                             ) from None
-    except ValueError as err:  # an integer of more digits than Python converts, say
-        raise GraspFileError(path, f"cannot be read as TOML: {err}") from None
+    data = toml_data(text, path)
     for key in data:
         if key not in TOP_LEVEL:
             close = difflib.get_close_matches(key, TOP_LEVEL, n=1)
@@ -747,17 +738,39 @@ def read_grasp_file(path, equilibrium_tolerance=None, require_equilibrium: bool 
         For every problem, with a one-line message naming the file, the contact
         and the field.
     """
+    return parse_grasp(file_text(path), path, equilibrium_tolerance, require_equilibrium)
+
+
+def file_text(path, what="a grasp file") -> str:
+    """The text of a file of the package's TOML formats, read only when it is a regular
+    file of at most :data:`MAX_FILE_BYTES` (a FIFO, a device or a huge file is refused
+    before reading)."""
     try:
         info = os.stat(path)
         if not stat.S_ISREG(info.st_mode) and not stat.S_ISDIR(info.st_mode):
             raise GraspFileError(path, "is not a regular file (a device, a pipe or a socket); "
-                                 "give a grasp file")
+                                 f"give {what}")
         if info.st_size > MAX_FILE_BYTES:
-            raise GraspFileError(path, f"is {info.st_size / 2**20:.0f} MB; a grasp file of at "
+            raise GraspFileError(path, f"is {info.st_size / 2**20:.0f} MB; {what} of at "
                                  f"most {MAX_FILE_BYTES // 2**20} MB is read (10,000 contacts "
                                  "take about 2 MB)")
-        text = Path(path).read_bytes().decode("utf-8")
+        return Path(path).read_bytes().decode("utf-8")
     except (OSError, UnicodeDecodeError) as err:
         reason = err.strerror if isinstance(err, OSError) and err.strerror else str(err)
         raise GraspFileError(path, f"cannot read the file: {reason}") from None
-    return parse_grasp(text, path, equilibrium_tolerance, require_equilibrium)
+
+
+def toml_data(text: str, path) -> dict:
+    """The TOML of a file's text (a leading byte-order mark allowed), every failure to read
+    it a one-line :class:`GraspFileError`."""
+    text = text.removeprefix("\ufeff")  # editors on Windows write one
+    try:
+        return tomllib.loads(text)
+    except tomllib.TOMLDecodeError as err:
+        raise _syntax_error(path, err, text) from None
+    except RecursionError:
+        raise GraspFileError(path, "its TOML is nested too deeply to read (arrays or tables "
+                             "within each other); the package's files nest at most three "
+                             "levels") from None
+    except ValueError as err:  # an integer of more digits than Python converts, say
+        raise GraspFileError(path, f"cannot be read as TOML: {err}") from None

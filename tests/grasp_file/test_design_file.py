@@ -123,3 +123,20 @@ def test_the_tolerance_objective_reports_the_files_own_tolerance(tmp_path, name)
     margin_best = json.loads(run_cli("analyze", tmp_path / "margin.toml", *items,
                                      "--json").stdout)["tolerance"]["nearest"]["distance"]
     assert report["value"] >= margin_best * (1 - 1e-3)
+
+
+@pytest.mark.parametrize("text, words", [
+    ("total_preload = " + "9" * 5000 + "\n" + ELLIPSE, "cannot be read as TOML"),
+    ("a = [\n", "line 2: TOML syntax error"),
+    ("a = " + "[" * 2000 + "]" * 2000 + "\n" + ELLIPSE, "nested too deeply"),
+])
+def test_an_outline_file_is_read_as_a_grasp_file_is(tmp_path, text, words):
+    """Found: the outline reader had its own TOML reading, which let a 5000-digit integer
+    through to a message without the file's name and read /dev/zero without end."""
+    out = run_cli("design", write(tmp_path, text, "outline.toml"), "--tips", "0,0,0")
+    assert one_line(out) and words in out.stderr and "outline.toml" in out.stderr
+
+
+def test_a_device_is_refused_before_it_is_read():
+    out = run_cli("design", "/dev/zero", "--tips", "0,0,0")
+    assert one_line(out) and "not a regular file" in out.stderr
