@@ -13,6 +13,7 @@ import re
 import numpy as np
 
 from ..errors import NoAnswer
+from ..model._batch import BATCH_CONTACTS
 from ..model.search import Evaluation, TooManyChanges, search
 from ..model.stability import assess_many
 from ._read import GraspFile, GraspFileError
@@ -30,10 +31,6 @@ _FIELDS = {2: CRITICAL_FIELDS, 3: SPATIAL_CRITICAL_FIELDS}
 UNITS = {"finger_radius": "mm", "object_radius": "mm", "stiffness": "N/mm", "preload": "N",
          "offset": "mm", "finger_radii.1": "mm", "finger_radii.2": "mm", "object_radii.1": "mm",
          "object_radii.2": "mm"}
-#: Contact entries (grasps times contacts) evaluated in one batch, by dimension: bounds the
-#: memory of a search on a large file to about 200 MB (measured: 0.75 to 1.3 kB an entry
-#: in the plane, 2.9 to 7.6 kB in space).
-BATCH_CONTACTS = {2: 100_000, 3: 25_000}
 #: A search estimated to take longer than this [s] is refused before it starts.
 MAX_SECONDS = 300.0
 #: Measured cost of one contact of one variant in a batch verdict [s] (about 2 us on this

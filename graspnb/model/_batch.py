@@ -37,6 +37,11 @@ def sum_leading(x, axes: int = 1):
     return total
 
 
+#: Contact entries (grasps times contacts) of one batch of perturbed or varied grasps, by
+#: dimension, for the searches and samples that judge many variants of one grasp: bounds
+#: their memory to about 200 MB (measured: 0.75 to 1.3 kB an entry in the plane, 2.9 to
+#: 7.6 kB in space).
+BATCH_CONTACTS = {2: 100_000, 3: 25_000}
 #: At most this many matrices are rotated one by one in Python floats (see
 #: :func:`_jacobi_one`): numpy's cost per call would dominate.
 FEW = 4

@@ -46,6 +46,7 @@ from dataclasses import dataclass, field
 import numpy as np
 
 from .. import _validate
+from ..model._batch import BATCH_CONTACTS
 from ..model.balance import FLOOR
 from ..model.curvature import curvature_from_radius
 from ..model.grasp import GraspArray, Grasps
@@ -60,8 +61,6 @@ KINDS = ("position", "normal", "radius", "stiffness", "preload")
 #: Units of an absolute tolerance of each kind.
 UNITS = {"position": "mm", "normal": "rad", "radius": "mm", "stiffness": "N/mm",
          "preload": "N"}
-#: Contact entries (grasps times contacts) of one batch: about 100-200 MB.
-BATCH_CONTACTS = {2: 100_000, 3: 25_000}
 #: Most samples :func:`sampled` draws.
 MAX_SAMPLES = 10_000_000
 #: Measured cost of one contact of one perturbed grasp [s] (verdict with its spectrum and
