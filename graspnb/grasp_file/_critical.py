@@ -6,7 +6,6 @@ does the search, on batches of variants of the file's grasp.
 
 from __future__ import annotations
 
-import difflib
 import math
 import re
 
@@ -16,6 +15,7 @@ from ..errors import NoAnswer
 from ..model._batch import BATCH_CONTACTS
 from ..model.search import Evaluation, TooManyChanges, search
 from ..model.stability import assess_many
+from ._errors import _did_you_mean
 from ._read import GraspFile, GraspFileError
 
 #: Parameters of :func:`critical`: ``contact.N.FIELD`` with FIELD one of these, by
@@ -72,8 +72,7 @@ def parameter(grasp_file: GraspFile, text: str):
             "equilibrium to be stable about; change the preloads together in the file "
             "(`python -m graspnb balance` scales them)", number, "preload")
     if field not in fields:
-        close = difflib.get_close_matches(field, fields, n=1)
-        hint = f" (did you mean {close[0]!r}?)" if close else ""
+        hint = _did_you_mean(field, fields)
         where = " of a spatial contact" if grasp_file.spatial else ""
         raise GraspFileError(grasp_file.path, f"unknown field{where}{hint}; one of "
                              f"{', '.join(fields)}", field=f"--critical {text}")

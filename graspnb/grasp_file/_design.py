@@ -19,14 +19,13 @@ An outline file gives the object and the fingers::
 
 from __future__ import annotations
 
-import difflib
 import math
 
 import numpy as np
 
 from .._writing import write_atomic
 from ..studies import design as study
-from ._errors import GraspFileError, _kind
+from ._errors import GraspFileError, _did_you_mean, _kind
 from ._outline import parse_outline
 from ._read import file_text, read_grasp_file, toml_data
 
@@ -74,8 +73,7 @@ def read_outline_file(path, tips=None):
     data = toml_data(file_text(path, "an outline file"), path)
     for key in data:
         if key not in DESIGN_TOP_LEVEL:
-            close = difflib.get_close_matches(key, DESIGN_TOP_LEVEL, n=1)
-            hint = f" (did you mean {close[0]!r}?)" if close else ""
+            hint = _did_you_mean(key, DESIGN_TOP_LEVEL)
             raise GraspFileError(path, f"unknown key at the top level{hint}; an outline file "
                                  f"has {', '.join(DESIGN_TOP_LEVEL)}", field=key)
     if "outline" not in data:

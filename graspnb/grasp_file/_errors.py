@@ -2,6 +2,8 @@
 
 from __future__ import annotations
 
+import difflib
+
 
 class GraspFileError(ValueError):
     """A grasp file that cannot be analysed; ``str()`` is one line naming file, contact, field.
@@ -23,6 +25,13 @@ class GraspFileError(ValueError):
         if field is not None:
             where.append(field)
         super().__init__(": ".join(where) + ": " + " ".join(str(message).split()))
+
+
+def _did_you_mean(word, choices) -> str:
+    """`` (did you mean 'x'?)`` for the closest of ``choices`` to a word not among them, or
+    an empty string when none is close."""
+    close = difflib.get_close_matches(word, list(choices), n=1)
+    return f" (did you mean {close[0]!r}?)" if close else ""
 
 
 def _kind(value) -> str:

@@ -14,10 +14,8 @@ lengths in mm).
 
 from __future__ import annotations
 
-import difflib
-
 from ..model import outlines
-from ._errors import GraspFileError, _kind
+from ._errors import GraspFileError, _did_you_mean, _kind
 
 _CENTRE2 = "2 finite numbers [x, y] [mm] (optional: the origin)"
 _CENTRE3 = "3 finite numbers [x, y, z] [mm] (optional: the origin)"
@@ -130,8 +128,7 @@ def parse_outline(data, path, dimension: int) -> outlines.Outline:
     kind, spec = next(iter(data.items()))
     field = f"outline.{kind}"
     if kind not in outlines.KINDS:
-        close = difflib.get_close_matches(kind, _DIMENSION[dimension], n=1)
-        hint = f" (did you mean {close[0]!r}?)" if close else ""
+        hint = _did_you_mean(kind, _DIMENSION[dimension])
         raise GraspFileError(path, f"unknown shape{hint}; {choices}", field=field)
     if kind not in _DIMENSION[dimension]:
         other = "spatial" if dimension == 2 else "planar"
@@ -142,8 +139,7 @@ def parse_outline(data, path, dimension: int) -> outlines.Outline:
                              f"{_kind(spec)} {spec!r}", field=field)
     for key in spec:
         if key not in texts:
-            close = difflib.get_close_matches(key, texts, n=1)
-            hint = f" (did you mean {close[0]!r}?)" if close else ""
+            hint = _did_you_mean(key, texts)
             raise GraspFileError(path, f"unknown field {key!r}{hint}; {kind} has the fields "
                                  f"{', '.join(texts)}: {OUTLINE_FIELDS[kind]}", field=field)
     for key in REQUIRED[kind]:

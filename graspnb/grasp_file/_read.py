@@ -3,7 +3,6 @@ docstring): one reader, which takes the dimension from the points."""
 
 from __future__ import annotations
 
-import difflib
 import math
 import os
 import re
@@ -24,7 +23,7 @@ from ..model.spatial import (
     tangent_frame,
     why_outside_spatial,
 )
-from ._errors import GraspFileError, _kind
+from ._errors import GraspFileError, _did_you_mean, _kind
 from ._outline import parse_outline
 
 #: Relative equilibrium tolerance of grasp files (see the package docstring).
@@ -262,8 +261,7 @@ def _radius(value, path, contact, field, accepted):
 def _unknown_fields(table, path, number, allowed, d):
     for key in table:
         if key not in allowed:
-            close = difflib.get_close_matches(key, allowed, n=1)
-            hint = f" (did you mean {close[0]!r}?)" if close else ""
+            hint = _did_you_mean(key, allowed)
             if d == 3 and key in FRICTION_FIELDS:
                 hint += " (friction is for planar files only)"
             if d == 2 and key in SPATIAL_FIELDS and key not in FIELDS:
@@ -665,8 +663,7 @@ def parse_grasp(text: str, path="<string>", equilibrium_tolerance=None,
     data = toml_data(text, path)
     for key in data:
         if key not in TOP_LEVEL:
-            close = difflib.get_close_matches(key, TOP_LEVEL, n=1)
-            hint = f" (did you mean {close[0]!r}?)" if close else ""
+            hint = _did_you_mean(key, TOP_LEVEL)
             raise GraspFileError(path, f"unknown key at the top level{hint}; allowed: "
                                  f"{', '.join(TOP_LEVEL)}", field=key)
     name = data.get("name")

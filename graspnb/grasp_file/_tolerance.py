@@ -3,7 +3,6 @@ file's grasp tolerates (:mod:`graspnb.studies.tolerance`), in the file's units."
 
 from __future__ import annotations
 
-import difflib
 import math
 import re
 
@@ -11,6 +10,7 @@ import numpy as np
 
 from ..model.search import EXCLUDED, STABLE, UNSTABLE
 from ..studies import tolerance as study
+from ._errors import _did_you_mean
 from ._read import GraspFile, GraspFileError
 
 #: What each ``--tolerance`` field accepts.
@@ -54,8 +54,7 @@ def parse_tolerances(items, path="--tolerance") -> study.Tolerances:
                                  f"normal=1deg, got {item!r}", field="--tolerance")
         key, text = (part.strip() for part in item.split("=", 1))
         if key not in TOLERANCE_FIELDS:
-            close = difflib.get_close_matches(key, TOLERANCE_FIELDS, n=1)
-            hint = f" (did you mean {close[0]!r}?)" if close else ""
+            hint = _did_you_mean(key, TOLERANCE_FIELDS)
             raise GraspFileError(path, f"unknown field {key!r}{hint}; one of "
                                  f"{', '.join(TOLERANCE_FIELDS)}", field="--tolerance")
         if key in values:
