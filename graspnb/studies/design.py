@@ -206,7 +206,6 @@ class _Places:
         return (points.reshape(shape + (3,)), normal.reshape(shape + (3,)),
                 radii.reshape(shape + (2,)), direction.reshape(shape + (3,)))
 
-
     def exact(self, at):
         """``(points, normals, object radii (n,) or (n, 2), directions or None)`` of one
         placement's ``at``, from the outline itself (a polygon's walk is exact already)."""
@@ -260,7 +259,7 @@ class PolygonWalk:
         arc = np.where(turn > 0, turn, 0.0) * self.radius
         pieces = np.ravel(np.column_stack([length, arc]))  # side 0, vertex 1, side 1, ...
         self.start = np.r_[0.0, np.cumsum(pieces)[:-1]]
-        self.total = float(pieces.sum())
+        self.size, self.total = pieces, float(pieces.sum())
         self.V, self.E, self.length, self.phi = V, E, length, phi
         self.n = n
         # The vertex numbers as the polygon was given (its own numbering, from 1).
@@ -271,7 +270,7 @@ class PolygonWalk:
         """``(piece, fraction)``: piece 2i is side i, 2i + 1 the vertex at its end."""
         w = np.mod(np.asarray(at, dtype=float), 360.0) / 360.0 * self.total
         piece = np.clip(np.searchsorted(self.start, w, side="right") - 1, 0, 2 * self.n - 1)
-        size = np.diff(np.r_[self.start, self.total])[piece]
+        size = self.size[piece]
         with np.errstate(invalid="ignore", divide="ignore"):
             fraction = np.where(size > 0, (w - self.start[piece]) / size, 0.0)
         return piece, fraction
@@ -284,8 +283,7 @@ class PolygonWalk:
         end = (side + 1) % self.n
         point = np.where(on_vertex[..., None], self.V[end],
                          self.V[side] + t[..., None] * self.E[side])
-        size = np.diff(np.r_[self.start, self.total])[piece]
-        phi = self.phi[side] + np.where(on_vertex, t * size / self.radius, 0.0)
+        phi = self.phi[side] + np.where(on_vertex, t * self.size[piece] / self.radius, 0.0)
         normal = np.stack([np.cos(phi), np.sin(phi)], -1)
         # Exactly the side's normal on a side (no rounding through the angle).
         unit = np.stack([-self.E[:, 1], self.E[:, 0]], -1) / self.length[:, None]
@@ -308,8 +306,8 @@ class PolygonWalk:
         """The walk's ``at`` [degrees] of a point on a side (a fixed finger's place)."""
         q = np.asarray(point, dtype=float)
         for i in range(self.n):
-            t = float(np.dot(q - self.V[i], self.E[i]) / self.length[i] ** 2)
             r = q - self.V[i]
+            t = float(np.dot(r, self.E[i]) / self.length[i] ** 2)
             off = abs(float(self.E[i, 0] * r[1] - self.E[i, 1] * r[0])) / self.length[i]
             if 0.0 < t < 1.0 and off <= 1e-9 * self.radius:
                 return float((self.start[2 * i] + t * self.length[i]) / self.total * 360.0)
@@ -318,8 +316,9 @@ class PolygonWalk:
     def describe(self, at) -> list:
         """Where each ``at`` lands: ``('side', i, point, normal)`` (i counter-clockwise
         from 0) or ``('vertex', number, normal)`` (numbered as the polygon was given)."""
-        P, N, k, _ = self(np.atleast_1d(np.asarray(at, dtype=float)))
-        piece, _ = self.locate(np.atleast_1d(np.asarray(at, dtype=float)))
+        at = np.atleast_1d(np.asarray(at, dtype=float))
+        P, N, _, _ = self(at)
+        piece, _ = self.locate(at)
         out = []
         for j, p in enumerate(piece):
             side = int(p) // 2
@@ -552,8 +551,7 @@ def design(outline, fingers, total_preload: float, objective: str = "margin",
     if not SMALLEST_PRELOAD <= total_preload <= MAX_PRELOAD:
         raise ValueError(f"total_preload must be between {SMALLEST_PRELOAD:g} and "
                          f"{MAX_PRELOAD:g} N (the verdict's products overflow or underflow "
-                         f"beyond), got "
-                         f"{total_preload!r}: give forces in another unit")
+                         f"beyond), got {total_preload!r}: give forces in another unit")
     fingers = tuple(fingers)
     if not 1 <= len(fingers) <= 12:
         raise ValueError(f"give 1 to 12 fingers, got {len(fingers)}")
