@@ -22,26 +22,20 @@ ARCHIVE = "graspnb-source.tar.gz"
 PROVIDERS = ("github", "gitlab", "bitbucket")
 
 
-def _top(root):
-    """The work tree's top folder (git archive refuses to run from an untracked one)."""
+def _run(folder, *args):
+    """The output of ``git -C folder ARGS`` (bytes), or None where git fails or is absent."""
     try:
-        done = subprocess.run(["git", "-C", str(root), "rev-parse", "--show-toplevel"],
-                              capture_output=True, timeout=60, check=True)
-    except (OSError, subprocess.SubprocessError):
-        return None
-    return done.stdout.decode().strip()
-
-
-def _git(root, *args):
-    top = _top(root)
-    if top is None:
-        return None
-    try:
-        done = subprocess.run(["git", "-C", top, *args], capture_output=True, timeout=60,
-                              check=True)
+        done = subprocess.run(["git", "-C", str(folder), *args], capture_output=True,
+                              timeout=60, check=True)
     except (OSError, subprocess.SubprocessError):
         return None
     return done.stdout
+
+
+def _git(root, *args):
+    """git run from the work tree's top folder (git archive refuses an untracked one)."""
+    top = _run(root, "rev-parse", "--show-toplevel")
+    return None if top is None else _run(top.decode().strip(), *args)
 
 
 def _describe(root) -> tuple:
