@@ -20,13 +20,16 @@ numpy and math only: the binomial tails are sums of probabilities in logarithms.
 from __future__ import annotations
 
 import math
-from functools import cache
+from functools import cache, lru_cache
 
 import numpy as np
 
 from .. import _validate
 
 _Z95 = 1.959963984540054  # two-sided 95% quantile of the standard normal
+#: Intervals kept per kind: a coverage study asks for the same counts again and again (of
+#: 22,600 conditional intervals of the book's replicate studies, 2,550 differ).
+_KEPT = 1 << 16
 
 
 def wilson_interval(successes, trials, z: float = _Z95) -> tuple[float, float]:
@@ -95,7 +98,11 @@ def clopper_pearson(successes, trials, level: float = 0.95) -> tuple[float, floa
     if k > n:
         raise ValueError(f"successes must be <= trials, got {k} > {n}")
     alpha = (1.0 - _validate.real(level, "level", minimum=0.0, strict=True)) / 2
+    return _clopper_pearson(k, n, alpha)
 
+
+@lru_cache(maxsize=_KEPT)
+def _clopper_pearson(k: int, n: int, alpha: float) -> tuple[float, float]:
     def solve(f, target):
         lo, hi = 0.0, 1.0  # f increases with p
         for _ in range(60):
@@ -158,6 +165,11 @@ def paired_difference_interval(first_only, second_only, pairs,
     if b + c > n:
         raise ValueError(f"first_only + second_only must be <= pairs, got {b} + {c} > {n}")
     z = _validate.real(z, "z", minimum=0.0, strict=True)
+    return _paired_difference_interval(b, c, n, z)
+
+
+@lru_cache(maxsize=_KEPT)
+def _paired_difference_interval(b: int, c: int, n: int, z: float) -> tuple[float, float]:
     estimate = (b - c) / n
 
     def solve(lo, hi, target):

@@ -111,3 +111,18 @@ def test_bad_counts_are_refused(args):
         statistics.paired_difference_interval(3, 4, 5)
     with pytest.raises(ValueError, match="pairs"):
         statistics.paired_difference_interval(0, 0, 0)
+
+
+def test_the_intervals_kept_are_the_intervals_solved_again():
+    """Both intervals are kept per counts (a coverage study asks for the same ones many
+    times): what is kept is what solving again gives, and at most ``_KEPT`` of each."""
+    for k, n in [(3, 40), (55, 120), (3, 40)]:
+        assert statistics.clopper_pearson(k, n) == statistics._clopper_pearson.__wrapped__(
+            k, n, 0.025)
+        assert statistics.clopper_pearson(k, n, level=0.9) == \
+            statistics._clopper_pearson.__wrapped__(k, n, (1.0 - 0.9) / 2)
+    for b, c, n in [(0, 4, 50), (7, 2, 300), (0, 4, 50)]:
+        assert statistics.paired_difference_interval(b, c, n) == \
+            statistics._paired_difference_interval.__wrapped__(b, c, n, statistics._Z95)
+    for kept in (statistics._clopper_pearson, statistics._paired_difference_interval):
+        assert kept.cache_info().maxsize == statistics._KEPT
