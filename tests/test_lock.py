@@ -7,6 +7,8 @@ import sys
 import tomllib
 from pathlib import Path
 
+import pytest
+
 ROOT = Path(__file__).resolve().parents[1]
 PIN = re.compile(r"^([A-Za-z0-9][A-Za-z0-9._-]*)==([^\s;#]+)\s*(#.*)?$")
 #: Import names that differ from their distribution's.
@@ -38,6 +40,7 @@ def test_every_direct_pin_is_in_the_lock_at_the_same_version():
     assert {k: v for k, v in direct.items() if lock.get(k) != v} == {}
 
 
+@pytest.mark.slow
 def test_pyproject_declares_every_import_of_the_package():
     declared = {name(re.split(r"[<>=!~\[ ]", d)[0]) for d in tomllib.loads(
         (ROOT / "pyproject.toml").read_text())["project"]["dependencies"]}

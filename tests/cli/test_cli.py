@@ -12,6 +12,7 @@ from graspnb.studies.paper import CASES
 run = run_cli
 
 
+@pytest.mark.slow
 def test_table1_text():
     out = run("table1")
     assert out.returncode == 0, out.stderr
@@ -20,6 +21,7 @@ def test_table1_text():
     assert "r > 60.06666667" in out.stdout
 
 
+@pytest.mark.slow
 def test_table1_json_schema():
     out = run("table1", "--k", "30", "inf", "30", "--preload", "3", "--json")
     assert out.returncode == 0, out.stderr
@@ -66,6 +68,7 @@ def test_usage_errors(args, word):
     assert len(lines) == 1 and word in lines[0] and "Traceback" not in out.stderr
 
 
+@pytest.mark.slow
 def test_threshold_simulation_json():
     out = run("threshold", "ffp", "--method", "simulation", "--k", "inf", "inf", "30", "--json")
     assert out.returncode == 0, out.stderr

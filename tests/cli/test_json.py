@@ -60,6 +60,7 @@ CASES = {
 }
 
 
+@pytest.mark.slow
 @pytest.mark.parametrize("case", CASES)
 def test_every_command_prints_strict_json(case):
     out = run_cli(*CASES[case], "--json")

@@ -101,6 +101,7 @@ def test_a_large_spatial_drawing_is_refused_with_its_estimate(tmp_path):
     assert not (tmp_path / "out.png").exists()
 
 
+@pytest.mark.slow
 def test_a_drawing_of_many_contacts_leaves_out_their_numbers():
     import matplotlib.pyplot as plt
     import numpy as np

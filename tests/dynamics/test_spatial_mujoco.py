@@ -137,6 +137,7 @@ def test_the_sign_of_the_slow_mode_follows_the_model():
     assert SpatialModel(grasp, shape).slow_mode_estimate().eigenvalue < 0
 
 
+@pytest.mark.slow
 def test_a_diverging_slow_mode_is_measured_from_its_growing_pole():
     """Just below r*: lambda < 0 as close to the model's as a stable one, and steady.
 

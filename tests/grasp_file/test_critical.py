@@ -327,6 +327,7 @@ def _circle_text(n: int, d: int = 2, first_finger: str = "0.0") -> str:
     return "\n".join(lines) + "\n"
 
 
+@pytest.mark.slow
 @pytest.mark.parametrize("d", [2, 3])
 @pytest.mark.parametrize("field", ["stiffness", "object_radius", "offset"])
 def test_the_memory_of_a_search_is_linear_in_the_contact_count(d, field):

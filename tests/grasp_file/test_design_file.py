@@ -56,6 +56,7 @@ def test_bad_outline_files_are_one_line(tmp_path, text, args, words):
     assert one_line(out) and words in out.stderr, out.stderr
 
 
+@pytest.mark.slow
 @pytest.mark.parametrize("scale", [1e-6, 1.0, 1e8], ids=["tiny", "mm", "huge"])
 def test_a_polygon_at_any_scale_gives_a_file_that_reads_back(tmp_path, scale):
     """The same rectangle shrunk or grown: the designed file reads back to the verdict it
@@ -82,9 +83,8 @@ def test_the_output_never_overwrites_the_outline(tmp_path):
 OUTLINE_FILES = sorted((EXAMPLES / "outlines").glob("*.toml"))
 
 
-@pytest.mark.parametrize("path", [pytest.param(p, marks=pytest.mark.slow)
-                                  if "ellipsoid" in p.name else p for p in OUTLINE_FILES],
-                         ids=[p.stem for p in OUTLINE_FILES])
+@pytest.mark.slow
+@pytest.mark.parametrize("path", OUTLINE_FILES, ids=[p.stem for p in OUTLINE_FILES])
 def test_every_outline_example_designs_to_a_file_with_its_verdict(tmp_path, path):
     out_file = tmp_path / "designed.toml"
     out = run_cli("design", path, "--output", out_file, "--json")
@@ -105,6 +105,7 @@ def test_the_outline_examples_cover_every_kind_design_takes():
     assert kinds == set(KINDS)
 
 
+@pytest.mark.slow
 @pytest.mark.parametrize("name", ["ellipse_three", "quadrilateral_three"])
 def test_the_tolerance_objective_reports_the_files_own_tolerance(tmp_path, name):
     """Found: when the most tolerant basin was not the first, the report gave its margin as

@@ -50,6 +50,7 @@ def test_grasp_file_with_sticking_contacts(kt, stable):
     assert abs(frictionless["stiffness_matrix"][1][1]) < 1e-12  # nothing holds it sideways
 
 
+@pytest.mark.slow
 def test_grasp_file_critical_and_simulation_with_sticking_contacts():
     """--critical moves contact 1 along its normal with the sticking springs kept; the verdict
     on either side of the value found agrees with assess_sticking; the simulation agrees."""

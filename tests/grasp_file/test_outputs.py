@@ -76,6 +76,7 @@ def test_simulation_confirms_the_verdict(name):
     assert "slow-mode eigenvalue" in text and "agrees with" in text
 
 
+@pytest.mark.slow
 def test_simulation_calls_the_frictionless_pinch_marginal_not_stable():
     """Found: the pointed pinch of the paper's Fig. 6, which slides freely along its fingers
     (K has the eigenvalue 0), was called stable by --simulate from a slow-mode eigenvalue of

@@ -46,6 +46,7 @@ def test_long_runs_are_refused_with_an_estimate():
     assert out.returncode == 2 and "would take about" in out.stderr
 
 
+@pytest.mark.slow
 def test_report_text_and_json():
     args = ("analyze", EXAMPLES / "concave_tip.toml", "--tolerance", "position=0.2",
             "normal=1deg", "radius=5%", "preload=10%", "stiffness=20%", "--samples", "2000")
@@ -58,6 +59,7 @@ def test_report_text_and_json():
     assert data["nearest"]["fields"][0]["unit"] in ("mm", "deg", "N", "N/mm")
 
 
+@pytest.mark.slow
 def test_spatial_file():
     out = run_cli("analyze", EXAMPLES / "ellipsoid_six_flat.toml", "--tolerance",
                   "position=0.5", "normal=1deg", "--samples", "500", "--json")
@@ -69,9 +71,8 @@ def test_spatial_file():
 GRASP_FILES = sorted(EXAMPLES.glob("*.toml"))
 
 
-@pytest.mark.parametrize("path", [pytest.param(p, marks=pytest.mark.slow)
-                                  if "ellipsoid" in p.name or "spatial" in p.name else p
-                                  for p in GRASP_FILES], ids=[p.stem for p in GRASP_FILES])
+@pytest.mark.slow
+@pytest.mark.parametrize("path", GRASP_FILES, ids=[p.stem for p in GRASP_FILES])
 def test_every_example_has_its_tolerance(path):
     """--tolerance on every example grasp file, planar and spatial: a distance where the
     verdict has a margin to lose (0 where it has none), and a sampled share with its

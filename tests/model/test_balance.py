@@ -109,6 +109,7 @@ def random_grasp(rng, d, k):
     return p, n
 
 
+@pytest.mark.slow
 @pytest.mark.parametrize("d", [2, 3])
 @pytest.mark.parametrize("k", [3, 4, 5, 6, 7, 8])
 def test_a_positive_balance_is_found_whenever_one_exists(d, k):

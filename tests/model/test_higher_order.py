@@ -509,6 +509,7 @@ def ellipsoid_energy(semi, tips, k, F):
     return E
 
 
+@pytest.mark.slow
 def test_a_spatial_threshold_is_decided_at_fourth_order_with_the_exact_ellipsoid():
     grasp = pair_grasp(R_STAR_PAIR)
     assert assess_many(grasp, higher_order=False).status[0] == "marginal"
@@ -618,6 +619,7 @@ def ellipse_energy(r):
     return E
 
 
+@pytest.mark.slow
 def test_the_ellipse_outline_is_the_exact_surface():
     """On the axis ends the osculating circles and the ellipse agree to second order but
     not beyond: with the outline the quartic is the ellipse's own (found independently)."""
@@ -653,6 +655,7 @@ def test_the_new_statuses_are_in_the_vocabulary():
     assert "stable at fourth order" in STATUSES and "neutral (symmetry)" in STATUSES
 
 
+@pytest.mark.slow
 def test_only_marginal_verdicts_are_decided_beyond_second_order():
     """Thousands of random grasps, with marginal ones among them: every other verdict is
     unchanged, and the step ran exactly where the linear verdict was marginal."""
@@ -750,6 +753,7 @@ def test_the_step_is_quick_where_it_matters():
     assert symmetric < 1.0 and quartic < 3.0
 
 
+@pytest.mark.slow
 def test_two_zero_directions_are_decided_on_their_circle():
     """A spheroid (20, 15, 15) with the long pair's tips at their critical radius: three
     zero directions, the turn about the long axis an exact symmetry (of the spheroid, and

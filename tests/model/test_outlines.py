@@ -636,6 +636,7 @@ NEAREST = [c for c in PLANAR_CASES + SPATIAL_CASES if c[0] not in (
     "superellipse p=2", "polygon clockwise", "ellipsoid left-handed")]
 
 
+@pytest.mark.slow
 @pytest.mark.parametrize("make", [c[1] for c in NEAREST], ids=[c[0] for c in NEAREST])
 def test_nearest_is_the_nearest_boundary_point(make):
     outline = make()
@@ -1178,6 +1179,7 @@ def test_the_studies_import_the_ellipsoid_geometry_from_here():
                                              axis=1)), 1.0, atol=1e-13)
 
 
+@pytest.mark.slow
 def test_a_polygon_has_a_bounded_number_of_vertices():
     """The simplicity check compares every pair of sides: 10^5 vertices took minutes before
     the bound, and a polygon of MAX_VERTICES is still accepted."""

@@ -29,6 +29,7 @@ def _random_pair(rng):
             return ra, ea, rb, eb
 
 
+@pytest.mark.slow
 def test_derived_stiffness_is_the_closed_form():
     """Implicit differentiation of the exact contact gives the block formulas of the module."""
     S = spatial.symbols()
@@ -45,6 +46,7 @@ def test_derived_stiffness_is_the_closed_form():
     assert sp.simplify(spatial.local_stiffness_symbolic() - expected) == sp.zeros(6, 6)
 
 
+@pytest.mark.slow
 def test_numeric_local_stiffness_equals_the_derivation():
     rng = np.random.default_rng(3)
     K = spatial.local_stiffness_symbolic()

@@ -79,6 +79,7 @@ def fig1_family(shapes, k, transform):
     return lambda r: transform(paper.fig1_grasp(shapes, k, 3.0, r))
 
 
+@pytest.mark.slow
 @pytest.mark.parametrize("name", TRANSFORMS)
 @pytest.mark.parametrize("shapes, k", [("ffp", (30.0,) * 3), ("ffp", (30.0, INF, 30.0)),
                                        ("pfp", (30.0,) * 3), ("ppf", (12.0, 45.0, 80.0))])

@@ -81,6 +81,7 @@ def _agree(verdict_status, margin, minimum, scale):
     return math.isinf(minimum) or abs(margin - minimum) <= RTOL * scale
 
 
+@pytest.mark.slow
 @pytest.mark.parametrize("name", sorted(BUILT))
 def test_built_planar_grasps_equal_the_exact_energy(name):
     grasp = BUILT[name]
@@ -96,6 +97,7 @@ def test_the_built_grasps_cover_each_outcome():
     assert {"stable", "unstable", "marginal"} <= found
 
 
+@pytest.mark.slow
 def test_sampled_planar_grasps_equal_the_exact_energy():
     """Every kind of planar sample, 1 to 3 unloaded contacts, springs finite and rigid."""
     checked = 0
@@ -128,6 +130,7 @@ def _spatial_case(seed, u, rigid_share=0.25):
     return axes, Q, points, tips, k, preload
 
 
+@pytest.mark.slow
 @pytest.mark.parametrize("u", [2, 4])
 def test_spatial_grasps_equal_the_exact_energy(u):
     axes, Q, points, tips, k, preload = _spatial_case(3 + u, u)
@@ -140,6 +143,7 @@ def test_spatial_grasps_equal_the_exact_energy(u):
             i, v.status[i], v.margin[i], minimum)
 
 
+@pytest.mark.slow
 def test_the_axis_grasp_with_one_unloaded_pair_equals_the_exact_energy():
     """Six fingers at the axis ends, the long axis's pair unloaded: along that axis one of
     the two is always pressed, so with flat fingers the grasp holds (it was called
@@ -271,6 +275,7 @@ def sampled():
     return [(name, a, assess_many(a)) for name, a in _all_families()]
 
 
+@pytest.mark.slow
 def test_no_verdict_changes_but_undecided_ones(sampled):
     """Against the verdicts of the code before this test (unloaded_before.json, the same
     seeded samples): only 'undetermined' or 'marginal' change, to a decided status, or
@@ -294,6 +299,7 @@ def test_no_verdict_changes_but_undecided_ones(sampled):
     assert sum(n for (a, _), n in changed.items() if a == "undetermined") == was > 1500
 
 
+@pytest.mark.slow
 def test_no_positive_margin_beside_a_verdict_that_is_not_stable(sampled):
     """Found: an exactly unstable grasp printed the margin +0.0194 beside 'undetermined'."""
     for _, _, v in sampled:
@@ -312,6 +318,7 @@ def test_two_unloaded_contacts_on_one_side_leave_the_grasp_free():
     assert "unloaded contact(s) 3, 4" in v.reason and "zero to rounding" in v.reason
 
 
+@pytest.mark.slow
 def test_undetermined_grasps_that_are_unstable_say_so(sampled):
     """Found: an exactly unstable grasp printed a positive margin (+0.0194) beside
     'undetermined'. Every sampled grasp that was undetermined and is unstable has a
@@ -366,6 +373,7 @@ def test_faces_are_counted_and_too_many_refused():
         assess_many(grasps)
 
 
+@pytest.mark.slow
 @pytest.mark.parametrize("u", [2, 5, 8])
 def test_many_unloaded_contacts_are_decided(u):
     """Up to eight unloaded springs on a spatial grasp: decided, quickly."""

@@ -562,6 +562,7 @@ FROZEN = {
 
 
 
+@pytest.mark.slow
 @pytest.mark.parametrize("name", sorted(CASES))
 def test_verdicts_are_the_frozen_ones(name):
     """The same statuses and dofs, and the same numbers to rounding.
@@ -602,6 +603,7 @@ def test_verdicts_are_the_frozen_ones(name):
     assert np.all(np.isnan(alone.margin[np.isfinite(v.margin)]))
 
 
+@pytest.mark.slow
 def test_planar_grasps_in_space_are_never_stable():
     """Nothing resists their z translation."""
     for name in ("spatial-planar", "spatial-planar-huge"):
@@ -609,6 +611,7 @@ def test_planar_grasps_in_space_are_never_stable():
         assert not np.any(v.stable)
 
 
+@pytest.mark.slow
 @pytest.mark.parametrize("name", ["mixed", "round", "huge-round", "partly-rigid", "sticking",
                                   "unloaded-rigid"])
 def test_variants_are_the_verdicts_of_each(name):

@@ -204,6 +204,7 @@ def test_png_ignores_tick_labels_outside_the_view():
     assert plotting.png(fig).smallest_font == 12
 
 
+@pytest.mark.slow
 def test_book_figures_keep_their_text_at_the_book_minimum():
     with plotting.style():
         figures = [plotting.plot_grasp(paper.fig1_grasp("ffp")).figure,

@@ -193,6 +193,7 @@ def test_a_force_along_the_view_is_a_symbol_and_a_finger_behind_is_dashed():
     assert isinstance(side_force, FancyArrowPatch)
 
 
+@pytest.mark.slow
 @pytest.mark.parametrize("name, width", list(itertools.product(
     ["ellipsoid_six_flat", "sphere_six_fingers", "fig1_ffp_spatial_r70"], [5.0, 4.0])))
 def test_numbers_do_not_overlap_each_other_and_stay_in_their_view(name, width):
@@ -212,6 +213,7 @@ def test_numbers_do_not_overlap_each_other_and_stay_in_their_view(name, width):
             assert frame.y0 - 0.5 <= c.y0 and c.y1 <= frame.y1 + 0.5
 
 
+@pytest.mark.slow
 @pytest.mark.parametrize("name", ["ellipsoid_six_flat", "fig1_ffp_spatial_r70"])
 def test_book_and_phone_widths_keep_the_smallest_font(name):
     grasps, verdict, outline = example(name)
@@ -333,6 +335,7 @@ def test_an_outline_object_gives_its_boundary_points():
 # --- sizes -----------------------------------------------------------------------------
 
 
+@pytest.mark.slow
 @pytest.mark.parametrize("n", [1, 2, 3, 7, 50])
 def test_one_to_fifty_contacts(n):
     grasps = antipodal(n // 2, unloaded=n % 2 == 1)
@@ -346,6 +349,7 @@ def test_one_to_fifty_contacts(n):
         assert inside_limits(ax, projected(ax, grasps.position[0]))
 
 
+@pytest.mark.slow
 @pytest.mark.parametrize("scale", [1e6 / 25, 1e-6 / 25])
 def test_huge_and_tiny_grasps_are_drawn_with_finite_limits_and_no_warning(scale, caplog):
     grasps = antipodal(3, scale=scale)

@@ -15,6 +15,7 @@ def derived():
     return {tips: concurrent.limit_case_stiffness_symbolic(tips) for tips in ("ppp", "fff")}
 
 
+@pytest.mark.slow
 def test_rotation_about_the_meeting_point_decouples(derived):
     for tips, d in derived.items():
         assert d.stiffness[0, 2] == 0 and d.stiffness[1, 2] == 0, tips

@@ -63,6 +63,7 @@ def test_bad_arguments_are_refused():
         coverage.stored("teapot")
 
 
+@pytest.mark.slow
 def test_the_stored_study_is_the_book_surveys_and_covers():
     """The stored counts (``benchmarks/coverage.py``) begin with the surveys the chapters
     run (checked here on the cheap families; each chapter checks its own), and on ellipses

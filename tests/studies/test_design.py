@@ -116,6 +116,7 @@ def test_the_walk_lies_on_the_polygon_with_its_normals(polygon):
     assert notches == (1 if polygon is NOTCHED else 0)
 
 
+@pytest.mark.slow
 def test_a_designed_polygon_grasp_keeps_each_tip_where_the_model_holds(tmp_path):
     found = design(RECTANGLE, [Finger(0.0), Finger(math.inf), Finger(math.inf)], 9.0)
     walk = PolygonWalk(RECTANGLE)
@@ -129,6 +130,7 @@ def test_a_designed_polygon_grasp_keeps_each_tip_where_the_model_holds(tmp_path)
     assert flat.best.status == "unstable" and flat.best.objective < 0
 
 
+@pytest.mark.slow
 def test_a_polygon_design_file_reads_back_with_its_verdict(tmp_path):
     outline = tmp_path / "rectangle.toml"
     outline.write_text('total_preload = 9.0\n[outline]\npolygon = {vertices = [[0.0, 0.0], '

@@ -91,6 +91,7 @@ def test_sticking_grasps_keep_the_order():
         assert not np.any(rounder & ~flatter)
 
 
+@pytest.mark.slow
 def test_spatial_difference_is_w_t_m_w():
     found = flatter_tip.spatial_difference_symbolic()
     C_A = sp.Matrix([[sp.Rational(1, 5), sp.Rational(1, 50)], [sp.Rational(1, 50),

@@ -66,6 +66,7 @@ def test_the_generalised_eigenvalue_scales_with_the_inertia():
                                spatial_check.model_eigenvalue(grasp, s) / 2, rtol=1e-12)
 
 
+@pytest.mark.slow
 def test_each_family_has_one_model_threshold_inside_its_scan():
     """The model side of the families: one change, of the stated relation, inside the
     scan's range (from the geometry alone)."""

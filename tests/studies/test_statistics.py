@@ -88,6 +88,7 @@ def multinomial_coverage(interval, n, p10, p01):
     return total
 
 
+@pytest.mark.slow
 @pytest.mark.parametrize("p10, p01", [(0.0, 0.3), (0.0, 0.05), (0.1, 0.2), (0.02, 0.0)])
 def test_score_interval_covers_about_95_percent_where_the_conditional_one_does_not(p10, p01):
     """Exact coverage over all outcomes of 40 pairs. Where one tip is never the less stable

@@ -76,6 +76,7 @@ FAMILIES = [(t, fam, rigid) for t in ("ff", "pp", "pf", "fp") for fam in ("face"
             for rigid in (True, False)]
 
 
+@pytest.mark.slow
 @pytest.mark.parametrize("tips_12, family, rigid", FAMILIES)
 def test_closed_form_threshold_matches_the_numeric_search(tips_12, family, rigid):
     """r*(rho) in closed form against the eigenvalue search, which evaluates no formula.
@@ -115,6 +116,7 @@ def test_the_radius_shifts_the_threshold_one_to_one():
             assert sp.diff(face, RHO_A) == -1 and sp.diff(vertex, RHO_B) == 1
 
 
+@pytest.mark.slow
 @pytest.mark.parametrize("rigid", [True, False], ids=["rigid", "finite"])
 def test_roots_with_two_finite_radii_match_the_numeric_search(rigid):
     """Both radii finite, convex and concave: the quadratic's roots are the boundaries."""
