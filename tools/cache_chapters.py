@@ -13,8 +13,11 @@ changed is not (its outputs are the same).
 executed copies in the cache; nbmake adds timing metadata to every cell it runs, so each
 executed cell gets its chapter's own metadata back before it is stored. ``make test`` runs
 every chapter (``--all``: it tests them, each once); ``make book`` only those the cache lacks.
-Those that pass are stored even when another fails. ``check`` fails when the cache lacks a
-chapter: the books are built only from a full cache, so jupyter-book never executes one.
+Those that pass are stored even when another fails. The chapters that took longest when last
+executed here start first (``chapter-seconds.json`` beside the caches), and an idle worker
+takes a chapter queued for the other, so that both finish close together. ``check`` fails
+when the cache lacks a chapter: the books are built only from a full cache, so jupyter-book
+never executes one.
 Beside ``CACHE_DIR``, only the caches of the two other states used last are kept.
 
 Usage:
@@ -43,6 +46,13 @@ from jupyter_cache.base import CacheBundleIn
 BESIDE = ("examples",)
 #: How many caches (of the last states used) are kept.
 KEEP = 3
+#: The seconds each chapter took when it was last executed here (beside the caches): the
+#: longest start first, so that the two workers finish together.
+SECONDS = "chapter-seconds.json"
+#: The order before any run has been timed here: the longest on this project's machine
+#: (2026-12-24), the others after them by name. Only the order matters.
+LONGEST = ("10_beyond_the_plane", "09_collision_check", "06_tip_radius",
+           "11_designing_a_grasp", "05_dynamic_check", "08_contacts_that_stick")
 
 
 def missing(source: Path, cache_dir: Path) -> list[Path]:
@@ -94,6 +104,43 @@ def prune(cache_dir: Path, keep: int = KEEP) -> None:
         shutil.rmtree(other)
 
 
+def longest_first(chapters: list[Path], seconds_file: Path) -> list[Path]:
+    """The chapters, those that took longest when last timed first (see ``SECONDS``)."""
+    import json
+
+    try:
+        seconds = json.loads(seconds_file.read_text())
+    except (OSError, ValueError):
+        seconds = {}
+    if not isinstance(seconds, dict):
+        seconds = {}
+
+    def expected(path):
+        known = seconds.get(path.name)
+        if isinstance(known, (int, float)):
+            return -float(known), path.name
+        hint = LONGEST.index(path.stem) if path.stem in LONGEST else len(LONGEST)
+        return -1e9 + hint, path.name  # not yet timed: before every timed one
+
+    return sorted(chapters, key=expected)
+
+
+def _record_seconds(report: Path, seconds_file: Path) -> None:
+    import json
+
+    if not report.is_file():
+        return
+    try:
+        seconds = json.loads(seconds_file.read_text())
+    except (OSError, ValueError):
+        seconds = {}
+    if not isinstance(seconds, dict):
+        seconds = {}
+    for case in ElementTree.parse(report).getroot().iter("testcase"):
+        seconds[case.get("name")] = round(float(case.get("time", 0.0)), 1)
+    seconds_file.write_text(json.dumps(seconds, indent=1, sort_keys=True) + "\n")
+
+
 def execute(source: Path, cache_dir: Path, work: Path, every: bool, workers: int) -> int:
     start = time.perf_counter()
     prune(cache_dir)
@@ -107,15 +154,20 @@ def execute(source: Path, cache_dir: Path, work: Path, every: bool, workers: int
     for name in BESIDE:
         if (source.parent / name).is_dir():
             shutil.copytree(source.parent / name, work / name)
+    seconds_file = cache_dir.parent / SECONDS
+    chapters = longest_first(chapters, seconds_file)
     copies = [work / source.name / path.name for path in chapters]
     print(f"executing {len(copies)} of {len(list(source.glob('*.ipynb')))} chapters: "
           + " ".join(path.stem for path in chapters), flush=True)
     workers = max(0, min(workers, len(copies)))
     report = work / "nbmake.xml"
+    # worksteal: an idle worker takes the next chapter queued on the other.
     command = [sys.executable, "-m", "pytest", "--nbmake", "--overwrite", "-p",
                "no:cacheprovider", "-n", str(workers if workers > 1 else 0),
+               *(["--dist", "worksteal"] if workers > 1 else []),
                f"--junitxml={report}", *map(str, copies)]
     done = subprocess.run(command)
+    _record_seconds(report, seconds_file)
     # The chapters that passed are stored even when another failed: the next run executes
     # only the failed ones.
     passed = _passed(report) & {path.name for path in chapters}
