@@ -1345,15 +1345,20 @@ def _exact_span(vectors):
 def _exact_intersection(twist_sets, size):
     """The twists in every span (mpmath): the null space of the sum of the complements'
     projectors, by a symmetric eigensolver at the working precision."""
-    M = mp.zeros(size, size)
+    # Entry by entry in lists (mpmath's matrix indexing cost more than the arithmetic), in the
+    # order that summing whole matrices took: the same numbers. Symmetric: q_i q_j = q_j q_i.
+    zero, one = mp.mpf(0), mp.mpf(1)
+    M = [[zero] * size for _ in range(size)]
     for T in twist_sets:
-        P = mp.zeros(size, size)
-        for q in _exact_span(T):
-            for i in range(size):
-                for j in range(size):
-                    P[i, j] += q[i] * q[j]
-        M += mp.eye(size) - P
-    values, vectors = mp.eigsy(M)
+        span = _exact_span(T)
+        for i in range(size):
+            for j in range(i, size):
+                p = zero
+                for q in span:
+                    p = p + q[i] * q[j]
+                M[i][j] = M[i][j] + ((one if i == j else zero) - p)
+                M[j][i] = M[i][j]
+    values, vectors = mp.eigsy(mp.matrix(M))
     small = mp.mpf(10) ** (-(mp.mp.dps // 2))
     return [[vectors[i, k] for i in range(size)] for k in range(size) if abs(values[k]) < small]
 
