@@ -996,6 +996,23 @@ class Coefficients:
     error: tuple  # their bounds
 
 
+@functools.lru_cache(maxsize=256)
+def _stencil(h_mpf, offset: int, count: int, prec: int):
+    """The inverse of the interpolation matrix of :func:`taylor` and its rows' absolute sums,
+    at the precision ``prec`` they are computed at. One grasp's analysis fits many curves
+    with one step ``h`` (each inversion took longer than the rest of the fit): kept, the same
+    numbers."""
+    with mp.workprec(prec):
+        h = mp.mpf(h_mpf)
+        V = mp.matrix(count, count)
+        for j in range(count):
+            for k in range(count):
+                V[j, k] = ((j + 1) * h) ** (2 * k + 1 + offset)
+        inverse = V**-1
+        amplify = [mp.fsum(abs(inverse[k, j]) for j in range(count)) for k in range(count)]
+    return inverse, amplify
+
+
 def taylor(f, h, pairs: int = PAIRS, rounding=0.0, reset=None) -> Coefficients:
     """The coefficients of s, s^2, s^3, s^4 of ``f(s) - f(0)`` (f of an mpf, mpf values).
 
@@ -1017,13 +1034,8 @@ def taylor(f, h, pairs: int = PAIRS, rounding=0.0, reset=None) -> Coefficients:
     odd = [(a - b) / 2 for a, b in zip(plus, minus, strict=True)]
 
     def solve(values, offset, count):
-        V = mp.matrix(count, count)
-        for j in range(count):
-            for k in range(count):
-                V[j, k] = ((j + 1) * h) ** (2 * k + 1 + offset)
-        inverse = V**-1
+        inverse, amplify = _stencil(h._mpf_, offset, count, mp.mp.prec)
         x = inverse * mp.matrix(values[:count])
-        amplify = [mp.fsum(abs(inverse[k, j]) for j in range(count)) for k in range(count)]
         return [x[k] for k in range(count)], amplify
 
     odd_full, odd_amp = solve(odd, 0, pairs)  # c1, c3, ...

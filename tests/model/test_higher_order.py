@@ -832,3 +832,18 @@ def test_an_outline_that_is_not_smooth_at_a_contact_is_not_expanded():
                                     (-1 / math.sqrt(2), -1 / math.sqrt(2)))
     assert isinstance(surface, ho.Round) and surface.radius == 5.0
     np.testing.assert_allclose(surface.c, [15.0, 15.0], atol=1e-12)
+
+
+def test_the_kept_stencil_is_the_stencil_computed_again():
+    """taylor's interpolation inverse is kept per step and precision (one grasp fits many
+    curves with one step): the kept one is the one computed afresh, at each precision."""
+    for dps in (30, 60):
+        with mp.workdps(dps):
+            h = mp.mpf("0.0123")
+            for offset, count in ((0, 4), (1, 3)):
+                kept = ho._stencil(h._mpf_, offset, count, mp.mp.prec)
+                again = ho._stencil.__wrapped__(h._mpf_, offset, count, mp.mp.prec)
+                assert kept[0] == again[0] and kept[1] == again[1]
+            fit = ho.taylor(lambda s: 3 * s - 2 * s**2 + s**3 / 7 + 5 * s**4, h)
+            assert fit.c == pytest.approx((3.0, -2.0, 1.0 / 7.0, 5.0), rel=1e-12)
+    assert ho._stencil.cache_info().maxsize == 256
