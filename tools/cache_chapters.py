@@ -30,6 +30,7 @@ Usage:
 from __future__ import annotations
 
 import argparse
+import json
 import os
 import shutil
 import subprocess
@@ -104,16 +105,18 @@ def prune(cache_dir: Path, keep: int = KEEP) -> None:
         shutil.rmtree(other)
 
 
-def longest_first(chapters: list[Path], seconds_file: Path) -> list[Path]:
-    """The chapters, those that took longest when last timed first (see ``SECONDS``)."""
-    import json
-
+def _read_seconds(seconds_file: Path) -> dict:
+    """The chapters' recorded seconds (``SECONDS``); none when the file is missing or broken."""
     try:
         seconds = json.loads(seconds_file.read_text())
     except (OSError, ValueError):
-        seconds = {}
-    if not isinstance(seconds, dict):
-        seconds = {}
+        return {}
+    return seconds if isinstance(seconds, dict) else {}
+
+
+def longest_first(chapters: list[Path], seconds_file: Path) -> list[Path]:
+    """The chapters, those that took longest when last timed first (see ``SECONDS``)."""
+    seconds = _read_seconds(seconds_file)
 
     def expected(path):
         known = seconds.get(path.name)
@@ -126,16 +129,9 @@ def longest_first(chapters: list[Path], seconds_file: Path) -> list[Path]:
 
 
 def _record_seconds(report: Path, seconds_file: Path) -> None:
-    import json
-
     if not report.is_file():
         return
-    try:
-        seconds = json.loads(seconds_file.read_text())
-    except (OSError, ValueError):
-        seconds = {}
-    if not isinstance(seconds, dict):
-        seconds = {}
+    seconds = _read_seconds(seconds_file)
     for case in ElementTree.parse(report).getroot().iter("testcase"):
         seconds[case.get("name")] = round(float(case.get("time", 0.0)), 1)
     seconds_file.write_text(json.dumps(seconds, indent=1, sort_keys=True) + "\n")

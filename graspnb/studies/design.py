@@ -46,7 +46,7 @@ import numpy as np
 from ..model import outlines as _outlines
 from ..model.balance import balancing_preloads
 from ..model.curvature import curvature_from_radius
-from ..model.grasp import GraspArray
+from ..model.grasp import MAX_PRELOAD, SMALLEST_PRELOAD, GraspArray
 from ..model.spatial import SpatialGraspArray
 from ..model.stability import assess_many
 from ._equilibrium import restore_balance
@@ -546,8 +546,6 @@ def design(outline, fingers, total_preload: float, objective: str = "margin",
     if not (isinstance(total_preload, (int, float)) and math.isfinite(total_preload)
             and total_preload > 0):
         raise ValueError(f"total_preload must be a finite number > 0 [N], got {total_preload!r}")
-    from ..model.grasp import MAX_PRELOAD, SMALLEST_PRELOAD
-
     if not SMALLEST_PRELOAD <= total_preload <= MAX_PRELOAD:
         raise ValueError(f"total_preload must be between {SMALLEST_PRELOAD:g} and "
                          f"{MAX_PRELOAD:g} N (the verdict's products overflow or underflow "
