@@ -13,6 +13,14 @@ LOCK_VENV := _build/.lock-venv
 # (pytest sets MPLBACKEND=Agg in tests/conftest.py; the notebooks pin the inline backend.)
 # The kernels run by nbmake and the book build warn about debugger file validation otherwise.
 export PYDEVD_DISABLE_FILE_VALIDATION := 1
+# One BLAS thread per process. These targets already run a process per core, and OpenBLAS's
+# idle threads spin on the cores the others need: `make test` took 909 s of CPU so, against
+# 1310 s with the idle threads put to sleep at once (OPENBLAS_THREAD_TIMEOUT=4), and chapter
+# 9 28 s beside chapter 10, against 76 s with OpenBLAS's defaults (benchmarks/RESULTS.md).
+# One thread is also one result on every machine: OpenBLAS's multi-threaded path (any count
+# above one) rounds differently in the last bits, which simulated thresholds show in their
+# noise digits. `make test OPENBLAS_NUM_THREADS=2` overrides it.
+export OPENBLAS_NUM_THREADS := 1
 # Everything a chapter's outputs depend on besides the chapter itself (its code cells, which
 # jupyter-cache matches one chapter at a time): the package, the examples, the book's
 # extensions, the lock. A new state of any of it (a file's name or its bytes) is a new, empty

@@ -1,4 +1,4 @@
-"""The blind search for r* (scanned_threshold) on models whose eigenvalue is known exactly."""
+"""The searches for r* (scanned_threshold, simulated_threshold) on models of known eigenvalue."""
 
 import math
 from dataclasses import dataclass
@@ -7,7 +7,12 @@ import numpy as np
 import pytest
 
 from graspnb.dynamics.base import RecordTooShort, SlowMode, ThresholdOutsideBracket
-from graspnb.dynamics.threshold import SeveralThresholds, resolved_threshold, scanned_threshold
+from graspnb.dynamics.threshold import (
+    SeveralThresholds,
+    resolved_threshold,
+    scanned_threshold,
+    simulated_threshold,
+)
 
 
 @dataclass(frozen=True)
@@ -90,3 +95,32 @@ def test_a_bad_grid_is_refused(grid):
 def test_the_bracketed_search_is_unchanged_by_the_split():
     found = resolved_threshold(lambda r: Known(r, curved), (6.0, 9.0), Known.resolution)
     assert abs(found.r_star / 7.683721 - 1.0) < 1e-6 and found.bracket is None
+
+
+class Replayed(Known):
+    """A model that gives recorded ``(eigenvalue, noise)`` pairs, one per estimate, in order."""
+
+    def __init__(self, r, recorded):
+        self.r, self.recorded = r, recorded
+
+    def slow_mode_estimate(self):
+        value, noise = next(self.recorded)
+        return SlowMode(value, noise, 2 * self.settings.steps, False)
+
+
+def test_a_search_that_ends_in_the_noise_keeps_the_point_within_it():
+    """Its last two eigenvalues are both noise, and their secant leaves the bracket.
+
+    Recorded from pymunk's contacts (Table 2 row e, ``FAST_SETTINGS``, r* = 60 + 1/15 mm)
+    with one OpenBLAS thread, whose last bits differ from several threads'. The search
+    used to replace that secant by the bracket's midpoint, -19.97 mm, and refuse it as
+    uncertain by 80 mm; the last point, zero within its noise, is the answer.
+    """
+    recorded = iter([(-4.801780914546431, 0.0), (1.1979368377109108, 1.4476830845211452e-09),
+                     (6.805038110090608e-06, 7.250940306969224e-10),
+                     (6.841825128608821e-10, 8.368353074270642e-11),
+                     (4.584285861146619e-09, 3.1947924150188407e-09)])
+    found = simulated_threshold(lambda r: Replayed(r, recorded), (-100.0, 100.0))
+    assert len(found.evaluations) == 5 and found.relation == ">"
+    assert found.r_star == found.evaluations[-1][0]
+    assert abs(found.r_star - (60.0 + 1.0 / 15.0)) < found.uncertainty <= 1e-6
