@@ -23,6 +23,7 @@ from __future__ import annotations
 import argparse
 import os
 import re
+import resource
 import statistics
 import subprocess
 import time
@@ -35,23 +36,30 @@ def load() -> str:
     return f"{os.getloadavg()[0]:.2f}"
 
 
+def _children_cpu() -> float:
+    # User and system time of the finished children (make and everything it ran).
+    usage = resource.getrusage(resource.RUSAGE_CHILDREN)
+    return usage.ru_utime + usage.ru_stime
+
+
 def run(tree: Path, target: list[str], logs: Path, label: str) -> dict:
     env = dict(os.environ, PYTHONPATH=str(tree))
     before = load()
-    start = time.perf_counter()
+    start, cpu = time.perf_counter(), _children_cpu()
     done = subprocess.run(["make", *target], cwd=tree, env=env, capture_output=True, text=True)
-    seconds = time.perf_counter() - start
+    seconds, cpu = time.perf_counter() - start, _children_cpu() - cpu
     log = logs / f"{label}.log"
     log.write_text(done.stdout + "\n--- stderr ---\n" + done.stderr)
     executed = re.findall(r"executing (\d+) of (\d+) chapters", done.stdout)
     if "none executed" in done.stdout:
         executed = [("0", "all")]
     result = {"label": label, "tree": str(tree), "target": " ".join(target),
-              "seconds": seconds, "status": done.returncode, "load": before,
+              "seconds": seconds, "cpu": cpu, "status": done.returncode, "load": before,
               "executed": executed[0][0] if executed else None,
               # myst-nb executing a chapter itself (none should: the cache has them all)
               "built_executing": done.stdout.count("Executing notebook"), "log": str(log)}
-    print(f"{label:40s} {seconds:8.1f} s  status {done.returncode}  load {before}"
+    print(f"{label:40s} {seconds:8.1f} s  CPU {cpu:7.1f} s  status {done.returncode}  "
+          f"load {before}"
           + (f"  executed {result['executed']}" if result["executed"] is not None else ""),
           flush=True)
     return result
@@ -113,13 +121,14 @@ def main():
     groups = {}
     for r in results:
         groups.setdefault(re.sub(r" \d+ ", " ", r["label"]), []).append(r)
-    print("\n| run | median [s] | runs [s] | exit status | load (1 min) before "
+    print("\n| run | median [s] | runs [s] | CPU [s] | exit status | load (1 min) before "
           "| chapters executed |")
-    print("|---|---|---|---|---|---|")
+    print("|---|---|---|---|---|---|---|")
     for label, rs in groups.items():
         times = [r["seconds"] for r in rs]
         print(f"| {label} | {statistics.median(times):.1f} | "
               f"{', '.join(f'{t:.1f}' for t in times)} | "
+              f"{', '.join(format(r['cpu'], '.0f') for r in rs)} | "
               f"{', '.join(str(r['status']) for r in rs)} | {', '.join(r['load'] for r in rs)} | "
               f"{', '.join(str(r['executed']) for r in rs if r['executed'] is not None)} |")
 
