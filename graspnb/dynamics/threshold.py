@@ -47,7 +47,8 @@ class SimulatedThreshold:
     uncertainty : float  [mm]
         How far r* may be off: the larger of the last secant step and the
         eigenvalue's noise at the last r divided by the slope of
-        :math:`\lambda(r)`. Never above the ``max_uncertainty`` asked for.
+        :math:`\lambda(r)` (for a search that ended within the noise, see
+        :func:`simulated_threshold`). Never above the ``max_uncertainty`` asked for.
     steps : int
         Steps simulated in all.
     seconds : float
@@ -77,7 +78,10 @@ def simulated_threshold(make_model: Callable[[float], Model], bracket=(-100.0, 1
     secant steps, not one interpolation, because :math:`\lambda(r)` is curved
     (the sliders' inertia moves with r). It stops when a step is shorter than
     ``xtol`` or when the eigenvalue is within twice its noise of zero, where
-    further steps would only follow the noise.
+    further steps would only follow the noise. If it stops so and the last
+    secant leaves the bracket (its two points both noise), r* is the last point,
+    uncertain by its noise band over the slope where the eigenvalue is resolved,
+    unless the bracket's midpoint is more certain.
 
     Parameters
     ----------
