@@ -2,12 +2,19 @@
 
 from __future__ import annotations
 
+import resource
 import statistics
 import subprocess
 import time
 from pathlib import Path
 
 ROOT = Path(__file__).resolve().parents[1]
+
+
+def children_cpu() -> float:
+    """User and system time [s] of this process's finished children (and theirs)."""
+    usage = resource.getrusage(resource.RUSAGE_CHILDREN)
+    return usage.ru_utime + usage.ru_stime
 
 
 def wall(command, repeat):

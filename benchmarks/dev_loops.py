@@ -23,11 +23,12 @@ from __future__ import annotations
 import argparse
 import os
 import re
-import resource
 import statistics
 import subprocess
 import time
 from pathlib import Path
+
+from _timing import children_cpu  # from this folder (make and everything it ran)
 
 ROOT = Path(__file__).resolve().parents[1]
 
@@ -36,18 +37,12 @@ def load() -> str:
     return f"{os.getloadavg()[0]:.2f}"
 
 
-def _children_cpu() -> float:
-    # User and system time of the finished children (make and everything it ran).
-    usage = resource.getrusage(resource.RUSAGE_CHILDREN)
-    return usage.ru_utime + usage.ru_stime
-
-
 def run(tree: Path, target: list[str], logs: Path, label: str) -> dict:
     env = dict(os.environ, PYTHONPATH=str(tree))
     before = load()
-    start, cpu = time.perf_counter(), _children_cpu()
+    start, cpu = time.perf_counter(), children_cpu()
     done = subprocess.run(["make", *target], cwd=tree, env=env, capture_output=True, text=True)
-    seconds, cpu = time.perf_counter() - start, _children_cpu() - cpu
+    seconds, cpu = time.perf_counter() - start, children_cpu() - cpu
     log = logs / f"{label}.log"
     log.write_text(done.stdout + "\n--- stderr ---\n" + done.stderr)
     executed = re.findall(r"executing (\d+) of (\d+) chapters", done.stdout)

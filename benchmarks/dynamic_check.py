@@ -27,14 +27,13 @@ import dataclasses
 import json
 import math
 import os
-import resource
 import statistics
 import subprocess
 import sys
 import time
 from pathlib import Path
 
-from _timing import steps_per_second  # from this folder
+from _timing import children_cpu, steps_per_second  # from this folder
 
 ROOT = Path(__file__).resolve().parents[1]
 BRACKET = (-100.0, 100.0)
@@ -115,11 +114,6 @@ def run_thresholds(cases, repeat=1):
     return out
 
 
-def _children_cpu() -> float:
-    usage = resource.getrusage(resource.RUSAGE_CHILDREN)
-    return usage.ru_utime + usage.ru_stime
-
-
 def chapter_seconds(tree: Path) -> tuple[float, float]:
     """Wall time and CPU time (the kernel's) [s] of executing the tree's chapter 5."""
     import nbformat
@@ -127,18 +121,18 @@ def chapter_seconds(tree: Path) -> tuple[float, float]:
 
     path = tree / "book" / "05_dynamic_check.ipynb"
     nb = nbformat.read(path, as_version=4)
-    start, cpu = time.perf_counter(), _children_cpu()
+    start, cpu = time.perf_counter(), children_cpu()
     NotebookClient(nb, timeout=600, resources={"metadata": {"path": str(path.parent)}}).execute()
-    return time.perf_counter() - start, _children_cpu() - cpu
+    return time.perf_counter() - start, children_cpu() - cpu
 
 
 def tests_seconds(tree: Path) -> tuple[float, float]:
     """Wall and CPU time [s] of the tree's simulation tests against the tree's own package."""
-    start, cpu = time.perf_counter(), _children_cpu()
+    start, cpu = time.perf_counter(), children_cpu()
     subprocess.run([sys.executable, "-m", "pytest", "-q", "-p", "no:cacheprovider",
                     f"--rootdir={tree}", *(str(tree / t) for t in TESTS)],
                    cwd="/", env=_env(tree), check=True, stdout=subprocess.DEVNULL)
-    return time.perf_counter() - start, _children_cpu() - cpu
+    return time.perf_counter() - start, children_cpu() - cpu
 
 
 SINGLE_THREAD = {name: "1" for name in ("OPENBLAS_NUM_THREADS", "OMP_NUM_THREADS",

@@ -173,7 +173,8 @@ def simulated_threshold(make_model: Callable[[float], Model], bracket=(-100.0, 1
         if bisected:
             r_new = 0.5 * (lo + hi)
         moved = abs(r_new - r)
-        if len(history) > 2 and (moved < xtol or abs(f_b) <= 2.0 * n_b):
+        in_noise = abs(f_b) <= 2.0 * n_b
+        if len(history) > 2 and (moved < xtol or in_noise):
             break
         if len(history) >= max_evaluations:
             window = (settings.steps - round(settings.settle / settings.time_step)) * \
@@ -192,8 +193,10 @@ def simulated_threshold(make_model: Callable[[float], Model], bracket=(-100.0, 1
         (r_a, f_a), (r_b, f_b, n_b) = (r_b, f_b), (r, f, noise)
     slope = abs((f_b - f_a) / (r_b - r_a))
     uncertainty = max(moved, n_b / slope if slope > 0 else math.inf)
-    if bisected and abs(f_b) <= 2.0 * n_b:
-        r_new, uncertainty = _within_noise(history, r_a, r_b, f_b, n_b, r_new, uncertainty)
+    if bisected and in_noise:  # the secant of two noisy points: the last one instead?
+        at_last = _noise_band(history, r_a, r_b, f_b, n_b)
+        if at_last < uncertainty:
+            r_new, uncertainty = r_b, at_last
     if not uncertainty <= max_uncertainty:
         raise RecordTooShort(
             f"r* = {r_new:.10g} mm is uncertain by {uncertainty:.2g} mm, more than "
@@ -204,22 +207,18 @@ def simulated_threshold(make_model: Callable[[float], Model], bracket=(-100.0, 1
                               time.perf_counter() - start, history)
 
 
-def _within_noise(history, r_a, r_b, f_b, n_b, r_mid, mid_uncertainty):
-    """r* when the search stopped within the noise and its secant left the bracket.
+def _noise_band(history, r_a, r_b, f_b, n_b) -> float:
+    """How far r* may be from r_b, the last point, when the search stopped within the noise.
 
     The last two eigenvalues are then both noise, so their secant (and the bisection that
     replaced it) says nothing of r*; but the last one is zero within its noise, so r_b is
     an estimate, known to that noise band over the slope of lambda where it is resolved
-    (the two resolved evaluations nearest r_b). Of it and the bracket's midpoint, the
-    more certain is kept.
+    (the two resolved evaluations nearest r_b).
     """
     resolved = sorted(((abs(r - r_b), r, f) for r, f, noise in history if abs(f) > 3.0 * noise))
     (_, r_1, f_1), (_, r_2, f_2) = resolved[:2]  # the bracket's ends are always resolved
     slope = abs((f_1 - f_2) / (r_1 - r_2)) if r_1 != r_2 else 0.0
-    uncertainty = max(abs(r_b - r_a), (abs(f_b) + n_b) / slope if slope > 0 else math.inf)
-    if uncertainty < mid_uncertainty:
-        return r_b, uncertainty
-    return r_mid, mid_uncertainty
+    return max(abs(r_b - r_a), (abs(f_b) + n_b) / slope if slope > 0 else math.inf)
 
 
 def resolved_threshold(make_model: Callable[[float], Model], bracket, resolution: float,
