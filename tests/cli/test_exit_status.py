@@ -123,12 +123,23 @@ def test_the_entry_point_interrupted_is_130_in_one_line():
     import signal
     import time
 
-    process = subprocess.Popen([sys.executable, "-m", "graspnb", "survey", "--samples",
-                                "50000000", "--workers", "1"], stdout=subprocess.PIPE,
-                               stderr=subprocess.PIPE, text=True)
-    time.sleep(4)
-    process.send_signal(signal.SIGINT)
-    out, err = process.communicate(timeout=60)
+    # Run in the background (`make test &`, nohup), the tests inherit SIGINT ignored, and so
+    # would the child, which then ran its whole survey: the child gets a terminal's default.
+    ignored = signal.getsignal(signal.SIGINT)
+    signal.signal(signal.SIGINT, signal.default_int_handler)
+    try:
+        process = subprocess.Popen([sys.executable, "-m", "graspnb", "survey", "--samples",
+                                    "50000000", "--workers", "1"], stdout=subprocess.PIPE,
+                                   stderr=subprocess.PIPE, text=True)
+    finally:
+        signal.signal(signal.SIGINT, ignored)
+    try:
+        time.sleep(4)
+        process.send_signal(signal.SIGINT)
+        out, err = process.communicate(timeout=60)
+    finally:
+        process.kill()
+        process.communicate()
     assert process.returncode in (130, 2), err  # 2: refused up front as too long
     assert "Traceback" not in err and err.count("\n") == 1
 
