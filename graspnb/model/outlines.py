@@ -1751,6 +1751,14 @@ def surface_point(semi_axes, rotation, centre, body_direction) -> np.ndarray:
     norm = np.linalg.norm(d, axis=-1, keepdims=True)
     if d.shape[-1:] != (3,) or not np.all(norm > 0):
         raise ValueError("body_direction must be non-zero 3-vectors, shape (..., n, 3)")
+    return _surface_point(axes, Q, c, d, norm)
+
+
+def _surface_point(axes, Q, c, d, norm=None):
+    """:func:`surface_point` of arrays that :func:`checked_ellipsoids` returned and float
+    directions ``d``, unchecked: for a search that asks the same ellipsoid many times."""
+    if norm is None:
+        norm = np.linalg.norm(d, axis=-1, keepdims=True)
     u = d / norm
     scale = 1.0 / np.sqrt(np.sum((u / axes[..., None, :]) ** 2, axis=-1, keepdims=True))
     return c[..., None, :] + (u * scale) @ np.swapaxes(Q, -1, -2)
@@ -1828,7 +1836,12 @@ def surface_geometry(semi_axes, rotation, centre, point):
     direction : numpy.ndarray, shape (..., n, 3)
         Unit tangent along the first radius's principal axis.
     """
-    axes, Q, c = checked_ellipsoids(semi_axes, rotation, centre)
+    return _surface_geometry(*checked_ellipsoids(semi_axes, rotation, centre), point)
+
+
+def _surface_geometry(axes, Q, c, point):
+    """:func:`surface_geometry` of arrays that :func:`checked_ellipsoids` returned,
+    unchecked (as :func:`_surface_point`)."""
     x = np.asarray(point, dtype=float) - c[..., None, :]
     body = x @ Q
     scale = np.max(axes, axis=-1)[..., None, None]

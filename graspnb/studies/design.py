@@ -181,6 +181,8 @@ class _Places:
             else:
                 self.semi, self.rot = np.array(outline.semi_axes), np.array(outline.axes).T
             self.centre = np.array(outline.centre)
+            # Checked once: the search asks for this ellipsoid's points thousands of times.
+            self.ellipsoid = _outlines.checked_ellipsoids(self.semi, self.rot, self.centre)
 
     def __call__(self, at):
         """``(points, normals, object radii or curvatures, object axes or None)`` for ``at``
@@ -200,9 +202,8 @@ class _Places:
         u = np.stack([np.cos(el) * np.cos(az), np.cos(el) * np.sin(az), np.sin(el)], -1)
         shape = u.shape[:-1]
         flat = u.reshape(1, -1, 3)
-        points = _outlines.surface_point(self.semi, self.rot, self.centre, flat @ self.rot)
-        normal, radii, direction = _outlines.surface_geometry(self.semi, self.rot, self.centre,
-                                                              points)
+        points = _outlines._surface_point(*self.ellipsoid, flat @ self.rot)
+        normal, radii, direction = _outlines._surface_geometry(*self.ellipsoid, points)
         return (points.reshape(shape + (3,)), normal.reshape(shape + (3,)),
                 radii.reshape(shape + (2,)), direction.reshape(shape + (3,)))
 
@@ -384,13 +385,14 @@ class _Problem:
         dN = np.zeros((m, self.n, self.d, self.q))
         per = 1 if self.d == 2 else 2
         h = 1e-4
+        # Every variable's two moves in one batch (2, q, m): each row is computed alone.
+        step = np.diag(np.full(self.q, h))[:, None, :]
+        moved = np.stack([x[None] + step, x[None] - step]).reshape(-1, x.shape[1])
+        P, N = (v.reshape((2, self.q, m) + v.shape[1:]) for v in self.geometry(moved))
         for j in range(self.q):
-            e = np.zeros(self.q)
-            e[j] = h
             i = self.free[j // per]
-            (Pp, Np), (Pm, Nm) = self.geometry(x + e), self.geometry(x - e)
-            dP[:, i, :, j] = (Pp[:, i] - Pm[:, i]) / (2 * h)
-            dN[:, i, :, j] = (Np[:, i] - Nm[:, i]) / (2 * h)
+            dP[:, i, :, j] = (P[0, j][:, i] - P[1, j][:, i]) / (2 * h)
+            dN[:, i, :, j] = (N[0, j][:, i] - N[1, j][:, i]) / (2 * h)
         return dP, dN
 
     def balance(self, x):

@@ -49,6 +49,34 @@ def test_no_grid_point_beats_the_design_planar(name):
     assert found.best.objective >= best - resolution - 1e-9
 
 
+@pytest.mark.parametrize("outline, tips", [
+    (O.Ellipsoid((40.0, 30.0, 20.0)), [0.0] * 6),
+    (O.Ellipse((0.0, 0.0), (40.0, 25.0)), [0.0, 10.0, math.inf]),
+    (O.Polygon([[-30.0, -20.0], [30.0, -20.0], [10.0, 25.0], [-20.0, 30.0]]), [0.0] * 3),
+])
+def test_the_batched_derivative_is_each_variable_moved_alone(outline, tips):
+    """derivative moves every variable both ways in one batch of places: the same numbers,
+    bit for bit, as one variable at a time, and the checked ellipsoid's geometry."""
+    problem = _Problem(outline, [Finger(t) for t in tips], 9.0)
+    x = np.random.default_rng(3).uniform(0.0, 80.0, (4, problem.q))
+    dP, dN = problem.derivative(x)
+    per, h = (1 if problem.d == 2 else 2), 1e-4
+    for j in range(problem.q):
+        e = np.zeros(problem.q)
+        e[j] = h
+        i = problem.free[j // per]
+        (Pp, Np), (Pm, Nm) = problem.geometry(x + e), problem.geometry(x - e)
+        assert np.array_equal(dP[:, i, :, j], (Pp[:, i] - Pm[:, i]) / (2 * h))
+        assert np.array_equal(dN[:, i, :, j], (Np[:, i] - Nm[:, i]) / (2 * h))
+    if problem.d == 3:
+        places = problem.places
+        P, N, radii, direction = places(problem.at(x))
+        checked = O.surface_geometry(places.semi, places.rot, places.centre,
+                                     P.reshape(1, -1, 3))
+        for mine, theirs in zip((N, radii, direction), checked, strict=True):
+            assert np.array_equal(mine.reshape(theirs.shape), theirs)
+
+
 @pytest.mark.slow
 def test_no_grid_point_beats_the_design_on_an_ellipsoid():
     """Six flat fingers fixed where they balance (a basin of the six-finger design), a
