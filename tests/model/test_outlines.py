@@ -639,8 +639,11 @@ NEAREST = [c for c in PLANAR_CASES + SPATIAL_CASES if c[0] not in (
 @pytest.mark.slow
 @pytest.mark.parametrize("make", [c[1] for c in NEAREST], ids=[c[0] for c in NEAREST])
 def test_nearest_is_the_nearest_boundary_point(make):
+    from scipy.spatial import KDTree
+
     outline = make()
     dense, spacing = _dense(outline)
+    samples = KDTree(dense)  # exact distances to the nearest sample, without a pass over all
     rng = np.random.default_rng(7)
     d = outline.dimension
     queries = outline.centre + outline.size * np.concatenate([
@@ -648,12 +651,12 @@ def test_nearest_is_the_nearest_boundary_point(make):
     for q in queries:
         found = outline.nearest(q)
         gap = np.linalg.norm(found.point - q)
-        brute = np.linalg.norm(dense - q, axis=1)
+        brute = samples.query(q)[0]
         # Never farther than a sample (it is the minimum), never nearer than the spacing.
-        assert gap <= brute.min() + 1e-9 * outline.size
-        assert gap >= brute.min() - spacing
+        assert gap <= brute + 1e-9 * outline.size
+        assert gap >= brute - spacing
         # On the boundary.
-        assert np.linalg.norm(dense - found.point, axis=1).min() <= spacing
+        assert samples.query(found.point)[0] <= spacing
         if found.normal is not None and gap > 1e-9 * outline.size:
             # q lies on the normal line there (the foot of a normal).
             w = (q - found.point) / gap
