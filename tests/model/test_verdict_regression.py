@@ -585,6 +585,8 @@ def test_verdicts_are_the_frozen_ones(name):
     want_counts, want_check, sample = FROZEN[name]
     assert counts == want_counts
     assert check == want_check
+    if name.startswith("spatial-planar"):  # planar grasps in space: nothing resists their z
+        assert not np.any(v.stable)        # translation (checked here, not computed again)
     for i, margin, relative, tolerance in sample:
         if status[i] != v.status[i]:
             continue
@@ -601,14 +603,6 @@ def test_verdicts_are_the_frozen_ones(name):
     np.testing.assert_array_equal(alone.relative_margin, v.relative_margin)
     np.testing.assert_array_equal(alone.tolerance, v.tolerance)
     assert np.all(np.isnan(alone.margin[np.isfinite(v.margin)]))
-
-
-@pytest.mark.slow
-def test_planar_grasps_in_space_are_never_stable():
-    """Nothing resists their z translation."""
-    for name in ("spatial-planar", "spatial-planar-huge"):
-        v = assess_many(CASES[name]())
-        assert not np.any(v.stable)
 
 
 @pytest.mark.slow
