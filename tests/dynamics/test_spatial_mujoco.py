@@ -197,18 +197,26 @@ def _simulated(name, settings=None):
     return family, found
 
 
+def _check_blind(name, family, found):
+    assert found.simulated.relation == family.relation, name
+    assert abs(found.error) < 1e-5 * found.model, name
+    assert found.simulated.uncertainty < 1e-4 * found.model, name
+
+
+#: The family that test_threshold_does_not_depend_on_masses_or_step finds blind (once).
+MASSES = "turned (40, 30, 20), seed 0, unequal springs"
+
+
 @pytest.mark.slow
-@pytest.mark.parametrize("name", list(FAMILIES))
+@pytest.mark.parametrize("name", [name for name in FAMILIES if name != MASSES])
 def test_threshold_found_blind_is_the_models(name):
     """Blind (a scan over the geometry's range, then the closing): within 1e-5 of the model.
 
     Among them four with unequal springs, three of them off the axes, where the springs
-    move r* (the bare springs were off by up to 1 %; benchmarks/RESULTS.md).
+    move r* (the bare springs were off by up to 1 %; benchmarks/RESULTS.md). ``MASSES``,
+    the fourth, is found blind in the next test.
     """
-    family, found = _simulated(name)
-    assert found.simulated.relation == family.relation
-    assert abs(found.error) < 1e-5 * found.model
-    assert found.simulated.uncertainty < 1e-4 * found.model
+    _check_blind(name, *_simulated(name))
 
 
 def test_the_families_have_unequal_springs_off_the_axes():
@@ -218,17 +226,28 @@ def test_the_families_have_unequal_springs_off_the_axes():
 
 
 @pytest.mark.slow
-@pytest.mark.parametrize("changes", [
-    {"object_mass": 5.0, "object_inertia": (300.0, 200.0, 500.0)},
-    {"object_mass": 0.5, "object_inertia": (60.0, 90.0, 40.0, 5.0, -3.0, 2.0)},
-    {"centre_of_mass": (0.5, -0.3, 0.4)},
-    {"time_step": 0.01, "steps": 16000, "decimation": 50},
-])
-def test_threshold_does_not_depend_on_masses_or_step(changes):
-    """The threshold is static: the masses, centre of mass and step must not move it."""
-    name = "turned (40, 30, 20), seed 0, unequal springs"
-    _, found = _simulated(name, dataclasses.replace(FAMILIES[name].settings, **changes))
-    assert abs(found.error) < 1e-5 * found.model
+def test_threshold_does_not_depend_on_masses_or_step():
+    """The threshold is static: the masses, centre of mass and step must not move it.
+
+    Found blind as built; with each change, the bracket that scan found is closed again
+    (``resolved_threshold``, which refuses a bracket without a change of sign), so that
+    the scan's eleven other points are not simulated four times more.
+    """
+    family, base = _simulated(MASSES)
+    _check_blind(MASSES, family, base)
+    for changes in ({"object_mass": 5.0, "object_inertia": (300.0, 200.0, 500.0)},
+                    {"object_mass": 0.5, "object_inertia": (60.0, 90.0, 40.0, 5.0, -3.0, 2.0)},
+                    {"centre_of_mass": (0.5, -0.3, 0.4)},
+                    {"time_step": 0.01, "steps": 16000, "decimation": 50}):
+        settings = dataclasses.replace(family.settings, **changes)
+        low = base.simulated.bracket[0]
+        found = resolved_threshold(lambda r, s=settings: SpatialModel(*family.make(r), s),
+                                   base.simulated.bracket,
+                                   SpatialModel(*family.make(low), settings).resolution, 14)
+        print(f"{changes}: MuJoCo {found.r_star:.7f} (+- {found.uncertainty:.1e}), "
+              f"{len(found.evaluations)} evaluations, {found.seconds:.1f} s")
+        assert found.relation == family.relation, changes
+        assert abs(found.r_star - base.model) < 1e-5 * base.model, changes
 
 
 def test_scene_has_a_body_per_sprung_finger_and_a_fixed_rigid_one():
