@@ -43,6 +43,7 @@ from dataclasses import dataclass, field
 
 import numpy as np
 
+from .. import _validate
 from ..model import outlines as _outlines
 from ..model.balance import balancing_preloads
 from ..model.curvature import curvature_from_radius
@@ -68,6 +69,12 @@ BASIN = 2.0
 #: The least preload of a finger in a design, per mean preload: a finger that carries
 #: less is all but absent, and lets go at the first error.
 LEAST_SHARE = 0.25
+#: At most this many candidates (the sampled placements scored at once) and starts.
+MAX_CANDIDATES = 65_536
+MAX_STARTS = 64
+#: A central difference evaluates at most this many places at once (memory: a few
+#: hundred bytes a place in the ellipsoid's geometry).
+BATCH_POINTS = 2 ** 17
 
 
 @dataclass(frozen=True)
@@ -385,14 +392,19 @@ class _Problem:
         dN = np.zeros((m, self.n, self.d, self.q))
         per = 1 if self.d == 2 else 2
         h = 1e-4
-        # Every variable's two moves in one batch (2, q, m): each row is computed alone.
-        step = np.diag(np.full(self.q, h))[:, None, :]
-        moved = np.stack([x[None] + step, x[None] - step]).reshape(-1, x.shape[1])
-        P, N = (v.reshape((2, self.q, m) + v.shape[1:]) for v in self.geometry(moved))
-        for j in range(self.q):
-            i = self.free[j // per]
-            dP[:, i, :, j] = (P[0, j][:, i] - P[1, j][:, i]) / (2 * h)
-            dN[:, i, :, j] = (N[0, j][:, i] - N[1, j][:, i]) / (2 * h)
+        # The variables' moves both ways in batches (2, variables, m) of at most BATCH_POINTS
+        # places: each row is computed alone, so the same numbers as one move at a time.
+        group = max(1, BATCH_POINTS // (2 * m * self.n))
+        for first in range(0, self.q, group):
+            js = np.arange(first, min(self.q, first + group))
+            step = np.zeros((js.size, 1, self.q))
+            step[np.arange(js.size), 0, js] = h
+            moved = np.stack([x[None] + step, x[None] - step]).reshape(-1, x.shape[1])
+            P, N = (v.reshape((2, js.size, m) + v.shape[1:]) for v in self.geometry(moved))
+            for k, j in enumerate(js):
+                i = self.free[j // per]
+                dP[:, i, :, j] = (P[0, k][:, i] - P[1, k][:, i]) / (2 * h)
+                dN[:, i, :, j] = (N[0, k][:, i] - N[1, k][:, i]) / (2 * h)
         return dP, dN
 
     def balance(self, x):
@@ -522,9 +534,11 @@ def design(outline, fingers, total_preload: float, objective: str = "margin",
     tolerances : graspnb.studies.tolerance.Tolerances, optional
         For ``'tolerance'`` (required there).
     candidates : int, optional
-        Latin-hypercube points (default 2048 in the plane, 4096 in space).
+        Latin-hypercube points, 1 to :data:`MAX_CANDIDATES` (default 2048 in the plane,
+        4096 in space).
     starts : int, optional
-        Distinct candidates refined (default 6 in the plane, 4 in space).
+        Distinct candidates refined, 1 to :data:`MAX_STARTS` (default 6 in the plane, 4
+        in space).
     seed : int
     least_share : float
         Every finger carries at least this fraction of the mean preload (default
@@ -552,6 +566,10 @@ def design(outline, fingers, total_preload: float, objective: str = "margin",
         raise ValueError(f"total_preload must be between {SMALLEST_PRELOAD:g} and "
                          f"{MAX_PRELOAD:g} N (the verdict's products overflow or underflow "
                          f"beyond), got {total_preload!r}: give forces in another unit")
+    if candidates is not None:
+        _validate.count(candidates, "candidates", minimum=1, maximum=MAX_CANDIDATES)
+    if starts is not None:
+        _validate.count(starts, "starts", minimum=1, maximum=MAX_STARTS)
     fingers = tuple(fingers)
     if not 1 <= len(fingers) <= 12:
         raise ValueError(f"give 1 to 12 fingers, got {len(fingers)}")

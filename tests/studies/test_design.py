@@ -54,9 +54,16 @@ def test_no_grid_point_beats_the_design_planar(name):
     (O.Ellipse((0.0, 0.0), (40.0, 25.0)), [0.0, 10.0, math.inf]),
     (O.Polygon([[-30.0, -20.0], [30.0, -20.0], [10.0, 25.0], [-20.0, 30.0]]), [0.0] * 3),
 ])
-def test_the_batched_derivative_is_each_variable_moved_alone(outline, tips):
-    """derivative moves every variable both ways in one batch of places: the same numbers,
-    bit for bit, as one variable at a time, and the checked ellipsoid's geometry."""
+@pytest.mark.parametrize("batch", [None, 1, 40])
+def test_the_batched_derivative_is_each_variable_moved_alone(monkeypatch, outline, tips,
+                                                             batch):
+    """derivative moves the variables both ways in batches of places (one, or a few
+    variables a batch where BATCH_POINTS is small): the same numbers, bit for bit, as one
+    variable at a time, and the checked ellipsoid's geometry."""
+    import graspnb.studies.design as design_module
+
+    if batch is not None:
+        monkeypatch.setattr(design_module, "BATCH_POINTS", batch)
     problem = _Problem(outline, [Finger(t) for t in tips], 9.0)
     x = np.random.default_rng(3).uniform(0.0, 80.0, (4, problem.q))
     dP, dN = problem.derivative(x)
@@ -75,6 +82,21 @@ def test_the_batched_derivative_is_each_variable_moved_alone(outline, tips):
                                      P.reshape(1, -1, 3))
         for mine, theirs in zip((N, radii, direction), checked, strict=True):
             assert np.array_equal(mine.reshape(theirs.shape), theirs)
+
+
+@pytest.mark.parametrize("given, match", [
+    ({"candidates": 0}, "candidates must be an integer >= 1 and <= 65536, got 0"),
+    ({"candidates": 10 ** 9}, "candidates must be an integer >= 1 and <= 65536"),
+    ({"candidates": 512.0}, "candidates must be an integer"),
+    ({"starts": 0}, "starts must be an integer >= 1 and <= 64, got 0"),
+    ({"starts": True}, "starts must be an integer"),
+])
+def test_candidates_and_starts_are_bounded(given, match):
+    """Any count was taken: a billion candidates would have asked the hypercube alone for
+    gigabytes before a word was said."""
+    outline, fingers = OUTLINES["ellipse"]
+    with pytest.raises(ValueError, match=match):
+        design(outline, fingers, 9.0, **given)
 
 
 @pytest.mark.slow
