@@ -1,7 +1,8 @@
 """The MuJoCo check of spatial grasps against the model's K_tot (the comparison lives here).
 
-Every threshold is found blind (``scanned_threshold`` over a range from the geometry); the
-model's r* is computed only afterwards, to compare.
+Every threshold is found blind (``scanned_threshold`` over a range from the geometry, or
+``resolved_threshold`` in the bracket such a scan found); the model's r* is computed only
+afterwards, to compare.
 """
 
 import dataclasses
