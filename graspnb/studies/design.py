@@ -69,8 +69,9 @@ BASIN = 2.0
 #: The least preload of a finger in a design, per mean preload: a finger that carries
 #: less is all but absent, and lets go at the first error.
 LEAST_SHARE = 0.25
-#: At most this many candidates (the sampled placements scored at once) and starts.
+#: At most this many candidates: the sampled placements, scored at once.
 MAX_CANDIDATES = 65_536
+#: At most this many starts: the distinct candidates refined.
 MAX_STARTS = 64
 #: A central difference evaluates at most this many places at once (memory: a few
 #: hundred bytes a place in the ellipsoid's geometry).
