@@ -91,10 +91,14 @@ def test_the_batched_derivative_is_each_variable_moved_alone(monkeypatch, outlin
     ({"starts": 0}, "starts must be an integer >= 1 and <= 64, got 0"),
     ({"starts": True}, "starts must be an integer"),
 ])
-def test_candidates_and_starts_are_bounded(given, match):
+@pytest.mark.parametrize("where", ["plane", "space"])
+def test_candidates_and_starts_are_bounded(given, match, where):
     """Any count was taken: a billion candidates would have asked the hypercube alone for
     gigabytes before a word was said."""
-    outline, fingers = OUTLINES["ellipse"]
+    if where == "plane":
+        outline, fingers = OUTLINES["ellipse"]
+    else:
+        outline, fingers = O.Ellipsoid((40.0, 30.0, 20.0)), [Finger(0.0)] * 6
     with pytest.raises(ValueError, match=match):
         design(outline, fingers, 9.0, **given)
 
